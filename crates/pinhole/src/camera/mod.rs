@@ -1,0 +1,1 @@
+//! Viewing and projection: look-at views, projections, viewport.

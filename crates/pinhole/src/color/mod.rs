@@ -1,0 +1,1 @@
+//! Colour: linear RGB inside, sRGB out.

@@ -1,0 +1,1 @@
+//! Procedural meshes (cube, sphere, torus, plane, cylinder, cone).

@@ -1,0 +1,1 @@
+//! Scan conversion of lines: DDA, integer incremental, midpoint.

@@ -1,0 +1,5 @@
+//! The rasterizer: clipping, culling, setup and binning, scan conversion,
+//! the z-buffer and fragment shading.
+
+pub mod line;
+pub mod line_clip;

@@ -1,0 +1,1 @@
+//! The draw list: a scene flattened into world-space arrays.

@@ -1,0 +1,87 @@
+//! Light sources of the notes: point, directional and spot lights.
+//!
+//! Produced by scenes and loaders; consumed by `shade::illumination`.
+
+use glam::Vec3;
+
+/// Where a light is and how it spreads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Light from a point, in all directions.
+    Point {
+        /// World position.
+        position: Vec3,
+    },
+    /// Light from infinitely far away, all rays parallel.
+    Directional {
+        /// The direction the light travels (from the light towards the scene).
+        direction: Vec3,
+    },
+    /// A point light restricted to a cone.
+    Spot {
+        /// World position.
+        position: Vec3,
+        /// The cone's axis, the direction the light travels.
+        direction: Vec3,
+        /// Half-angle of the cone, radians: no light outside it.
+        cone_angle: f32,
+        /// Exponent of the `cos^e` falloff from the axis towards the cone's edge.
+        falloff: f32,
+    },
+}
+
+/// A light source: its kind, its intensity `I_p` per channel and its
+/// attenuation coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Position, direction and cone.
+    pub kind: LightKind,
+    /// `I_p` per RGB channel (linear).
+    pub color: Vec3,
+    /// `(a1, a2, a3)` of the notes' `f_att = min(1, 1 / (a1 + a2 d + a3 d²))`;
+    /// `(1, 0, 0)` is no attenuation. Ignored for directional lights.
+    pub attenuation: [f32; 3],
+}
+
+impl Light {
+    /// A white point light without attenuation.
+    pub fn point(position: Vec3, color: Vec3) -> Self {
+        Light {
+            kind: LightKind::Point { position },
+            color,
+            attenuation: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// A directional light travelling along `direction`.
+    pub fn directional(direction: Vec3, color: Vec3) -> Self {
+        Light {
+            kind: LightKind::Directional {
+                direction: direction.normalize_or_zero(),
+            },
+            color,
+            attenuation: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// A spot light at `position` pointing along `direction`, with a cone
+    /// half-angle in radians and a falloff exponent.
+    pub fn spot(position: Vec3, direction: Vec3, cone_angle: f32, falloff: f32, color: Vec3) -> Self {
+        Light {
+            kind: LightKind::Spot {
+                position,
+                direction: direction.normalize_or_zero(),
+                cone_angle,
+                falloff,
+            },
+            color,
+            attenuation: [1.0, 0.0, 0.0],
+        }
+    }
+
+    /// Returns the light with attenuation coefficients `(a1, a2, a3)`.
+    pub fn with_attenuation(mut self, a: [f32; 3]) -> Self {
+        self.attenuation = a;
+        self
+    }
+}

@@ -1,0 +1,57 @@
+//! Materials: the coefficients of the notes' illumination equation.
+//!
+//! Produced by the loaders (MTL `Ka Kd Ks Ns Ke d`) and by procedural scenes;
+//! consumed by `shade::illumination`.
+
+use glam::Vec3;
+
+/// The surface coefficients of the total illumination equation, per RGB
+/// channel. Each colour is the product the notes write as `k O`: a
+/// coefficient times the object's colour (`k_a O_a`, `k_d O_d`, `k_s O_s`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// A name for messages and statistics.
+    pub name: String,
+    /// `k_a O_a`: how much ambient light the surface reflects.
+    pub ambient: Vec3,
+    /// `k_d O_d`: the Lambert diffuse colour; also the base colour of
+    /// `unlit` shading.
+    pub diffuse: Vec3,
+    /// `k_s O_s`: the Phong specular colour.
+    pub specular: Vec3,
+    /// The Phong exponent `n` of `(R·V)^n`.
+    pub shininess: f32,
+    /// Light the surface emits by itself, added unlit.
+    pub emissive: Vec3,
+    /// Opacity `d` from MTL, `1 − k_t` of the notes' transparency; 1 is opaque.
+    pub opacity: f32,
+}
+
+impl Default for Material {
+    /// A neutral light grey plastic.
+    fn default() -> Self {
+        Material::plastic(Vec3::splat(0.7))
+    }
+}
+
+impl Material {
+    /// A plastic-like material of the given base colour: ambient equal to the
+    /// diffuse colour, a white highlight of strength 0.4 and exponent 32.
+    pub fn plastic(color: Vec3) -> Self {
+        Material {
+            name: String::from("default"),
+            ambient: color,
+            diffuse: color,
+            specular: Vec3::splat(0.4),
+            shininess: 32.0,
+            emissive: Vec3::ZERO,
+            opacity: 1.0,
+        }
+    }
+
+    /// Returns the material with a new name.
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+}

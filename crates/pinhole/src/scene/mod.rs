@@ -1,0 +1,93 @@
+//! The scene model: objects (a mesh placed in the world with its materials),
+//! lights and the ambient term. It knows neither renderer nor file format.
+//!
+//! Produced by loaders (`scene::load`) and `scene::default_scene`; consumed by
+//! the renderers through [`DrawList`](crate::scene::DrawList).
+
+pub mod default;
+pub mod draw;
+pub mod light;
+pub mod load;
+pub mod material;
+
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+
+use crate::geometry::{Aabb, Mesh};
+
+pub use light::{Light, LightKind};
+pub use material::Material;
+
+/// A mesh placed in the world (the notes' ORC → WC modelling transform).
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// A name for messages.
+    pub name: String,
+    /// The geometry, shared between instances.
+    pub mesh: Arc<Mesh>,
+    /// The modelling transform, `P_WC = world_from_object · P_ORC`.
+    pub world_from_object: Mat4,
+    /// The materials the mesh's `material_ids` index; never empty.
+    pub materials: Vec<Material>,
+}
+
+/// Everything a renderer draws.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The objects.
+    pub objects: Vec<Object>,
+    /// The light sources.
+    pub lights: Vec<Light>,
+    /// `I_a`, the ambient light intensity per channel.
+    pub ambient: Vec3,
+    /// The colour of pixels nothing covers (linear).
+    pub background: Vec3,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            objects: Vec::new(),
+            lights: Vec::new(),
+            ambient: Vec3::splat(0.1),
+            background: Vec3::new(0.02, 0.02, 0.025),
+        }
+    }
+}
+
+impl Scene {
+    /// Adds a mesh with one material under a world transform.
+    pub fn add(&mut self, name: &str, mesh: Mesh, world_from_object: Mat4, material: Material) {
+        self.objects.push(Object {
+            name: name.to_string(),
+            mesh: Arc::new(mesh),
+            world_from_object,
+            materials: vec![material],
+        });
+    }
+
+    /// The world-space box around every object.
+    pub fn bounds(&self) -> Aabb {
+        self.objects.iter().fold(Aabb::EMPTY, |b, o| {
+            b.union(&o.mesh.bounds().transformed(&o.world_from_object))
+        })
+    }
+
+    /// The total number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// Two lights that show a model well from a camera looking from
+    /// `eye_dir` (unit, from the model towards the eye) with up vector `up`:
+    /// a warm key light above and to the left, a cool fill from the right.
+    pub fn add_default_lights(&mut self, center: Vec3, radius: f32, eye_dir: Vec3, up: Vec3) {
+        let right = up.cross(eye_dir).normalize_or_zero();
+        let up = eye_dir.cross(right);
+        let key = center + radius * 3.0 * (eye_dir + up * 0.9 - right * 0.7);
+        let fill = center + radius * 3.0 * (eye_dir + right * 1.2 - up * 0.2);
+        self.lights.push(Light::point(key, Vec3::new(0.95, 0.9, 0.8)));
+        self.lights.push(Light::point(fill, Vec3::new(0.25, 0.3, 0.4)));
+    }
+}

@@ -1,0 +1,1 @@
+//! Shading: the illumination equation shared by both renderers.
