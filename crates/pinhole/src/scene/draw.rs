@@ -1,1 +1,103 @@
-//! The draw list: a scene flattened into world-space arrays.
+//! The draw list: a scene flattened into world-space arrays, the form both
+//! renderers consume.
+//!
+//! Produced from a [`Scene`] once per frame (or once for a static scene);
+//! consumed by the rasterizer's vertex stage and shading pass. Flattening
+//! applies each object's modelling transform (points by `M`, normals by the
+//! inverse transpose) and splits vertices that triangles of different
+//! materials share, so that the three vertices of every triangle carry that
+//! triangle's material (Gouraud shading lights vertices, and a vertex lit
+//! with two materials would need two colours).
+
+use std::collections::HashMap;
+
+use glam::{Mat3, Vec2, Vec3};
+
+use super::{Light, Material, Scene};
+
+/// World-space geometry ready to render.
+#[derive(Clone, Debug, Default)]
+pub struct DrawList {
+    /// World positions.
+    pub positions: Vec<Vec3>,
+    /// Unit world normals, one per position.
+    pub normals: Vec<Vec3>,
+    /// Texture coordinates, one per position (zero where a mesh had none).
+    pub uvs: Vec<Vec2>,
+    /// The material of each vertex (index into `materials`).
+    pub vertex_material: Vec<u32>,
+    /// Triangles, counter-clockwise from the front.
+    pub triangles: Vec<[u32; 3]>,
+    /// The material of each triangle.
+    pub triangle_material: Vec<u32>,
+    /// The object each triangle came from (index into `Scene::objects`).
+    pub triangle_object: Vec<u32>,
+    /// All materials.
+    pub materials: Vec<Material>,
+    /// The scene's lights.
+    pub lights: Vec<Light>,
+    /// `I_a`.
+    pub ambient: Vec3,
+    /// Background colour, linear.
+    pub background: Vec3,
+}
+
+impl DrawList {
+    /// Flattens a scene.
+    pub fn from_scene(scene: &Scene) -> DrawList {
+        let mut d = DrawList {
+            lights: scene.lights.clone(),
+            ambient: scene.ambient,
+            background: scene.background,
+            ..DrawList::default()
+        };
+        for (oi, o) in scene.objects.iter().enumerate() {
+            let mesh = &*o.mesh;
+            let m = o.world_from_object;
+            // Normals go through the inverse transpose; a singular transform
+            // (a zero scale) has none, and its geometry is flat anyway.
+            let nm = Mat3::from_mat4(m).inverse().transpose();
+            let nm = if nm.is_finite() { nm } else { Mat3::IDENTITY };
+            let mat_base = d.materials.len() as u32;
+            d.materials.extend(o.materials.iter().cloned());
+            let mat_count = o.materials.len().max(1) as u32;
+            let single_material = mesh.material_ids.iter().all(|&id| id == 0);
+            let base = d.positions.len() as u32;
+            let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
+            let push_vertex = |d: &mut DrawList, v: u32, mat: u32| -> u32 {
+                let vi = v as usize;
+                d.positions.push(m.transform_point3(mesh.positions[vi]));
+                d.normals
+                    .push((nm * mesh.normals[vi]).try_normalize().unwrap_or(Vec3::Z));
+                d.uvs.push(mesh.uvs.get(vi).copied().unwrap_or(Vec2::ZERO));
+                d.vertex_material.push(mat);
+                d.positions.len() as u32 - 1
+            };
+            if single_material {
+                for v in 0..mesh.positions.len() as u32 {
+                    push_vertex(&mut d, v, mat_base);
+                }
+            }
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                let local = mesh.material_ids.get(t).copied().unwrap_or(0);
+                let mat = mat_base + local.min(mat_count - 1);
+                let idx = if single_material {
+                    tri.map(|v| base + v)
+                } else {
+                    tri.map(|v| {
+                        *remap
+                            .entry((v, mat))
+                            .or_insert_with(|| push_vertex(&mut d, v, mat))
+                    })
+                };
+                d.triangles.push(idx);
+                d.triangle_material.push(mat);
+                d.triangle_object.push(oi as u32);
+            }
+        }
+        if d.materials.is_empty() {
+            d.materials.push(Material::default());
+        }
+        d
+    }
+}
