@@ -5,3 +5,51 @@ pub mod clip;
 pub mod line;
 pub mod line_clip;
 pub mod triangle;
+pub mod wireframe;
+pub mod framebuffer;
+pub mod pipeline;
+pub mod rasterize;
+pub mod setup;
+
+pub use framebuffer::FrameBuffer;
+
+pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use triangle::TriangleAlgorithm;
+
+use std::fmt;
+use std::str::FromStr;
+
+/// Which faces back-face culling removes (notes: "Back Face Culling").
+/// Front faces are counter-clockwise on screen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CullMode {
+    /// Remove faces seen from behind.
+    #[default]
+    Back,
+    /// Remove faces seen from the front.
+    Front,
+    /// Draw both.
+    None,
+}
+
+impl fmt::Display for CullMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            CullMode::Back => "back",
+            CullMode::Front => "front",
+            CullMode::None => "none",
+        })
+    }
+}
+
+impl FromStr for CullMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "back" => Ok(CullMode::Back),
+            "front" => Ok(CullMode::Front),
+            "none" => Ok(CullMode::None),
+            _ => Err(format!("unknown cull mode '{s}' (expected back, front or none)")),
+        }
+    }
+}

@@ -15,6 +15,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 use crate::geometry::{Aabb, Mesh};
+pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
 pub use material::Material;

@@ -1,0 +1,324 @@
+//! The rasterization pipeline, end to end, and its fragment shading pass.
+//!
+//! Consumes a draw list and a view; produces a frame buffer. The stages run
+//! in order, each in parallel: vertex stage (`setup::transform_vertices`),
+//! front end (`setup::setup`: clip, cull, divide, viewport, snap, bin),
+//! back end per tile (`rasterize::rasterize_tile`: coverage and z-buffer),
+//! then shading of each tile's visible pixels with the one illumination
+//! module (`shade::illumination`).
+
+use glam::{Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use super::rasterize::{rasterize_tile, RasterStats, TileBuffer};
+use super::setup::{
+    setup, transform_vertices, Chunk, Corners, SetupStats, SetupTriangle, WindowMap, TILE_ROWS,
+};
+use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
+use super::{CullMode, FrameBuffer};
+use crate::color::srgb_to_linear;
+use crate::scene::DrawList;
+use crate::shade::{illuminate, ShadingMode, SurfacePoint};
+
+/// What the pipeline needs to know of the camera.
+#[derive(Clone, Copy, Debug)]
+pub struct RasterView {
+    /// `clip_from_view · view_from_world`.
+    pub clip_from_world: Mat4,
+    /// The viewing transform (the notes' `A⁻¹`).
+    pub view_from_world: Mat4,
+    /// The eye in world coordinates (the centre of projection).
+    pub eye: Vec3,
+    /// False for parallel projections, whose view vector `V` is the same at
+    /// every point: `backward`.
+    pub perspective: bool,
+    /// The unit vector from the scene towards the camera (the notes' `n`).
+    pub backward: Vec3,
+}
+
+/// How to rasterize.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RasterSettings {
+    /// Shading mode.
+    pub shading: ShadingMode,
+    /// Back-face culling.
+    pub cull: CullMode,
+    /// Triangle scan converter.
+    pub triangle_algorithm: TriangleAlgorithm,
+    /// Draw triangle edges as lines instead of filling.
+    pub wireframe: bool,
+}
+
+/// Counters of one frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    /// Front-end counters.
+    pub setup: SetupStats,
+    /// Back-end counters.
+    pub raster: RasterStats,
+    /// Pixels shaded (visible pixels).
+    pub shaded: u64,
+}
+
+/// A rasterizer that keeps its buffers between frames.
+#[derive(Default)]
+pub struct Rasterizer {
+    clip: Vec<Vec4>,
+    chunks: Vec<Chunk>,
+    vertex_color: Vec<Vec3>,
+}
+
+impl Rasterizer {
+    /// A rasterizer with empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Renders `draw` as seen by `view` into `fb` (every pixel is written;
+    /// no clear is needed). `progress` is called with (tiles done, tiles) as
+    /// tiles finish, from worker threads.
+    pub fn render(
+        &mut self,
+        draw: &DrawList,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> RenderStats {
+        let (width, height) = (fb.width as usize, fb.height as usize);
+        let tiles = height.div_ceil(TILE_ROWS as usize);
+        let map = WindowMap {
+            x: 0.0,
+            y: 0.0,
+            width: width as f32,
+            height: height as f32,
+            clip: PixelRect {
+                x0: 0,
+                y0: 0,
+                x1: width as i32,
+                y1: height as i32,
+            },
+            tiles,
+        };
+        transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
+        if settings.wireframe {
+            return super::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
+        }
+        let setup_stats = setup(&draw.triangles, &self.clip, &map, settings.cull, &mut self.chunks);
+        if settings.shading == ShadingMode::Gouraud {
+            self.light_vertices(draw, view);
+        }
+        let shader = Shader {
+            draw,
+            view,
+            mode: settings.shading,
+            chunks: &self.chunks,
+            vertex_color: &self.vertex_color,
+        };
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let band = width * TILE_ROWS as usize;
+        let (raster, shaded) = fb
+            .color
+            .par_chunks_mut(band)
+            .zip(fb.depth.par_chunks_mut(band))
+            .enumerate()
+            .map_init(TileBuffer::default, |buf, (tile, (color, depth))| {
+                let rs = rasterize_tile(
+                    &self.chunks,
+                    tile,
+                    width,
+                    map.clip,
+                    settings.triangle_algorithm,
+                    buf,
+                );
+                let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                if let Some(p) = progress {
+                    p(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, tiles);
+                }
+                (rs, shaded)
+            })
+            .reduce(
+                || (RasterStats::default(), 0),
+                |a, b| (a.0 + b.0, a.1 + b.1),
+            );
+        if settings.shading == ShadingMode::Depth {
+            depth_to_grey(fb);
+        }
+        RenderStats {
+            setup: setup_stats,
+            raster,
+            shaded,
+        }
+    }
+
+    /// Gouraud shading's per-vertex pass: the illumination equation at every
+    /// vertex with its own material.
+    fn light_vertices(&mut self, draw: &DrawList, view: &RasterView) {
+        self.vertex_color.clear();
+        self.vertex_color.par_extend(
+            (0..draw.positions.len())
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|i| {
+                    let p = draw.positions[i];
+                    let m = &draw.materials[draw.vertex_material[i] as usize];
+                    let s = SurfacePoint {
+                        position: p,
+                        normal: draw.normals[i],
+                        to_eye: to_eye(view, p),
+                    };
+                    illuminate(m, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+                }),
+        );
+    }
+}
+
+#[inline]
+fn to_eye(view: &RasterView, p: Vec3) -> Vec3 {
+    if view.perspective {
+        (view.eye - p).normalize_or(view.backward)
+    } else {
+        view.backward
+    }
+}
+
+/// Replaces colours by grey levels of view depth over the visible range:
+/// near white, far black.
+fn depth_to_grey(fb: &mut FrameBuffer) {
+    let (lo, hi) = fb
+        .depth
+        .iter()
+        .filter(|d| d.is_finite())
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+    let span = (hi - lo).max(f32::MIN_POSITIVE);
+    fb.color
+        .par_iter_mut()
+        .zip(fb.depth.par_iter())
+        .for_each(|(c, &d)| {
+            if d.is_finite() {
+                let g = 1.0 - 0.85 * (d - lo) / span;
+                *c = Vec3::splat(srgb_to_linear(g));
+            }
+        });
+}
+
+/// The fragment stage: shades the visible pixel of each tile position.
+struct Shader<'a> {
+    draw: &'a DrawList,
+    view: &'a RasterView,
+    mode: ShadingMode,
+    chunks: &'a [Chunk],
+    vertex_color: &'a [Vec3],
+}
+
+impl Shader<'_> {
+    fn shade_tile(
+        &self,
+        tile: usize,
+        width: usize,
+        buf: &TileBuffer,
+        color: &mut [Vec3],
+        depth: &mut [f32],
+    ) -> u64 {
+        let y0 = tile * TILE_ROWS as usize;
+        let mut shaded = 0;
+        let view_row = self.view.view_from_world.row(2);
+        for (i, (c, d)) in color.iter_mut().zip(depth.iter_mut()).enumerate() {
+            let Some(id) = buf.id[i] else {
+                *c = self.draw.background;
+                *d = f32::INFINITY;
+                continue;
+            };
+            shaded += 1;
+            let chunk = &self.chunks[(id >> 16) as usize];
+            let t = &chunk.triangles[(id & 0xffff) as usize];
+            let (x, y) = (i % width, y0 + i / width);
+            let b = self.source_bary(chunk, t, x, y);
+            let tri = self.draw.triangles[t.source as usize];
+            let [p0, p1, p2] = tri.map(|v| self.draw.positions[v as usize]);
+            let p = p0 * b.x + p1 * b.y + p2 * b.z;
+            // View depth: the distance from the eye plane along the view axis.
+            *d = -view_row.dot(p.extend(1.0));
+            *c = self.shade(t, tri, b, p, [p0, p1, p2]);
+        }
+        shaded
+    }
+
+    /// Perspective-correct barycentric weights of pixel (x, y)'s centre with
+    /// respect to the source triangle's vertices.
+    #[inline]
+    fn source_bary(&self, chunk: &Chunk, t: &SetupTriangle, x: usize, y: usize) -> Vec3 {
+        let f = &t.fixed;
+        let s = 1.0 / SUBPIXEL_ONE as f32;
+        // Work relative to corner 0 to keep precision at large coordinates.
+        let (x1, y1) = ((f.x[1] - f.x[0]) as f32 * s, (f.y[1] - f.y[0]) as f32 * s);
+        let (x2, y2) = ((f.x[2] - f.x[0]) as f32 * s, (f.y[2] - f.y[0]) as f32 * s);
+        let px = x as f32 + 0.5 - f.x[0] as f32 * s;
+        let py = y as f32 + 0.5 - f.y[0] as f32 * s;
+        let area = x1 * y2 - x2 * y1;
+        let b1 = (px * y2 - x2 * py) / area;
+        let b2 = (x1 * py - px * y1) / area;
+        let b0 = 1.0 - b1 - b2;
+        // Screen-space weights are linear in 1/w: divide by w, renormalise.
+        let q = Vec3::new(b0 * t.inv_w[0], b1 * t.inv_w[1], b2 * t.inv_w[2]);
+        let q = q / q.element_sum();
+        match t.corners {
+            Corners::Identity => q,
+            Corners::Swapped => Vec3::new(q.x, q.z, q.y),
+            Corners::Clipped(k) => {
+                let m = &chunk.clipped_bary[k as usize];
+                m[0] * q.x + m[1] * q.y + m[2] * q.z
+            }
+        }
+    }
+
+    #[inline]
+    fn shade(&self, t: &SetupTriangle, tri: [u32; 3], b: Vec3, p: Vec3, ps: [Vec3; 3]) -> Vec3 {
+        let draw = self.draw;
+        let material = &draw.materials[draw.triangle_material[t.source as usize] as usize];
+        let normal = || {
+            let n = tri.map(|v| draw.normals[v as usize]);
+            let n = (n[0] * b.x + n[1] * b.y + n[2] * b.z).normalize_or(Vec3::Z);
+            // A back face seen with culling off is lit from its own side.
+            if t.back_facing {
+                -n
+            } else {
+                n
+            }
+        };
+        match self.mode {
+            ShadingMode::Phong => {
+                let s = SurfacePoint {
+                    position: p,
+                    normal: normal(),
+                    to_eye: to_eye(self.view, p),
+                };
+                illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+            }
+            ShadingMode::Gouraud => {
+                let c = tri.map(|v| self.vertex_color[v as usize]);
+                c[0] * b.x + c[1] * b.y + c[2] * b.z
+            }
+            ShadingMode::Flat => {
+                let centroid = (ps[0] + ps[1] + ps[2]) / 3.0;
+                let mut n = (ps[1] - ps[0]).cross(ps[2] - ps[0]).normalize_or(Vec3::Z);
+                if t.back_facing {
+                    n = -n;
+                }
+                let s = SurfacePoint {
+                    position: centroid,
+                    normal: n,
+                    to_eye: to_eye(self.view, centroid),
+                };
+                illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+            }
+            ShadingMode::Unlit => material.diffuse,
+            ShadingMode::Normals => {
+                // Stored so that the written sRGB byte is n·0.5+0.5 exactly.
+                (normal() * 0.5 + 0.5).map(srgb_to_linear)
+            }
+            // Filled in by `depth_to_grey` once the depth range is known.
+            ShadingMode::Depth => Vec3::ZERO,
+        }
+    }
+}

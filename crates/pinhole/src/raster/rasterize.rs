@@ -1,0 +1,93 @@
+//! The back end: scan conversion of each tile's bin with the z-buffer test,
+//! into a tile-local visibility buffer (depth and setup-triangle id).
+//!
+//! Consumes the bins of `raster::setup`; produces, per tile, which setup
+//! triangle is nearest at every pixel. `raster::pipeline` then shades each
+//! visible pixel once (deferred shading: the result equals shading every
+//! fragment that passes the depth test, since only the last one survives).
+
+use super::setup::{Chunk, TILE_ROWS};
+use super::triangle::{halfspace, scanline, PixelRect, TriangleAlgorithm};
+
+/// The id of a setup triangle: chunk index in the high 16 bits, index in
+/// the chunk in the low 16.
+pub type FragmentId = u32;
+
+/// A tile's visibility buffer.
+#[derive(Clone, Debug, Default)]
+pub struct TileBuffer {
+    /// Window depth of the nearest fragment, +inf where none.
+    pub depth: Vec<f32>,
+    /// The nearest fragment's setup triangle, `None` where none.
+    pub id: Vec<Option<FragmentId>>,
+}
+
+/// Counters of the back end.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RasterStats {
+    /// Fragments generated (covered pixel centres).
+    pub fragments: u64,
+    /// Fragments that passed the depth test when drawn.
+    pub depth_passed: u64,
+}
+
+impl std::ops::Add for RasterStats {
+    type Output = RasterStats;
+    fn add(self, o: RasterStats) -> RasterStats {
+        RasterStats {
+            fragments: self.fragments + o.fragments,
+            depth_passed: self.depth_passed + o.depth_passed,
+        }
+    }
+}
+
+/// Rasterizes tile `tile` (rows `tile·TILE_ROWS ..`) of a `width`-wide image
+/// clipped to `clip`, drawing every chunk's bin in order with the depth test
+/// "less" (the first of equal-depth fragments wins, as in OpenGL).
+pub fn rasterize_tile(
+    chunks: &[Chunk],
+    tile: usize,
+    width: usize,
+    clip: PixelRect,
+    algorithm: TriangleAlgorithm,
+    buf: &mut TileBuffer,
+) -> RasterStats {
+    let y0 = tile as i32 * TILE_ROWS;
+    let rect = PixelRect {
+        x0: clip.x0,
+        x1: clip.x1,
+        y0: y0.max(clip.y0),
+        y1: (y0 + TILE_ROWS).min(clip.y1),
+    };
+    let n = width * TILE_ROWS as usize;
+    buf.depth.clear();
+    buf.depth.resize(n, f32::INFINITY);
+    buf.id.clear();
+    buf.id.resize(n, None);
+    let mut stats = RasterStats::default();
+    if rect.y0 >= rect.y1 {
+        return stats;
+    }
+    let (depth, ids) = (&mut buf.depth, &mut buf.id);
+    for (ci, chunk) in chunks.iter().enumerate() {
+        let Some(bin) = chunk.bins.get(tile) else { continue };
+        for &k in bin {
+            let t = &chunk.triangles[k as usize].fixed;
+            let id = ((ci as u32) << 16) | k as u32;
+            let mut frag = |x: i32, y: i32, z: f32| {
+                stats.fragments += 1;
+                let i = (y - y0) as usize * width + x as usize;
+                if z < depth[i] {
+                    depth[i] = z;
+                    ids[i] = Some(id);
+                    stats.depth_passed += 1;
+                }
+            };
+            match algorithm {
+                TriangleAlgorithm::Halfspace => halfspace(t, rect, &mut frag),
+                TriangleAlgorithm::Scanline => scanline(t, rect, &mut frag),
+            }
+        }
+    }
+    stats
+}
