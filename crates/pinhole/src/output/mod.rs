@@ -1,1 +1,118 @@
 //! Image and array writers.
+//!
+//! Consume a frame buffer; produce files: sRGB 8-bit PNG for colour, NumPy
+//! `.npy` (float32, H×W) for depth. Each writer writes to a temporary file
+//! beside the target and renames it into place, so a failure never leaves a
+//! partial output behind.
+
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+
+use crate::color::SrgbEncoder;
+use crate::error::{Error, Result};
+use crate::raster::FrameBuffer;
+
+/// The frame buffer's colours as sRGB 8-bit RGB bytes, row-major.
+pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
+    let enc = SrgbEncoder::new();
+    fb.color
+        .iter()
+        .flat_map(|c| [enc.encode(c.x), enc.encode(c.y), enc.encode(c.z)])
+        .collect()
+}
+
+fn io_error(path: &Path, source: std::io::Error) -> Error {
+    Error::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
+fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::invalid(format!("{}: not a file name", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.partial", name.to_string_lossy()));
+    match write(&tmp) {
+        Ok(()) => fs::rename(&tmp, path).map_err(|e| {
+            let _ = fs::remove_file(&tmp);
+            io_error(path, e)
+        }),
+        Err(e) => {
+            let _ = fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Writes the colour buffer as an sRGB 8-bit PNG.
+pub fn write_png(fb: &FrameBuffer, path: &Path) -> Result<()> {
+    let bytes = to_srgb8(fb);
+    write_atomically(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            &bytes,
+            fb.width,
+            fb.height,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| match e {
+            image::ImageError::IoError(io) => io_error(path, io),
+            other => Error::invalid(format!("{}: {other}", path.display())),
+        })
+    })
+}
+
+/// The bytes of a NumPy version 1.0 `.npy` file holding a little-endian
+/// float32 array of shape (rows, cols).
+pub fn npy_f32(data: &[f32], rows: usize, cols: usize) -> Vec<u8> {
+    assert_eq!(data.len(), rows * cols, "npy shape does not match the data");
+    let mut header =
+        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
+    // Magic (6) + version (2) + header length (2) + header + '\n' must be a
+    // multiple of 64 bytes.
+    let unpadded = 10 + header.len() + 1;
+    header.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len() * 4);
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for v in data {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
+}
+
+/// Writes the depth buffer (view depth, +inf for background) as float32
+/// H×W `.npy`.
+pub fn write_depth_npy(fb: &FrameBuffer, path: &Path) -> Result<()> {
+    let bytes = npy_f32(&fb.depth, fb.height as usize, fb.width as usize);
+    write_atomically(path, |tmp| {
+        let mut f = fs::File::create(tmp).map_err(|e| io_error(path, e))?;
+        f.write_all(&bytes).map_err(|e| io_error(path, e))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn npy_header_is_aligned_and_describes_the_array() {
+        let b = npy_f32(&[1.0, f32::INFINITY, -2.5, 0.0, 3.0, 4.0], 2, 3);
+        assert_eq!(&b[..8], b"\x93NUMPY\x01\x00");
+        let hlen = u16::from_le_bytes([b[8], b[9]]) as usize;
+        assert_eq!((10 + hlen) % 64, 0);
+        let header = std::str::from_utf8(&b[10..10 + hlen]).unwrap();
+        assert!(header.contains("'shape': (2, 3)"));
+        assert!(header.contains("'<f4'"));
+        let body = &b[10 + hlen..];
+        assert_eq!(body.len(), 24);
+        assert_eq!(f32::from_le_bytes(body[4..8].try_into().unwrap()), f32::INFINITY);
+        assert_eq!(f32::from_le_bytes(body[8..12].try_into().unwrap()), -2.5);
+    }
+}
