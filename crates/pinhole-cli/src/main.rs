@@ -1,1 +1,57 @@
-fn main() {}
+//! The `pinhole` command line: argument parsing, progress and error
+//! reporting around the library. All rendering lives in the `pinhole` crate.
+
+mod bench;
+mod render;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// A CPU renderer implementing the classic graphics pipeline.
+#[derive(Parser)]
+#[command(name = "pinhole", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a model (OBJ, PLY, STL) or the built-in scene to a PNG.
+    Render(Box<render::RenderArgs>),
+    /// Measure the renderer on the peers' workloads.
+    Bench {
+        #[command(subcommand)]
+        work: bench::BenchCommand,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render::run(&args),
+        Command::Bench { work } => bench::run(&work),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Sets the size of rayon's global pool (all cores when `None`).
+pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), pinhole::Error> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(pinhole::Error::invalid("--threads must be at least 1"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| pinhole::Error::invalid(format!("cannot start {n} threads: {e}")))?;
+    }
+    Ok(())
+}

@@ -12,6 +12,7 @@ pub mod rasterize;
 pub mod setup;
 
 pub use framebuffer::FrameBuffer;
+pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
 pub use triangle::TriangleAlgorithm;

@@ -15,7 +15,7 @@ use super::setup::{
     setup, transform_vertices, Chunk, Corners, SetupStats, SetupTriangle, WindowMap, TILE_ROWS,
 };
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
-use super::{CullMode, FrameBuffer};
+use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::color::srgb_to_linear;
 use crate::scene::DrawList;
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
@@ -36,6 +36,19 @@ pub struct RasterView {
     pub backward: Vec3,
 }
 
+impl RasterView {
+    /// The view of a camera.
+    pub fn from_camera(camera: &crate::camera::Camera) -> RasterView {
+        RasterView {
+            clip_from_world: camera.clip_from_world(),
+            view_from_world: camera.view.view_from_world(),
+            eye: camera.view.eye,
+            perspective: camera.projection.is_perspective(),
+            backward: camera.view.n,
+        }
+    }
+}
+
 /// How to rasterize.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RasterSettings {
@@ -47,6 +60,8 @@ pub struct RasterSettings {
     pub triangle_algorithm: TriangleAlgorithm,
     /// Draw triangle edges as lines instead of filling.
     pub wireframe: bool,
+    /// Line scan converter for the wireframe.
+    pub line_algorithm: LineAlgorithm,
 }
 
 /// Counters of one frame.

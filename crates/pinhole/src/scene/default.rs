@@ -1,1 +1,82 @@
-//! The built-in default scene.
+//! The built-in default scene: procedural shapes on a floor under three
+//! lights (a warm key point light, a cool directional fill, a spot light),
+//! chosen to show flat vs smooth shading, highlights, attenuation and depth.
+//!
+//! Consumed by the CLI when no model is given.
+
+use glam::Vec3;
+
+use super::{Light, Material, Scene};
+use crate::geometry::procedural::{cone, cube, cylinder, plane, torus, uv_sphere};
+use crate::math::transform::{rotation_x, rotation_y, scaling, translation};
+
+fn material(name: &str, color: Vec3, specular: f32, shininess: f32) -> Material {
+    Material {
+        ambient: color,
+        diffuse: color,
+        specular: Vec3::splat(specular),
+        shininess,
+        ..Material::plastic(color)
+    }
+    .named(name)
+}
+
+/// Builds the default scene. Units are metres; the floor is y = 0.
+pub fn scene() -> Scene {
+    // The procedural shapes are given valid parameters here, so they cannot fail.
+    let ok = |m: crate::Result<crate::geometry::Mesh>| m.expect("valid procedural parameters");
+    let mut s = Scene {
+        ambient: Vec3::splat(0.12),
+        background: Vec3::new(0.015, 0.018, 0.03),
+        ..Scene::default()
+    };
+    s.add(
+        "floor",
+        ok(plane(8.0, 8.0, 16)),
+        glam::Mat4::IDENTITY,
+        material("floor", Vec3::new(0.55, 0.55, 0.52), 0.15, 12.0),
+    );
+    s.add(
+        "sphere",
+        ok(uv_sphere(0.75, 64, 32)),
+        translation(Vec3::new(-1.1, 0.75, 0.2)),
+        material("red plastic", Vec3::new(0.75, 0.12, 0.1), 0.6, 64.0),
+    );
+    s.add(
+        "torus",
+        ok(torus(0.55, 0.2, 64, 32)),
+        translation(Vec3::new(0.9, 0.75, 0.6)) * rotation_x(70f32.to_radians()),
+        material("gold", Vec3::new(0.8, 0.6, 0.2), 0.8, 96.0),
+    );
+    s.add(
+        "cube",
+        ok(cube(0.9)),
+        translation(Vec3::new(0.55, 0.45, -1.1)) * rotation_y(30f32.to_radians()),
+        material("blue", Vec3::new(0.15, 0.3, 0.75), 0.3, 24.0),
+    );
+    s.add(
+        "cone",
+        ok(cone(0.45, 1.2, 48)),
+        translation(Vec3::new(-0.6, 0.6, -1.5)),
+        material("green", Vec3::new(0.2, 0.6, 0.25), 0.4, 32.0),
+    );
+    s.add(
+        "pillar",
+        ok(cylinder(0.25, 1.6, 48)),
+        translation(Vec3::new(2.0, 0.8, -0.9)) * scaling(Vec3::new(1.0, 1.0, 1.0)),
+        material("ivory", Vec3::new(0.85, 0.82, 0.75), 0.5, 48.0),
+    );
+    s.lights = vec![
+        Light::point(Vec3::new(-3.0, 5.0, 4.0), Vec3::new(1.0, 0.92, 0.8))
+            .with_attenuation([1.0, 0.02, 0.004]),
+        Light::directional(Vec3::new(1.0, -0.6, -0.3), Vec3::new(0.18, 0.22, 0.32)),
+        Light::spot(
+            Vec3::new(3.0, 4.5, 2.5),
+            Vec3::new(-0.55, -1.0, -0.5),
+            24f32.to_radians(),
+            8.0,
+            Vec3::new(0.6, 0.6, 0.7),
+        ),
+    ];
+    s
+}

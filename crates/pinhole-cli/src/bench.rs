@@ -1,0 +1,179 @@
+//! `pinhole bench`: runs the peers' workloads (`shared/peers/workload.py`
+//! writes them) so that pinhole's figures can be divided by llvmpipe's.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Subcommand;
+use glam::Vec3;
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::raster::{CullMode, FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::scene::{DrawList, Light, Material, Scene};
+use pinhole::shade::ShadingMode;
+use pinhole::{Error, Result};
+use serde::Deserialize;
+
+#[derive(Subcommand, Debug)]
+pub enum BenchCommand {
+    /// The llvmpipe workload: a mesh at the workload's size with per-pixel
+    /// Phong shading, one point light, depth test and back-face culling.
+    Raster {
+        /// A NAME.workload.json written by shared/peers/workload.py.
+        #[arg(long)]
+        workload: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Frames to time (after two warm-up frames).
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+    },
+}
+
+#[derive(Deserialize)]
+struct Workload {
+    mesh: PathBuf,
+    triangles: usize,
+    width: u32,
+    height: u32,
+    camera: WorkCamera,
+    light: WorkLight,
+    material: WorkMaterial,
+    cull: String,
+}
+
+#[derive(Deserialize)]
+struct WorkCamera {
+    eye: [f32; 3],
+    target: [f32; 3],
+    up: [f32; 3],
+    fovy_deg: f32,
+    near: f32,
+    far: f32,
+}
+
+#[derive(Deserialize)]
+struct WorkLight {
+    position: [f32; 3],
+}
+
+#[derive(Deserialize)]
+struct WorkMaterial {
+    albedo: [f32; 3],
+    ambient: f32,
+    specular: f32,
+    shininess: f32,
+}
+
+fn read_workload(path: &Path) -> Result<Workload> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Parse {
+        file: path.to_path_buf(),
+        line: Some(e.line()),
+        message: e.to_string(),
+    })
+}
+
+pub fn run(cmd: &BenchCommand) -> Result<()> {
+    let BenchCommand::Raster {
+        workload,
+        threads,
+        frames,
+    } = cmd;
+    if *frames == 0 {
+        return Err(Error::invalid("--frames must be at least 1"));
+    }
+    crate::set_threads(*threads)?;
+    let w = read_workload(workload)?;
+    let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
+    let albedo = Vec3::from(w.material.albedo);
+    // The workload's colour = ambient·albedo + max(N·L, 0)·albedo +
+    // specular·max(R·V, 0)^shininess: I_a = 1, k_a O_a = ambient·albedo.
+    let material = Material {
+        name: "workload".into(),
+        ambient: albedo * w.material.ambient,
+        diffuse: albedo,
+        specular: Vec3::splat(w.material.specular),
+        shininess: w.material.shininess,
+        emissive: Vec3::ZERO,
+        opacity: 1.0,
+    };
+    let mut scene = Scene {
+        ambient: Vec3::ONE,
+        background: Vec3::ZERO,
+        ..Scene::default()
+    };
+    scene.add("workload", mesh, glam::Mat4::IDENTITY, material);
+    scene
+        .lights
+        .push(Light::point(Vec3::from(w.light.position), Vec3::ONE));
+    let c = &w.camera;
+    let camera = Camera::from_parts(
+        c.eye.into(),
+        c.target.into(),
+        c.up.into(),
+        ProjectionKind::Perspective,
+        c.fovy_deg.to_radians(),
+        w.width as f32 / w.height as f32,
+        c.near,
+        c.far,
+    )?;
+    let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
+    let draw = DrawList::from_scene(&scene);
+    if draw.triangles.len() != w.triangles {
+        return Err(Error::invalid(format!(
+            "{}: the workload says {} triangles, the mesh has {}",
+            workload.display(),
+            w.triangles,
+            draw.triangles.len()
+        )));
+    }
+    let settings = RasterSettings {
+        shading: ShadingMode::Phong,
+        cull,
+        ..RasterSettings::default()
+    };
+    let view = RasterView::from_camera(&camera);
+    let mut fb = FrameBuffer::new(w.width, w.height)?;
+    let mut rasterizer = Rasterizer::new();
+    let mut times = Vec::with_capacity(*frames);
+    for i in 0..frames + 2 {
+        let t = Instant::now();
+        rasterizer.render(&draw, &view, &settings, &mut fb, None);
+        if i >= 2 {
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let median = if times.len() % 2 == 1 {
+        times[times.len() / 2]
+    } else {
+        0.5 * (times[times.len() / 2 - 1] + times[times.len() / 2])
+    };
+    let name = w
+        .mesh
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let line = serde_json::json!({
+        "work": "raster",
+        "mesh": name,
+        "triangles": draw.triangles.len(),
+        "threads": rayon::current_num_threads(),
+        "frame_ms": {
+            "median": round3(median),
+            "min": round3(times[0]),
+            "max": round3(times[times.len() - 1]),
+            "n": times.len(),
+        },
+    });
+    println!("{line}");
+    Ok(())
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}

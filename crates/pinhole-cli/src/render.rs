@@ -1,0 +1,255 @@
+//! `pinhole render`: load or build a scene, place the camera, rasterize,
+//! write the PNG (and the depth array).
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use clap::{Args, ValueEnum};
+use glam::Vec3;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::raster::{
+    framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
+    Rasterizer, TriangleAlgorithm,
+};
+use pinhole::scene::{DrawList, Material, Scene};
+use pinhole::shade::ShadingMode;
+use pinhole::{Error, Result};
+
+/// Where the camera looks from when none is given: in front, a little to
+/// the right and above, the classic three-quarter view.
+const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// The model to render (.obj, .ply, .stl); the built-in scene if absent.
+    pub model: Option<PathBuf>,
+    /// Output PNG.
+    #[arg(short, long, default_value = "out.png")]
+    pub output: PathBuf,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Eye position x,y,z (default: framed automatically).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<Vec3>,
+    /// Look point x,y,z (default: the centre of the scene).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<Vec3>,
+    /// Up vector x,y,z.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, default_value = "0,1,0")]
+    pub up: Vec3,
+    /// Vertical field of view in degrees, as gluPerspective.
+    #[arg(long, default_value_t = 40.0, allow_hyphen_values = true)]
+    pub fov: f32,
+    /// Near plane distance (default: fitted to the scene).
+    #[arg(long, allow_hyphen_values = true)]
+    pub near: Option<f32>,
+    /// Far plane distance (default: fitted to the scene).
+    #[arg(long, allow_hyphen_values = true)]
+    pub far: Option<f32>,
+    /// Projection.
+    #[arg(long, value_enum, default_value_t = Projection::Perspective)]
+    pub projection: Projection,
+    /// Shading mode: flat, gouraud, phong, unlit, normals, depth.
+    #[arg(long, default_value = "phong")]
+    pub shading: ShadingMode,
+    /// Back-face culling: back, front, none.
+    #[arg(long, default_value = "back")]
+    pub cull: CullMode,
+    /// Draw triangle edges only.
+    #[arg(long)]
+    pub wireframe: bool,
+    /// Line algorithm for the wireframe: dda, integer, midpoint.
+    #[arg(long, default_value = "midpoint")]
+    pub line_algorithm: LineAlgorithm,
+    /// Triangle algorithm: halfspace, scanline.
+    #[arg(long, default_value = "halfspace")]
+    pub triangle_algorithm: TriangleAlgorithm,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Also write the view depth as float32 HxW .npy (+inf for background).
+    #[arg(long)]
+    pub depth_out: Option<PathBuf>,
+}
+
+/// The projections of the notes.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Projection {
+    /// Perspective (all projectors through the eye).
+    Perspective,
+    /// Orthographic parallel projection.
+    Orthographic,
+    /// Oblique, projectors at 45°, depth kept.
+    Cavalier,
+    /// Oblique, projectors at atan 2, depth halved.
+    Cabinet,
+    /// Orthographic along a (1,1,1) diagonal.
+    Isometric,
+}
+
+impl From<Projection> for ProjectionKind {
+    fn from(p: Projection) -> ProjectionKind {
+        match p {
+            Projection::Perspective => ProjectionKind::Perspective,
+            Projection::Orthographic => ProjectionKind::Orthographic,
+            Projection::Cavalier => ProjectionKind::Cavalier,
+            Projection::Cabinet => ProjectionKind::Cabinet,
+            Projection::Isometric => ProjectionKind::Isometric,
+        }
+    }
+}
+
+fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?))
+}
+
+fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| format!("'{s}' is not three numbers x,y,z"))?;
+    match v[..] {
+        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
+        [_, _, _] => Err(format!("'{s}' has a non-finite component")),
+        _ => Err(format!("'{s}' is not three numbers x,y,z")),
+    }
+}
+
+/// Loads the model (or builds the built-in scene) with lights.
+fn build_scene(args: &RenderArgs) -> Result<Scene> {
+    let Some(path) = &args.model else {
+        return Ok(pinhole::scene::default::scene());
+    };
+    let (mesh, materials) = pinhole::scene::load::load_model(path)?;
+    let mut scene = Scene::default();
+    scene.add(
+        &path.display().to_string(),
+        mesh,
+        glam::Mat4::IDENTITY,
+        Material::default(),
+    );
+    scene.objects[0].materials = materials;
+    Ok(scene)
+}
+
+/// The camera from the flags, or framed on the scene's bounding sphere.
+fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera> {
+    let fovy = args.fov.to_radians();
+    if !(args.fov > 0.0 && args.fov < 180.0) {
+        return Err(Error::invalid(format!(
+            "--fov {} is outside (0, 180) degrees",
+            args.fov
+        )));
+    }
+    let bounds = scene.bounds();
+    if bounds.is_empty() {
+        return Err(Error::invalid("the scene has no geometry to frame"));
+    }
+    let (center, radius) = bounds.bounding_sphere();
+    let radius = radius.max(1e-6 * center.length().max(1.0));
+    let kind = ProjectionKind::from(args.projection);
+    let framed = Camera::frame_sphere(
+        center,
+        radius,
+        DEFAULT_VIEW_DIRECTION,
+        args.up,
+        kind,
+        fovy,
+        aspect,
+    )?;
+    if args.eye.is_none() && args.target.is_none() && args.near.is_none() && args.far.is_none() {
+        return Ok(framed);
+    }
+    let target = args.target.unwrap_or(center);
+    let eye = args
+        .eye
+        .unwrap_or_else(|| target + (framed.view.eye - center));
+    // Planes around the scene as seen from this eye, unless given.
+    let dist = (center - eye).length();
+    let near = args
+        .near
+        .unwrap_or(((dist - 1.05 * radius).max(dist * 1e-3)).max(1e-4));
+    let far = args.far.unwrap_or(dist + 1.05 * radius);
+    if let Some(n) = args.near {
+        if n <= 0.0 && kind == ProjectionKind::Perspective {
+            return Err(Error::invalid(format!("--near {n} must be greater than 0")));
+        }
+    }
+    if near >= far {
+        return Err(Error::invalid(format!(
+            "near plane {near} must be closer than far plane {far}"
+        )));
+    }
+    Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far)
+}
+
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let (width, height) = args.size;
+    check_size(width, height)?;
+    crate::set_threads(args.threads)?;
+    if let Some(ext) = args.output.extension() {
+        if !ext.eq_ignore_ascii_case("png") {
+            return Err(Error::invalid(format!(
+                "{}: the output must be a .png file",
+                args.output.display()
+            )));
+        }
+    }
+    let start = Instant::now();
+    let mut scene = build_scene(args)?;
+    let camera = build_camera(args, &scene, width as f32 / height as f32)?;
+    if scene.lights.is_empty() {
+        let (center, radius) = scene.bounds().bounding_sphere();
+        let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
+        scene.add_default_lights(center, radius, to_eye, camera.view.v);
+    }
+    let draw = DrawList::from_scene(&scene);
+    let settings = RasterSettings {
+        shading: args.shading,
+        cull: args.cull,
+        triangle_algorithm: args.triangle_algorithm,
+        wireframe: args.wireframe,
+        line_algorithm: args.line_algorithm,
+    };
+    let mut fb = FrameBuffer::new(width, height)?;
+    let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% tiles")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let render_start = Instant::now();
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    let progress = |done: usize, total: usize| {
+        // Only renders that last longer than about a second get a bar.
+        if render_start.elapsed() > Duration::from_secs(1)
+            && !shown.swap(true, std::sync::atomic::Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        bar.set_position((done * 100 / total.max(1)) as u64);
+    };
+    let stats = Rasterizer::new().render(&draw, &RasterView::from_camera(&camera), &settings, &mut fb, Some(&progress));
+    bar.finish_and_clear();
+    let render_time = render_start.elapsed();
+    pinhole::output::write_png(&fb, &args.output)?;
+    if let Some(depth) = &args.depth_out {
+        pinhole::output::write_depth_npy(&fb, depth)?;
+    }
+    eprintln!(
+        "{}x{}, {} triangles ({} drawn), render {:.1} ms, total {:.1} ms -> {}",
+        width,
+        height,
+        scene.triangle_count(),
+        stats.setup.binned,
+        render_time.as_secs_f64() * 1e3,
+        start.elapsed().as_secs_f64() * 1e3,
+        args.output.display()
+    );
+    Ok(())
+}
