@@ -1,0 +1,196 @@
+//! End-to-end checks of the rasterization pipeline against analytic answers
+//! and against its twins (thread counts, triangle algorithms, cull modes).
+
+use glam::{Mat4, Vec3};
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::geometry::Mesh;
+use pinhole::raster::{
+    CullMode, FrameBuffer, RasterSettings, RasterView, Rasterizer, TriangleAlgorithm,
+};
+use pinhole::scene::{DrawList, Light, Material, Scene};
+use pinhole::shade::ShadingMode;
+
+/// A square in the y = 0 plane, `half` wide each way, split into n×n cells,
+/// facing +y.
+fn floor(half: f32, n: u32) -> Mesh {
+    let mut m = Mesh::default();
+    for j in 0..=n {
+        for i in 0..=n {
+            let x = -half + 2.0 * half * i as f32 / n as f32;
+            let z = -half + 2.0 * half * j as f32 / n as f32;
+            m.positions.push(Vec3::new(x, 0.0, z));
+        }
+    }
+    let w = n + 1;
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (j * w + i, j * w + i + 1, (j + 1) * w + i + 1, (j + 1) * w + i);
+            // Counter-clockwise seen from +y.
+            m.triangles.push([a, d, c]);
+            m.triangles.push([a, c, b]);
+        }
+    }
+    m.validate("floor").unwrap();
+    m
+}
+
+fn scene_of(mesh: Mesh) -> Scene {
+    let mut s = Scene::default();
+    s.add("m", mesh, Mat4::IDENTITY, Material::default());
+    s.lights.push(Light::point(Vec3::new(2.0, 5.0, 3.0), Vec3::ONE));
+    s
+}
+
+fn render(scene: &Scene, camera: &Camera, w: u32, h: u32, settings: RasterSettings) -> FrameBuffer {
+    let draw = DrawList::from_scene(scene);
+    let mut fb = FrameBuffer::new(w, h).unwrap();
+    Rasterizer::new().render(&draw, &RasterView::from_camera(camera), &settings, &mut fb, None);
+    fb
+}
+
+/// A camera at height 1 looking horizontally along −z over a floor that
+/// reaches far behind it: every floor triangle near the camera crosses the
+/// near plane or the eye plane. The depth of each floor pixel is known in
+/// closed form: depth = h / (−y_ndc · tan(fovy / 2)).
+#[test]
+fn a_floor_through_the_eye_plane_has_the_analytic_depth() {
+    let scene = scene_of(floor(50.0, 10));
+    let (w, h) = (160u32, 120u32);
+    let fovy = 60f32.to_radians();
+    let camera = Camera::from_parts(
+        Vec3::new(0.3, 1.0, 0.2),
+        Vec3::new(0.3, 1.0, -10.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        fovy,
+        w as f32 / h as f32,
+        0.1,
+        200.0,
+    )
+    .unwrap();
+    for alg in [TriangleAlgorithm::Halfspace, TriangleAlgorithm::Scanline] {
+        let fb = render(
+            &scene,
+            &camera,
+            w,
+            h,
+            RasterSettings { triangle_algorithm: alg, ..Default::default() },
+        );
+        let mut checked = 0;
+        for y in 0..h {
+            let y_ndc = 1.0 - 2.0 * (y as f32 + 0.5) / h as f32;
+            for x in 0..w {
+                let d = fb.depth[(y * w + x) as usize];
+                if y_ndc >= 0.0 {
+                    assert!(d.is_infinite(), "sky pixel ({x},{y}) has depth {d}");
+                    continue;
+                }
+                let want = 1.0 / (-y_ndc * (fovy / 2.0).tan());
+                if want > 190.0 || want.abs() > 49.0 {
+                    continue; // beyond the far plane or the floor's edge
+                }
+                assert!(d.is_finite(), "{alg}: floor pixel ({x},{y}) not drawn");
+                // Vertices are snapped to 1/256 px, which shifts the plane's
+                // image by up to half a step: near the horizon depth is
+                // sensitive to that (d ∝ 1/y_ndc), so the bound is f32
+                // rounding plus the snap's effect, 2·(0.5/256 px)/|y_ndc|.
+                let snap = 2.0 * (0.5 / 256.0) * (2.0 / h as f32) / -y_ndc;
+                let tol = 2e-5 + snap;
+                assert!((d - want).abs() / want < tol, "{alg} ({x},{y}): {d} vs {want}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 4000, "{checked}");
+    }
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_thread_count() {
+    let scene = scene_of(floor(2.0, 40));
+    let camera = Camera::frame_sphere(
+        Vec3::ZERO,
+        2.0,
+        Vec3::new(0.3, 1.0, 0.8),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        0.8,
+        1.5,
+    )
+    .unwrap();
+    let go = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| render(&scene, &camera, 300, 200, RasterSettings::default()))
+    };
+    let (a, b, c) = (go(1), go(2), go(3));
+    assert_eq!(a.color, b.color);
+    assert_eq!(a.color, c.color);
+    assert_eq!(a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+               b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>());
+}
+
+#[test]
+fn cull_modes_select_the_faces() {
+    // The floor faces +y: seen from above it is front-facing.
+    let scene = scene_of(floor(1.0, 4));
+    let above = Camera::from_parts(
+        Vec3::new(0.0, 3.0, 0.01), Vec3::ZERO, Vec3::Y, ProjectionKind::Perspective,
+        1.0, 1.0, 0.1, 10.0,
+    )
+    .unwrap();
+    let below = Camera::from_parts(
+        Vec3::new(0.0, -3.0, 0.01), Vec3::ZERO, Vec3::Y, ProjectionKind::Perspective,
+        1.0, 1.0, 0.1, 10.0,
+    )
+    .unwrap();
+    let drawn = |cam: &Camera, cull| {
+        let fb = render(&scene, cam, 64, 64, RasterSettings { cull, ..Default::default() });
+        fb.depth.iter().filter(|d| d.is_finite()).count()
+    };
+    let full = drawn(&above, CullMode::None);
+    assert!(full > 1000);
+    assert_eq!(drawn(&above, CullMode::Back), full);
+    assert_eq!(drawn(&above, CullMode::Front), 0);
+    assert_eq!(drawn(&below, CullMode::Back), 0);
+    assert_eq!(drawn(&below, CullMode::Front), full);
+    assert_eq!(drawn(&below, CullMode::None), full);
+}
+
+#[test]
+fn halfspace_and_scanline_images_agree() {
+    let scene = scene_of(floor(2.0, 30));
+    let camera = Camera::frame_sphere(
+        Vec3::ZERO, 2.0, Vec3::new(0.4, 0.7, 1.0), Vec3::Y, ProjectionKind::Perspective, 0.7, 1.3,
+    )
+    .unwrap();
+    for shading in ShadingMode::ALL {
+        let s = |alg| RasterSettings { shading, triangle_algorithm: alg, ..Default::default() };
+        let a = render(&scene, &camera, 260, 200, s(TriangleAlgorithm::Halfspace));
+        let b = render(&scene, &camera, 260, 200, s(TriangleAlgorithm::Scanline));
+        let mask = |fb: &FrameBuffer| fb.depth.iter().map(|d| d.is_finite()).collect::<Vec<_>>();
+        assert_eq!(mask(&a), mask(&b), "{shading}: coverage differs");
+        let differ = a
+            .color
+            .iter()
+            .zip(&b.color)
+            .filter(|(p, q)| (**p - **q).abs().max_element() > 1e-3)
+            .count();
+        assert_eq!(differ, 0, "{shading}");
+    }
+}
+
+#[test]
+fn parallel_projections_render_the_floor() {
+    let scene = scene_of(floor(1.0, 8));
+    for kind in [
+        ProjectionKind::Orthographic,
+        ProjectionKind::Cavalier,
+        ProjectionKind::Cabinet,
+        ProjectionKind::Isometric,
+    ] {
+        let cam = Camera::frame_sphere(Vec3::ZERO, 1.5, Vec3::new(0.2, 1.0, 0.6), Vec3::Y, kind, 0.7, 1.0)
+            .unwrap();
+        let fb = render(&scene, &cam, 64, 64, RasterSettings::default());
+        let n = fb.depth.iter().filter(|d| d.is_finite()).count();
+        assert!(n > 300, "{kind:?}: {n} pixels");
+    }
+}
