@@ -104,7 +104,10 @@ impl From<Projection> for ProjectionKind {
 fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    Ok((w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?))
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
@@ -146,7 +149,7 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
             args.fov
         )));
     }
-    let bounds = scene.bounds();
+    let bounds = scene.framing_bounds();
     if bounds.is_empty() {
         return Err(Error::invalid("the scene has no geometry to frame"));
     }
@@ -162,19 +165,27 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
         fovy,
         aspect,
     )?;
-    if args.eye.is_none() && args.target.is_none() && args.near.is_none() && args.far.is_none() {
-        return Ok(framed);
-    }
     let target = args.target.unwrap_or(center);
     let eye = args
         .eye
         .unwrap_or_else(|| target + (framed.view.eye - center));
-    // Planes around the scene as seen from this eye, unless given.
-    let dist = (center - eye).length();
-    let near = args
-        .near
-        .unwrap_or(((dist - 1.05 * radius).max(dist * 1e-3)).max(1e-4));
-    let far = args.far.unwrap_or(dist + 1.05 * radius);
+    // Near and far around the whole scene (not only the framed part) as
+    // seen from this eye, unless given.
+    let view = pinhole::camera::View::look_at(eye, target, args.up)?;
+    let depths = scene
+        .bounds()
+        .corners()
+        .map(|c| -view.view_from_world().transform_point3(c).z);
+    let (dmin, dmax) = depths
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+    let margin = 0.01 * (dmax - dmin).max(radius);
+    let far = args.far.unwrap_or(dmax + margin);
+    let near = args.near.unwrap_or(if kind == ProjectionKind::Perspective {
+        (dmin - margin).max(far * 1e-4)
+    } else {
+        dmin - margin
+    });
     if let Some(n) = args.near {
         if n <= 0.0 && kind == ProjectionKind::Perspective {
             return Err(Error::invalid(format!("--near {n} must be greater than 0")));
@@ -204,7 +215,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let mut scene = build_scene(args)?;
     let camera = build_camera(args, &scene, width as f32 / height as f32)?;
     if scene.lights.is_empty() {
-        let (center, radius) = scene.bounds().bounding_sphere();
+        let (center, radius) = scene.framing_bounds().bounding_sphere();
         let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
         scene.add_default_lights(center, radius, to_eye, camera.view.v);
     }
@@ -234,7 +245,13 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         bar.set_position((done * 100 / total.max(1)) as u64);
     };
-    let stats = Rasterizer::new().render(&draw, &RasterView::from_camera(&camera), &settings, &mut fb, Some(&progress));
+    let stats = Rasterizer::new().render(
+        &draw,
+        &RasterView::from_camera(&camera),
+        &settings,
+        &mut fb,
+        Some(&progress),
+    );
     bar.finish_and_clear();
     let render_time = render_start.elapsed();
     pinhole::output::write_png(&fb, &args.output)?;

@@ -24,7 +24,12 @@ fn floor(half: f32, n: u32) -> Mesh {
     let w = n + 1;
     for j in 0..n {
         for i in 0..n {
-            let (a, b, c, d) = (j * w + i, j * w + i + 1, (j + 1) * w + i + 1, (j + 1) * w + i);
+            let (a, b, c, d) = (
+                j * w + i,
+                j * w + i + 1,
+                (j + 1) * w + i + 1,
+                (j + 1) * w + i,
+            );
             // Counter-clockwise seen from +y.
             m.triangles.push([a, d, c]);
             m.triangles.push([a, c, b]);
@@ -37,14 +42,21 @@ fn floor(half: f32, n: u32) -> Mesh {
 fn scene_of(mesh: Mesh) -> Scene {
     let mut s = Scene::default();
     s.add("m", mesh, Mat4::IDENTITY, Material::default());
-    s.lights.push(Light::point(Vec3::new(2.0, 5.0, 3.0), Vec3::ONE));
+    s.lights
+        .push(Light::point(Vec3::new(2.0, 5.0, 3.0), Vec3::ONE));
     s
 }
 
 fn render(scene: &Scene, camera: &Camera, w: u32, h: u32, settings: RasterSettings) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);
     let mut fb = FrameBuffer::new(w, h).unwrap();
-    Rasterizer::new().render(&draw, &RasterView::from_camera(camera), &settings, &mut fb, None);
+    Rasterizer::new().render(
+        &draw,
+        &RasterView::from_camera(camera),
+        &settings,
+        &mut fb,
+        None,
+    );
     fb
 }
 
@@ -74,7 +86,10 @@ fn a_floor_through_the_eye_plane_has_the_analytic_depth() {
             &camera,
             w,
             h,
-            RasterSettings { triangle_algorithm: alg, ..Default::default() },
+            RasterSettings {
+                triangle_algorithm: alg,
+                ..Default::default()
+            },
         );
         let mut checked = 0;
         for y in 0..h {
@@ -96,7 +111,10 @@ fn a_floor_through_the_eye_plane_has_the_analytic_depth() {
                 // rounding plus the snap's effect, 2·(0.5/256 px)/|y_ndc|.
                 let snap = 2.0 * (0.5 / 256.0) * (2.0 / h as f32) / -y_ndc;
                 let tol = 2e-5 + snap;
-                assert!((d - want).abs() / want < tol, "{alg} ({x},{y}): {d} vs {want}");
+                assert!(
+                    (d - want).abs() / want < tol,
+                    "{alg} ({x},{y}): {d} vs {want}"
+                );
                 checked += 1;
             }
         }
@@ -118,14 +136,19 @@ fn the_image_does_not_depend_on_the_thread_count() {
     )
     .unwrap();
     let go = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| render(&scene, &camera, 300, 200, RasterSettings::default()))
     };
     let (a, b, c) = (go(1), go(2), go(3));
     assert_eq!(a.color, b.color);
     assert_eq!(a.color, c.color);
-    assert_eq!(a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-               b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+        b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+    );
 }
 
 #[test]
@@ -133,17 +156,38 @@ fn cull_modes_select_the_faces() {
     // The floor faces +y: seen from above it is front-facing.
     let scene = scene_of(floor(1.0, 4));
     let above = Camera::from_parts(
-        Vec3::new(0.0, 3.0, 0.01), Vec3::ZERO, Vec3::Y, ProjectionKind::Perspective,
-        1.0, 1.0, 0.1, 10.0,
+        Vec3::new(0.0, 3.0, 0.01),
+        Vec3::ZERO,
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        1.0,
+        1.0,
+        0.1,
+        10.0,
     )
     .unwrap();
     let below = Camera::from_parts(
-        Vec3::new(0.0, -3.0, 0.01), Vec3::ZERO, Vec3::Y, ProjectionKind::Perspective,
-        1.0, 1.0, 0.1, 10.0,
+        Vec3::new(0.0, -3.0, 0.01),
+        Vec3::ZERO,
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        1.0,
+        1.0,
+        0.1,
+        10.0,
     )
     .unwrap();
     let drawn = |cam: &Camera, cull| {
-        let fb = render(&scene, cam, 64, 64, RasterSettings { cull, ..Default::default() });
+        let fb = render(
+            &scene,
+            cam,
+            64,
+            64,
+            RasterSettings {
+                cull,
+                ..Default::default()
+            },
+        );
         fb.depth.iter().filter(|d| d.is_finite()).count()
     };
     let full = drawn(&above, CullMode::None);
@@ -159,11 +203,21 @@ fn cull_modes_select_the_faces() {
 fn halfspace_and_scanline_images_agree() {
     let scene = scene_of(floor(2.0, 30));
     let camera = Camera::frame_sphere(
-        Vec3::ZERO, 2.0, Vec3::new(0.4, 0.7, 1.0), Vec3::Y, ProjectionKind::Perspective, 0.7, 1.3,
+        Vec3::ZERO,
+        2.0,
+        Vec3::new(0.4, 0.7, 1.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        0.7,
+        1.3,
     )
     .unwrap();
     for shading in ShadingMode::ALL {
-        let s = |alg| RasterSettings { shading, triangle_algorithm: alg, ..Default::default() };
+        let s = |alg| RasterSettings {
+            shading,
+            triangle_algorithm: alg,
+            ..Default::default()
+        };
         let a = render(&scene, &camera, 260, 200, s(TriangleAlgorithm::Halfspace));
         let b = render(&scene, &camera, 260, 200, s(TriangleAlgorithm::Scanline));
         let mask = |fb: &FrameBuffer| fb.depth.iter().map(|d| d.is_finite()).collect::<Vec<_>>();
@@ -187,8 +241,16 @@ fn parallel_projections_render_the_floor() {
         ProjectionKind::Cabinet,
         ProjectionKind::Isometric,
     ] {
-        let cam = Camera::frame_sphere(Vec3::ZERO, 1.5, Vec3::new(0.2, 1.0, 0.6), Vec3::Y, kind, 0.7, 1.0)
-            .unwrap();
+        let cam = Camera::frame_sphere(
+            Vec3::ZERO,
+            1.5,
+            Vec3::new(0.2, 1.0, 0.6),
+            Vec3::Y,
+            kind,
+            0.7,
+            1.0,
+        )
+        .unwrap();
         let fb = render(&scene, &cam, 64, 64, RasterSettings::default());
         let n = fb.depth.iter().filter(|d| d.is_finite()).count();
         assert!(n > 300, "{kind:?}: {n} pixels");

@@ -112,7 +112,10 @@ mod tests {
         assert!(header.contains("'<f4'"));
         let body = &b[10 + hlen..];
         assert_eq!(body.len(), 24);
-        assert_eq!(f32::from_le_bytes(body[4..8].try_into().unwrap()), f32::INFINITY);
+        assert_eq!(
+            f32::from_le_bytes(body[4..8].try_into().unwrap()),
+            f32::INFINITY
+        );
         assert_eq!(f32::from_le_bytes(body[8..12].try_into().unwrap()), -2.5);
     }
 }

@@ -77,9 +77,18 @@ pub fn clip_triangle(v: [Vec4; 3], planes: u8) -> ClippedPolygon {
         vertices: [empty; MAX_CLIPPED_VERTICES + 3],
         len: 3,
     };
-    cur.vertices[0] = ClipVertex { position: v[0], bary: Vec3::X };
-    cur.vertices[1] = ClipVertex { position: v[1], bary: Vec3::Y };
-    cur.vertices[2] = ClipVertex { position: v[2], bary: Vec3::Z };
+    cur.vertices[0] = ClipVertex {
+        position: v[0],
+        bary: Vec3::X,
+    };
+    cur.vertices[1] = ClipVertex {
+        position: v[1],
+        bary: Vec3::Y,
+    };
+    cur.vertices[2] = ClipVertex {
+        position: v[2],
+        bary: Vec3::Z,
+    };
     let mut next = cur;
     for plane in 0..6 {
         if planes & (1 << plane) == 0 {
@@ -99,7 +108,11 @@ pub fn clip_triangle(v: [Vec4; 3], planes: u8) -> ClippedPolygon {
             // parameter is computed from the inside end so that both
             // triangles sharing this edge get the very same point.
             if (da >= 0.0) != (db >= 0.0) {
-                let (p, q, dp, dq) = if da >= 0.0 { (a, b, da, db) } else { (b, a, db, da) };
+                let (p, q, dp, dq) = if da >= 0.0 {
+                    (a, b, da, db)
+                } else {
+                    (b, a, db, da)
+                };
                 let t = dp / (dp - dq);
                 next.vertices[next.len] = ClipVertex {
                     position: p.position + (q.position - p.position) * t,

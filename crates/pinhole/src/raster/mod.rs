@@ -2,14 +2,14 @@
 //! the z-buffer and fragment shading.
 
 pub mod clip;
+pub mod framebuffer;
 pub mod line;
 pub mod line_clip;
-pub mod triangle;
-pub mod wireframe;
-pub mod framebuffer;
 pub mod pipeline;
 pub mod rasterize;
 pub mod setup;
+pub mod triangle;
+pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;
 pub use line::LineAlgorithm;
@@ -50,7 +50,9 @@ impl FromStr for CullMode {
             "back" => Ok(CullMode::Back),
             "front" => Ok(CullMode::Front),
             "none" => Ok(CullMode::None),
-            _ => Err(format!("unknown cull mode '{s}' (expected back, front or none)")),
+            _ => Err(format!(
+                "unknown cull mode '{s}' (expected back, front or none)"
+            )),
         }
     }
 }

@@ -119,7 +119,13 @@ impl Rasterizer {
         if settings.wireframe {
             return super::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
         }
-        let setup_stats = setup(&draw.triangles, &self.clip, &map, settings.cull, &mut self.chunks);
+        let setup_stats = setup(
+            &draw.triangles,
+            &self.clip,
+            &map,
+            settings.cull,
+            &mut self.chunks,
+        );
         if settings.shading == ShadingMode::Gouraud {
             self.light_vertices(draw, view);
         }
@@ -148,7 +154,10 @@ impl Rasterizer {
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
                 if let Some(p) = progress {
-                    p(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, tiles);
+                    p(
+                        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                        tiles,
+                    );
                 }
                 (rs, shaded)
             })
@@ -204,7 +213,9 @@ fn depth_to_grey(fb: &mut FrameBuffer) {
         .depth
         .iter()
         .filter(|d| d.is_finite())
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        });
     let span = (hi - lo).max(f32::MIN_POSITIVE);
     fb.color
         .par_iter_mut()

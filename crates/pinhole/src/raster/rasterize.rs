@@ -70,7 +70,9 @@ pub fn rasterize_tile(
     }
     let (depth, ids) = (&mut buf.depth, &mut buf.id);
     for (ci, chunk) in chunks.iter().enumerate() {
-        let Some(bin) = chunk.bins.get(tile) else { continue };
+        let Some(bin) = chunk.bins.get(tile) else {
+            continue;
+        };
         for &k in bin {
             let t = &chunk.triangles[k as usize].fixed;
             let id = ((ci as u32) << 16) | k as u32;

@@ -188,7 +188,10 @@ impl DepthPlane {
 #[inline]
 pub fn halfspace(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i32, f32)) {
     let area = doubled_area(t);
-    debug_assert!(area > 0, "triangles are oriented and non-degenerate in setup");
+    debug_assert!(
+        area > 0,
+        "triangles are oriented and non-degenerate in setup"
+    );
     let Some(r) = pixel_bounds(t, clip) else {
         return;
     };
@@ -198,8 +201,16 @@ pub fn halfspace(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i
     // A per column and B per row: no multiplication in the loop.
     let (cx, cy) = (center(r.x0), center(r.y0));
     let mut row = [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)];
-    let step_x = [e[0].a * SUBPIXEL_ONE, e[1].a * SUBPIXEL_ONE, e[2].a * SUBPIXEL_ONE];
-    let step_y = [e[0].b * SUBPIXEL_ONE, e[1].b * SUBPIXEL_ONE, e[2].b * SUBPIXEL_ONE];
+    let step_x = [
+        e[0].a * SUBPIXEL_ONE,
+        e[1].a * SUBPIXEL_ONE,
+        e[2].a * SUBPIXEL_ONE,
+    ];
+    let step_y = [
+        e[0].b * SUBPIXEL_ONE,
+        e[1].b * SUBPIXEL_ONE,
+        e[2].b * SUBPIXEL_ONE,
+    ];
     for y in r.y0..r.y1 {
         let mut w = row;
         let zy = dz.z0 + dz.dzdy * (y as f32 + 0.5 - dz.y0);
@@ -325,7 +336,11 @@ pub fn scanline(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i3
         // The notes' z_a: linear in y along the edge from vertex i to j.
         let (yi, yj) = (t.y[i] as f64 * s, t.y[j] as f64 * s);
         let dzdy = ((t.z[j] - t.z[i]) as f64 / (yj - yi)) as f32;
-        walks.push(EdgeWalk::new(&e, y_first, (yi, t.x[i] as f64 * s, t.z[i], dzdy)));
+        walks.push(EdgeWalk::new(
+            &e,
+            y_first,
+            (yi, t.x[i] as f64 * s, t.z[i], dzdy),
+        ));
     }
     let horizontal: Vec<Edge> = edges
         .iter()
@@ -362,7 +377,11 @@ pub fn scanline(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i3
                 (xb, zb) = (xa, za);
             }
             // The notes' z_p = z_a + (x_p − x_a)/(x_b − x_a) · (z_b − z_a).
-            let dzdx = if xb > xa { ((zb - za) as f64 / (xb - xa)) as f32 } else { 0.0 };
+            let dzdx = if xb > xa {
+                ((zb - za) as f64 / (xb - xa)) as f32
+            } else {
+                0.0
+            };
             for x in x0..=x1 {
                 let xp = x as f64 + 0.5;
                 frag(x as i32, y, za + dzdx * (xp - xa) as f32);
@@ -391,7 +410,12 @@ mod tests {
         t
     }
 
-    const CLIP: PixelRect = PixelRect { x0: 0, y0: 0, x1: 64, y1: 64 };
+    const CLIP: PixelRect = PixelRect {
+        x0: 0,
+        y0: 0,
+        x1: 64,
+        y1: 64,
+    };
 
     fn coverage(t: &FixedTriangle, alg: TriangleAlgorithm) -> Vec<(i32, i32)> {
         let mut v = Vec::new();

@@ -51,7 +51,11 @@ pub fn draw(
         // Facing from the clipped polygon, so triangles through the eye plane
         // are judged by their visible part.
         let poly = clip_triangle(c, codes[0] | codes[1] | codes[2]);
-        let pts: Vec<Vec3> = poly.as_slice().iter().map(|v| to_window(v.position)).collect();
+        let pts: Vec<Vec3> = poly
+            .as_slice()
+            .iter()
+            .map(|v| to_window(v.position))
+            .collect();
         if pts.len() < 3 {
             stats.setup.outside += 1;
             continue;

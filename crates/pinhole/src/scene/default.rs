@@ -32,9 +32,9 @@ pub fn scene() -> Scene {
     };
     s.add(
         "floor",
-        ok(plane(8.0, 8.0, 16)),
+        ok(plane(7.0, 7.0, 16)),
         glam::Mat4::IDENTITY,
-        material("floor", Vec3::new(0.55, 0.55, 0.52), 0.15, 12.0),
+        material("floor", Vec3::new(0.42, 0.42, 0.4), 0.1, 8.0),
     );
     s.add(
         "sphere",
@@ -75,8 +75,13 @@ pub fn scene() -> Scene {
             Vec3::new(-0.55, -1.0, -0.5),
             24f32.to_radians(),
             8.0,
-            Vec3::new(0.6, 0.6, 0.7),
+            Vec3::new(0.45, 0.45, 0.55),
         ),
     ];
+    // Frame the shapes; the floor runs out of the picture.
+    s.focus = Some(crate::geometry::Aabb {
+        min: Vec3::new(-1.9, 0.0, -1.9),
+        max: Vec3::new(2.3, 1.6, 1.4),
+    });
     s
 }

@@ -66,7 +66,13 @@ impl Light {
 
     /// A spot light at `position` pointing along `direction`, with a cone
     /// half-angle in radians and a falloff exponent.
-    pub fn spot(position: Vec3, direction: Vec3, cone_angle: f32, falloff: f32, color: Vec3) -> Self {
+    pub fn spot(
+        position: Vec3,
+        direction: Vec3,
+        cone_angle: f32,
+        falloff: f32,
+        color: Vec3,
+    ) -> Self {
         Light {
             kind: LightKind::Spot {
                 position,

@@ -44,6 +44,9 @@ pub struct Scene {
     pub ambient: Vec3,
     /// The colour of pixels nothing covers (linear).
     pub background: Vec3,
+    /// The region automatic framing should fit, when not the whole scene
+    /// (the default scene frames its shapes, not its large floor).
+    pub focus: Option<Aabb>,
 }
 
 impl Default for Scene {
@@ -53,6 +56,7 @@ impl Default for Scene {
             lights: Vec::new(),
             ambient: Vec3::splat(0.1),
             background: Vec3::new(0.02, 0.02, 0.025),
+            focus: None,
         }
     }
 }
@@ -75,6 +79,11 @@ impl Scene {
         })
     }
 
+    /// The region to frame: `focus` if set, else the whole scene.
+    pub fn framing_bounds(&self) -> Aabb {
+        self.focus.unwrap_or_else(|| self.bounds())
+    }
+
     /// The total number of triangles.
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
@@ -88,7 +97,9 @@ impl Scene {
         let up = eye_dir.cross(right);
         let key = center + radius * 3.0 * (eye_dir + up * 0.9 - right * 0.7);
         let fill = center + radius * 3.0 * (eye_dir + right * 1.2 - up * 0.2);
-        self.lights.push(Light::point(key, Vec3::new(0.95, 0.9, 0.8)));
-        self.lights.push(Light::point(fill, Vec3::new(0.25, 0.3, 0.4)));
+        self.lights
+            .push(Light::point(key, Vec3::new(0.95, 0.9, 0.8)));
+        self.lights
+            .push(Light::point(fill, Vec3::new(0.25, 0.3, 0.4)));
     }
 }

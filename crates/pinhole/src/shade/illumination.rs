@@ -205,8 +205,14 @@ mod tests {
         let s = point_at(Vec3::ZERO, Vec3::Y, Vec3::Y);
         let both = illuminate(&m, Vec3::ZERO, &[a, b], &s, |_, _, _| 1.0);
         assert!((both - Vec3::new(0.3, 0.5, 0.0)).abs().max_element() < 1e-6);
-        let first_shadowed = illuminate(&m, Vec3::ZERO, &[a, b], &s, |i, _, _| (i != 0) as u8 as f32);
-        assert!((first_shadowed - Vec3::new(0.0, 0.5, 0.0)).abs().max_element() < 1e-6);
+        let first_shadowed =
+            illuminate(&m, Vec3::ZERO, &[a, b], &s, |i, _, _| (i != 0) as u8 as f32);
+        assert!(
+            (first_shadowed - Vec3::new(0.0, 0.5, 0.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
     }
 
     #[test]
@@ -216,6 +222,9 @@ mod tests {
             ..matte(Vec3::ZERO)
         };
         let s = point_at(Vec3::ZERO, Vec3::Y, Vec3::Y);
-        assert_eq!(illuminate(&m, Vec3::ZERO, &[], &s, |_, _, _| 1.0), Vec3::new(0.2, 0.1, 0.0));
+        assert_eq!(
+            illuminate(&m, Vec3::ZERO, &[], &s, |_, _, _| 1.0),
+            Vec3::new(0.2, 0.1, 0.0)
+        );
     }
 }
