@@ -89,11 +89,21 @@ impl Mesh {
                 self.triangles.len()
             )));
         }
-        if self.normals.len() != n || self.normals.iter().any(|v| !v.is_finite()) {
+        if self.normals.len() != n {
             self.compute_smooth_normals();
+        } else if self.normals.iter().any(|v| v.try_normalize().is_none()) {
+            // A file's zero or NaN normals (tools write them for unused or
+            // degenerate vertices) are replaced by smooth ones; the rest kept.
+            let given = std::mem::take(&mut self.normals);
+            self.compute_smooth_normals();
+            for (smooth, g) in self.normals.iter_mut().zip(given) {
+                if let Some(g) = g.try_normalize() {
+                    *smooth = g;
+                }
+            }
         } else {
             for v in &mut self.normals {
-                *v = v.try_normalize().unwrap_or(Vec3::Z);
+                *v = v.normalize();
             }
         }
         Ok(())

@@ -10,9 +10,9 @@
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
-use super::rasterize::{rasterize_tile, RasterStats, TileBuffer};
+use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
 use super::setup::{
-    setup, transform_vertices, Chunk, Corners, SetupStats, SetupTriangle, WindowMap, TILE_ROWS,
+    setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS,
 };
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
@@ -249,64 +249,87 @@ impl Shader<'_> {
         let y0 = tile * TILE_ROWS as usize;
         let mut shaded = 0;
         let view_row = self.view.view_from_world.row(2);
-        for (i, (c, d)) in color.iter_mut().zip(depth.iter_mut()).enumerate() {
-            let Some(id) = buf.id[i] else {
-                *c = self.draw.background;
-                *d = f32::INFINITY;
-                continue;
-            };
-            shaded += 1;
-            let chunk = &self.chunks[(id >> 16) as usize];
-            let t = &chunk.triangles[(id & 0xffff) as usize];
-            let (x, y) = (i % width, y0 + i / width);
-            let b = self.source_bary(chunk, t, x, y);
-            let tri = self.draw.triangles[t.source as usize];
-            let [p0, p1, p2] = tri.map(|v| self.draw.positions[v as usize]);
-            let p = p0 * b.x + p1 * b.y + p2 * b.z;
-            // View depth: the distance from the eye plane along the view axis.
-            *d = -view_row.dot(p.extend(1.0));
-            *c = self.shade(t, tri, b, p, [p0, p1, p2]);
+        let rows = color.len() / width;
+        // Neighbouring pixels mostly show the same triangle: its interpolation
+        // set-up is made once and reused while the id repeats.
+        let mut cached: Option<(FragmentId, Interpolant)> = None;
+        for r in 0..rows {
+            let span = r * width..(r + 1) * width;
+            let (ids, colors, depths) = (&buf.id[span.clone()], &mut color[span.clone()], &mut depth[span]);
+            for x in 0..width {
+                let Some(id) = fragment(ids[x]) else {
+                    colors[x] = self.draw.background;
+                    depths[x] = f32::INFINITY;
+                    continue;
+                };
+                shaded += 1;
+                let it = match &cached {
+                    Some((cid, it)) if *cid == id => it,
+                    _ => &cached.insert((id, self.interpolant(id))).1,
+                };
+                let b = it.at(x, y0 + r);
+                let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
+                // View depth: the distance from the eye plane along the view axis.
+                depths[x] = -view_row.dot(p.extend(1.0));
+                colors[x] = self.shade(it, b, p);
+            }
         }
         shaded
     }
 
-    /// Perspective-correct barycentric weights of pixel (x, y)'s centre with
-    /// respect to the source triangle's vertices.
-    #[inline]
-    fn source_bary(&self, chunk: &Chunk, t: &SetupTriangle, x: usize, y: usize) -> Vec3 {
+    /// The per-triangle part of fragment shading for setup triangle `id`.
+    fn interpolant(&self, id: FragmentId) -> Interpolant {
+        let chunk = &self.chunks[(id >> 16) as usize];
+        let t = &chunk.triangles[(id & 0xffff) as usize];
         let f = &t.fixed;
         let s = 1.0 / SUBPIXEL_ONE as f32;
-        // Work relative to corner 0 to keep precision at large coordinates.
+        // Screen barycentrics of corners 1 and 2 as planes over the window,
+        // relative to corner 0 to keep precision at large coordinates:
+        // b1 = c11·dx + c12·dy, b2 = c21·dx + c22·dy, b0 = 1 − b1 − b2.
         let (x1, y1) = ((f.x[1] - f.x[0]) as f32 * s, (f.y[1] - f.y[0]) as f32 * s);
         let (x2, y2) = ((f.x[2] - f.x[0]) as f32 * s, (f.y[2] - f.y[0]) as f32 * s);
-        let px = x as f32 + 0.5 - f.x[0] as f32 * s;
-        let py = y as f32 + 0.5 - f.y[0] as f32 * s;
-        let area = x1 * y2 - x2 * y1;
-        let b1 = (px * y2 - x2 * py) / area;
-        let b2 = (x1 * py - px * y1) / area;
-        let b0 = 1.0 - b1 - b2;
-        // Screen-space weights are linear in 1/w: divide by w, renormalise.
-        let q = Vec3::new(b0 * t.inv_w[0], b1 * t.inv_w[1], b2 * t.inv_w[2]);
-        let q = q / q.element_sum();
-        match t.corners {
-            Corners::Identity => q,
-            Corners::Swapped => Vec3::new(q.x, q.z, q.y),
+        let inv_area = 1.0 / (x1 * y2 - x2 * y1);
+        let (c11, c12) = (y2 * inv_area, -x2 * inv_area);
+        let (c21, c22) = (-y1 * inv_area, x1 * inv_area);
+        // Divided by w they stay linear in the window (perspective-correct
+        // interpolation): q_i = b_i / w_i; the weights are q / Σq.
+        let w = t.inv_w;
+        let k = Vec3::new(w[0], 0.0, 0.0);
+        let dx = Vec3::new(-w[0] * (c11 + c21), w[1] * c11, w[2] * c21);
+        let dy = Vec3::new(-w[0] * (c12 + c22), w[1] * c12, w[2] * c22);
+        // Map corner weights to source-vertex weights. Each column of the
+        // map sums to one, so Σq is unchanged.
+        let m = match t.corners {
+            Corners::Identity => glam::Mat3::IDENTITY,
+            Corners::Swapped => glam::Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::Y),
             Corners::Clipped(k) => {
-                let m = &chunk.clipped_bary[k as usize];
-                m[0] * q.x + m[1] * q.y + m[2] * q.z
+                let c = &chunk.clipped_bary[k as usize];
+                glam::Mat3::from_cols(c[0], c[1], c[2])
             }
+        };
+        let tri = self.draw.triangles[t.source as usize];
+        Interpolant {
+            origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
+            k: m * k,
+            dx: m * dx,
+            dy: m * dy,
+            tri,
+            p: tri.map(|v| self.draw.positions[v as usize]),
+            material: self.draw.triangle_material[t.source as usize],
+            back_facing: t.back_facing,
+            flat: std::cell::OnceCell::new(),
         }
     }
 
     #[inline]
-    fn shade(&self, t: &SetupTriangle, tri: [u32; 3], b: Vec3, p: Vec3, ps: [Vec3; 3]) -> Vec3 {
+    fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3) -> Vec3 {
         let draw = self.draw;
-        let material = &draw.materials[draw.triangle_material[t.source as usize] as usize];
+        let material = &draw.materials[it.material as usize];
         let normal = || {
-            let n = tri.map(|v| draw.normals[v as usize]);
+            let n = it.tri.map(|v| draw.normals[v as usize]);
             let n = (n[0] * b.x + n[1] * b.y + n[2] * b.z).normalize_or(Vec3::Z);
             // A back face seen with culling off is lit from its own side.
-            if t.back_facing {
+            if it.back_facing {
                 -n
             } else {
                 n
@@ -322,13 +345,15 @@ impl Shader<'_> {
                 illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
             }
             ShadingMode::Gouraud => {
-                let c = tri.map(|v| self.vertex_color[v as usize]);
+                let c = it.tri.map(|v| self.vertex_color[v as usize]);
                 c[0] * b.x + c[1] * b.y + c[2] * b.z
             }
-            ShadingMode::Flat => {
+            ShadingMode::Flat => *it.flat.get_or_init(|| {
+                // Once per triangle: at the centroid, with the face normal.
+                let ps = it.p;
                 let centroid = (ps[0] + ps[1] + ps[2]) / 3.0;
                 let mut n = (ps[1] - ps[0]).cross(ps[2] - ps[0]).normalize_or(Vec3::Z);
-                if t.back_facing {
+                if it.back_facing {
                     n = -n;
                 }
                 let s = SurfacePoint {
@@ -337,7 +362,7 @@ impl Shader<'_> {
                     to_eye: to_eye(self.view, centroid),
                 };
                 illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
-            }
+            }),
             ShadingMode::Unlit => material.diffuse,
             ShadingMode::Normals => {
                 // Stored so that the written sRGB byte is n·0.5+0.5 exactly.
@@ -346,5 +371,35 @@ impl Shader<'_> {
             // Filled in by `depth_to_grey` once the depth range is known.
             ShadingMode::Depth => Vec3::ZERO,
         }
+    }
+}
+
+/// What shading needs of one setup triangle, made once per run of pixels.
+struct Interpolant {
+    /// Corner 0 in window pixels.
+    origin: (f32, f32),
+    /// Source-vertex weights before the divide, as planes over the window:
+    /// `q = k + dx·(x − x0) + dy·(y − y0)`; the weights are `q / Σq`.
+    k: Vec3,
+    dx: Vec3,
+    dy: Vec3,
+    /// The source triangle's vertex indices and world positions.
+    tri: [u32; 3],
+    p: [Vec3; 3],
+    material: u32,
+    back_facing: bool,
+    /// Flat shading's colour, computed on first use.
+    flat: std::cell::OnceCell<Vec3>,
+}
+
+impl Interpolant {
+    /// Perspective-correct weights of the source vertices at the centre of
+    /// pixel (x, y).
+    #[inline]
+    fn at(&self, x: usize, y: usize) -> Vec3 {
+        let px = x as f32 + 0.5 - self.origin.0;
+        let py = y as f32 + 0.5 - self.origin.1;
+        let q = self.k + self.dx * px + self.dy * py;
+        q / q.element_sum()
     }
 }

@@ -13,13 +13,24 @@ use super::triangle::{halfspace, scanline, PixelRect, TriangleAlgorithm};
 /// the chunk in the low 16.
 pub type FragmentId = u32;
 
+/// The packed id of "no fragment" in a [`TileBuffer`]; chunk 0xffff never
+/// exists (the chunk count is limited far below it by `MAX_TRIANGLES`).
+const NO_FRAGMENT: u32 = u32::MAX;
+
+/// Unpacks a visibility-buffer entry.
+#[inline]
+pub fn fragment(packed: u32) -> Option<FragmentId> {
+    (packed != NO_FRAGMENT).then_some(packed)
+}
+
 /// A tile's visibility buffer.
 #[derive(Clone, Debug, Default)]
 pub struct TileBuffer {
     /// Window depth of the nearest fragment, +inf where none.
     pub depth: Vec<f32>,
-    /// The nearest fragment's setup triangle, `None` where none.
-    pub id: Vec<Option<FragmentId>>,
+    /// The nearest fragment's setup triangle, packed: read it with
+    /// [`fragment`] (4 bytes a pixel instead of an `Option`'s 8).
+    pub id: Vec<u32>,
 }
 
 /// Counters of the back end.
@@ -63,7 +74,7 @@ pub fn rasterize_tile(
     buf.depth.clear();
     buf.depth.resize(n, f32::INFINITY);
     buf.id.clear();
-    buf.id.resize(n, None);
+    buf.id.resize(n, NO_FRAGMENT);
     let mut stats = RasterStats::default();
     if rect.y0 >= rect.y1 {
         return stats;
@@ -81,7 +92,7 @@ pub fn rasterize_tile(
                 let i = (y - y0) as usize * width + x as usize;
                 if z < depth[i] {
                     depth[i] = z;
-                    ids[i] = Some(id);
+                    ids[i] = id;
                     stats.depth_passed += 1;
                 }
             };

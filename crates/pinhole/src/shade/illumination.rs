@@ -74,6 +74,18 @@ pub fn attenuation(a: [f32; 3], distance: f32) -> f32 {
     }
 }
 
+/// `x^n` for the Phong exponent: whole exponents (the common case, and
+/// every MTL `Ns` written as an integer) by repeated squaring, which is
+/// several times cheaper than `powf` and as accurate; others by `powf`.
+#[inline]
+pub fn phong_power(x: f32, n: f32) -> f32 {
+    if n == n.trunc() && n <= 4096.0 {
+        x.powi(n as i32)
+    } else {
+        x.powf(n)
+    }
+}
+
 /// One light's diffuse plus specular term at the point, attenuated and spot
 /// limited, without the shadow factor. Returns also the unit direction to the
 /// light and its distance, which a shadow test needs.
@@ -90,7 +102,7 @@ pub fn light_contribution(light: &Light, m: &Material, s: &SurfacePoint) -> (Vec
     let r = 2.0 * n_dot_l * s.normal - l;
     let r_dot_v = r.dot(s.to_eye);
     let specular = if r_dot_v > 0.0 && m.shininess > 0.0 {
-        m.specular * r_dot_v.powf(m.shininess)
+        m.specular * phong_power(r_dot_v, m.shininess)
     } else {
         Vec3::ZERO
     };

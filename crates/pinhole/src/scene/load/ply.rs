@@ -153,8 +153,6 @@ pub fn load(path: &Path) -> Result<Model> {
         let t = Vec2::new(v.uv[0] as f32, v.uv[1] as f32);
         let bad = if !p.is_finite() {
             Some(("position", p.to_array().to_vec()))
-        } else if has_normals && !n.is_finite() {
-            Some(("normal", n.to_array().to_vec()))
         } else if has_uvs && !t.is_finite() {
             Some(("texture coordinate", t.to_array().to_vec()))
         } else {
