@@ -112,3 +112,152 @@ fn bad_inputs_fail_cleanly() {
         assert_fails(&a, &needles, &out);
     }
 }
+
+/// Reads a PNG written by the binary.
+fn png(path: &Path) -> image::RgbImage {
+    image::open(path).expect("a readable PNG").to_rgb8()
+}
+
+/// Renders with extra flags into `dir/name.png`, asserting success.
+fn render_ok(dir: &Path, name: &str, flags: &[&str]) -> image::RgbImage {
+    let out = dir.join(format!("{name}.png"));
+    let mut a = vec!["render", "--size", "96x64", "-o", out.to_str().unwrap()];
+    a.extend_from_slice(flags);
+    let o = run(&a);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{flags:?}: {err}");
+    // The one-line summary names the size and the triangle count.
+    assert!(err.contains("96x64") && err.contains("triangles"), "{flags:?}: {err}");
+    let img = png(&out);
+    assert_eq!(img.dimensions(), (96, 64));
+    img
+}
+
+/// Pixels that differ from the top-left (background) pixel.
+fn covered(img: &image::RgbImage) -> usize {
+    let bg = *img.get_pixel(0, 0);
+    img.pixels().filter(|p| **p != bg).count()
+}
+
+#[test]
+fn every_render_flag_works() {
+    let d = scratch("flags");
+    let base = render_ok(&d, "base", &[]);
+    let n = covered(&base);
+    assert!(n > 96 * 64 / 4, "the built-in scene fills the frame: {n}");
+
+    // Threads: identical bytes.
+    assert_eq!(render_ok(&d, "t1", &["--threads", "1"]), base);
+    assert_eq!(render_ok(&d, "t2", &["--threads", "2"]), base);
+    // The scanline twin gives the same image.
+    assert_eq!(render_ok(&d, "scan", &["--triangle-algorithm", "scanline"]), base);
+    assert_eq!(render_ok(&d, "half", &["--triangle-algorithm", "halfspace"]), base);
+
+    // Every shading mode renders and differs from the others.
+    let modes = ["flat", "gouraud", "phong", "unlit", "normals", "depth"];
+    let imgs: Vec<_> = modes.iter().map(|m| render_ok(&d, m, &["--shading", m])).collect();
+    for i in 0..modes.len() {
+        for j in i + 1..modes.len() {
+            assert_ne!(imgs[i], imgs[j], "{} == {}", modes[i], modes[j]);
+        }
+    }
+    assert_eq!(imgs[2], base, "phong is the default");
+
+    // Projections: all render something, all differ.
+    let projs = ["perspective", "orthographic", "cavalier", "cabinet", "isometric"];
+    let pimgs: Vec<_> = projs.iter().map(|p| render_ok(&d, p, &["--projection", p])).collect();
+    for (p, img) in projs.iter().zip(&pimgs) {
+        assert!(covered(img) > 500, "{p}");
+    }
+    for i in 0..projs.len() {
+        for j in i + 1..projs.len() {
+            assert_ne!(pimgs[i], pimgs[j], "{} == {}", projs[i], projs[j]);
+        }
+    }
+
+    // Culling: front culling shows the insides, none draws both.
+    let front = render_ok(&d, "front", &["--cull", "front"]);
+    assert_ne!(front, base);
+    let none = render_ok(&d, "none", &["--cull", "none"]);
+    assert!(covered(&none) >= covered(&base));
+    assert_eq!(render_ok(&d, "back", &["--cull", "back"]), base);
+
+    // Wireframe: fewer pixels than the filled image, one per line algorithm;
+    // integer incremental and midpoint draw the same pixels.
+    let wire: Vec<_> = ["dda", "integer", "midpoint"]
+        .iter()
+        .map(|a| render_ok(&d, &format!("wire-{a}"), &["--wireframe", "--line-algorithm", a]))
+        .collect();
+    for w in &wire {
+        let c = covered(w);
+        assert!(c > 200 && c < n, "wireframe covers {c} of {n}");
+    }
+    assert_eq!(wire[1], wire[2]);
+
+    // Camera flags: an explicit camera changes the view; fov and planes apply.
+    let cam = ["--eye", "4,3,6", "--target", "0,0.5,0", "--up", "0,1,0"];
+    let explicit = render_ok(&d, "cam", &cam);
+    assert_ne!(explicit, base);
+    let mut narrow = cam.to_vec();
+    narrow.extend(["--fov", "20"]);
+    assert!(covered(&render_ok(&d, "narrow", &narrow)) > covered(&explicit));
+    let mut planes = cam.to_vec();
+    planes.extend(["--near", "6.5", "--far", "9"]);
+    let cut = render_ok(&d, "planes", &planes);
+    assert!(covered(&cut) < covered(&explicit), "near/far clip the scene");
+
+    // Depth output: float32 H×W, +inf for background, positive elsewhere.
+    let depth = d.join("depth.npy");
+    render_ok(&d, "with-depth", &["--depth-out", depth.to_str().unwrap()]);
+    let bytes = std::fs::read(&depth).unwrap();
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
+    assert!(header.contains("'<f4'") && header.contains("(64, 96)"), "{header}");
+    let values: Vec<f32> = bytes[10 + hlen..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(values.len(), 96 * 64);
+    let finite = values.iter().filter(|v| v.is_finite()).count();
+    assert!(values.iter().all(|v| *v > 0.0));
+    assert!(finite > 96 * 64 / 4 && finite < 96 * 64, "{finite}");
+}
+
+#[test]
+fn models_of_each_format_render() {
+    let d = scratch("formats");
+    // A tetrahedron, counter-clockwise from outside, in each format.
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let v = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let faces = [[0usize, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+    let mut stl = String::from("solid t\n");
+    for f in faces {
+        stl.push_str("facet normal 0 0 0\nouter loop\n");
+        for i in f {
+            stl.push_str(&format!("vertex {} {} {}\n", v[i][0], v[i][1], v[i][2]));
+        }
+        stl.push_str("endloop\nendfacet\n");
+    }
+    stl.push_str("endsolid t\n");
+    let mut images = Vec::new();
+    for (name, text) in [("t.obj", obj.to_string()), ("t.ply", ply.to_string()), ("t.stl", stl)] {
+        let path = write(&d, name, text.as_bytes());
+        let img = render_ok(&d, name, &[&path, "--shading", "unlit"]);
+        assert!(covered(&img) > 400, "{name}");
+        images.push(img);
+    }
+    // Same geometry, same camera, same unlit colour: the same coverage.
+    assert_eq!(images[0], images[1]);
+    assert_eq!(images[0], images[2]);
+}
+
+#[test]
+fn bench_rejects_bad_workloads() {
+    let d = scratch("bench");
+    let bad = write(&d, "bad.workload.json", b"{ \"mesh\": 3 ");
+    let o = run(&["bench", "raster", "--workload", &bad]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("bad.workload.json") && !err.contains("panicked"), "{err}");
+}

@@ -1,0 +1,64 @@
+//! Golden images: the built-in scene rendered by the binary at 160x90 in
+//! each shading mode and a few projections, compared with committed PNGs.
+//!
+//! A pixel is bad when a channel differs by more than 2 codes; a golden
+//! fails when more than 0.2 % of its pixels are bad (the threshold is a
+//! count, as Embree's `--compare-threshold`). Regenerate with
+//! `PINHOLE_BLESS=1 cargo test --test golden`, then look at every image
+//! before committing it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+const CASES: [(&str, &[&str]); 9] = [
+    ("default.raster.phong", &["--shading", "phong"]),
+    ("default.raster.gouraud", &["--shading", "gouraud"]),
+    ("default.raster.flat", &["--shading", "flat"]),
+    ("default.raster.unlit", &["--shading", "unlit"]),
+    ("default.raster.normals", &["--shading", "normals"]),
+    ("default.raster.depth", &["--shading", "depth"]),
+    ("default.raster.wireframe", &["--wireframe"]),
+    ("default.raster.cabinet", &["--projection", "cabinet"]),
+    ("default.raster.isometric", &["--projection", "isometric"]),
+];
+
+fn golden_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+#[test]
+fn golden_images() {
+    let bless = std::env::var_os("PINHOLE_BLESS").is_some();
+    let tmp = std::env::temp_dir().join(format!("pinhole-golden-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut failures = Vec::new();
+    for (name, flags) in CASES {
+        let out = tmp.join(format!("{name}.png"));
+        let status = Command::new(env!("CARGO_BIN_EXE_pinhole"))
+            .args(["render", "--size", "160x90", "-o", out.to_str().unwrap()])
+            .args(flags)
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{name}: {}", String::from_utf8_lossy(&status.stderr));
+        let golden = golden_dir().join(format!("{name}.png"));
+        if bless {
+            std::fs::copy(&out, &golden).unwrap();
+            continue;
+        }
+        let want = image::open(&golden)
+            .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
+            .to_rgb8();
+        let got = image::open(&out).unwrap().to_rgb8();
+        assert_eq!(want.dimensions(), got.dimensions(), "{name}");
+        let bad = want
+            .pixels()
+            .zip(got.pixels())
+            .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
+            .count();
+        let limit = (want.width() * want.height()) as usize / 500;
+        if bad > limit {
+            failures.push(format!("{name}: {bad} pixels differ (limit {limit}); see {}", out.display()));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
