@@ -132,7 +132,10 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
         )));
     }
     let settings = RasterSettings {
-        shading: std::env::var("PINHOLE_BENCH_SHADING").ok().and_then(|s| s.parse().ok()).unwrap_or(ShadingMode::Phong),
+        shading: std::env::var("PINHOLE_BENCH_SHADING")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(ShadingMode::Phong),
         cull,
         ..RasterSettings::default()
     };

@@ -178,7 +178,9 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
         .map(|c| -view.view_from_world().transform_point3(c).z);
     let (dmin, dmax) = depths
         .iter()
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        });
     let margin = 0.01 * (dmax - dmin).max(radius);
     let far = args.far.unwrap_or(dmax + margin);
     let near = args.near.unwrap_or(if kind == ProjectionKind::Perspective {

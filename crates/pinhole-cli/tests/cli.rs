@@ -127,7 +127,10 @@ fn render_ok(dir: &Path, name: &str, flags: &[&str]) -> image::RgbImage {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{flags:?}: {err}");
     // The one-line summary names the size and the triangle count.
-    assert!(err.contains("96x64") && err.contains("triangles"), "{flags:?}: {err}");
+    assert!(
+        err.contains("96x64") && err.contains("triangles"),
+        "{flags:?}: {err}"
+    );
     let img = png(&out);
     assert_eq!(img.dimensions(), (96, 64));
     img
@@ -150,12 +153,21 @@ fn every_render_flag_works() {
     assert_eq!(render_ok(&d, "t1", &["--threads", "1"]), base);
     assert_eq!(render_ok(&d, "t2", &["--threads", "2"]), base);
     // The scanline twin gives the same image.
-    assert_eq!(render_ok(&d, "scan", &["--triangle-algorithm", "scanline"]), base);
-    assert_eq!(render_ok(&d, "half", &["--triangle-algorithm", "halfspace"]), base);
+    assert_eq!(
+        render_ok(&d, "scan", &["--triangle-algorithm", "scanline"]),
+        base
+    );
+    assert_eq!(
+        render_ok(&d, "half", &["--triangle-algorithm", "halfspace"]),
+        base
+    );
 
     // Every shading mode renders and differs from the others.
     let modes = ["flat", "gouraud", "phong", "unlit", "normals", "depth"];
-    let imgs: Vec<_> = modes.iter().map(|m| render_ok(&d, m, &["--shading", m])).collect();
+    let imgs: Vec<_> = modes
+        .iter()
+        .map(|m| render_ok(&d, m, &["--shading", m]))
+        .collect();
     for i in 0..modes.len() {
         for j in i + 1..modes.len() {
             assert_ne!(imgs[i], imgs[j], "{} == {}", modes[i], modes[j]);
@@ -164,8 +176,17 @@ fn every_render_flag_works() {
     assert_eq!(imgs[2], base, "phong is the default");
 
     // Projections: all render something, all differ.
-    let projs = ["perspective", "orthographic", "cavalier", "cabinet", "isometric"];
-    let pimgs: Vec<_> = projs.iter().map(|p| render_ok(&d, p, &["--projection", p])).collect();
+    let projs = [
+        "perspective",
+        "orthographic",
+        "cavalier",
+        "cabinet",
+        "isometric",
+    ];
+    let pimgs: Vec<_> = projs
+        .iter()
+        .map(|p| render_ok(&d, p, &["--projection", p]))
+        .collect();
     for (p, img) in projs.iter().zip(&pimgs) {
         assert!(covered(img) > 500, "{p}");
     }
@@ -186,7 +207,13 @@ fn every_render_flag_works() {
     // integer incremental and midpoint draw the same pixels.
     let wire: Vec<_> = ["dda", "integer", "midpoint"]
         .iter()
-        .map(|a| render_ok(&d, &format!("wire-{a}"), &["--wireframe", "--line-algorithm", a]))
+        .map(|a| {
+            render_ok(
+                &d,
+                &format!("wire-{a}"),
+                &["--wireframe", "--line-algorithm", a],
+            )
+        })
         .collect();
     for w in &wire {
         let c = covered(w);
@@ -204,7 +231,10 @@ fn every_render_flag_works() {
     let mut planes = cam.to_vec();
     planes.extend(["--near", "6.5", "--far", "9"]);
     let cut = render_ok(&d, "planes", &planes);
-    assert!(covered(&cut) < covered(&explicit), "near/far clip the scene");
+    assert!(
+        covered(&cut) < covered(&explicit),
+        "near/far clip the scene"
+    );
 
     // Depth output: float32 H×W, +inf for background, positive elsewhere.
     let depth = d.join("depth.npy");
@@ -212,7 +242,10 @@ fn every_render_flag_works() {
     let bytes = std::fs::read(&depth).unwrap();
     let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
-    assert!(header.contains("'<f4'") && header.contains("(64, 96)"), "{header}");
+    assert!(
+        header.contains("'<f4'") && header.contains("(64, 96)"),
+        "{header}"
+    );
     let values: Vec<f32> = bytes[10 + hlen..]
         .chunks_exact(4)
         .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
@@ -229,7 +262,12 @@ fn models_of_each_format_render() {
     // A tetrahedron, counter-clockwise from outside, in each format.
     let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
     let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-    let v = [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let v = [
+        [0.0f32, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
     let faces = [[0usize, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
     let mut stl = String::from("solid t\n");
     for f in faces {
@@ -241,7 +279,11 @@ fn models_of_each_format_render() {
     }
     stl.push_str("endsolid t\n");
     let mut images = Vec::new();
-    for (name, text) in [("t.obj", obj.to_string()), ("t.ply", ply.to_string()), ("t.stl", stl)] {
+    for (name, text) in [
+        ("t.obj", obj.to_string()),
+        ("t.ply", ply.to_string()),
+        ("t.stl", stl),
+    ] {
         let path = write(&d, name, text.as_bytes());
         let img = render_ok(&d, name, &[&path, "--shading", "unlit"]);
         assert!(covered(&img) > 400, "{name}");
@@ -259,5 +301,8 @@ fn bench_rejects_bad_workloads() {
     let o = run(&["bench", "raster", "--workload", &bad]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
-    assert!(err.contains("bad.workload.json") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("bad.workload.json") && !err.contains("panicked"),
+        "{err}"
+    );
 }

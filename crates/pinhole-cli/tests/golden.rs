@@ -39,7 +39,11 @@ fn golden_images() {
             .args(flags)
             .output()
             .unwrap();
-        assert!(status.status.success(), "{name}: {}", String::from_utf8_lossy(&status.stderr));
+        assert!(
+            status.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&status.stderr)
+        );
         let golden = golden_dir().join(format!("{name}.png"));
         if bless {
             std::fs::copy(&out, &golden).unwrap();
@@ -57,7 +61,10 @@ fn golden_images() {
             .count();
         let limit = (want.width() * want.height()) as usize / 500;
         if bad > limit {
-            failures.push(format!("{name}: {bad} pixels differ (limit {limit}); see {}", out.display()));
+            failures.push(format!(
+                "{name}: {bad} pixels differ (limit {limit}); see {}",
+                out.display()
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");

@@ -21,10 +21,18 @@ fn frame(c: &mut Criterion) {
             Mat4::IDENTITY,
             Material::default(),
         );
-        scene.lights.push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
+        scene
+            .lights
+            .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
         let draw = DrawList::from_scene(&scene);
         let camera = Camera::frame_sphere(
-            Vec3::ZERO, 1.0, Vec3::Z, Vec3::Y, ProjectionKind::Perspective, 0.7, 16.0 / 9.0,
+            Vec3::ZERO,
+            1.0,
+            Vec3::Z,
+            Vec3::Y,
+            ProjectionKind::Perspective,
+            0.7,
+            16.0 / 9.0,
         )
         .unwrap();
         let view = RasterView::from_camera(&camera);
@@ -33,7 +41,10 @@ fn frame(c: &mut Criterion) {
         let tris = draw.triangles.len() as u64;
         group.throughput(Throughput::Elements(tris));
         for alg in [TriangleAlgorithm::Halfspace, TriangleAlgorithm::Scanline] {
-            let settings = RasterSettings { triangle_algorithm: alg, ..Default::default() };
+            let settings = RasterSettings {
+                triangle_algorithm: alg,
+                ..Default::default()
+            };
             group.bench_with_input(BenchmarkId::new(alg.to_string(), tris), &tris, |b, _| {
                 b.iter(|| r.render(&draw, &view, &settings, &mut fb, None))
             });
@@ -48,7 +59,12 @@ fn scan_convert(c: &mut Criterion) {
         .map(|i| {
             let a0 = i as f32 / 64.0 * std::f32::consts::TAU;
             let a1 = (i + 1) as f32 / 64.0 * std::f32::consts::TAU;
-            let p = |a: f32| ((128.0 + 120.0 * a.cos()) * 256.0, (128.0 + 120.0 * a.sin()) * 256.0);
+            let p = |a: f32| {
+                (
+                    (128.0 + 120.0 * a.cos()) * 256.0,
+                    (128.0 + 120.0 * a.sin()) * 256.0,
+                )
+            };
             let (c, p0, p1) = ((128.0 * 256.0, 128.0 * 256.0), p(a0), p(a1));
             FixedTriangle {
                 x: [c.0 as i32, p0.0 as i32, p1.0 as i32],
@@ -57,7 +73,12 @@ fn scan_convert(c: &mut Criterion) {
             }
         })
         .collect();
-    let clip = PixelRect { x0: 0, y0: 0, x1: 256, y1: 256 };
+    let clip = PixelRect {
+        x0: 0,
+        y0: 0,
+        x1: 256,
+        y1: 256,
+    };
     let mut group = c.benchmark_group("scan_convert_disc_r120");
     group.bench_function("halfspace", |b| {
         b.iter(|| {

@@ -52,7 +52,7 @@ impl SrgbEncoder {
     /// Encodes one linear channel value (clamped to [0, 1], NaN as 0).
     #[inline]
     pub fn encode(&self, c: f32) -> u8 {
-        if !(c >= 0.002) {
+        if c.is_nan() || c < 0.002 {
             // The linear segment (and NaN), where the table would be too coarse.
             return (linear_to_srgb(c.max(0.0)) * 255.0 + 0.5) as u8;
         }

@@ -11,9 +11,7 @@ use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
-use super::setup::{
-    setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS,
-};
+use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::color::srgb_to_linear;
@@ -255,7 +253,11 @@ impl Shader<'_> {
         let mut cached: Option<(FragmentId, Interpolant)> = None;
         for r in 0..rows {
             let span = r * width..(r + 1) * width;
-            let (ids, colors, depths) = (&buf.id[span.clone()], &mut color[span.clone()], &mut depth[span]);
+            let (ids, colors, depths) = (
+                &buf.id[span.clone()],
+                &mut color[span.clone()],
+                &mut depth[span],
+            );
             for x in 0..width {
                 let Some(id) = fragment(ids[x]) else {
                     colors[x] = self.draw.background;
