@@ -17,5 +17,6 @@ pub mod output;
 pub mod raster;
 pub mod scene;
 pub mod shade;
+pub mod trace;
 
 pub use error::{Error, Result};
