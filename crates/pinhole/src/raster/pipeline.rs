@@ -16,6 +16,7 @@ use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::color::srgb_to_linear;
 use crate::scene::DrawList;
+use crate::shade::lanes::{illuminate8, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// What the pipeline needs to know of the camera.
@@ -251,13 +252,10 @@ impl Shader<'_> {
         // Neighbouring pixels mostly show the same triangle: its interpolation
         // set-up is made once and reused while the id repeats.
         let mut cached: Option<(FragmentId, Interpolant)> = None;
+        let mut batch = PhongBatch::default();
         for r in 0..rows {
             let span = r * width..(r + 1) * width;
-            let (ids, colors, depths) = (
-                &buf.id[span.clone()],
-                &mut color[span.clone()],
-                &mut depth[span],
-            );
+            let (ids, colors, depths) = (&buf.id[span.clone()], &mut color[span.clone()], &mut depth[span]);
             for x in 0..width {
                 let Some(id) = fragment(ids[x]) else {
                     colors[x] = self.draw.background;
@@ -269,14 +267,91 @@ impl Shader<'_> {
                     Some((cid, it)) if *cid == id => it,
                     _ => &cached.insert((id, self.interpolant(id))).1,
                 };
+                if self.mode == ShadingMode::Phong {
+                    // Phong shading goes eight pixels at a time, the
+                    // divide and the interpolation included.
+                    batch.push(x, it.weights(x, y0 + r), it);
+                    if batch.len == 8 {
+                        self.flush(&mut batch, colors, depths);
+                    }
+                    continue;
+                }
                 let b = it.at(x, y0 + r);
                 let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
                 // View depth: the distance from the eye plane along the view axis.
                 depths[x] = -view_row.dot(p.extend(1.0));
                 colors[x] = self.shade(it, b, p);
             }
+            self.flush(&mut batch, colors, depths);
         }
         shaded
+    }
+
+    /// The interpolated normal before normalisation, facing the viewer's
+    /// side of the triangle: a back face seen with culling off is lit from
+    /// its own side.
+    #[inline]
+    fn raw_normal_at(&self, it: &Interpolant, b: Vec3) -> Vec3 {
+        it.n[0] * b.x + it.n[1] * b.y + it.n[2] * b.z
+    }
+
+    /// The interpolated unit normal (+z where it vanishes).
+    #[inline]
+    fn normal_at(&self, it: &Interpolant, b: Vec3) -> Vec3 {
+        self.raw_normal_at(it, b).normalize_or(Vec3::Z)
+    }
+
+    /// Shades the batch's pixels with the eight-lane twin of the
+    /// illumination equation and writes colour and view depth to the row;
+    /// unused lanes repeat lane 0 and are not written.
+    fn flush(&self, batch: &mut PhongBatch, colors: &mut [Vec3], depths: &mut [f32]) {
+        let n = batch.len;
+        if n == 0 {
+            return;
+        }
+        for i in n..8 {
+            batch.q[i] = batch.q[0];
+            batch.p[i] = batch.p[0];
+            batch.n[i] = batch.n[0];
+            batch.material[i] = batch.material[0];
+        }
+        let draw = self.draw;
+        // Perspective-correct weights b = q / Σq, then world position and
+        // normal from the source vertices.
+        let q = V3x8::from_lanes(&batch.q);
+        let inv = wide::f32x8::ONE / (q.x + q.y + q.z);
+        let b = q.scale(inv);
+        let corner = |k: usize, of: &[[Vec3; 3]; 8]| V3x8::from_lanes(&std::array::from_fn(|i| of[i][k]));
+        let p = corner(0, &batch.p)
+            .scale(b.x)
+            .add(corner(1, &batch.p).scale(b.y))
+            .add(corner(2, &batch.p).scale(b.z));
+        let raw_n = corner(0, &batch.n)
+            .scale(b.x)
+            .add(corner(1, &batch.n).scale(b.y))
+            .add(corner(2, &batch.n).scale(b.z));
+        let (nrm, len) = raw_n.normalize_with_length();
+        // As the scalar path: a vanishing normal becomes +z.
+        let nrm = V3x8::select(len.simd_gt(wide::f32x8::ZERO), nrm, V3x8::splat(Vec3::Z));
+        let row = self.view.view_from_world.row(2);
+        let depth = -(V3x8::splat(row.truncate()).dot(p) + wide::f32x8::splat(row.w));
+        let v = if self.view.perspective {
+            V3x8::splat(self.view.eye).sub(p).normalize_with_length().0
+        } else {
+            V3x8::splat(self.view.backward)
+        };
+        let m = if batch.material.iter().all(|&k| k == batch.material[0]) {
+            Materials8::splat(&draw.materials[batch.material[0] as usize])
+        } else {
+            Materials8::gather(batch.material.map(|k| &draw.materials[k as usize]))
+        };
+        let c = illuminate8(&m, draw.ambient, &draw.lights, p, nrm, v);
+        let d = depth.to_array();
+        for i in 0..n {
+            colors[batch.x[i]] = c.lane(i);
+            depths[batch.x[i]] = d[i];
+        }
+        batch.len = 0;
     }
 
     /// The per-triangle part of fragment shading for setup triangle `id`.
@@ -317,6 +392,10 @@ impl Shader<'_> {
             dy: m * dy,
             tri,
             p: tri.map(|v| self.draw.positions[v as usize]),
+            n: {
+                let s = if t.back_facing { -1.0 } else { 1.0 };
+                tri.map(|v| self.draw.normals[v as usize] * s)
+            },
             material: self.draw.triangle_material[t.source as usize],
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
@@ -327,16 +406,7 @@ impl Shader<'_> {
     fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3) -> Vec3 {
         let draw = self.draw;
         let material = &draw.materials[it.material as usize];
-        let normal = || {
-            let n = it.tri.map(|v| draw.normals[v as usize]);
-            let n = (n[0] * b.x + n[1] * b.y + n[2] * b.z).normalize_or(Vec3::Z);
-            // A back face seen with culling off is lit from its own side.
-            if it.back_facing {
-                -n
-            } else {
-                n
-            }
-        };
+        let normal = || self.normal_at(it, b);
         match self.mode {
             ShadingMode::Phong => {
                 let s = SurfacePoint {
@@ -376,6 +446,31 @@ impl Shader<'_> {
     }
 }
 
+/// Up to eight visible pixels of a row waiting for Phong shading: their
+/// weights before the divide and their source triangles' corners.
+#[derive(Default)]
+struct PhongBatch {
+    len: usize,
+    x: [usize; 8],
+    q: [Vec3; 8],
+    p: [[Vec3; 3]; 8],
+    n: [[Vec3; 3]; 8],
+    material: [u32; 8],
+}
+
+impl PhongBatch {
+    #[inline]
+    fn push(&mut self, x: usize, q: Vec3, it: &Interpolant) {
+        let i = self.len;
+        self.x[i] = x;
+        self.q[i] = q;
+        self.p[i] = it.p;
+        self.n[i] = it.n;
+        self.material[i] = it.material;
+        self.len += 1;
+    }
+}
+
 /// What shading needs of one setup triangle, made once per run of pixels.
 struct Interpolant {
     /// Corner 0 in window pixels.
@@ -385,9 +480,11 @@ struct Interpolant {
     k: Vec3,
     dx: Vec3,
     dy: Vec3,
-    /// The source triangle's vertex indices and world positions.
+    /// The source triangle's vertex indices, world positions and normals
+    /// (the normals turned to the viewer's side for a back face).
     tri: [u32; 3],
     p: [Vec3; 3],
+    n: [Vec3; 3],
     material: u32,
     back_facing: bool,
     /// Flat shading's colour, computed on first use.
@@ -399,9 +496,15 @@ impl Interpolant {
     /// pixel (x, y).
     #[inline]
     fn at(&self, x: usize, y: usize) -> Vec3 {
+        let q = self.weights(x, y);
+        q / q.element_sum()
+    }
+
+    /// The weights before the divide, `q` (their sum is the divisor).
+    #[inline]
+    fn weights(&self, x: usize, y: usize) -> Vec3 {
         let px = x as f32 + 0.5 - self.origin.0;
         let py = y as f32 + 0.5 - self.origin.1;
-        let q = self.k + self.dx * px + self.dy * py;
-        q / q.element_sum()
+        self.k + self.dx * px + self.dy * py
     }
 }

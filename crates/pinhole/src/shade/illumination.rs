@@ -79,7 +79,9 @@ pub fn attenuation(a: [f32; 3], distance: f32) -> f32 {
 /// several times cheaper than `powf` and as accurate; others by `powf`.
 #[inline]
 pub fn phong_power(x: f32, n: f32) -> f32 {
-    if n == n.trunc() && n <= 4096.0 {
+    // (`n as i32` saturates, and the range check keeps it exact; `trunc`
+    // would be a library call without SSE4.1.)
+    if (0.0..=4096.0).contains(&n) && n == (n as i32) as f32 {
         x.powi(n as i32)
     } else {
         x.powf(n)

@@ -4,6 +4,7 @@
 //! Consumed by the rasterizer's fragment stage (and the ray tracer to come).
 
 pub mod illumination;
+pub mod lanes;
 
 pub use illumination::{illuminate, light_contribution, SurfacePoint};
 
