@@ -27,6 +27,10 @@ pub enum BenchCommand {
         /// Frames to time (after two warm-up frames).
         #[arg(long, default_value_t = 20)]
         frames: usize,
+        /// Render at this size instead of the workload's (same vertical
+        /// field of view), to measure how time grows with pixels.
+        #[arg(long, value_parser = crate::render::parse_size)]
+        size: Option<(u32, u32)>,
     },
 }
 
@@ -82,12 +86,17 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
         workload,
         threads,
         frames,
+        size,
     } = cmd;
     if *frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
     crate::set_threads(*threads)?;
-    let w = read_workload(workload)?;
+    let mut w = read_workload(workload)?;
+    if let Some((width, height)) = *size {
+        pinhole::raster::framebuffer::check_size(width, height)?;
+        (w.width, w.height) = (width, height);
+    }
     let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
     let albedo = Vec3::from(w.material.albedo);
     // The workload's colour = ambient·albedo + max(N·L, 0)·albedo +
@@ -145,7 +154,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
     let mut times = Vec::with_capacity(*frames);
     for i in 0..frames + 2 {
         let t = Instant::now();
-        rasterizer.render(&draw, &view, &settings, &mut fb, None);
+        rasterizer.render(&draw, &view, &settings, &mut fb, None)?;
         if i >= 2 {
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
@@ -165,6 +174,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
         "work": "raster",
         "mesh": name,
         "triangles": draw.triangles.len(),
+        "size": format!("{}x{}", w.width, w.height),
         "threads": rayon::current_num_threads(),
         "frame_ms": {
             "median": round3(median),

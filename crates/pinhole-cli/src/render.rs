@@ -101,7 +101,7 @@ impl From<Projection> for ProjectionKind {
     }
 }
 
-fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
+pub(crate) fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     Ok((
@@ -228,6 +228,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         triangle_algorithm: args.triangle_algorithm,
         wireframe: args.wireframe,
         line_algorithm: args.line_algorithm,
+        viewport: None,
     };
     let mut fb = FrameBuffer::new(width, height)?;
     let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
@@ -255,6 +256,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         Some(&progress),
     );
     bar.finish_and_clear();
+    let stats = stats?;
     let render_time = render_start.elapsed();
     pinhole::output::write_png(&fb, &args.output)?;
     if let Some(depth) = &args.depth_out {

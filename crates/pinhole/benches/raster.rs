@@ -46,7 +46,7 @@ fn frame(c: &mut Criterion) {
                 ..Default::default()
             };
             group.bench_with_input(BenchmarkId::new(alg.to_string(), tris), &tris, |b, _| {
-                b.iter(|| r.render(&draw, &view, &settings, &mut fb, None))
+                b.iter(|| r.render(&draw, &view, &settings, &mut fb, None).unwrap())
             });
         }
     }

@@ -50,13 +50,15 @@ fn scene_of(mesh: Mesh) -> Scene {
 fn render(scene: &Scene, camera: &Camera, w: u32, h: u32, settings: RasterSettings) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);
     let mut fb = FrameBuffer::new(w, h).unwrap();
-    Rasterizer::new().render(
-        &draw,
-        &RasterView::from_camera(camera),
-        &settings,
-        &mut fb,
-        None,
-    );
+    Rasterizer::new()
+        .render(
+            &draw,
+            &RasterView::from_camera(camera),
+            &settings,
+            &mut fb,
+            None,
+        )
+        .unwrap();
     fb
 }
 
@@ -255,4 +257,90 @@ fn parallel_projections_render_the_floor() {
         let n = fb.depth.iter().filter(|d| d.is_finite()).count();
         assert!(n > 300, "{kind:?}: {n} pixels");
     }
+}
+
+/// The pipeline's window mapping is the camera module's viewport transform:
+/// a triangle drawn into a sub-viewport lands where `window_from_ndc` puts
+/// its vertices, and nothing is drawn outside the viewport.
+#[test]
+fn the_viewport_places_the_image() {
+    use pinhole::camera::Viewport;
+    let mut m = Mesh {
+        positions: vec![
+            Vec3::new(-0.8, -0.8, 0.0),
+            Vec3::new(0.8, -0.8, 0.0),
+            Vec3::new(0.0, 0.8, 0.0),
+        ],
+        triangles: vec![[0, 1, 2]],
+        ..Mesh::default()
+    };
+    m.validate("tri").unwrap();
+    let scene = scene_of(m);
+    let camera = Camera::from_parts(
+        Vec3::new(0.0, 0.0, 3.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        0.9,
+        1.0,
+        0.5,
+        10.0,
+    )
+    .unwrap();
+    let vp = Viewport::new(40.0, 10.0, 64.0, 64.0).unwrap();
+    let fb = render(
+        &scene,
+        &camera,
+        128,
+        96,
+        RasterSettings {
+            viewport: Some(vp),
+            ..Default::default()
+        },
+    );
+    let to_window = |p: Vec3| {
+        let ndc = camera.clip_from_world().project_point3(p);
+        vp.window_from_ndc().transform_point3(ndc)
+    };
+    let covered = |x: u32, y: u32| fb.depth[(y * 128 + x) as usize].is_finite();
+    // Every covered pixel is inside the viewport and inside the projected triangle's box.
+    let corners = [
+        Vec3::new(-0.8, -0.8, 0.0),
+        Vec3::new(0.8, -0.8, 0.0),
+        Vec3::new(0.0, 0.8, 0.0),
+    ]
+    .map(to_window);
+    let (lo, hi) = (
+        corners.iter().fold(Vec3::INFINITY, |a, c| a.min(*c)),
+        corners.iter().fold(Vec3::NEG_INFINITY, |a, c| a.max(*c)),
+    );
+    let mut n = 0;
+    for y in 0..96 {
+        for x in 0..128 {
+            if covered(x, y) {
+                n += 1;
+                let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
+                assert!(
+                    (40.0..104.0).contains(&cx) && (10.0..74.0).contains(&cy),
+                    "({x},{y}) outside the viewport"
+                );
+                assert!(
+                    cx >= lo.x && cx <= hi.x && cy >= lo.y && cy <= hi.y,
+                    "({x},{y}) outside the triangle's box"
+                );
+            }
+        }
+    }
+    // The centroid's pixel is covered; the area matches the projected triangle's.
+    let c = to_window(Vec3::new(0.0, -0.8 / 3.0, 0.0));
+    assert!(covered(c.x as u32, c.y as u32));
+    let area = 0.5
+        * ((corners[1] - corners[0])
+            .truncate()
+            .perp_dot((corners[2] - corners[0]).truncate()))
+        .abs();
+    assert!(
+        (n as f32 - area).abs() < 0.1 * area,
+        "{n} pixels for area {area}"
+    );
 }

@@ -7,14 +7,19 @@
 //! then shading of each tile's visible pixels with the one illumination
 //! module (`shade::illumination`).
 
+use std::ops::{Add, Sub};
+
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
+use super::framebuffer::MAX_DIMENSION;
 use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
+use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
+use crate::error::{Error, Result};
 use crate::scene::DrawList;
 use crate::shade::lanes::{illuminate8, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
@@ -61,7 +66,15 @@ pub struct RasterSettings {
     pub wireframe: bool,
     /// Line scan converter for the wireframe.
     pub line_algorithm: LineAlgorithm,
+    /// The viewport (glViewport's x, y, w, h, measured from the top-left
+    /// here); the whole image when `None`. Pixels outside it keep the
+    /// background.
+    pub viewport: Option<Viewport>,
 }
+
+/// How far a viewport may reach outside the image, in pixels: snapped
+/// window coordinates must stay within the rasterizer's fixed-point range.
+pub const VIEWPORT_REACH: f32 = 2.0 * MAX_DIMENSION as f32;
 
 /// Counters of one frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -90,7 +103,8 @@ impl Rasterizer {
 
     /// Renders `draw` as seen by `view` into `fb` (every pixel is written;
     /// no clear is needed). `progress` is called with (tiles done, tiles) as
-    /// tiles finish, from worker threads.
+    /// tiles finish, from worker threads. Errors only for a viewport that is
+    /// not finite, empty, or reaches beyond [`VIEWPORT_REACH`].
     pub fn render(
         &mut self,
         draw: &DrawList,
@@ -98,25 +112,40 @@ impl Rasterizer {
         settings: &RasterSettings,
         fb: &mut FrameBuffer,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
-    ) -> RenderStats {
+    ) -> Result<RenderStats> {
         let (width, height) = (fb.width as usize, fb.height as usize);
         let tiles = height.div_ceil(TILE_ROWS as usize);
+        let vp = settings
+            .viewport
+            .unwrap_or(Viewport::full(fb.width, fb.height));
+        vp.validate()?;
+        let reach = |v: f32| v.abs() <= VIEWPORT_REACH;
+        if !(reach(vp.x) && reach(vp.y) && reach(vp.x + vp.width) && reach(vp.y + vp.height)) {
+            return Err(Error::Limits(format!(
+                "viewport ({}, {}, {}, {}) reaches beyond ±{VIEWPORT_REACH} pixels",
+                vp.x, vp.y, vp.width, vp.height
+            )));
+        }
+        // The pixels whose centres lie inside the viewport, within the image.
+        let edge = |v: f32, max: usize| ((v - 0.5).ceil().max(0.0) as i32).min(max as i32);
         let map = WindowMap {
-            x: 0.0,
-            y: 0.0,
-            width: width as f32,
-            height: height as f32,
+            x: vp.x,
+            y: vp.y,
+            width: vp.width,
+            height: vp.height,
             clip: PixelRect {
-                x0: 0,
-                y0: 0,
-                x1: width as i32,
-                y1: height as i32,
+                x0: edge(vp.x, width),
+                y0: edge(vp.y, height),
+                x1: edge(vp.x + vp.width, width),
+                y1: edge(vp.y + vp.height, height),
             },
             tiles,
         };
         transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
         if settings.wireframe {
-            return super::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
+            return Ok(super::wireframe::draw(
+                draw, view, settings, &self.clip, &map, fb,
+            ));
         }
         let setup_stats = setup(
             &draw.triangles,
@@ -167,11 +196,11 @@ impl Rasterizer {
         if settings.shading == ShadingMode::Depth {
             depth_to_grey(fb);
         }
-        RenderStats {
+        Ok(RenderStats {
             setup: setup_stats,
             raster,
             shaded,
-        }
+        })
     }
 
     /// Gouraud shading's per-vertex pass: the illumination equation at every
@@ -255,7 +284,11 @@ impl Shader<'_> {
         let mut batch = PhongBatch::default();
         for r in 0..rows {
             let span = r * width..(r + 1) * width;
-            let (ids, colors, depths) = (&buf.id[span.clone()], &mut color[span.clone()], &mut depth[span]);
+            let (ids, colors, depths) = (
+                &buf.id[span.clone()],
+                &mut color[span.clone()],
+                &mut depth[span],
+            );
             for x in 0..width {
                 let Some(id) = fragment(ids[x]) else {
                     colors[x] = self.draw.background;
@@ -321,7 +354,8 @@ impl Shader<'_> {
         let q = V3x8::from_lanes(&batch.q);
         let inv = wide::f32x8::ONE / (q.x + q.y + q.z);
         let b = q.scale(inv);
-        let corner = |k: usize, of: &[[Vec3; 3]; 8]| V3x8::from_lanes(&std::array::from_fn(|i| of[i][k]));
+        let corner =
+            |k: usize, of: &[[Vec3; 3]; 8]| V3x8::from_lanes(&std::array::from_fn(|i| of[i][k]));
         let p = corner(0, &batch.p)
             .scale(b.x)
             .add(corner(1, &batch.p).scale(b.y))

@@ -27,7 +27,7 @@ pub fn draw(
     fb: &mut FrameBuffer,
 ) -> RenderStats {
     fb.clear(draw.background);
-    let (w, h) = (fb.width as i32, fb.height as i32);
+    let w = fb.width as i32;
     // Window depth per pixel for the test; view depth goes to `fb.depth`.
     let mut zbuf = vec![f32::INFINITY; fb.depth.len()];
     let view_row = view.view_from_world.row(2);
@@ -97,7 +97,8 @@ pub fn draw(
                 // (perspective-correct: linear in 1/w).
                 let s = k / steps;
                 k += 1.0;
-                if x < 0 || y < 0 || x >= w || y >= h {
+                let c = map.clip;
+                if x < c.x0 || y < c.y0 || x >= c.x1 || y >= c.y1 {
                     return;
                 }
                 let u = s / b.w / ((1.0 - s) / a.w + s / b.w);

@@ -8,6 +8,8 @@
 //! scalar equation to float rounding (a few ulps), not bit for bit.
 
 use glam::Vec3;
+use std::ops::{Add, Mul, Sub};
+
 use wide::f32x8;
 
 use super::illumination::phong_power;
@@ -48,7 +50,11 @@ impl V3x8 {
     /// Lane `i` as a vector.
     #[inline]
     pub fn lane(&self, i: usize) -> Vec3 {
-        Vec3::new(self.x.as_array()[i], self.y.as_array()[i], self.z.as_array()[i])
+        Vec3::new(
+            self.x.as_array()[i],
+            self.y.as_array()[i],
+            self.z.as_array()[i],
+        )
     }
 
     /// Lane-wise dot product.
@@ -64,36 +70,6 @@ impl V3x8 {
             x: self.x * s,
             y: self.y * s,
             z: self.z * s,
-        }
-    }
-
-    /// Lane-wise sum.
-    #[inline]
-    pub fn add(self, o: V3x8) -> V3x8 {
-        V3x8 {
-            x: self.x + o.x,
-            y: self.y + o.y,
-            z: self.z + o.z,
-        }
-    }
-
-    /// Lane-wise difference.
-    #[inline]
-    pub fn sub(self, o: V3x8) -> V3x8 {
-        V3x8 {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
-        }
-    }
-
-    /// Lane-wise product of components.
-    #[inline]
-    pub fn mul(self, o: V3x8) -> V3x8 {
-        V3x8 {
-            x: self.x * o.x,
-            y: self.y * o.y,
-            z: self.z * o.z,
         }
     }
 
@@ -115,6 +91,25 @@ impl V3x8 {
         }
     }
 }
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl std::ops::$tr for V3x8 {
+            type Output = V3x8;
+            #[inline]
+            fn $f(self, o: V3x8) -> V3x8 {
+                V3x8 {
+                    x: self.x $op o.x,
+                    y: self.y $op o.y,
+                    z: self.z $op o.z,
+                }
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
 
 /// The material coefficients of eight lanes.
 #[derive(Clone, Copy, Debug)]
@@ -183,7 +178,14 @@ fn power8(x: f32x8, n: &[f32; 8]) -> f32x8 {
 /// The total illumination equation at eight surface points (positions `p`,
 /// unit normals `n`, unit vectors to the eye `v`), without shadows.
 #[inline]
-pub fn illuminate8(m: &Materials8, ambient: Vec3, lights: &[Light], p: V3x8, n: V3x8, v: V3x8) -> V3x8 {
+pub fn illuminate8(
+    m: &Materials8,
+    ambient: Vec3,
+    lights: &[Light],
+    p: V3x8,
+    n: V3x8,
+    v: V3x8,
+) -> V3x8 {
     let zero = f32x8::ZERO;
     let mut c = V3x8::splat(ambient).mul(m.ambient).add(m.emissive);
     for light in lights {
@@ -222,8 +224,8 @@ pub fn illuminate8(m: &Materials8, ambient: Vec3, lights: &[Light], p: V3x8, n: 
         let r_dot_v = r.dot(v);
         let shiny = r_dot_v.simd_gt(zero);
         let pw = power8(r_dot_v.max(zero), &m.shininess);
-        let no_spec = f32x8::new(m.shininess.map(|s| if s > 0.0 { 0.0 } else { 1.0 }))
-            .simd_gt(zero);
+        let no_spec =
+            f32x8::new(m.shininess.map(|s| if s > 0.0 { 0.0 } else { 1.0 })).simd_gt(zero);
         let specular = m.specular.scale((shiny & !no_spec).select(pw, zero));
         // f_att = min(1, 1 / (a1 + a2 d + a3 d²)), 1 at infinite distance.
         let [a1, a2, a3] = light.attenuation.map(f32x8::splat);
