@@ -7,6 +7,7 @@
 //! Whitted renderer.
 
 pub mod accel;
+pub mod camera;
 pub mod intersect;
 pub mod ray;
 
