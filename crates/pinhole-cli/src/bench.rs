@@ -107,8 +107,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
         diffuse: albedo,
         specular: Vec3::splat(w.material.specular),
         shininess: w.material.shininess,
-        emissive: Vec3::ZERO,
-        opacity: 1.0,
+        ..Material::default()
     };
     let mut scene = Scene {
         ambient: Vec3::ONE,

@@ -25,6 +25,11 @@ pub struct Material {
     pub emissive: Vec3,
     /// Opacity `d` from MTL, `1 − k_t` of the notes' transparency; 1 is opaque.
     pub opacity: f32,
+    /// `k_r`: how much of a mirror-reflected ray's colour is added (the
+    /// ray tracer's reflection rays; MTL has no standard key for it).
+    pub reflectivity: Vec3,
+    /// Index of refraction for the ray tracer's refracted rays (MTL `Ni`).
+    pub ior: f32,
 }
 
 impl Default for Material {
@@ -46,7 +51,14 @@ impl Material {
             shininess: 32.0,
             emissive: Vec3::ZERO,
             opacity: 1.0,
+            reflectivity: Vec3::ZERO,
+            ior: 1.0,
         }
+    }
+
+    /// The notes' transmission coefficient `k_t = 1 − opacity`.
+    pub fn transmission(&self) -> f32 {
+        1.0 - self.opacity
     }
 
     /// Returns the material with a new name.

@@ -406,8 +406,8 @@ impl MaterialLibs {
 }
 
 /// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke` (r g b, or one
-/// grey value), `Ns`, `d` and `Tr`; other statements (textures, `illum`,
-/// `Ni`, …) are skipped. Errors name the line.
+/// grey value), `Ns`, `Ni` (index of refraction), `d` and `Tr`; other
+/// statements (textures, `illum`, …) are skipped. Errors name the line.
 pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
     struct Partial {
         m: Material,
@@ -442,7 +442,7 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
             });
             continue;
         }
-        let known = matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "d" | "Tr");
+        let known = matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d" | "Tr");
         if !known {
             continue;
         }
@@ -471,6 +471,13 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
             "Ns" => {
                 let v = number(&args).map_err(|m| at(format!("Ns: {m}")))?;
                 cur.m.shininess = v.max(0.0);
+            }
+            "Ni" => {
+                let v = number(&args).map_err(|m| at(format!("Ni: {m}")))?;
+                if v <= 0.0 {
+                    return Err(at(format!("Ni: index of refraction {v} must be positive")));
+                }
+                cur.m.ior = v;
             }
             "d" => {
                 // `d -halo 0.5` (orientation-dependent dissolve) keeps the value.
