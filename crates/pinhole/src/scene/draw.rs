@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 
-use glam::{Mat3, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use super::{Light, Material, Scene};
 
@@ -95,9 +95,73 @@ impl DrawList {
                 d.triangle_object.push(oi as u32);
             }
         }
+        d.tessellate_analytic(scene);
         if d.materials.is_empty() {
             d.materials.push(Material::default());
         }
         d
+    }
+
+    /// Appends a triangle mesh standing in for each sphere and plane (the
+    /// rasterizer has only triangles). Spheres: 96 × 48 quads. Planes: a
+    /// square of side 2000 × the scene's radius (at least 2000 units),
+    /// centred under the scene, far larger than any framing's far plane.
+    fn tessellate_analytic(&mut self, scene: &Scene) {
+        use crate::geometry::procedural::{plane, uv_sphere};
+        let (center, radius) = scene.bounds().bounding_sphere();
+        let (center, radius) = if radius.is_finite() {
+            (center, radius)
+        } else {
+            (Vec3::ZERO, 1.0)
+        };
+        let add = |d: &mut DrawList,
+                   mesh: crate::geometry::Mesh,
+                   m: Mat4,
+                   mat: &Material,
+                   object: u32| {
+            let base = d.positions.len() as u32;
+            let mi = d.materials.len() as u32;
+            d.materials.push(mat.clone());
+            let nm = Mat3::from_mat4(m).inverse().transpose();
+            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                d.positions.push(m.transform_point3(*p));
+                d.normals.push((nm * *n).try_normalize().unwrap_or(Vec3::Z));
+                d.vertex_material.push(mi);
+            }
+            d.uvs.extend(mesh.uvs.iter().copied());
+            d.uvs.resize(d.positions.len(), Vec2::ZERO);
+            for t in &mesh.triangles {
+                d.triangles.push(t.map(|v| base + v));
+                d.triangle_material.push(mi);
+                d.triangle_object.push(object);
+            }
+        };
+        let mut object = scene.objects.len() as u32;
+        for s in &scene.spheres {
+            if let Ok(mesh) = uv_sphere(s.radius, 96, 48) {
+                add(
+                    self,
+                    mesh,
+                    Mat4::from_translation(s.center),
+                    &s.material,
+                    object,
+                );
+            }
+            object += 1;
+        }
+        let side = (2000.0 * radius).max(2000.0);
+        for p in &scene.planes {
+            let Some(n) = p.normal.try_normalize() else {
+                continue;
+            };
+            // The plane's point nearest the scene's centre, and a frame on it.
+            let origin = center - n * (center - p.point).dot(n);
+            let rotation = glam::Quat::from_rotation_arc(Vec3::Y, n);
+            if let Ok(mesh) = plane(side, side, 8) {
+                let m = Mat4::from_rotation_translation(rotation, origin);
+                add(self, mesh, m, &p.material, object);
+            }
+            object += 1;
+        }
     }
 }

@@ -33,11 +33,51 @@ pub struct Object {
     pub materials: Vec<Material>,
 }
 
+/// An analytic sphere: the ray tracer intersects it exactly; the
+/// rasterizer draws a fine tessellation of it.
+#[derive(Clone, Debug)]
+pub struct Sphere {
+    /// A name for messages.
+    pub name: String,
+    /// World centre.
+    pub center: Vec3,
+    /// Radius (positive).
+    pub radius: f32,
+    /// Its material.
+    pub material: Material,
+}
+
+/// An infinite plane through `point` facing `normal`: the ray tracer
+/// intersects it by the notes' formula; the rasterizer draws a square large
+/// enough to reach past the far plane of any camera framing the scene.
+#[derive(Clone, Debug)]
+pub struct Plane {
+    /// A name for messages.
+    pub name: String,
+    /// A point on the plane.
+    pub point: Vec3,
+    /// The unit normal of the front side.
+    pub normal: Vec3,
+    /// Its material.
+    pub material: Material,
+}
+
+impl Plane {
+    /// The plane's coefficients `(a, b, c, d)` with `a x + b y + c z + d = 0`.
+    pub fn coefficients(&self) -> glam::Vec4 {
+        self.normal.extend(-self.normal.dot(self.point))
+    }
+}
+
 /// Everything a renderer draws.
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// The objects.
     pub objects: Vec<Object>,
+    /// Analytic spheres.
+    pub spheres: Vec<Sphere>,
+    /// Infinite planes.
+    pub planes: Vec<Plane>,
     /// The light sources.
     pub lights: Vec<Light>,
     /// `I_a`, the ambient light intensity per channel.
@@ -53,6 +93,8 @@ impl Default for Scene {
     fn default() -> Self {
         Scene {
             objects: Vec::new(),
+            spheres: Vec::new(),
+            planes: Vec::new(),
             lights: Vec::new(),
             ambient: Vec3::splat(0.1),
             background: Vec3::new(0.02, 0.02, 0.025),
@@ -72,10 +114,17 @@ impl Scene {
         });
     }
 
-    /// The world-space box around every object.
+    /// The world-space box around every object and sphere (infinite
+    /// planes have none).
     pub fn bounds(&self) -> Aabb {
-        self.objects.iter().fold(Aabb::EMPTY, |b, o| {
+        let meshes = self.objects.iter().fold(Aabb::EMPTY, |b, o| {
             b.union(&o.mesh.bounds().transformed(&o.world_from_object))
+        });
+        self.spheres.iter().fold(meshes, |b, s| {
+            b.union(&Aabb {
+                min: s.center - Vec3::splat(s.radius),
+                max: s.center + Vec3::splat(s.radius),
+            })
         })
     }
 
@@ -84,9 +133,31 @@ impl Scene {
         self.focus.unwrap_or_else(|| self.bounds())
     }
 
-    /// The total number of triangles.
+    /// The total number of mesh triangles (analytic primitives not counted).
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    /// Checks the analytic primitives: finite, positive radii, non-zero
+    /// normals.
+    pub fn validate(&self) -> crate::Result<()> {
+        for s in &self.spheres {
+            if !(s.center.is_finite() && s.radius.is_finite() && s.radius > 0.0) {
+                return Err(crate::Error::invalid(format!(
+                    "sphere '{}': centre {} and radius {} must be finite, the radius positive",
+                    s.name, s.center, s.radius
+                )));
+            }
+        }
+        for p in &self.planes {
+            if !(p.point.is_finite() && p.normal.is_finite() && p.normal.length() > 0.0) {
+                return Err(crate::Error::invalid(format!(
+                    "plane '{}': point {} and normal {} must be finite, the normal non-zero",
+                    p.name, p.point, p.normal
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// Two lights that show a model well from a camera looking from
