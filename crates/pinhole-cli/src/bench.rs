@@ -32,28 +32,70 @@ pub enum BenchCommand {
         #[arg(long, value_parser = crate::render::parse_size)]
         size: Option<(u32, u32)>,
     },
+    /// The Embree workload: build the acceleration structure over the mesh,
+    /// then find the closest hit (distance and triangle) of every ray.
+    Trace {
+        /// A NAME.workload.json written by shared/peers/workload.py.
+        #[arg(long)]
+        workload: PathBuf,
+        /// coherent (one ray per pixel centre from the eye) or incoherent
+        /// (the workload's random rays).
+        #[arg(long, default_value = "coherent")]
+        rays: RaySet,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Acceleration structure.
+        #[arg(long, default_value = "bvh")]
+        accel: pinhole::trace::whitted::AccelKind,
+        /// Passes over all rays to time (after one warm-up pass).
+        #[arg(long, default_value_t = 5)]
+        passes: usize,
+    },
+}
+
+/// The two ray sets of the peers' workload.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RaySet {
+    /// One ray per pixel centre from the eye, row 0 at the top.
+    Coherent,
+    /// The workload's random rays (origins and directions in .npy files).
+    Incoherent,
 }
 
 #[derive(Deserialize)]
-struct Workload {
-    mesh: PathBuf,
-    triangles: usize,
-    width: u32,
-    height: u32,
-    camera: WorkCamera,
+pub(crate) struct Workload {
+    pub(crate) mesh: PathBuf,
+    pub(crate) triangles: usize,
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) camera: WorkCamera,
     light: WorkLight,
     material: WorkMaterial,
     cull: String,
+    pub(crate) rays: Option<WorkRays>,
 }
 
 #[derive(Deserialize)]
-struct WorkCamera {
-    eye: [f32; 3],
-    target: [f32; 3],
-    up: [f32; 3],
-    fovy_deg: f32,
-    near: f32,
-    far: f32,
+pub(crate) struct WorkRays {
+    pub(crate) incoherent: WorkRayFiles,
+}
+
+#[derive(Deserialize)]
+pub(crate) struct WorkRayFiles {
+    pub(crate) origins: PathBuf,
+    pub(crate) directions: PathBuf,
+    pub(crate) count: usize,
+}
+
+#[derive(Deserialize)]
+pub(crate) struct WorkCamera {
+    pub(crate) eye: [f32; 3],
+    pub(crate) target: [f32; 3],
+    pub(crate) up: [f32; 3],
+    pub(crate) fovy_deg: f32,
+    pub(crate) near: f32,
+    pub(crate) far: f32,
 }
 
 #[derive(Deserialize)]
@@ -69,7 +111,7 @@ struct WorkMaterial {
     shininess: f32,
 }
 
-fn read_workload(path: &Path) -> Result<Workload> {
+pub(crate) fn read_workload(path: &Path) -> Result<Workload> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -82,12 +124,25 @@ fn read_workload(path: &Path) -> Result<Workload> {
 }
 
 pub fn run(cmd: &BenchCommand) -> Result<()> {
-    let BenchCommand::Raster {
-        workload,
-        threads,
-        frames,
-        size,
-    } = cmd;
+    match cmd {
+        BenchCommand::Raster {
+            workload,
+            threads,
+            frames,
+            size,
+        } => raster(workload, *threads, *frames, *size),
+        BenchCommand::Trace {
+            workload,
+            rays,
+            threads,
+            accel,
+            passes,
+        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes),
+    }
+}
+
+fn raster(workload: &Path, threads: Option<usize>, frames: usize, size: Option<(u32, u32)>) -> Result<()> {
+    let (threads, frames, size) = (&threads, &frames, &size);
     if *frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
@@ -186,6 +241,6 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
     Ok(())
 }
 
-fn round3(x: f64) -> f64 {
+pub(crate) fn round3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }

@@ -14,6 +14,7 @@ use pinhole::raster::{
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
+use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
 use pinhole::{Error, Result};
 
 /// Where the camera looks from when none is given: in front, a little to
@@ -72,6 +73,37 @@ pub struct RenderArgs {
     /// Also write the view depth as float32 HxW .npy (+inf for background).
     #[arg(long)]
     pub depth_out: Option<PathBuf>,
+    /// Renderer: raster (the pipeline) or trace (the Whitted ray tracer).
+    #[arg(long, value_enum, default_value_t = Renderer::Raster)]
+    pub renderer: Renderer,
+    /// Ray tracer: acceleration structure (none, grid, hgrid, octree, kdtree, bvh).
+    #[arg(long, default_value = "bvh")]
+    pub accel: AccelKind,
+    /// Ray tracer: recursion depth (1 is ray casting).
+    #[arg(long, default_value_t = 5)]
+    pub max_depth: u32,
+    /// Ray tracer: samples per pixel (stratified, deterministic).
+    #[arg(long, default_value_t = 1)]
+    pub samples: u32,
+    /// Ray tracer: lens radius of a thin-lens camera (0 = pinhole).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub aperture: f32,
+    /// Ray tracer: distance of the sharp plane (default: the surface at the
+    /// image centre).
+    #[arg(long, allow_hyphen_values = true)]
+    pub focus_distance: Option<f32>,
+    /// Print statistics of the render (culling; the ray tracer's structure).
+    #[arg(long)]
+    pub stats: bool,
+}
+
+/// The two renderers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Renderer {
+    /// The rasterization pipeline.
+    Raster,
+    /// The Whitted ray tracer.
+    Trace,
 }
 
 /// The projections of the notes.
@@ -248,26 +280,70 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         bar.set_position((done * 100 / total.max(1)) as u64);
     };
-    let stats = Rasterizer::new().render(
-        &draw,
-        &RasterView::from_camera(&camera),
-        &settings,
-        &mut fb,
-        Some(&progress),
-    );
-    bar.finish_and_clear();
-    let stats = stats?;
+    let drawn = match args.renderer {
+        Renderer::Raster => {
+            let stats = Rasterizer::new().render(
+                &draw,
+                &RasterView::from_camera(&camera),
+                &settings,
+                &mut fb,
+                Some(&progress),
+            );
+            bar.finish_and_clear();
+            let stats = stats?;
+            if args.stats {
+                let s = stats.setup;
+                eprintln!(
+                    "raster: {} triangles: {} outside the view volume, {} culled, {} clipped, {} cover no pixel centre, {} drawn; {} fragments, {} passed the depth test, {} pixels shaded",
+                    s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
+                    stats.raster.fragments, stats.raster.depth_passed, stats.shaded
+                );
+            }
+            format!("{} drawn", stats.setup.binned)
+        }
+        Renderer::Trace => {
+            let ts = TraceSettings {
+                shading: args.shading,
+                max_depth: args.max_depth,
+                samples: args.samples,
+                aperture: args.aperture,
+                focus_distance: args.focus_distance,
+                accel: args.accel,
+            };
+            ts.validate()?;
+            let trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            let tracer = Tracer::new(&trace_scene, &camera, ts)?;
+            let stats = tracer.render(&mut fb, Some(&progress));
+            bar.finish_and_clear();
+            if args.stats {
+                let a = &stats.accel;
+                eprintln!(
+                    "trace: {} built in {:.1} ms, {} nodes/cells, {:.1} MiB; {} primary, {} shadow, {} secondary rays",
+                    a.kind,
+                    a.build.as_secs_f64() * 1e3,
+                    a.nodes,
+                    a.memory as f64 / (1 << 20) as f64,
+                    stats.primary_rays,
+                    stats.shadow_rays,
+                    stats.secondary_rays
+                );
+                if let Some(q) = &a.per_ray {
+                    eprintln!("trace: per ray {:.1} nodes visited, {:.1} primitives tested", q.0, q.1);
+                }
+            }
+            format!("traced with {}", args.accel)
+        }
+    };
     let render_time = render_start.elapsed();
     pinhole::output::write_png(&fb, &args.output)?;
     if let Some(depth) = &args.depth_out {
         pinhole::output::write_depth_npy(&fb, depth)?;
     }
     eprintln!(
-        "{}x{}, {} triangles ({} drawn), render {:.1} ms, total {:.1} ms -> {}",
+        "{}x{}, {} triangles ({drawn}), render {:.1} ms, total {:.1} ms -> {}",
         width,
         height,
         scene.triangle_count(),
-        stats.setup.binned,
         render_time.as_secs_f64() * 1e3,
         start.elapsed().as_secs_f64() * 1e3,
         args.output.display()

@@ -236,7 +236,7 @@ fn to_eye(view: &RasterView, p: Vec3) -> Vec3 {
 
 /// Replaces colours by grey levels of view depth over the visible range:
 /// near white, far black.
-fn depth_to_grey(fb: &mut FrameBuffer) {
+pub fn depth_to_grey(fb: &mut FrameBuffer) {
     let (lo, hi) = fb
         .depth
         .iter()

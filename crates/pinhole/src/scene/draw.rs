@@ -40,6 +40,10 @@ pub struct DrawList {
     pub ambient: Vec3,
     /// Background colour, linear.
     pub background: Vec3,
+    /// Triangles before this index come from meshes; from it on they are
+    /// the rasterizer's stand-ins for analytic spheres and planes, which
+    /// the ray tracer intersects exactly instead.
+    pub mesh_triangles: usize,
 }
 
 impl DrawList {
@@ -95,6 +99,7 @@ impl DrawList {
                 d.triangle_object.push(oi as u32);
             }
         }
+        d.mesh_triangles = d.triangles.len();
         d.tessellate_analytic(scene);
         if d.materials.is_empty() {
             d.materials.push(Material::default());

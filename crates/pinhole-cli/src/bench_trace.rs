@@ -1,0 +1,151 @@
+//! `pinhole bench trace`: the Embree comparison. Loads the workload's mesh,
+//! times the acceleration-structure build, then finds the closest hit of
+//! every ray (distance and triangle id into output arrays, no shading).
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+use pinhole::scene::{DrawList, Material, Scene};
+use pinhole::trace::whitted::{AccelKind, TraceScene};
+use pinhole::trace::Ray;
+use pinhole::{Error, Result};
+use rayon::prelude::*;
+
+use crate::bench::{read_workload, round3, RaySet};
+
+/// Reads a float32 (N, 3) `.npy` array.
+fn read_npy_vec3(path: &Path) -> Result<Vec<Vec3>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |m: &str| Error::parse(path, m.to_string());
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        return Err(bad("not a .npy file"));
+    }
+    let (hlen, start) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        _ if bytes.len() >= 12 => (u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, 12),
+        _ => return Err(bad("truncated header")),
+    };
+    let header = bytes
+        .get(start..start + hlen)
+        .and_then(|h| std::str::from_utf8(h).ok())
+        .ok_or_else(|| bad("truncated header"))?;
+    if !header.contains("'<f4'") || header.contains("'fortran_order': True") {
+        return Err(bad("expected a little-endian float32 C-order array"));
+    }
+    let body = &bytes[start + hlen..];
+    if body.len() % 12 != 0 {
+        return Err(bad("the data is not a whole number of 3-vectors"));
+    }
+    Ok(body
+        .chunks_exact(12)
+        .map(|c| {
+            let f = |i: usize| f32::from_le_bytes(c[i * 4..i * 4 + 4].try_into().unwrap());
+            Vec3::new(f(0), f(1), f(2))
+        })
+        .collect())
+}
+
+/// The peers' coherent rays: one per pixel centre from the eye, row 0 at
+/// the top, direction normalised.
+fn coherent_rays(w: &crate::bench::Workload) -> Result<Vec<Ray>> {
+    let c = &w.camera;
+    let view = pinhole::camera::View::look_at(c.eye.into(), c.target.into(), c.up.into())?;
+    let tan = (c.fovy_deg.to_radians() * 0.5).tan();
+    let aspect = w.width as f32 / w.height as f32;
+    let mut rays = Vec::with_capacity((w.width * w.height) as usize);
+    for y in 0..w.height {
+        for x in 0..w.width {
+            let px = (2.0 * (x as f32 + 0.5) / w.width as f32 - 1.0) * tan * aspect;
+            let py = (1.0 - 2.0 * (y as f32 + 0.5) / w.height as f32) * tan;
+            let d = (view.u * px + view.v * py - view.n).normalize();
+            rays.push(Ray::new(view.eye, d));
+        }
+    }
+    Ok(rays)
+}
+
+pub fn run(workload: &Path, set: RaySet, threads: Option<usize>, kind: AccelKind, passes: usize) -> Result<()> {
+    if passes == 0 {
+        return Err(Error::invalid("--passes must be at least 1"));
+    }
+    crate::set_threads(threads)?;
+    let w = read_workload(workload)?;
+    let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
+    let mut scene = Scene::default();
+    scene.add("workload", mesh, Mat4::IDENTITY, Material::default());
+    let draw = DrawList::from_scene(&scene);
+    let rays = match set {
+        RaySet::Coherent => coherent_rays(&w)?,
+        RaySet::Incoherent => {
+            let files = w
+                .rays
+                .as_ref()
+                .ok_or_else(|| Error::invalid(format!("{}: no incoherent rays in the workload", workload.display())))?;
+            let o = read_npy_vec3(&files.incoherent.origins)?;
+            let d = read_npy_vec3(&files.incoherent.directions)?;
+            if o.len() != d.len() || o.len() != files.incoherent.count {
+                return Err(Error::invalid(format!(
+                    "{}: {} origins, {} directions, {} rays announced",
+                    workload.display(),
+                    o.len(),
+                    d.len(),
+                    files.incoherent.count
+                )));
+            }
+            o.into_iter().zip(d).map(|(o, d)| Ray::new(o, d)).collect()
+        }
+    };
+    // Build: the median of three builds.
+    let mut builds = Vec::new();
+    let mut built = None;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let s = TraceScene::new(&scene, &draw, kind)?;
+        builds.push(t.elapsed().as_secs_f64() * 1e3);
+        built = Some(s);
+    }
+    let ts = built.expect("three builds ran");
+    builds.sort_by(f64::total_cmp);
+    let mut t_out = vec![f32::INFINITY; rays.len()];
+    let mut id_out = vec![-1i32; rays.len()];
+    let mut rates = Vec::new();
+    for pass in 0..passes + 1 {
+        let t = Instant::now();
+        ts.closest_hits(&rays, &mut t_out, &mut id_out);
+        let secs = t.elapsed().as_secs_f64();
+        if pass > 0 {
+            rates.push(rays.len() as f64 / secs / 1e6);
+        }
+    }
+    rates.sort_by(f64::total_cmp);
+    let hits = id_out.par_iter().filter(|&&i| i >= 0).count();
+    let name = w
+        .mesh
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let median = |v: &[f64]| {
+        if v.len() % 2 == 1 {
+            v[v.len() / 2]
+        } else {
+            0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+        }
+    };
+    let line = serde_json::json!({
+        "work": "trace",
+        "mesh": name,
+        "triangles": draw.triangles.len(),
+        "rays": match set { RaySet::Coherent => "coherent", RaySet::Incoherent => "incoherent" },
+        "accel": kind.name(),
+        "threads": rayon::current_num_threads(),
+        "build_ms": {"median": round3(median(&builds)), "min": round3(builds[0]), "max": round3(builds[builds.len() - 1]), "n": builds.len()},
+        "mrays_per_s": {"median": round3(median(&rates)), "min": round3(rates[0]), "max": round3(rates[rates.len() - 1]), "n": rates.len()},
+        "hit_fraction": round3(hits as f64 / rays.len() as f64),
+    });
+    println!("{line}");
+    Ok(())
+}

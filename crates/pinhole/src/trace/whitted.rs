@@ -1,0 +1,587 @@
+//! The Whitted ray tracer (notes: "Shading with Ray Tracing"):
+//!
+//! ```text
+//! colour = ambient
+//! for each light: if a shadow ray reaches it unblocked, add its diffuse
+//!                 and specular terms (the same illumination module as the
+//!                 rasterizer)
+//! recursively add the reflected ray (k_r) and the refracted ray (k_t,
+//! Snell's law, total internal reflection), to a depth limit
+//! ```
+//!
+//! Consumes the scene (through a [`DrawList`] for mesh triangles and the
+//! scene's analytic spheres and planes), a camera and settings; produces a
+//! frame buffer with colour and the same view depth the rasterizer writes.
+//! `max_depth = 1` is ray casting: primary rays and shadow rays only.
+
+use std::fmt;
+use std::str::FromStr;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::accel::{closer, Accel, Primitives};
+use super::camera::CameraRays;
+use super::intersect::{ray_plane, ray_sphere, ray_triangle_watertight, PreparedRay};
+use super::{Hit, Ray};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::geometry::Aabb;
+use crate::raster::FrameBuffer;
+use crate::scene::{DrawList, Material, Plane, Scene, Sphere};
+use crate::shade::{illuminate, ShadingMode, SurfacePoint};
+
+/// Which acceleration structure finds the closest hit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AccelKind {
+    /// Test every primitive (the oracle).
+    None,
+    /// A uniform grid, 3D-DDA traversal.
+    Grid,
+    /// A hierarchical grid (nested grids in crowded cells).
+    Hgrid,
+    /// An octree.
+    Octree,
+    /// A kd-tree built with the surface-area heuristic.
+    Kdtree,
+    /// A bounding volume hierarchy built with a binned SAH.
+    #[default]
+    Bvh,
+}
+
+impl AccelKind {
+    /// Every kind, in the CLI's order.
+    pub const ALL: [AccelKind; 6] = [
+        AccelKind::None,
+        AccelKind::Grid,
+        AccelKind::Hgrid,
+        AccelKind::Octree,
+        AccelKind::Kdtree,
+        AccelKind::Bvh,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            AccelKind::None => "none",
+            AccelKind::Grid => "grid",
+            AccelKind::Hgrid => "hgrid",
+            AccelKind::Octree => "octree",
+            AccelKind::Kdtree => "kdtree",
+            AccelKind::Bvh => "bvh",
+        }
+    }
+}
+
+impl fmt::Display for AccelKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for AccelKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        AccelKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown acceleration structure '{s}' (expected none, grid, hgrid, octree, kdtree or bvh)"))
+    }
+}
+
+/// How to ray trace.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceSettings {
+    /// Shading mode, as the rasterizer's.
+    pub shading: ShadingMode,
+    /// Recursion limit: 1 is ray casting; reflection and refraction rays
+    /// need at least 2. At least 1.
+    pub max_depth: u32,
+    /// Samples per pixel (stratified, deterministic). At least 1; with 1,
+    /// the ray goes through the pixel centre.
+    pub samples: u32,
+    /// Lens radius of a thin-lens camera (0: a pinhole). Not negative.
+    pub aperture: f32,
+    /// Distance of the sharp plane along the view axis; defaults to the
+    /// distance to the camera's target plane when `None`.
+    pub focus_distance: Option<f32>,
+    /// The acceleration structure.
+    pub accel: AccelKind,
+}
+
+impl Default for TraceSettings {
+    fn default() -> Self {
+        TraceSettings {
+            shading: ShadingMode::Phong,
+            max_depth: 5,
+            samples: 1,
+            aperture: 0.0,
+            focus_distance: None,
+            accel: AccelKind::Bvh,
+        }
+    }
+}
+
+impl TraceSettings {
+    /// Rejects impossible settings with a message naming the setting.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_depth == 0 {
+            return Err(Error::invalid("--max-depth must be at least 1 (1 is ray casting)"));
+        }
+        if self.samples == 0 {
+            return Err(Error::invalid("--samples must be at least 1"));
+        }
+        if !(self.aperture >= 0.0 && self.aperture.is_finite()) {
+            return Err(Error::invalid(format!(
+                "--aperture {} must be zero or positive",
+                self.aperture
+            )));
+        }
+        if let Some(f) = self.focus_distance {
+            if !(f > 0.0 && f.is_finite()) {
+                return Err(Error::invalid(format!("--focus-distance {f} must be positive")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The bounded primitives the acceleration structure holds: the draw
+/// list's mesh triangles, then the scene's spheres.
+pub struct ScenePrimitives<'a> {
+    positions: &'a [Vec3],
+    triangles: &'a [[u32; 3]],
+    spheres: &'a [Sphere],
+}
+
+impl ScenePrimitives<'_> {
+    fn triangle(&self, i: usize) -> [Vec3; 3] {
+        self.triangles[i].map(|v| self.positions[v as usize])
+    }
+}
+
+impl Primitives for ScenePrimitives<'_> {
+    fn len(&self) -> usize {
+        self.triangles.len() + self.spheres.len()
+    }
+
+    fn bounds(&self, i: usize) -> Aabb {
+        if i < self.triangles.len() {
+            Aabb::from_points(self.triangle(i).iter())
+        } else {
+            let s = &self.spheres[i - self.triangles.len()];
+            Aabb {
+                min: s.center - Vec3::splat(s.radius),
+                max: s.center + Vec3::splat(s.radius),
+            }
+        }
+    }
+
+    #[inline]
+    fn intersect(&self, i: usize, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
+        if i < self.triangles.len() {
+            let [a, b, c] = self.triangle(i);
+            ray_triangle_watertight(ray, a, b, c, t_min, t_max)
+        } else {
+            let s = &self.spheres[i - self.triangles.len()];
+            ray_sphere(ray, s.center, s.radius, t_min, t_max).map(|t| (t, 0.0, 0.0))
+        }
+    }
+
+    #[inline]
+    fn intersect_ids(&self, ids: &[u32], ray: &PreparedRay, t_min: f32, t_max: f32, best: &mut Option<Hit>) {
+        for &i in ids {
+            let t_max = best.map_or(t_max, |b| b.t);
+            if let Some((t, u, v)) = self.intersect(i as usize, &ray.ray, t_min, t_max) {
+                let h = Hit { t, primitive: i, u, v };
+                if closer(&h, best) {
+                    *best = Some(h);
+                }
+            }
+        }
+    }
+}
+
+/// Build statistics of the acceleration structure.
+#[derive(Clone, Debug, Default)]
+pub struct AccelReport {
+    /// Which structure.
+    pub kind: AccelKind,
+    /// Build time.
+    pub build: Duration,
+    /// Bytes of the structure.
+    pub memory: usize,
+    /// Nodes or cells.
+    pub nodes: usize,
+    /// Mean nodes (or cells) visited and primitives tested per primary
+    /// ray, when measured (`TraceScene::measure_queries`).
+    pub per_ray: Option<(f64, f64)>,
+}
+
+/// What the tracer counted.
+#[derive(Clone, Debug, Default)]
+pub struct TraceStats {
+    /// The acceleration structure.
+    pub accel: AccelReport,
+    /// Rays of each kind.
+    pub primary_rays: u64,
+    /// Shadow rays cast.
+    pub shadow_rays: u64,
+    /// Reflection and refraction rays cast.
+    pub secondary_rays: u64,
+}
+
+/// A scene made ready for ray tracing: primitives and their structure.
+pub struct TraceScene<'a> {
+    draw: &'a DrawList,
+    prims: ScenePrimitives<'a>,
+    planes: &'a [Plane],
+    accel: Box<dyn Accel + 'a>,
+    report: AccelReport,
+}
+
+impl<'a> TraceScene<'a> {
+    /// Builds the acceleration structure of `kind` over the scene.
+    pub fn new(scene: &'a Scene, draw: &'a DrawList, kind: AccelKind) -> Result<TraceScene<'a>> {
+        scene.validate()?;
+        let prims = ScenePrimitives {
+            positions: &draw.positions,
+            triangles: &draw.triangles[..draw.mesh_triangles],
+            spheres: &scene.spheres,
+        };
+        let start = Instant::now();
+        let (accel, memory, nodes) = super::accel::build(kind, &prims)?;
+        let report = AccelReport {
+            kind,
+            build: start.elapsed(),
+            memory,
+            nodes,
+            per_ray: None,
+        };
+        Ok(TraceScene {
+            draw,
+            prims,
+            planes: &scene.planes,
+            accel,
+            report,
+        })
+    }
+
+    /// The build report.
+    pub fn report(&self) -> &AccelReport {
+        &self.report
+    }
+
+    /// The closest hit in `(t_min, t_max]`: the structure's, then the
+    /// planes (indices after the bounded primitives).
+    pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let mut best = self.accel.intersect(&self.prims, ray, t_min, t_max);
+        let first_plane = self.prims.len() as u32;
+        for (k, p) in self.planes.iter().enumerate() {
+            let t_max = best.map_or(t_max, |b| b.t);
+            if let Some(t) = ray_plane(ray, p.coefficients(), t_min, t_max) {
+                let h = Hit { t, primitive: first_plane + k as u32, u: 0.0, v: 0.0 };
+                if closer(&h, &best) {
+                    best = Some(h);
+                }
+            }
+        }
+        best
+    }
+
+    /// The closest hit of every ray in `(0, ∞)`: its distance (+inf for a
+    /// miss) and primitive (−1 for a miss), in parallel over blocks of rays.
+    pub fn closest_hits(&self, rays: &[Ray], t: &mut [f32], id: &mut [i32]) {
+        const BLOCK: usize = 1024;
+        rays.par_chunks(BLOCK)
+            .zip(t.par_chunks_mut(BLOCK))
+            .zip(id.par_chunks_mut(BLOCK))
+            .for_each(|((rays, t), id)| {
+                for ((r, t), id) in rays.iter().zip(t).zip(id) {
+                    match self.intersect(r, 0.0, f32::INFINITY) {
+                        Some(h) => {
+                            *t = h.t;
+                            *id = h.primitive as i32;
+                        }
+                        None => {
+                            *t = f32::INFINITY;
+                            *id = -1;
+                        }
+                    }
+                }
+            });
+    }
+
+    /// True when anything lies on the ray in `(t_min, t_max]`.
+    pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        self.planes
+            .iter()
+            .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
+            || self.accel.occluded(&self.prims, ray, t_min, t_max)
+    }
+
+    /// The surface at a hit: position, shading and geometric normals (both
+    /// facing the ray's side), material, and the triangle's source vertices
+    /// with their weights when it is a mesh triangle.
+    fn surface(&self, ray: &Ray, hit: &Hit) -> Surface<'_> {
+        let p = ray.at(hit.t);
+        let ntri = self.prims.triangles.len();
+        let nsph = self.prims.spheres.len();
+        let i = hit.primitive as usize;
+        let (ns, ng, material, corners) = if i < ntri {
+            let tri = self.prims.triangles[i];
+            let [a, b, c] = tri.map(|v| self.draw.positions[v as usize]);
+            let ng = (b - a).cross(c - a).normalize_or(Vec3::Z);
+            let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
+            let n = tri.map(|v| self.draw.normals[v as usize]);
+            let ns = (n[0] * w.x + n[1] * w.y + n[2] * w.z).normalize_or(ng);
+            let m = &self.draw.materials[self.draw.triangle_material[i] as usize];
+            (ns, ng, m, Some((tri, w)))
+        } else if i < ntri + nsph {
+            let s = &self.prims.spheres[i - ntri];
+            let n = ((p - s.center) / s.radius).normalize_or(Vec3::Z);
+            (n, n, &s.material, None)
+        } else {
+            let pl = &self.planes[i - ntri - nsph];
+            let n = pl.normal.normalize_or(Vec3::Y);
+            (n, n, &pl.material, None)
+        };
+        // Two-sided: turn both normals to the side the ray comes from, and
+        // remember whether the ray enters (for refraction).
+        let entering = ng.dot(ray.direction) < 0.0;
+        let s = if entering { 1.0 } else { -1.0 };
+        Surface {
+            p,
+            ns: ns * s,
+            ng: ng * s,
+            material,
+            entering,
+            corners,
+        }
+    }
+}
+
+struct Surface<'a> {
+    p: Vec3,
+    ns: Vec3,
+    ng: Vec3,
+    material: &'a Material,
+    entering: bool,
+    corners: Option<([u32; 3], Vec3)>,
+}
+
+/// An offset that lifts a secondary ray's origin off the surface it
+/// leaves: relative to the magnitude of the coordinates, so it is no larger
+/// than needed at the origin and still enough far from it (no acne, no
+/// visible peter-panning).
+#[inline]
+fn offset(p: Vec3, n: Vec3) -> Vec3 {
+    let scale = 1e-4 * (1.0 + p.abs().max_element());
+    p + n * scale
+}
+
+/// The tracer: one scene, one camera, settings.
+pub struct Tracer<'a> {
+    scene: &'a TraceScene<'a>,
+    camera: &'a Camera,
+    settings: TraceSettings,
+    shadow_rays: AtomicUsize,
+    secondary_rays: AtomicUsize,
+}
+
+impl<'a> Tracer<'a> {
+    /// A tracer; errors for impossible settings.
+    pub fn new(scene: &'a TraceScene<'a>, camera: &'a Camera, settings: TraceSettings) -> Result<Tracer<'a>> {
+        settings.validate()?;
+        if settings.aperture > 0.0 && !camera.projection.is_perspective() {
+            return Err(Error::invalid(
+                "--aperture needs a perspective camera (a thin lens has a centre of projection)",
+            ));
+        }
+        Ok(Tracer {
+            scene,
+            camera,
+            settings,
+            shadow_rays: AtomicUsize::new(0),
+            secondary_rays: AtomicUsize::new(0),
+        })
+    }
+
+    /// The colour seen along `ray` in `(t_min, t_max]` at recursion `depth`
+    /// (1 for primary rays), and the hit's parameter.
+    fn radiance(&self, ray: &Ray, t_min: f32, t_max: f32, depth: u32) -> (Vec3, Option<f32>) {
+        let draw = self.scene.draw;
+        let Some(hit) = self.scene.intersect(ray, t_min, t_max) else {
+            return (draw.background, None);
+        };
+        let s = self.scene.surface(ray, &hit);
+        let to_eye = (-ray.direction).normalize_or(Vec3::Z);
+        let m = s.material;
+        let shadow = |_: usize, l: Vec3, dist: f32| {
+            self.shadow_rays.fetch_add(1, Ordering::Relaxed);
+            let r = Ray::new(offset(s.p, s.ng), l);
+            if self.scene.occluded(&r, 0.0, dist) {
+                0.0
+            } else {
+                1.0
+            }
+        };
+        let lit = |normal: Vec3| {
+            let sp = SurfacePoint { position: s.p, normal, to_eye };
+            illuminate(m, draw.ambient, &draw.lights, &sp, shadow)
+        };
+        let local = match self.settings.shading {
+            ShadingMode::Phong => lit(s.ns),
+            ShadingMode::Flat => lit(s.ng),
+            ShadingMode::Gouraud => match s.corners {
+                // The equation at the three vertices (unshadowed, as the
+                // rasterizer's vertex pass), interpolated by the hit's weights.
+                Some((tri, w)) => {
+                    let c = tri.map(|v| {
+                        let vi = v as usize;
+                        let sp = SurfacePoint {
+                            position: draw.positions[vi],
+                            normal: draw.normals[vi],
+                            to_eye: (self.camera.view.eye - draw.positions[vi]).normalize_or(Vec3::Z),
+                        };
+                        illuminate(m, draw.ambient, &draw.lights, &sp, |_, _, _| 1.0)
+                    });
+                    c[0] * w.x + c[1] * w.y + c[2] * w.z
+                }
+                None => lit(s.ns),
+            },
+            ShadingMode::Unlit => return (m.diffuse, Some(hit.t)),
+            // The normal facing the viewer, as the rasterizer shows it.
+            ShadingMode::Normals => {
+                return ((s.ns * 0.5 + 0.5).map(crate::color::srgb_to_linear), Some(hit.t));
+            }
+            ShadingMode::Depth => return (Vec3::ZERO, Some(hit.t)),
+        };
+        if depth >= self.settings.max_depth {
+            return (local, Some(hit.t));
+        }
+        let d = ray.direction.normalize_or(Vec3::Z);
+        let n = s.ns;
+        let mut colour = local;
+        let kt = m.transmission();
+        let reflect = |dir: Vec3| {
+            self.secondary_rays.fetch_add(1, Ordering::Relaxed);
+            let r = Ray::new(offset(s.p, s.ng), dir);
+            self.radiance(&r, 0.0, f32::INFINITY, depth + 1).0
+        };
+        let mirror = d - 2.0 * d.dot(n) * n;
+        if m.reflectivity != Vec3::ZERO {
+            colour += m.reflectivity * reflect(mirror);
+        }
+        if kt > 0.0 {
+            // Snell's law: η = n1 / n2, entering from outside (index 1).
+            let eta = if s.entering { 1.0 / m.ior } else { m.ior };
+            let cos_i = -d.dot(n);
+            let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+            let through = if k < 0.0 {
+                // Total internal reflection: all of it is reflected.
+                reflect(mirror)
+            } else {
+                self.secondary_rays.fetch_add(1, Ordering::Relaxed);
+                let t = eta * d + (eta * cos_i - k.sqrt()) * n;
+                let r = Ray::new(offset(s.p, -s.ng), t.normalize_or(d));
+                self.radiance(&r, 0.0, f32::INFINITY, depth + 1).0
+            };
+            // The notes' interpolated transparency, I = (1 − k_t) I_near + k_t I_far.
+            colour = colour * (1.0 - kt) + through * kt;
+        }
+        (colour, Some(hit.t))
+    }
+
+    /// Renders into `fb`. `progress` gets (rows done, rows).
+    pub fn render(
+        &self,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> TraceStats {
+        let (w, h) = (fb.width as usize, fb.height as usize);
+        let mut rays = CameraRays::new(self.camera, fb.width, fb.height);
+        if self.settings.aperture > 0.0 {
+            let focus = self.settings.focus_distance.unwrap_or_else(|| self.default_focus());
+            rays = rays.with_lens(self.settings.aperture, focus);
+        }
+        let n = self.settings.samples;
+        let grid = (n as f32).sqrt().ceil() as u32;
+        let view_row = self.camera.view.view_from_world().row(2);
+        let done = AtomicUsize::new(0);
+        const ROWS: usize = 4;
+        fb.color
+            .par_chunks_mut(w * ROWS)
+            .zip(fb.depth.par_chunks_mut(w * ROWS))
+            .enumerate()
+            .for_each(|(band, (colors, depths))| {
+                for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                    let (x, y) = (k % w, band * ROWS + k / w);
+                    let mut sum = Vec3::ZERO;
+                    let mut depth = f32::INFINITY;
+                    for s in 0..n {
+                        // Stratified: sample s in cell (s mod g, s div g) of a
+                        // g×g grid, jittered by a hash of pixel and sample;
+                        // one sample goes through the pixel centre.
+                        let (jx, jy) = if n == 1 {
+                            (0.5, 0.5)
+                        } else {
+                            let (hx, hy) = hash2(x as u32, y as u32, s);
+                            (((s % grid) as f32 + hx) / grid as f32, ((s / grid) as f32 + hy) / grid as f32)
+                        };
+                        let lens = if self.settings.aperture > 0.0 { hash2(y as u32, x as u32, s ^ 0x9e37_79b9) } else { (0.5, 0.5) };
+                        let ray = rays.ray(x as f32 + jx, y as f32 + jy, lens);
+                        let (colour, t) = self.radiance(&ray, 0.0, 1.0, 1);
+                        sum += colour;
+                        if s == 0 {
+                            if let Some(t) = t {
+                                depth = -view_row.dot(ray.at(t).extend(1.0));
+                            }
+                        }
+                    }
+                    *c = sum / n as f32;
+                    *d = depth;
+                }
+                if let Some(p) = progress {
+                    p(((done.fetch_add(1, Ordering::Relaxed) + 1) * ROWS).min(h), h);
+                }
+            });
+        if self.settings.shading == ShadingMode::Depth {
+            crate::raster::pipeline::depth_to_grey(fb);
+        }
+        TraceStats {
+            accel: self.scene.report.clone(),
+            primary_rays: (w * h) as u64 * n as u64,
+            shadow_rays: self.shadow_rays.load(Ordering::Relaxed) as u64,
+            secondary_rays: self.secondary_rays.load(Ordering::Relaxed) as u64,
+        }
+    }
+
+    /// The focus distance when none is given: where the view axis meets the
+    /// scene's nearest surface, else the middle of the near–far range.
+    fn default_focus(&self) -> f32 {
+        let rays = CameraRays::new(self.camera, 2, 2);
+        let ray = rays.ray(1.0, 1.0, (0.5, 0.5));
+        let view_row = self.camera.view.view_from_world().row(2);
+        match self.scene.intersect(&ray, 0.0, 1.0) {
+            Some(hit) => -view_row.dot(ray.at(hit.t).extend(1.0)),
+            None => 0.5 * (self.camera.projection.near() + self.camera.projection.far()),
+        }
+    }
+}
+
+/// Two numbers in [0, 1) from a pixel and a sample index (a PCG-style
+/// integer hash): deterministic jitter, the same whatever the thread count.
+fn hash2(x: u32, y: u32, s: u32) -> (f32, f32) {
+    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ s.wrapping_mul(0xcb1a_b31f);
+    let mut next = || {
+        h = h.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+        let w = ((h >> ((h >> 28) + 4)) ^ h).wrapping_mul(277_803_737);
+        ((w >> 22) ^ w) >> 8
+    };
+    let a = next() as f32 / (1u32 << 24) as f32;
+    let b = next() as f32 / (1u32 << 24) as f32;
+    (a, b)
+}
