@@ -8,6 +8,8 @@
 
 pub mod accel;
 pub mod intersect;
+pub mod packet;
 pub mod ray;
+pub mod triangles;
 
 pub use ray::{Hit, Ray};

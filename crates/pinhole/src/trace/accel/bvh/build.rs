@@ -1,0 +1,430 @@
+//! The BVH builder: top-down, binned surface-area heuristic (Wald 2007,
+//! "On fast Construction of SAH-based Bounding Volume Hierarchies"), the
+//! top levels in parallel with rayon.
+//!
+//! Consumes primitive bounds (through [`Primitives::bounds`]); produces the
+//! flattened depth-first [`Node`] array and the primitive order of the
+//! leaves. Knows nothing of traversal.
+//!
+//! Determinism: every decision depends only on the primitives (the bins,
+//! the partition and the fallbacks are sequential per node and break ties
+//! by axis, bin and primitive index), and rayon only decides *where* a
+//! subtree is built, never *what* it is, so the tree is the same on any
+//! number of threads.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::node::Node;
+use crate::geometry::Aabb;
+use crate::trace::accel::Primitives;
+
+/// Most bins a build may use.
+pub const MAX_BINS: usize = 64;
+
+/// Depth from which the builder stops using the SAH and splits at the
+/// object median instead: the median halves the count, so no tree is
+/// deeper than `SAH_DEPTH + 32` levels for fewer than 2³² primitives
+/// (traversal stacks are sized for that, see `traverse::STACK`).
+pub const SAH_DEPTH: usize = 48;
+
+/// How a BVH is built.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BuildOptions {
+    /// SAH bins per axis (clamped to `2 ..= 64`).
+    pub bins: usize,
+    /// Bin all three axes (better trees) or only the longest axis of the
+    /// centroid bounds (faster builds).
+    pub all_axes: bool,
+    /// Leaves hold at most this many primitives (clamped to `1 ..= 64`);
+    /// below it the SAH decides between a leaf and a split.
+    pub max_leaf: usize,
+    /// The cost of one traversal step relative to one primitive test, in
+    /// the SAH's termination rule.
+    pub traversal_cost: f32,
+    /// Subtrees over at least this many primitives are built as parallel
+    /// tasks.
+    pub parallel_threshold: usize,
+}
+
+impl BuildOptions {
+    /// Good trees for rendering: 16 bins on all three axes, leaves of at
+    /// most 8.
+    pub const QUALITY: BuildOptions = BuildOptions {
+        bins: 16,
+        all_axes: true,
+        max_leaf: 8,
+        traversal_cost: 1.0,
+        parallel_threshold: 4096,
+    };
+
+    /// Fast rebuilds for moving geometry (the notes' "recreate tree every
+    /// frame"): 8 bins on the longest axis only.
+    pub const FAST: BuildOptions = BuildOptions {
+        bins: 8,
+        all_axes: false,
+        max_leaf: 8,
+        traversal_cost: 1.0,
+        parallel_threshold: 4096,
+    };
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        Self::QUALITY
+    }
+}
+
+/// A primitive as the builder moves it around: its bounds and index in 32
+/// bytes, so partitions stream through memory instead of chasing indices.
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+struct PrimRef {
+    min: Vec3,
+    id: u32,
+    max: Vec3,
+    _pad: u32,
+}
+
+impl PrimRef {
+    /// Twice the centroid (the factor ½ cancels out of every bin test).
+    #[inline(always)]
+    fn centroid2(&self) -> Vec3 {
+        self.min + self.max
+    }
+}
+
+/// Half the surface area of a box (the SAH only compares ratios).
+#[inline(always)]
+fn half_area(b: &Aabb) -> f32 {
+    if b.is_empty() {
+        return 0.0;
+    }
+    let d = b.max - b.min;
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+/// Bounds and (doubled) centroid bounds of a set of references.
+fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    let mut b = Aabb::EMPTY;
+    let mut c = Aabb::EMPTY;
+    for r in refs {
+        b.min = b.min.min(r.min);
+        b.max = b.max.max(r.max);
+        c.grow(r.centroid2());
+    }
+    (b, c)
+}
+
+/// A node's bin mapping along one axis: `bin = (c − origin) · scale`,
+/// clamped, the same function for binning and partitioning.
+#[derive(Clone, Copy)]
+struct Binning {
+    origin: f32,
+    scale: f32,
+    bins: usize,
+}
+
+impl Binning {
+    #[inline(always)]
+    fn bin(&self, c: f32) -> usize {
+        // `as usize` saturates (NaN → 0), so any input lands in a bin.
+        (((c - self.origin) * self.scale) as usize).min(self.bins - 1)
+    }
+}
+
+/// What to do with a node.
+enum Split {
+    Leaf,
+    /// Primitives with `bin ≤ last_left` along `axis` go left.
+    Sah {
+        axis: usize,
+        binning: Binning,
+        last_left: usize,
+    },
+    /// Halve at the object median along `axis`.
+    Median { axis: usize },
+}
+
+fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOptions) -> Split {
+    let n = refs.len();
+    if n <= 1 {
+        return Split::Leaf;
+    }
+    let ext = cb.max - cb.min;
+    let longest = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    if depth >= SAH_DEPTH {
+        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+    }
+    let bins = o.bins.clamp(2, MAX_BINS);
+    let exts = ext.to_array();
+    let mins = cb.min.to_array();
+    let mut binnings = [None; 3];
+    for (a, bn) in binnings.iter_mut().enumerate() {
+        if (o.all_axes || a == longest) && exts[a] > 0.0 && exts[a].is_finite() {
+            // Slightly under bins/extent so the largest centroid maps
+            // inside the last bin.
+            let scale = bins as f32 / exts[a] * (1.0 - 1.0 / 1024.0);
+            if scale.is_finite() && scale > 0.0 {
+                *bn = Some(Binning {
+                    origin: mins[a],
+                    scale,
+                    bins,
+                });
+            }
+        }
+    }
+    if binnings.iter().all(Option::is_none) {
+        // Every centroid in one point (or non-finite): no plane separates
+        // them.
+        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+    }
+
+    // Fill the bins of every axis in one pass.
+    let mut counts = [[0u32; MAX_BINS]; 3];
+    let mut boxes = [[Aabb::EMPTY; MAX_BINS]; 3];
+    for r in refs {
+        let c = r.centroid2().to_array();
+        for a in 0..3 {
+            if let Some(bn) = &binnings[a] {
+                let k = bn.bin(c[a]);
+                counts[a][k] += 1;
+                let b = &mut boxes[a][k];
+                b.min = b.min.min(r.min);
+                b.max = b.max.max(r.max);
+            }
+        }
+    }
+
+    // Sweep: cost of "bins 0..=i left" is A_L·N_L + A_R·N_R.
+    let mut best: Option<(f32, usize, usize)> = None;
+    for a in 0..3 {
+        if binnings[a].is_none() {
+            continue;
+        }
+        let mut right_cost = [0.0f32; MAX_BINS];
+        let (mut rb, mut rn) = (Aabb::EMPTY, 0u32);
+        for i in (1..bins).rev() {
+            rb = rb.union(&boxes[a][i]);
+            rn += counts[a][i];
+            right_cost[i] = half_area(&rb) * rn as f32;
+        }
+        let (mut lb, mut ln) = (Aabb::EMPTY, 0u32);
+        for i in 0..bins - 1 {
+            lb = lb.union(&boxes[a][i]);
+            ln += counts[a][i];
+            if ln == 0 || ln as usize == n {
+                continue;
+            }
+            let cost = half_area(&lb) * ln as f32 + right_cost[i + 1];
+            // Strictly less: ties keep the lower axis and bin.
+            if best.map_or(true, |(c, _, _)| cost < c) {
+                best = Some((cost, a, i));
+            }
+        }
+    }
+    let Some((cost, axis, last_left)) = best else {
+        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+    };
+    // Termination: a leaf costs n tests; a split one traversal step plus
+    // the children's tests weighted by the chance of entering them.
+    let area = half_area(bounds);
+    let split_cost = o.traversal_cost + if area > 0.0 { cost / area } else { n as f32 };
+    if n <= o.max_leaf && n as f32 <= split_cost {
+        return Split::Leaf;
+    }
+    Split::Sah {
+        axis,
+        binning: binnings[axis].expect("axis was binned"),
+        last_left,
+    }
+}
+
+/// Splits `refs` in place; returns the size of the left part (never 0 or
+/// `refs.len()`).
+fn partition(refs: &mut [PrimRef], split: &Split) -> usize {
+    let n = refs.len();
+    let mid = match *split {
+        Split::Leaf => unreachable!("leaves are not partitioned"),
+        Split::Sah {
+            axis,
+            binning,
+            last_left,
+        } => {
+            let mut l = 0;
+            for k in 0..n {
+                if binning.bin(refs[k].centroid2()[axis]) <= last_left {
+                    refs.swap(l, k);
+                    l += 1;
+                }
+            }
+            l
+        }
+        Split::Median { .. } => 0,
+    };
+    if mid > 0 && mid < n {
+        return mid;
+    }
+    // Object median (also the safety net should a SAH split come out
+    // one-sided): a total order on (centroid, index), so ties and NaNs are
+    // placed deterministically.
+    let axis = match *split {
+        Split::Median { axis } | Split::Sah { axis, .. } => axis,
+        Split::Leaf => 0,
+    };
+    let mid = n / 2;
+    refs.select_nth_unstable_by(mid, |p, q| {
+        p.centroid2()[axis]
+            .total_cmp(&q.centroid2()[axis])
+            .then(p.id.cmp(&q.id))
+    });
+    mid
+}
+
+/// A subtree as built: flat where it was built on one thread, forked where
+/// its two halves were built in parallel.
+enum Subtree {
+    Flat(Vec<Node>),
+    Fork {
+        bounds: Aabb,
+        axis: u32,
+        children: Box<(Subtree, Subtree)>,
+    },
+}
+
+/// Context shared by a build.
+struct Ctx<'o> {
+    opts: &'o BuildOptions,
+}
+
+impl Ctx<'_> {
+    /// Builds the subtree over `refs`, which occupy slots `first ..` of
+    /// the final primitive order.
+    fn build(&self, refs: &mut [PrimRef], first: u32, bounds: Aabb, cb: Aabb, depth: usize) -> Subtree {
+        if refs.len() < self.opts.parallel_threshold.max(2) {
+            let mut out = Vec::with_capacity(2 * refs.len() / self.opts.max_leaf.max(1) + 1);
+            self.build_flat(refs, first, bounds, cb, depth, &mut out);
+            return Subtree::Flat(out);
+        }
+        let split = choose(refs, &bounds, &cb, depth, self.opts);
+        let axis = match split {
+            Split::Leaf => {
+                let node = Node::leaf(bounds, first, refs.len() as u32);
+                return Subtree::Flat(vec![node]);
+            }
+            Split::Sah { axis, .. } | Split::Median { axis } => axis,
+        };
+        let mid = partition(refs, &split);
+        let (l, r) = refs.split_at_mut(mid);
+        let children = rayon::join(
+            || {
+                let (b, c) = bounds_of(l);
+                self.build(l, first, b, c, depth + 1)
+            },
+            || {
+                let (b, c) = bounds_of(r);
+                self.build(r, first + mid as u32, b, c, depth + 1)
+            },
+        );
+        Subtree::Fork {
+            bounds,
+            axis: axis as u32,
+            children: Box::new(children),
+        }
+    }
+
+    /// Builds sequentially into `out`; second-child indices are relative
+    /// to the start of `out`.
+    fn build_flat(
+        &self,
+        refs: &mut [PrimRef],
+        first: u32,
+        bounds: Aabb,
+        cb: Aabb,
+        depth: usize,
+        out: &mut Vec<Node>,
+    ) {
+        let split = choose(refs, &bounds, &cb, depth, self.opts);
+        let axis = match split {
+            Split::Leaf => {
+                out.push(Node::leaf(bounds, first, refs.len() as u32));
+                return;
+            }
+            Split::Sah { axis, .. } | Split::Median { axis } => axis,
+        };
+        let mid = partition(refs, &split);
+        let me = out.len();
+        out.push(Node::leaf(bounds, 0, 1)); // placeholder
+        let (l, r) = refs.split_at_mut(mid);
+        let (lb, lc) = bounds_of(l);
+        self.build_flat(l, first, lb, lc, depth + 1, out);
+        let second = out.len() as u32;
+        let (rb, rc) = bounds_of(r);
+        self.build_flat(r, first + mid as u32, rb, rc, depth + 1, out);
+        out[me] = Node::interior(bounds, second, axis as u32);
+    }
+}
+
+/// Writes a subtree depth-first into `out`.
+fn flatten(t: Subtree, out: &mut Vec<Node>) {
+    match t {
+        Subtree::Flat(nodes) => {
+            let base = out.len() as u32;
+            out.extend(nodes.into_iter().map(|mut n| {
+                n.shift(base);
+                n
+            }));
+        }
+        Subtree::Fork {
+            bounds,
+            axis,
+            children,
+        } => {
+            let me = out.len();
+            out.push(Node::leaf(bounds, 0, 1)); // placeholder
+            let (l, r) = *children;
+            flatten(l, out);
+            let second = out.len() as u32;
+            flatten(r, out);
+            out[me] = Node::interior(bounds, second, axis);
+        }
+    }
+}
+
+/// Builds the tree: the node array (root first, empty for no primitives)
+/// and the primitive index of each leaf slot.
+pub(super) fn build<P: Primitives + ?Sized>(prims: &P, opts: &BuildOptions) -> (Vec<Node>, Vec<u32>) {
+    let n = prims.len().min(u32::MAX as usize);
+    if n == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    let mut refs: Vec<PrimRef> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let b = prims.bounds(i);
+            PrimRef {
+                min: b.min,
+                id: i as u32,
+                max: b.max,
+                _pad: 0,
+            }
+        })
+        .collect();
+    let (bounds, cb) = bounds_of(&refs);
+    let opts = BuildOptions {
+        max_leaf: opts.max_leaf.clamp(1, 64),
+        ..*opts
+    };
+    let ctx = Ctx { opts: &opts };
+    let tree = ctx.build(&mut refs, 0, bounds, cb, 0);
+    let mut nodes = Vec::with_capacity(2 * n / 2 + 1);
+    flatten(tree, &mut nodes);
+    let order = refs.iter().map(|r| r.id).collect();
+    (nodes, order)
+}

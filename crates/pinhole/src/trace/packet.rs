@@ -1,0 +1,1 @@
+//! Packets of coherent rays (placeholder).
