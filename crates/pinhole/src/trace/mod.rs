@@ -9,6 +9,8 @@
 pub mod accel;
 pub mod camera;
 pub mod intersect;
+pub mod packet;
 pub mod ray;
+pub mod triangles;
 
 pub use ray::{Hit, Ray};
