@@ -141,7 +141,12 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
     }
 }
 
-fn raster(workload: &Path, threads: Option<usize>, frames: usize, size: Option<(u32, u32)>) -> Result<()> {
+fn raster(
+    workload: &Path,
+    threads: Option<usize>,
+    frames: usize,
+    size: Option<(u32, u32)>,
+) -> Result<()> {
     let (threads, frames, size) = (&threads, &frames, &size);
     if *frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));

@@ -26,7 +26,10 @@ fn read_npy_vec3(path: &Path) -> Result<Vec<Vec3>> {
     }
     let (hlen, start) = match bytes[6] {
         1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ if bytes.len() >= 12 => (u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, 12),
+        _ if bytes.len() >= 12 => (
+            u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+            12,
+        ),
         _ => return Err(bad("truncated header")),
     };
     let header = bytes
@@ -68,7 +71,13 @@ fn coherent_rays(w: &crate::bench::Workload) -> Result<Vec<Ray>> {
     Ok(rays)
 }
 
-pub fn run(workload: &Path, set: RaySet, threads: Option<usize>, kind: AccelKind, passes: usize) -> Result<()> {
+pub fn run(
+    workload: &Path,
+    set: RaySet,
+    threads: Option<usize>,
+    kind: AccelKind,
+    passes: usize,
+) -> Result<()> {
     if passes == 0 {
         return Err(Error::invalid("--passes must be at least 1"));
     }
@@ -81,10 +90,12 @@ pub fn run(workload: &Path, set: RaySet, threads: Option<usize>, kind: AccelKind
     let rays = match set {
         RaySet::Coherent => coherent_rays(&w)?,
         RaySet::Incoherent => {
-            let files = w
-                .rays
-                .as_ref()
-                .ok_or_else(|| Error::invalid(format!("{}: no incoherent rays in the workload", workload.display())))?;
+            let files = w.rays.as_ref().ok_or_else(|| {
+                Error::invalid(format!(
+                    "{}: no incoherent rays in the workload",
+                    workload.display()
+                ))
+            })?;
             let o = read_npy_vec3(&files.incoherent.origins)?;
             let d = read_npy_vec3(&files.incoherent.directions)?;
             if o.len() != d.len() || o.len() != files.incoherent.count {

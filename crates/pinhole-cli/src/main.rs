@@ -33,11 +33,14 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion)
-                || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            {
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
+            }
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                // No subcommand: the help, and the exit status of a usage error.
+                let _ = e.print();
+                return ExitCode::from(2);
             }
             // One line: clap's first line names the argument and the problem.
             let text = e.render().to_string();
@@ -58,11 +61,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// The most worker threads accepted: far more than any machine's cores,
+/// few enough that starting them is cheap.
+const MAX_THREADS: usize = 1024;
+
 /// Sets the size of rayon's global pool (all cores when `None`).
 pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), pinhole::Error> {
     if let Some(n) = threads {
         if n == 0 {
             return Err(pinhole::Error::invalid("--threads must be at least 1"));
+        }
+        if n > MAX_THREADS {
+            return Err(pinhole::Error::Limits(format!(
+                "--threads {n} is too many: at most {MAX_THREADS}"
+            )));
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)

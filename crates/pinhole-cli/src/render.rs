@@ -29,7 +29,7 @@ pub struct RenderArgs {
     #[arg(short, long, default_value = "out.png")]
     pub output: PathBuf,
     /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u32, u32),
     /// Eye position x,y,z (default: framed automatically).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
@@ -133,13 +133,38 @@ impl From<Projection> for ProjectionKind {
     }
 }
 
+/// Fails early, before any work, when `path` cannot be an output file: a
+/// directory, or in a folder that does not exist.
+fn check_output(path: &std::path::Path) -> Result<()> {
+    if path.is_dir() {
+        return Err(Error::invalid(format!(
+            "{}: is a directory, not an output file",
+            path.display()
+        )));
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    if !parent.is_dir() {
+        return Err(Error::invalid(format!(
+            "{}: the folder {} does not exist",
+            path.display(),
+            parent.display()
+        )));
+    }
+    Ok(())
+}
+
 pub(crate) fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
     let bad = || format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    Ok((
-        w.trim().parse().map_err(|_| bad())?,
-        h.trim().parse().map_err(|_| bad())?,
-    ))
+    let dim = |v: &str| -> std::result::Result<u32, String> {
+        let n: u64 = v.trim().parse().map_err(|_| bad())?;
+        u32::try_from(n)
+            .map_err(|_| format!("size '{s}' is too large: at most 16384 pixels per side"))
+    };
+    Ok((dim(w)?, dim(h)?))
 }
 
 fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
@@ -160,7 +185,11 @@ fn build_scene(args: &RenderArgs) -> Result<Scene> {
     let Some(path) = &args.model else {
         return Ok(pinhole::scene::default::scene());
     };
-    let (mesh, materials) = pinhole::scene::load::load_model(path)?;
+    let model = pinhole::scene::load::load(path)?;
+    for w in &model.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    let (mesh, materials) = (model.mesh, model.materials);
     let mut scene = Scene::default();
     scene.add(
         &path.display().to_string(),
@@ -181,13 +210,26 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
             args.fov
         )));
     }
+    let kind = ProjectionKind::from(args.projection);
+    // A fully explicit camera needs nothing of the scene.
+    if let (Some(eye), Some(target), Some(near), Some(far)) =
+        (args.eye, args.target, args.near, args.far)
+    {
+        check_planes(kind, near, far, "")?;
+        return Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far);
+    }
     let bounds = scene.framing_bounds();
     if bounds.is_empty() {
         return Err(Error::invalid("the scene has no geometry to frame"));
     }
     let (center, radius) = bounds.bounding_sphere();
+    if !(center.is_finite() && radius.is_finite()) {
+        return Err(Error::Limits(format!(
+            "the scene is too large to frame in f32 (bounds {} to {}): give --eye, --target, --near and --far",
+            bounds.min, bounds.max
+        )));
+    }
     let radius = radius.max(1e-6 * center.length().max(1.0));
-    let kind = ProjectionKind::from(args.projection);
     let framed = Camera::frame_sphere(
         center,
         radius,
@@ -202,8 +244,10 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
         .eye
         .unwrap_or_else(|| target + (framed.view.eye - center));
     // Near and far around the whole scene (not only the framed part) as
-    // seen from this eye, unless given.
-    let view = pinhole::camera::View::look_at(eye, target, args.up)?;
+    // seen from the camera's final eye (an isometric camera moves it onto
+    // the diagonal), unless given.
+    let placed = Camera::from_parts(eye, target, args.up, kind, fovy, aspect, 1.0, 2.0)?;
+    let view = placed.view;
     let depths = scene
         .bounds()
         .corners()
@@ -220,17 +264,28 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
     } else {
         dmin - margin
     });
-    if let Some(n) = args.near {
-        if n <= 0.0 && kind == ProjectionKind::Perspective {
-            return Err(Error::invalid(format!("--near {n} must be greater than 0")));
-        }
+    let fitted = match (args.near, args.far) {
+        (Some(_), None) => " (far fitted to the scene)",
+        (None, Some(_)) => " (near fitted to the scene)",
+        _ => "",
+    };
+    check_planes(kind, near, far, fitted)?;
+    Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far)
+}
+
+/// Near must be positive for perspective and closer than far.
+fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result<()> {
+    if near <= 0.0 && kind == ProjectionKind::Perspective {
+        return Err(Error::invalid(format!(
+            "--near {near} must be greater than 0"
+        )));
     }
     if near >= far {
         return Err(Error::invalid(format!(
-            "near plane {near} must be closer than far plane {far}"
+            "near plane {near} must be closer than far plane {far}{note}"
         )));
     }
-    Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far)
+    Ok(())
 }
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -244,6 +299,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 args.output.display()
             )));
         }
+    }
+    check_output(&args.output)?;
+    if let Some(depth) = &args.depth_out {
+        if !depth
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+        {
+            return Err(Error::invalid(format!(
+                "{}: the depth output must be a .npy file",
+                depth.display()
+            )));
+        }
+        check_output(depth)?;
     }
     let start = Instant::now();
     let mut scene = build_scene(args)?;
@@ -309,6 +377,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 aperture: args.aperture,
                 focus_distance: args.focus_distance,
                 accel: args.accel,
+                shadows: true,
             };
             ts.validate()?;
             let trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
@@ -328,16 +397,26 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     stats.secondary_rays
                 );
                 if let Some(q) = &a.per_ray {
-                    eprintln!("trace: per ray {:.1} nodes visited, {:.1} primitives tested", q.0, q.1);
+                    eprintln!(
+                        "trace: per ray {:.1} nodes visited, {:.1} primitives tested",
+                        q.0, q.1
+                    );
                 }
             }
             format!("traced with {}", args.accel)
         }
     };
     let render_time = render_start.elapsed();
-    pinhole::output::write_png(&fb, &args.output)?;
+    // Both files or neither: the depth array first, removed again if the
+    // image cannot be written.
     if let Some(depth) = &args.depth_out {
         pinhole::output::write_depth_npy(&fb, depth)?;
+    }
+    if let Err(e) = pinhole::output::write_png(&fb, &args.output) {
+        if let Some(depth) = &args.depth_out {
+            let _ = std::fs::remove_file(depth);
+        }
+        return Err(e);
     }
     eprintln!(
         "{}x{}, {} triangles ({drawn}), render {:.1} ms, total {:.1} ms -> {}",

@@ -103,7 +103,43 @@ fn bad_inputs_fail_cleanly() {
         (vec![good.clone(), "--near".into(), "5".into(), "--far".into(), "2".into()], vec!["near"]),
         (vec![good.clone(), "--eye".into(), "1,2".into()], vec!["1,2"]),
         (vec![good.clone(), "--threads".into(), "0".into()], vec!["threads"]),
-        (vec![good, "--shading".into(), "toon".into()], vec!["toon"]),
+        (vec![good.clone(), "--shading".into(), "toon".into()], vec!["toon"]),
+        (vec![good.clone(), "--threads".into(), "100000".into()], vec!["threads"]),
+        (vec![good.clone(), "--near".into(), "3".into(), "--far".into(), "3".into()], vec!["near"]),
+        (
+            vec![good.clone(), "--depth-out".into(), d.join("nowhere/d.npy").to_string_lossy().into()],
+            vec!["nowhere"],
+        ),
+        (vec![good.clone(), "--depth-out".into(), {
+            let dir = d.join("dir.npy");
+            std::fs::create_dir_all(&dir).unwrap();
+            dir.to_string_lossy().into()
+        }], vec!["directory"]),
+        (
+            vec![write(
+                &d,
+                "nan.ply",
+                b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n",
+            )],
+            vec!["nan.ply"],
+        ),
+        (
+            vec![write(
+                &d,
+                "text.stl",
+                b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 zero 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n",
+            )],
+            vec!["text.stl"],
+        ),
+        (vec![good.clone(), "--renderer".into(), "trace".into(), "--max-depth".into(), "0".into()], vec!["max-depth"]),
+        (vec![good.clone(), "--renderer".into(), "trace".into(), "--samples".into(), "0".into()], vec!["samples"]),
+        (vec![good.clone(), "--renderer".into(), "trace".into(), "--aperture".into(), "-1".into()], vec!["aperture"]),
+        (vec![good.clone(), "--renderer".into(), "trace".into(), "--focus-distance".into(), "-2".into()], vec!["focus"]),
+        (vec![good.clone(), "--renderer".into(), "trace".into(), "--accel".into(), "quadtree".into()], vec!["quadtree"]),
+        (
+            vec![good, "--renderer".into(), "trace".into(), "--projection".into(), "orthographic".into(), "--aperture".into(), "0.1".into()],
+            vec!["aperture"],
+        ),
     ];
     for (args, needles) in cases {
         let mut a: Vec<&str> = vec!["render"];
@@ -111,6 +147,130 @@ fn bad_inputs_fail_cleanly() {
         a.extend(["-o", o]);
         assert_fails(&a, &needles, &out);
     }
+    // A failed depth write leaves neither file.
+    let depth = d.join("d.npy");
+    assert!(!depth.exists());
+    // No subcommand: usage, non-zero.
+    assert!(!run(&[]).status.success());
+}
+
+#[test]
+fn ray_tracer_flags_work() {
+    let d = scratch("trace");
+    let base = render_ok(&d, "trace", &["--renderer", "trace"]);
+    let raster = render_ok(&d, "raster", &["--renderer", "raster"]);
+    assert_ne!(
+        base, raster,
+        "shadows, mirror and glass differ from the rasterizer"
+    );
+    assert!(covered(&base) > 96 * 64 / 4);
+    // Ray casting (depth 1) loses the mirror's and the glass's images.
+    assert_ne!(
+        render_ok(&d, "cast", &["--renderer", "trace", "--max-depth", "1"]),
+        base
+    );
+    // Every acceleration structure: the same image.
+    for a in ["none", "grid", "hgrid", "octree", "kdtree", "bvh"] {
+        assert_eq!(
+            render_ok(&d, a, &["--renderer", "trace", "--accel", a]),
+            base,
+            "{a}"
+        );
+    }
+    // Threads: identical.
+    assert_eq!(
+        render_ok(&d, "t1", &["--renderer", "trace", "--threads", "1"]),
+        base
+    );
+    // Anti-aliasing changes edges, not the whole picture.
+    let aa = render_ok(&d, "aa", &["--renderer", "trace", "--samples", "4"]);
+    assert_ne!(aa, base);
+    assert_eq!(
+        render_ok(&d, "aa2", &["--renderer", "trace", "--samples", "4"]),
+        aa,
+        "deterministic"
+    );
+    // A thin lens blurs what is off the focus plane.
+    let lens = render_ok(
+        &d,
+        "lens",
+        &[
+            "--renderer",
+            "trace",
+            "--samples",
+            "4",
+            "--aperture",
+            "0.3",
+            "--focus-distance",
+            "4",
+        ],
+    );
+    assert_ne!(lens, aa);
+    // Shading modes and projections reach the ray tracer too.
+    for m in ["flat", "gouraud", "unlit", "normals", "depth"] {
+        assert_ne!(
+            render_ok(
+                &d,
+                &format!("t-{m}"),
+                &["--renderer", "trace", "--shading", m]
+            ),
+            base,
+            "{m}"
+        );
+    }
+    render_ok(
+        &d,
+        "t-iso",
+        &["--renderer", "trace", "--projection", "isometric"],
+    );
+    // --stats reports the structure.
+    let out = d.join("stats.png");
+    let o = run(&[
+        "render",
+        "--size",
+        "32x24",
+        "--renderer",
+        "trace",
+        "--stats",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("bvh built in") && err.contains("shadow"),
+        "{err}"
+    );
+    let o = run(&[
+        "render",
+        "--size",
+        "32x24",
+        "--stats",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains("culled"), "{err}");
+}
+
+#[test]
+fn obj_polylines_are_not_drawn() {
+    let d = scratch("lines");
+    let path = write(
+        &d,
+        "l.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 0\nf 1 2 3\nl 1 2 4\n",
+    );
+    let out = d.join("l.png");
+    let o = run(&[
+        "render",
+        &path,
+        "--size",
+        "32x24",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains(" 1 triangles"), "{err}");
 }
 
 /// Reads a PNG written by the binary.

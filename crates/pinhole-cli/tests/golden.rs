@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const CASES: [(&str, &[&str]); 9] = [
+const CASES: [(&str, &[&str]); 12] = [
     ("default.raster.phong", &["--shading", "phong"]),
     ("default.raster.gouraud", &["--shading", "gouraud"]),
     ("default.raster.flat", &["--shading", "flat"]),
@@ -20,6 +20,16 @@ const CASES: [(&str, &[&str]); 9] = [
     ("default.raster.wireframe", &["--wireframe"]),
     ("default.raster.cabinet", &["--projection", "cabinet"]),
     ("default.raster.isometric", &["--projection", "isometric"]),
+    // Shadows, the mirror and the glass ball: reflection and refraction.
+    ("default.trace.phong", &["--renderer", "trace"]),
+    (
+        "default.trace.cast",
+        &["--renderer", "trace", "--max-depth", "1"],
+    ),
+    (
+        "default.trace.depth",
+        &["--renderer", "trace", "--shading", "depth"],
+    ),
 ];
 
 fn golden_dir() -> PathBuf {

@@ -93,6 +93,7 @@ pub struct Rasterizer {
     clip: Vec<Vec4>,
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
+    vertex_color_back: Vec<Vec3>,
 }
 
 impl Rasterizer {
@@ -155,7 +156,7 @@ impl Rasterizer {
             &mut self.chunks,
         );
         if settings.shading == ShadingMode::Gouraud {
-            self.light_vertices(draw, view);
+            self.light_vertices(draw, view, settings.cull != CullMode::Back);
         }
         let shader = Shader {
             draw,
@@ -163,6 +164,7 @@ impl Rasterizer {
             mode: settings.shading,
             chunks: &self.chunks,
             vertex_color: &self.vertex_color,
+            vertex_color_back: &self.vertex_color_back,
         };
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
@@ -204,24 +206,37 @@ impl Rasterizer {
     }
 
     /// Gouraud shading's per-vertex pass: the illumination equation at every
-    /// vertex with its own material.
-    fn light_vertices(&mut self, draw: &DrawList, view: &RasterView) {
+    /// vertex with its own material; with `back_too`, also with the normal
+    /// reversed, for back faces drawn when culling is not `Back` (a back face
+    /// is lit from its own side).
+    fn light_vertices(&mut self, draw: &DrawList, view: &RasterView, back_too: bool) {
+        let light = |i: usize, sign: f32| {
+            let p = draw.positions[i];
+            let m = &draw.materials[draw.vertex_material[i] as usize];
+            let s = SurfacePoint {
+                position: p,
+                normal: draw.normals[i] * sign,
+                to_eye: to_eye(view, p),
+            };
+            illuminate(m, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+        };
+        let n = draw.positions.len();
         self.vertex_color.clear();
         self.vertex_color.par_extend(
-            (0..draw.positions.len())
+            (0..n)
                 .into_par_iter()
                 .with_min_len(1024)
-                .map(|i| {
-                    let p = draw.positions[i];
-                    let m = &draw.materials[draw.vertex_material[i] as usize];
-                    let s = SurfacePoint {
-                        position: p,
-                        normal: draw.normals[i],
-                        to_eye: to_eye(view, p),
-                    };
-                    illuminate(m, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
-                }),
+                .map(|i| light(i, 1.0)),
         );
+        self.vertex_color_back.clear();
+        if back_too {
+            self.vertex_color_back.par_extend(
+                (0..n)
+                    .into_par_iter()
+                    .with_min_len(1024)
+                    .map(|i| light(i, -1.0)),
+            );
+        }
     }
 }
 
@@ -263,6 +278,7 @@ struct Shader<'a> {
     mode: ShadingMode,
     chunks: &'a [Chunk],
     vertex_color: &'a [Vec3],
+    vertex_color_back: &'a [Vec3],
 }
 
 impl Shader<'_> {
@@ -451,7 +467,12 @@ impl Shader<'_> {
                 illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
             }
             ShadingMode::Gouraud => {
-                let c = it.tri.map(|v| self.vertex_color[v as usize]);
+                let colors = if it.back_facing && !self.vertex_color_back.is_empty() {
+                    self.vertex_color_back
+                } else {
+                    self.vertex_color
+                };
+                let c = it.tri.map(|v| colors[v as usize]);
                 c[0] * b.x + c[1] * b.y + c[2] * b.z
             }
             ShadingMode::Flat => *it.flat.get_or_init(|| {

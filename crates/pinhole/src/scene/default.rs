@@ -66,6 +66,31 @@ pub fn scene() -> Scene {
         translation(Vec3::new(2.0, 0.8, -0.9)) * scaling(Vec3::new(1.0, 1.0, 1.0)),
         material("ivory", Vec3::new(0.85, 0.82, 0.75), 0.5, 48.0),
     );
+    // A mirror standing behind the shapes and a glass ball in front: the ray
+    // tracer reflects and refracts through them; the rasterizer (until
+    // transparency) shows a dark glossy slab and ball.
+    s.add(
+        "mirror",
+        ok(cube(1.0)),
+        translation(Vec3::new(-0.4, 0.85, -2.45))
+            * rotation_y(12f32.to_radians())
+            * scaling(Vec3::new(2.8, 1.7, 0.06)),
+        Material {
+            reflectivity: Vec3::splat(0.85),
+            ..material("mirror", Vec3::new(0.05, 0.055, 0.06), 0.5, 200.0)
+        },
+    );
+    s.spheres.push(super::Sphere {
+        name: "glass ball".into(),
+        center: Vec3::new(0.05, 0.42, 1.5),
+        radius: 0.42,
+        material: Material {
+            opacity: 0.08,
+            ior: 1.5,
+            reflectivity: Vec3::splat(0.06),
+            ..material("glass", Vec3::new(0.03, 0.035, 0.04), 0.9, 240.0)
+        },
+    });
     s.lights = vec![
         Light::point(Vec3::new(-3.0, 5.0, 4.0), Vec3::new(1.0, 0.92, 0.8))
             .with_attenuation([1.0, 0.02, 0.004]),
@@ -80,8 +105,8 @@ pub fn scene() -> Scene {
     ];
     // Frame the shapes; the floor runs out of the picture.
     s.focus = Some(crate::geometry::Aabb {
-        min: Vec3::new(-1.9, 0.0, -1.9),
-        max: Vec3::new(2.3, 1.6, 1.4),
+        min: Vec3::new(-1.9, 0.0, -2.5),
+        max: Vec3::new(2.3, 1.7, 1.9),
     });
     s
 }

@@ -12,5 +12,6 @@ pub mod intersect;
 pub mod packet;
 pub mod ray;
 pub mod triangles;
+pub mod whitted;
 
 pub use ray::{Hit, Ray};

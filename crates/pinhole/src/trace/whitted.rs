@@ -109,6 +109,9 @@ pub struct TraceSettings {
     pub focus_distance: Option<f32>,
     /// The acceleration structure.
     pub accel: AccelKind,
+    /// Cast shadow rays (the notes' `S_i`); without them every light is
+    /// seen from everywhere, as in the rasterizer without shadow maps.
+    pub shadows: bool,
 }
 
 impl Default for TraceSettings {
@@ -120,6 +123,7 @@ impl Default for TraceSettings {
             aperture: 0.0,
             focus_distance: None,
             accel: AccelKind::Bvh,
+            shadows: true,
         }
     }
 }
@@ -128,7 +132,9 @@ impl TraceSettings {
     /// Rejects impossible settings with a message naming the setting.
     pub fn validate(&self) -> Result<()> {
         if self.max_depth == 0 {
-            return Err(Error::invalid("--max-depth must be at least 1 (1 is ray casting)"));
+            return Err(Error::invalid(
+                "--max-depth must be at least 1 (1 is ray casting)",
+            ));
         }
         if self.samples == 0 {
             return Err(Error::invalid("--samples must be at least 1"));
@@ -141,7 +147,9 @@ impl TraceSettings {
         }
         if let Some(f) = self.focus_distance {
             if !(f > 0.0 && f.is_finite()) {
-                return Err(Error::invalid(format!("--focus-distance {f} must be positive")));
+                return Err(Error::invalid(format!(
+                    "--focus-distance {f} must be positive"
+                )));
             }
         }
         Ok(())
@@ -191,11 +199,23 @@ impl Primitives for ScenePrimitives<'_> {
     }
 
     #[inline]
-    fn intersect_ids(&self, ids: &[u32], ray: &PreparedRay, t_min: f32, t_max: f32, best: &mut Option<Hit>) {
+    fn intersect_ids(
+        &self,
+        ids: &[u32],
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+        best: &mut Option<Hit>,
+    ) {
         for &i in ids {
             let t_max = best.map_or(t_max, |b| b.t);
             if let Some((t, u, v)) = self.intersect(i as usize, &ray.ray, t_min, t_max) {
-                let h = Hit { t, primitive: i, u, v };
+                let h = Hit {
+                    t,
+                    primitive: i,
+                    u,
+                    v,
+                };
                 if closer(&h, best) {
                     *best = Some(h);
                 }
@@ -252,7 +272,7 @@ impl<'a> TraceScene<'a> {
             spheres: &scene.spheres,
         };
         let start = Instant::now();
-        let (accel, memory, nodes) = super::accel::build(kind, &prims)?;
+        let (accel, memory, nodes) = build_accel(kind, &prims)?;
         let report = AccelReport {
             kind,
             build: start.elapsed(),
@@ -282,7 +302,12 @@ impl<'a> TraceScene<'a> {
         for (k, p) in self.planes.iter().enumerate() {
             let t_max = best.map_or(t_max, |b| b.t);
             if let Some(t) = ray_plane(ray, p.coefficients(), t_min, t_max) {
-                let h = Hit { t, primitive: first_plane + k as u32, u: 0.0, v: 0.0 };
+                let h = Hit {
+                    t,
+                    primitive: first_plane + k as u32,
+                    u: 0.0,
+                    v: 0.0,
+                };
                 if closer(&h, &best) {
                     best = Some(h);
                 }
@@ -363,6 +388,27 @@ impl<'a> TraceScene<'a> {
     }
 }
 
+/// Builds the structure of `kind`; returns it with its memory and node count.
+fn build_accel<'p>(
+    kind: AccelKind,
+    prims: &ScenePrimitives<'p>,
+) -> Result<(Box<dyn Accel + 'p>, usize, usize)> {
+    use super::accel::{brute::BruteForce, bvh::Bvh};
+    Ok(match kind {
+        AccelKind::None => (Box::new(BruteForce), 0, 0),
+        AccelKind::Bvh => {
+            let b = Bvh::build(prims);
+            let st = *b.stats();
+            (Box::new(b), st.memory_bytes, st.nodes)
+        }
+        other => {
+            return Err(Error::Unsupported(format!(
+                "acceleration structure {other}"
+            )))
+        }
+    })
+}
+
 struct Surface<'a> {
     p: Vec3,
     ns: Vec3,
@@ -393,7 +439,11 @@ pub struct Tracer<'a> {
 
 impl<'a> Tracer<'a> {
     /// A tracer; errors for impossible settings.
-    pub fn new(scene: &'a TraceScene<'a>, camera: &'a Camera, settings: TraceSettings) -> Result<Tracer<'a>> {
+    pub fn new(
+        scene: &'a TraceScene<'a>,
+        camera: &'a Camera,
+        settings: TraceSettings,
+    ) -> Result<Tracer<'a>> {
         settings.validate()?;
         if settings.aperture > 0.0 && !camera.projection.is_perspective() {
             return Err(Error::invalid(
@@ -420,6 +470,9 @@ impl<'a> Tracer<'a> {
         let to_eye = (-ray.direction).normalize_or(Vec3::Z);
         let m = s.material;
         let shadow = |_: usize, l: Vec3, dist: f32| {
+            if !self.settings.shadows {
+                return 1.0;
+            }
             self.shadow_rays.fetch_add(1, Ordering::Relaxed);
             let r = Ray::new(offset(s.p, s.ng), l);
             if self.scene.occluded(&r, 0.0, dist) {
@@ -429,7 +482,11 @@ impl<'a> Tracer<'a> {
             }
         };
         let lit = |normal: Vec3| {
-            let sp = SurfacePoint { position: s.p, normal, to_eye };
+            let sp = SurfacePoint {
+                position: s.p,
+                normal,
+                to_eye,
+            };
             illuminate(m, draw.ambient, &draw.lights, &sp, shadow)
         };
         let local = match self.settings.shading {
@@ -444,7 +501,8 @@ impl<'a> Tracer<'a> {
                         let sp = SurfacePoint {
                             position: draw.positions[vi],
                             normal: draw.normals[vi],
-                            to_eye: (self.camera.view.eye - draw.positions[vi]).normalize_or(Vec3::Z),
+                            to_eye: (self.camera.view.eye - draw.positions[vi])
+                                .normalize_or(Vec3::Z),
                         };
                         illuminate(m, draw.ambient, &draw.lights, &sp, |_, _, _| 1.0)
                     });
@@ -455,7 +513,10 @@ impl<'a> Tracer<'a> {
             ShadingMode::Unlit => return (m.diffuse, Some(hit.t)),
             // The normal facing the viewer, as the rasterizer shows it.
             ShadingMode::Normals => {
-                return ((s.ns * 0.5 + 0.5).map(crate::color::srgb_to_linear), Some(hit.t));
+                return (
+                    (s.ns * 0.5 + 0.5).map(crate::color::srgb_to_linear),
+                    Some(hit.t),
+                );
             }
             ShadingMode::Depth => return (Vec3::ZERO, Some(hit.t)),
         };
@@ -504,7 +565,10 @@ impl<'a> Tracer<'a> {
         let (w, h) = (fb.width as usize, fb.height as usize);
         let mut rays = CameraRays::new(self.camera, fb.width, fb.height);
         if self.settings.aperture > 0.0 {
-            let focus = self.settings.focus_distance.unwrap_or_else(|| self.default_focus());
+            let focus = self
+                .settings
+                .focus_distance
+                .unwrap_or_else(|| self.default_focus());
             rays = rays.with_lens(self.settings.aperture, focus);
         }
         let n = self.settings.samples;
@@ -529,9 +593,16 @@ impl<'a> Tracer<'a> {
                             (0.5, 0.5)
                         } else {
                             let (hx, hy) = hash2(x as u32, y as u32, s);
-                            (((s % grid) as f32 + hx) / grid as f32, ((s / grid) as f32 + hy) / grid as f32)
+                            (
+                                ((s % grid) as f32 + hx) / grid as f32,
+                                ((s / grid) as f32 + hy) / grid as f32,
+                            )
                         };
-                        let lens = if self.settings.aperture > 0.0 { hash2(y as u32, x as u32, s ^ 0x9e37_79b9) } else { (0.5, 0.5) };
+                        let lens = if self.settings.aperture > 0.0 {
+                            hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
+                        } else {
+                            (0.5, 0.5)
+                        };
                         let ray = rays.ray(x as f32 + jx, y as f32 + jy, lens);
                         let (colour, t) = self.radiance(&ray, 0.0, 1.0, 1);
                         sum += colour;
@@ -545,7 +616,10 @@ impl<'a> Tracer<'a> {
                     *d = depth;
                 }
                 if let Some(p) = progress {
-                    p(((done.fetch_add(1, Ordering::Relaxed) + 1) * ROWS).min(h), h);
+                    p(
+                        ((done.fetch_add(1, Ordering::Relaxed) + 1) * ROWS).min(h),
+                        h,
+                    );
                 }
             });
         if self.settings.shading == ShadingMode::Depth {
@@ -575,7 +649,8 @@ impl<'a> Tracer<'a> {
 /// Two numbers in [0, 1) from a pixel and a sample index (a PCG-style
 /// integer hash): deterministic jitter, the same whatever the thread count.
 fn hash2(x: u32, y: u32, s: u32) -> (f32, f32) {
-    let mut h = x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ s.wrapping_mul(0xcb1a_b31f);
+    let mut h =
+        x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ s.wrapping_mul(0xcb1a_b31f);
     let mut next = || {
         h = h.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
         let w = ((h >> ((h >> 28) + 4)) ^ h).wrapping_mul(277_803_737);

@@ -62,8 +62,22 @@ use crate::scene::Material;
 pub fn load(path: &Path) -> Result<Model> {
     scan(path)?;
 
-    let file = File::open(path).map_err(|e| io_error(path, e))?;
-    let mut reader = LineCounter::new(BufReader::new(file));
+    // tobj 4 reads polylines (`l a b c …`) as polygons and triangulates
+    // them; an `l` statement draws no surface, so it is turned into a
+    // comment here (keeping the line numbers of everything after it).
+    let mut text = Vec::new();
+    File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut text))
+        .map_err(|e| io_error(path, e))?;
+    let mut filtered = Vec::with_capacity(text.len() + 64);
+    for line in text.split_inclusive(|&b| b == b'\n') {
+        let body = line.trim_ascii_start();
+        if body.first() == Some(&b'l') && body.get(1).is_some_and(|b| b.is_ascii_whitespace()) {
+            filtered.push(b'#');
+        }
+        filtered.extend_from_slice(line);
+    }
+    let mut reader = LineCounter::new(std::io::Cursor::new(filtered));
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
