@@ -31,3 +31,6 @@ pub trait Accel: Sync + Send {
         self.intersect(prims, ray, t_min, t_max).is_some()
     }
 }
+
+pub mod common;
+pub mod grid;
