@@ -11,6 +11,7 @@ use glam::Vec3;
 use pinhole::geometry::Aabb;
 use pinhole::trace::accel::common::{AccelStats, TraversalCounters};
 use pinhole::trace::accel::grid::{Grid, GridOptions};
+use pinhole::trace::accel::hgrid::{HGrid, HGridOptions};
 use pinhole::trace::accel::{Accel, Primitives};
 use pinhole::trace::{Hit, Ray};
 use proptest::prelude::*;
@@ -83,11 +84,20 @@ impl Primitives for Shapes {
             },
         }
     }
+    /// The structures rely on a hit lying in its primitive's bounds (up to
+    /// rounding). Möller–Trumbore on a sliver triangle (the scenes' nearly
+    /// collinear ones) can put `t` far off the sliver; such a hit is
+    /// dropped here, as a watertight test would not produce it.
     fn intersect(&self, i: usize, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
-        match &self.0[i] {
+        let hit = match &self.0[i] {
             Shape::Tri(t) => ray_triangle(t, ray, t_min, t_max),
             Shape::Sphere(c, r) => ray_sphere(*c, *r, ray, t_min, t_max),
-        }
+        }?;
+        let b = self.bounds(i);
+        let p = ray.at(hit.0);
+        let magnitude = b.min.abs().max(b.max.abs()).max(ray.origin.abs()).max_element();
+        let tol = Vec3::splat(4e-7 * magnitude);
+        (p.cmpge(b.min - tol).all() && p.cmple(b.max + tol).all()).then_some(hit)
     }
 }
 
@@ -412,11 +422,29 @@ macro_rules! counted {
 }
 
 counted!(Grid);
+counted!(HGrid);
 
 type Builder = fn(&Shapes) -> Box<dyn Counted>;
 
 fn structures() -> Vec<(&'static str, Builder)> {
-    vec![("grid", |s| Box::new(Grid::build(s).unwrap()))]
+    vec![
+        ("grid", |s| Box::new(Grid::build(s).unwrap())),
+        ("hgrid", |s| Box::new(HGrid::build(s).unwrap())),
+        // Nesting at every chance, to exercise deep levels on small scenes.
+        ("hgrid-eager", |s| {
+            Box::new(
+                HGrid::build_with(
+                    s,
+                    &HGridOptions {
+                        max_leaf: 2,
+                        max_depth: 4,
+                        ..HGridOptions::default()
+                    },
+                )
+                .unwrap(),
+            )
+        }),
+    ]
 }
 
 /// Checks one structure against the oracle on every query; returns the
@@ -746,4 +774,97 @@ fn grid_rejects_invalid_options() {
     ] {
         assert!(Grid::build_with(&s, &bad).is_err(), "{bad:?}");
     }
+}
+
+// ---------------------------------------------------------------------------
+// Teapot in a stadium: the notes' case for non-uniform subdivision.
+
+/// Mean primitives tested and cells/nodes visited per ray on a teapot in a
+/// stadium, checking every answer against brute force on the way.
+fn teapot_cost(name: &str, accel: &dyn Counted, s: &Shapes, queries: &[Query]) -> (f64, f64) {
+    let mut c = TraversalCounters::default();
+    for q in queries {
+        let got = accel.intersect_c(s, &q.ray, q.t_min, q.t_max, &mut c);
+        assert_eq!(got, brute(s, &q.ray, q.t_min, q.t_max), "{name}: {q:?}");
+    }
+    let n = queries.len() as f64;
+    (c.primitives_tested as f64 / n, c.nodes_visited as f64 / n)
+}
+
+fn teapot_scene_and_rays() -> (Shapes, Vec<Query>) {
+    let mut rng = Rng(2024);
+    let s = teapot_in_stadium(&mut rng, 4000, Vec3::new(0.3, -0.2, 0.1), 0.01);
+    // Rays from the stands towards the teapot, and from the teapot's
+    // neighbourhood outwards: all of them pass through the teapot's cell.
+    let mut queries = Vec::new();
+    for i in 0..400 {
+        let o = Vec3::new(0.3, -0.2, 0.1) + rng.unit() * if i % 2 == 0 { 60.0 } else { 0.05 };
+        let target = Vec3::new(0.3, -0.2, 0.1) + rng.vec(-0.012, 0.012);
+        queries.push(Query {
+            ray: Ray::new(o, target - o),
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        });
+    }
+    let hits = queries
+        .iter()
+        .filter(|q| brute(&s, &q.ray, q.t_min, q.t_max).is_some())
+        .count();
+    assert!(hits > 100, "the rays must hit the teapot: {hits}");
+    (s, queries)
+}
+
+#[test]
+fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
+    let (s, queries) = teapot_scene_and_rays();
+    let grid = Grid::build(&s).unwrap();
+    let (grid_prims, grid_cells) = teapot_cost("grid", &grid, &s, &queries);
+    let hgrid = HGrid::build(&s).unwrap();
+    let (h_prims, h_cells) = teapot_cost("hgrid", &hgrid, &s, &queries);
+    eprintln!(
+        "teapot in a stadium ({} prims): grid {grid_prims:.1} prims/{grid_cells:.1} cells per ray \
+         ({:?}, {:?}); hgrid {h_prims:.1} prims/{h_cells:.1} cells ({} levels, {:?})",
+        s.len(),
+        grid.resolution(),
+        grid.stats(),
+        hgrid.level_count(),
+        hgrid.stats()
+    );
+    // The uniform grid puts the whole teapot in a cell or a few.
+    assert!(grid_prims > 500.0, "grid {grid_prims}");
+    assert!(h_prims * 10.0 < grid_prims, "hgrid {h_prims} vs grid {grid_prims}");
+    assert!(hgrid.stats().max_depth >= 1, "{:?}", hgrid.stats());
+}
+
+#[test]
+fn hgrid_nesting_respects_its_depth_limit_and_pays_its_way() {
+    let (s, _) = teapot_scene_and_rays();
+    for max_depth in 0..=3 {
+        let h = HGrid::build_with(
+            &s,
+            &HGridOptions {
+                max_depth,
+                max_leaf: 4,
+                ..HGridOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(h.stats().max_depth <= max_depth, "{:?}", h.stats());
+        assert_eq!(h.level_count() == 1, max_depth == 0);
+    }
+    // Many large overlapping triangles: subdividing their cells would not
+    // separate them, so no level is added and memory stays flat.
+    let mut walls = Vec::new();
+    for i in 0..400 {
+        let f = i as f32 * 0.001;
+        walls.push(Shape::Tri([
+            Vec3::new(-10.0, -10.0 + f, -10.0),
+            Vec3::new(10.0, 10.0, -10.0 + f),
+            Vec3::new(-10.0 + f, 10.0, 10.0),
+        ]));
+    }
+    let walls = Shapes(walls);
+    let h = HGrid::build(&walls).unwrap();
+    assert_eq!(h.level_count(), 1, "{:?}", h.stats());
+    assert!(HGrid::build_with(&walls, &HGridOptions { max_depth: 99, ..HGridOptions::default() }).is_err());
 }

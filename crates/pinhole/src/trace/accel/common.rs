@@ -11,9 +11,10 @@
 //! Three rules make that hold in floating point:
 //! - primitive boxes are widened by a small spatial epsilon
 //!   ([`spatial_epsilon`]) before they are inserted into cells, and the
-//!   structure's own bounds are widened by the same amount, so a hit that
-//!   rounding places a hair outside a primitive's box is still inside a cell
-//!   that lists the primitive;
+//!   structure's own bounds are widened by the same amount, so a ray whose
+//!   rounded cell walk passes a hair beside a primitive's box still visits a
+//!   cell that lists the primitive (this holds for rays that start within a
+//!   few scene sizes; a ray from much farther rounds more coarsely);
 //! - the closest hit is kept over *every* primitive tested (not only those
 //!   whose hit lies in the current cell), and traversal stops only when the
 //!   next cell starts beyond that hit by a ray-dependent margin
@@ -181,16 +182,19 @@ pub(crate) fn max_abs(b: &Aabb) -> f32 {
 }
 
 /// The spatial epsilon by which primitive boxes and structure bounds are
-/// widened: 1e-5 of the scene's coordinate magnitude (about 80 ulps, far
-/// above the rounding of a ray–triangle test at that magnitude), and at
-/// least 1e-5 of its extent and 1e-20 so a point-like scene still has cells
-/// of finite inverse size.
+/// widened: 2e-6 of the scene's coordinate magnitude (16 to 32 ulps there,
+/// above the rounding of a DDA step or a ray–triangle test for rays that
+/// start within a few scene sizes), at least 1e-6 of its extent, and at
+/// least 1e-20 so a point-like scene still has cells of finite inverse size.
+///
+/// Larger is safer but coarser: in a teapot in a stadium of radius 100 the
+/// epsilon is 2e-4, already a fifth of a 1e-3 teapot triangle.
 pub fn spatial_epsilon(scene: &Aabb) -> f32 {
     if scene.is_empty() {
         return 1e-20;
     }
     let extent = (scene.max - scene.min).max_element();
-    (1e-5 * max_abs(scene)).max(1e-5 * extent).max(1e-20)
+    (2e-6 * max_abs(scene)).max(1e-6 * extent).max(1e-20)
 }
 
 /// `b` widened by `eps` on every side.

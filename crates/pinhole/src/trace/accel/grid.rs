@@ -159,6 +159,30 @@ impl Level {
         }
     }
 
+    /// A filled grid over `bounds` (every extent positive) for `items`: the
+    /// resolution of [`resolution`], coarsened until the references number
+    /// at most `refs_per_prim` per item on average.
+    pub fn build(
+        items: &[(u32, Aabb)],
+        bounds: Aabb,
+        lambda: f32,
+        max_cells: u32,
+        refs_per_prim: f32,
+    ) -> Level {
+        let mut res = resolution(items.len(), bounds.max - bounds.min, lambda, max_cells);
+        let budget = (refs_per_prim as f64 * items.len() as f64) as u64;
+        let mut level = loop {
+            let level = Level::empty(bounds, res);
+            if res == [1, 1, 1] || level.count_references(items) <= budget {
+                break level;
+            }
+            let cells = res.iter().map(|&r| r as u64).product::<u64>();
+            res = shrink_to(res, cells / 2);
+        };
+        level.fill(items);
+        level
+    }
+
     /// Number of cells.
     pub fn cell_count(&self) -> usize {
         self.res.iter().map(|&r| r as usize).product()
@@ -173,7 +197,11 @@ impl Level {
     /// The cell coordinates of flat index `i`.
     pub fn coords(&self, i: usize) -> [u32; 3] {
         let (nx, ny) = (self.res[0] as usize, self.res[1] as usize);
-        [(i % nx) as u32, ((i / nx) % ny) as u32, (i / (nx * ny)) as u32]
+        [
+            (i % nx) as u32,
+            ((i / nx) % ny) as u32,
+            (i / (nx * ny)) as u32,
+        ]
     }
 
     /// The box of cell (x, y, z).
@@ -394,33 +422,25 @@ impl Grid {
             .iter()
             .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
         let n = prep.items.len();
-        let mut level = if n == 0 {
-            Level::empty(
+        let level = if n == 0 {
+            let mut level = Level::empty(
                 Aabb {
                     min: Vec3::ZERO,
                     max: Vec3::ONE,
                 },
                 [1, 1, 1],
-            )
+            );
+            level.fill(&[]);
+            level
         } else {
-            let mut res = resolution(
-                n,
-                bounds.max - bounds.min,
+            Level::build(
+                &prep.items,
+                bounds,
                 options.lambda,
                 options.max_cells,
-            );
-            // Coarsen until the references fit the budget.
-            let budget = (options.max_references_per_primitive as f64 * n as f64) as u64;
-            loop {
-                let level = Level::empty(bounds, res);
-                if res == [1, 1, 1] || level.count_references(&prep.items) <= budget {
-                    break level;
-                }
-                let cells = res.iter().map(|&r| r as u64).product::<u64>();
-                res = shrink_to(res, cells / 2);
-            }
+                options.max_references_per_primitive,
+            )
         };
-        level.fill(&prep.items);
         let cells = level.cell_count();
         let empty = (0..cells).filter(|&c| level.prims(c).is_empty()).count();
         let stats = AccelStats {

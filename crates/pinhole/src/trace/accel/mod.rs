@@ -34,3 +34,4 @@ pub trait Accel: Sync + Send {
 
 pub mod common;
 pub mod grid;
+pub mod hgrid;
