@@ -12,6 +12,7 @@ use pinhole::geometry::Aabb;
 use pinhole::trace::accel::common::{AccelStats, TraversalCounters};
 use pinhole::trace::accel::grid::{Grid, GridOptions};
 use pinhole::trace::accel::hgrid::{HGrid, HGridOptions};
+use pinhole::trace::accel::octree::{Octree, OctreeOptions};
 use pinhole::trace::accel::{Accel, Primitives};
 use pinhole::trace::{Hit, Ray};
 use proptest::prelude::*;
@@ -423,6 +424,7 @@ macro_rules! counted {
 
 counted!(Grid);
 counted!(HGrid);
+counted!(Octree);
 
 type Builder = fn(&Shapes) -> Box<dyn Counted>;
 
@@ -439,6 +441,19 @@ fn structures() -> Vec<(&'static str, Builder)> {
                         max_leaf: 2,
                         max_depth: 4,
                         ..HGridOptions::default()
+                    },
+                )
+                .unwrap(),
+            )
+        }),
+        ("octree", |s| Box::new(Octree::build(s).unwrap())),
+        ("octree-eager", |s| {
+            Box::new(
+                Octree::build_with(
+                    s,
+                    &OctreeOptions {
+                        max_leaf: 1,
+                        ..OctreeOptions::default()
                     },
                 )
                 .unwrap(),
@@ -489,6 +504,14 @@ fn contract(kind: usize, n: usize, seed: u64) -> Result<(), TestCaseError> {
         check(name, accel.as_ref(), &s, &queries)?;
     }
     Ok(())
+}
+
+/// Cases proptest once found (the sliver-triangle hit off its box; the tie
+/// rule on coplanar triangles), kept as plain tests.
+#[test]
+fn regressions() {
+    contract(3, 158, 18178317045889451778).unwrap();
+    contract(4, 122, 6602492307727181000).unwrap();
 }
 
 proptest! {
@@ -821,6 +844,13 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
     let (grid_prims, grid_cells) = teapot_cost("grid", &grid, &s, &queries);
     let hgrid = HGrid::build(&s).unwrap();
     let (h_prims, h_cells) = teapot_cost("hgrid", &hgrid, &s, &queries);
+    let octree = Octree::build(&s).unwrap();
+    let (o_prims, o_nodes) = teapot_cost("octree", &octree, &s, &queries);
+    eprintln!(
+        "octree {o_prims:.1} prims/{o_nodes:.1} nodes per ray ({:?})",
+        octree.stats()
+    );
+    assert!(o_prims * 10.0 < grid_prims, "octree {o_prims} vs grid {grid_prims}");
     eprintln!(
         "teapot in a stadium ({} prims): grid {grid_prims:.1} prims/{grid_cells:.1} cells per ray \
          ({:?}, {:?}); hgrid {h_prims:.1} prims/{h_cells:.1} cells ({} levels, {:?})",
@@ -867,4 +897,56 @@ fn hgrid_nesting_respects_its_depth_limit_and_pays_its_way() {
     let h = HGrid::build(&walls).unwrap();
     assert_eq!(h.level_count(), 1, "{:?}", h.stats());
     assert!(HGrid::build_with(&walls, &HGridOptions { max_depth: 99, ..HGridOptions::default() }).is_err());
+}
+
+// ---------------------------------------------------------------------------
+// Octree.
+
+#[test]
+fn octree_depth_limit_is_respected_and_reached_when_nothing_separates() {
+    // Forty coincident tiny triangles cannot be separated: the tree goes
+    // exactly to its depth limit around them.
+    let mut rng = Rng(8);
+    let mut s = scene(0, 200, &mut rng);
+    let t = [Vec3::splat(1.0), Vec3::new(1.001, 1.0, 1.0), Vec3::new(1.0, 1.001, 1.0)];
+    for _ in 0..40 {
+        s.0.push(Shape::Tri(t));
+    }
+    for max_depth in [0, 1, 5, 12] {
+        let o = Octree::build_with(
+            &s,
+            &OctreeOptions {
+                max_depth,
+                ..OctreeOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(o.stats().max_depth, max_depth, "{:?}", o.stats());
+        let queries = rays(&s, &mut rng, 100, false);
+        check("octree", &o, &s, &queries).unwrap();
+    }
+    let o = Octree::build(&s).unwrap();
+    assert_eq!(o.stats().max_depth, OctreeOptions::default().max_depth);
+    assert_eq!((o.stats().nodes - 1) % 8, 0, "children come in eights");
+    assert!(Octree::build_with(&s, &OctreeOptions { max_depth: 99, ..OctreeOptions::default() }).is_err());
+    // A cube around the scene.
+    let e = o.bounds().max - o.bounds().min;
+    assert!((e.x - e.y).abs() <= 1e-5 * e.x && (e.y - e.z).abs() <= 1e-5 * e.x, "{e}");
+}
+
+#[test]
+fn octree_memory_stays_bounded_with_huge_primitives() {
+    let mut s = cube_scene(2000, 10);
+    for i in 0..300 {
+        let f = i as f32 * 0.01;
+        s.0.push(Shape::Tri([
+            Vec3::splat(-10.0 + f),
+            Vec3::splat(10.0 - f),
+            Vec3::new(-10.0, 10.0, f),
+        ]));
+    }
+    let o = Octree::build(&s).unwrap();
+    assert!(o.stats().references <= 64 * s.len(), "{:?}", o.stats());
+    let mut rng = Rng(2);
+    check("octree", &o, &s, &rays(&s, &mut rng, 200, false)).unwrap();
 }

@@ -35,3 +35,4 @@ pub trait Accel: Sync + Send {
 pub mod common;
 pub mod grid;
 pub mod hgrid;
+pub mod octree;
