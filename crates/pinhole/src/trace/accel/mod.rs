@@ -95,3 +95,8 @@ pub trait Accel: Sync + Send {
         self.intersect(prims, ray, t_min, t_max).is_some()
     }
 }
+
+pub mod common;
+pub mod grid;
+pub mod hgrid;
+pub mod octree;
