@@ -393,9 +393,24 @@ fn build_accel<'p>(
     kind: AccelKind,
     prims: &ScenePrimitives<'p>,
 ) -> Result<(Box<dyn Accel + 'p>, usize, usize)> {
-    use super::accel::{brute::BruteForce, bvh::Bvh};
+    use super::accel::{brute::BruteForce, bvh::Bvh, grid::Grid, hgrid::HGrid, octree::Octree};
     Ok(match kind {
         AccelKind::None => (Box::new(BruteForce), 0, 0),
+        AccelKind::Grid => {
+            let g = Grid::build(prims)?;
+            let st = g.stats();
+            (Box::new(g), st.memory_bytes, st.nodes)
+        }
+        AccelKind::Hgrid => {
+            let g = HGrid::build(prims)?;
+            let st = g.stats();
+            (Box::new(g), st.memory_bytes, st.nodes)
+        }
+        AccelKind::Octree => {
+            let g = Octree::build(prims)?;
+            let st = g.stats();
+            (Box::new(g), st.memory_bytes, st.nodes)
+        }
         AccelKind::Bvh => {
             let b = Bvh::build(prims);
             let st = *b.stats();
