@@ -26,7 +26,10 @@ fn structures(prims: &dyn Primitives) -> Vec<(&'static str, Box<dyn Accel>)> {
     vec![
         ("brute", Box::new(BruteForce)),
         ("bvh", Box::new(Bvh::build(prims))),
-        ("bvh-fast", Box::new(Bvh::build_with(prims, &BuildOptions::FAST))),
+        (
+            "bvh-fast",
+            Box::new(Bvh::build_with(prims, &BuildOptions::FAST)),
+        ),
         (
             "bvh-leaf1",
             Box::new(Bvh::build_with(
@@ -108,7 +111,11 @@ fn clustered_tris() -> impl Strategy<Value = Vec<[Vec3; 3]>> {
                         [q[1], q[0], q[0] + e]
                     }
                     // Axis-aligned (flat boxes).
-                    4 => [a, a + Vec3::new(d.x, 0.0, 0.0), a + Vec3::new(0.0, e.y, 0.0)],
+                    4 => [
+                        a,
+                        a + Vec3::new(d.x, 0.0, 0.0),
+                        a + Vec3::new(0.0, e.y, 0.0),
+                    ],
                     _ => [a, a + d, a + e],
                 };
                 out.push(t);
@@ -145,7 +152,10 @@ fn rays(n: usize) -> impl Strategy<Value = Vec<(Ray, f32, f32)>> {
 fn vertex_rays(tris: &[[Vec3; 3]], origin: Vec3) -> Vec<(Ray, f32, f32)> {
     tris.iter()
         .take(40)
-        .flat_map(|t| t.iter().map(move |v| (Ray::new(origin, *v - origin), 0.0, INF)))
+        .flat_map(|t| {
+            t.iter()
+                .map(move |v| (Ray::new(origin, *v - origin), 0.0, INF))
+        })
         .collect()
 }
 
@@ -236,7 +246,11 @@ fn packets_equal_single_rays_bit_for_bit_on_camera_rays() {
     let m = torus(1.0, 0.4, 96, 48).unwrap();
     let mesh = TriangleMesh::new(&m.positions, &m.triangles).unwrap();
     let bvh = Bvh::build(&mesh);
-    for eye in [Vec3::new(0.3, 1.5, 3.0), Vec3::new(-2.0, -0.5, 0.2), Vec3::new(0.5, 4.0, 0.3)] {
+    for eye in [
+        Vec3::new(0.3, 1.5, 3.0),
+        Vec3::new(-2.0, -0.5, 0.2),
+        Vec3::new(0.5, 4.0, 0.3),
+    ] {
         let rays = camera_rays(eye, 96, 72);
         let mut out = vec![None; rays.len()];
         intersect_packet(&bvh, &mesh, &rays, 0.0, INF, &mut out);
@@ -277,7 +291,11 @@ fn assert_watertight(m: &Mesh, name: &str) {
         .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
         .collect();
     let straight = [Vec3::ZERO];
-    let tilted = [Vec3::ZERO, Vec3::new(0.31, -0.17, 0.23), Vec3::new(-0.2, 0.33, -0.11)];
+    let tilted = [
+        Vec3::ZERO,
+        Vec3::new(0.31, -0.17, 0.23),
+        Vec3::new(-0.2, 0.33, -0.11),
+    ];
     let mut targets: Vec<(Vec3, Vec3, &[Vec3])> = m
         .positions
         .iter()
@@ -289,7 +307,11 @@ fn assert_watertight(m: &Mesh, name: &str) {
             let (i, j) = (t[k], t[(k + 1) % 3]);
             let (a, b) = (m.positions[i as usize], m.positions[j as usize]);
             let n = (m.normals[i as usize] + m.normals[j as usize]).normalize();
-            let tilts: &[Vec3] = if edges.contains(&(j, i)) { &tilted } else { &straight };
+            let tilts: &[Vec3] = if edges.contains(&(j, i)) {
+                &tilted
+            } else {
+                &straight
+            };
             targets.push(((a + b) * 0.5, n, tilts));
             targets.push((a + (b - a) * 0.25, n, tilts));
         }
@@ -301,7 +323,10 @@ fn assert_watertight(m: &Mesh, name: &str) {
             let d = -(n + tilt - n * n.dot(tilt));
             let o = p - d * 0.2;
             total += 1;
-            if bvh.intersect_with(&mesh, &Ray::new(o, d), 0.0, INF).is_none() {
+            if bvh
+                .intersect_with(&mesh, &Ray::new(o, d), 0.0, INF)
+                .is_none()
+            {
                 misses.push(p);
             }
         }
@@ -368,7 +393,11 @@ fn notes_formulas_agree_with_the_watertight_test() {
 #[test]
 fn ties_go_to_the_lower_index_in_every_structure() {
     // Ten copies of one triangle; every structure returns the first.
-    let t = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+    let t = [
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+    ];
     let mut tris = vec![[Vec3::new(5.0, 5.0, 5.0); 3]; 3];
     tris.extend(std::iter::repeat(t).take(10));
     tris.extend((0..100).map(|i| {
@@ -378,7 +407,12 @@ fn ties_go_to_the_lower_index_in_every_structure() {
     let soup = TriangleSoup::new(tris).unwrap();
     for (name, accel) in structures(&soup) {
         let h: Hit = accel
-            .intersect(&soup, &Ray::new(Vec3::new(0.0, 0.0, 2.0), Vec3::NEG_Z), 0.0, INF)
+            .intersect(
+                &soup,
+                &Ray::new(Vec3::new(0.0, 0.0, 2.0), Vec3::NEG_Z),
+                0.0,
+                INF,
+            )
             .unwrap();
         assert_eq!((h.t, h.primitive), (2.0, 3), "{name}");
     }

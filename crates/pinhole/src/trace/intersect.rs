@@ -391,7 +391,7 @@ impl PreparedRay {
 /// [`PreparedRay::slab_interval`] with the origin and inverse direction
 /// already in SIMD registers (traversal loops keep them there).
 #[inline(always)]
-pub(crate) fn slab_interval_a(o: Vec3A, inv: Vec3A, min: Vec3, max: Vec3) -> (f32, f32) {
+fn slab_interval_a(o: Vec3A, inv: Vec3A, min: Vec3, max: Vec3) -> (f32, f32) {
     let t1 = (Vec3A::from(min) - o) * inv;
     let t2 = (Vec3A::from(max) - o) * inv;
     let nan = t1.is_nan_mask() | t2.is_nan_mask();
@@ -426,18 +426,45 @@ mod tests {
     fn plane_hit_parallel_and_behind() {
         // The plane z = 2, i.e. (0, 0, 1, −2).
         let p = Vec4::new(0.0, 0.0, 1.0, -2.0);
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, INF), Some(2.0));
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, 4.0]), p, 0.0, INF), Some(0.5));
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, INF),
+            Some(2.0)
+        );
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, 4.0]), p, 0.0, INF),
+            Some(0.5)
+        );
         // Parallel, off the plane and in it.
-        assert_eq!(ray_plane(&ray([0.0; 3], [1.0, 0.0, 0.0]), p, 0.0, INF), None);
-        assert_eq!(ray_plane(&ray([0.0, 0.0, 2.0], [1.0, 1.0, 0.0]), p, 0.0, INF), None);
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [1.0, 0.0, 0.0]), p, 0.0, INF),
+            None
+        );
+        assert_eq!(
+            ray_plane(&ray([0.0, 0.0, 2.0], [1.0, 1.0, 0.0]), p, 0.0, INF),
+            None
+        );
         // Behind the origin: t = −2.
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, -1.0]), p, 0.0, INF), None);
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, -1.0]), p, -INF, INF), None);
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, -1.0]), p, 0.0, INF),
+            None
+        );
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, -1.0]), p, -INF, INF),
+            None
+        );
         // The interval is (t_min, t_max].
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, 2.0), Some(2.0));
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 2.0, 3.0), None);
-        assert_eq!(ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, 1.9), None);
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, 2.0),
+            Some(2.0)
+        );
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 2.0, 3.0),
+            None
+        );
+        assert_eq!(
+            ray_plane(&ray([0.0; 3], [0.0, 0.0, 1.0]), p, 0.0, 1.9),
+            None
+        );
     }
 
     #[test]
@@ -449,7 +476,12 @@ mod tests {
         let b = c + Vec2::new(3.0, -3.0);
         let p = c + Vec2::new(0.0, -2.0);
         let w = barycentric_2d(p, a, b, c).unwrap();
-        assert!((w - Vec3::new(0.5, 1.0 / 6.0, 1.0 / 3.0)).abs().max_element() < 1e-6);
+        assert!(
+            (w - Vec3::new(0.5, 1.0 / 6.0, 1.0 / 3.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
         // And P = α A + β B + γ C.
         let back = a * w.x + b * w.y + c * w.z;
         assert!((back - p).length() < 1e-5);
@@ -492,7 +524,14 @@ mod tests {
             assert!(f(&r, a, b, c, 0.0, INF).is_some());
             assert!(f(&r, a, c, b, 0.0, INF).is_some());
             // Exactly on the edges and the vertices.
-            for p in [[0.5, 0.0], [0.0, 0.5], [0.5, 0.5], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]] {
+            for p in [
+                [0.5, 0.0],
+                [0.0, 0.5],
+                [0.5, 0.5],
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [0.0, 1.0],
+            ] {
                 let r = ray([p[0], p[1], 0.0], [0.0, 0.0, -1.0]);
                 assert!(f(&r, a, b, c, 0.0, INF).is_some(), "{p:?}");
             }
@@ -532,7 +571,10 @@ mod tests {
             let r = Ray::new(target - d * 3.0, d);
             let (t, u, v) = ray_triangle_watertight(&r, a, b, c, 0.0, INF).unwrap();
             assert!((t - 3.0).abs() < 1e-5, "{d} {t}");
-            assert!((u - 0.5).abs() < 1e-5 && (v - 0.2).abs() < 1e-5, "{d} {u} {v}");
+            assert!(
+                (u - 0.5).abs() < 1e-5 && (v - 0.2).abs() < 1e-5,
+                "{d} {u} {v}"
+            );
         }
     }
 

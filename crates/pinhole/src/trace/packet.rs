@@ -68,9 +68,7 @@ impl Interval {
             negative: [false; 3],
         };
         let first = prepared[mask.trailing_zeros() as usize].inv_dir.to_array();
-        for a in 0..3 {
-            iv.negative[a] = first[a] < 0.0;
-        }
+        iv.negative = first.map(|i| i < 0.0);
         for (r, p) in prepared.iter().enumerate() {
             if mask >> r & 1 == 0 {
                 continue;
@@ -78,7 +76,11 @@ impl Interval {
             let o = p.ray.origin.to_array();
             let inv = p.inv_dir.to_array();
             for a in 0..3 {
-                if !inv[a].is_finite() || !o[a].is_finite() || (inv[a] < 0.0) != iv.negative[a] || inv[a] == 0.0 {
+                if !inv[a].is_finite()
+                    || !o[a].is_finite()
+                    || (inv[a] < 0.0) != iv.negative[a]
+                    || inv[a] == 0.0
+                {
                     return None;
                 }
                 iv.o_lo[a] = iv.o_lo[a].min(o[a]);
@@ -216,7 +218,11 @@ fn trace_one<P: Primitives + ?Sized>(
     }
     let prepared: Vec<PreparedRay> = rays.iter().map(PreparedRay::new).collect();
     let soa = Soa::new(&prepared);
-    let all = if n == PACKET { u64::MAX } else { (1u64 << n) - 1 };
+    let all = if n == PACKET {
+        u64::MAX
+    } else {
+        (1u64 << n) - 1
+    };
     let interval = Interval::of(&prepared, all);
     let mut t_best = [t_max; PACKET];
     // The farthest closest hit so far: the frustum test's t_max.
@@ -244,7 +250,10 @@ fn trace_one<P: Primitives + ?Sized>(
                         t_best[r] = h.t;
                     }
                 }
-                t_far = t_best[..n].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                t_far = t_best[..n]
+                    .iter()
+                    .copied()
+                    .fold(f32::NEG_INFINITY, f32::max);
             } else {
                 let (mut near, mut far) = (node + 1, nd.second_child() as usize);
                 let lead = &prepared[m.trailing_zeros() as usize];

@@ -49,7 +49,10 @@ impl<'a> TriangleMesh<'a> {
                 positions.len()
             )));
         }
-        Ok(TriangleMesh { positions, triangles })
+        Ok(TriangleMesh {
+            positions,
+            triangles,
+        })
     }
 
     /// The draw list's world triangles (indices validated as in
@@ -72,7 +75,9 @@ impl<'a> TriangleMesh<'a> {
     /// The flat copy with contiguous vertices (the faster layout to trace).
     pub fn to_soup(&self) -> TriangleSoup {
         TriangleSoup {
-            vertices: (0..self.triangles.len()).map(|i| self.vertices(i)).collect(),
+            vertices: (0..self.triangles.len())
+                .map(|i| self.vertices(i))
+                .collect(),
         }
     }
 }
@@ -129,7 +134,12 @@ fn leaf_closest(
     for &i in ids {
         let [a, b, c] = verts(i as usize);
         if let Some((t, u, v)) = wt.intersect(a, b, c, t_min, t_max) {
-            let h = Hit { t, primitive: i, u, v };
+            let h = Hit {
+                t,
+                primitive: i,
+                u,
+                v,
+            };
             if closer(&h, best) {
                 *best = Some(h);
                 t_max = t;
@@ -232,7 +242,11 @@ mod tests {
             let a = k as f32 * 0.37;
             let ray = Ray::new(
                 Vec3::new(3.0 * a.cos(), 0.5 * (a * 1.3).sin(), 3.0 * a.sin()),
-                Vec3::new(-a.cos(), 0.1 * (a * 0.7).cos(), -a.sin() + 0.2 * (a * 2.1).sin()),
+                Vec3::new(
+                    -a.cos(),
+                    0.1 * (a * 0.7).cos(),
+                    -a.sin() + 0.2 * (a * 2.1).sin(),
+                ),
             );
             let want = BruteForce::closest(&mesh, &ray, 0.0, f32::INFINITY);
             assert_eq!(want, BruteForce::closest(&soup, &ray, 0.0, f32::INFINITY));
@@ -243,7 +257,10 @@ mod tests {
             let mut got = None;
             soup.intersect_ids(&ids, &pr, 0.0, f32::INFINITY, &mut got);
             assert_eq!(want, got);
-            assert_eq!(want.is_some(), soup.occluded_ids(&ids, &pr, 0.0, f32::INFINITY));
+            assert_eq!(
+                want.is_some(),
+                soup.occluded_ids(&ids, &pr, 0.0, f32::INFINITY)
+            );
         }
     }
 }

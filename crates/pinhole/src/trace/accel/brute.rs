@@ -25,7 +25,12 @@ impl BruteForce {
         for i in 0..prims.len() {
             let t_max = best.map_or(t_max, |b| b.t);
             if let Some((t, u, v)) = prims.intersect(i, ray, t_min, t_max) {
-                let h = Hit { t, primitive: i as u32, u, v };
+                let h = Hit {
+                    t,
+                    primitive: i as u32,
+                    u,
+                    v,
+                };
                 if closer(&h, &best) {
                     best = Some(h);
                 }

@@ -50,11 +50,23 @@ pub trait Primitives: Sync {
     /// [`PreparedRay`] (one virtual call per leaf instead of per primitive);
     /// the result must equal the default's.
     #[inline]
-    fn intersect_ids(&self, ids: &[u32], ray: &PreparedRay, t_min: f32, t_max: f32, best: &mut Option<Hit>) {
+    fn intersect_ids(
+        &self,
+        ids: &[u32],
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+        best: &mut Option<Hit>,
+    ) {
         for &i in ids {
             let t_max = best.map_or(t_max, |b| b.t);
             if let Some((t, u, v)) = self.intersect(i as usize, &ray.ray, t_min, t_max) {
-                let h = Hit { t, primitive: i, u, v };
+                let h = Hit {
+                    t,
+                    primitive: i,
+                    u,
+                    v,
+                };
                 if closer(&h, best) {
                     *best = Some(h);
                 }

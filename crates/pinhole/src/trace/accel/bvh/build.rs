@@ -20,7 +20,7 @@ use crate::geometry::Aabb;
 use crate::trace::accel::Primitives;
 
 /// Most bins a build may use.
-pub const MAX_BINS: usize = 64;
+pub const MAX_BINS: usize = 32;
 
 /// Depth from which the builder stops using the SAH and splits at the
 /// object median instead: the median halves the count, so no tree is
@@ -31,7 +31,7 @@ pub const SAH_DEPTH: usize = 48;
 /// How a BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
-    /// SAH bins per axis (clamped to `2 ..= 64`).
+    /// SAH bins per axis (clamped to `2 ..= MAX_BINS`).
     pub bins: usize,
     /// Bin all three axes (better trees) or only the longest axis of the
     /// centroid bounds (faster builds).
@@ -143,7 +143,9 @@ enum Split {
         last_left: usize,
     },
     /// Halve at the object median along `axis`.
-    Median { axis: usize },
+    Median {
+        axis: usize,
+    },
 }
 
 fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOptions) -> Split {
@@ -160,7 +162,11 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
         2
     };
     if depth >= SAH_DEPTH {
-        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+        return if n <= o.max_leaf {
+            Split::Leaf
+        } else {
+            Split::Median { axis: longest }
+        };
     }
     let bins = o.bins.clamp(2, MAX_BINS);
     let exts = ext.to_array();
@@ -183,7 +189,11 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
     if binnings.iter().all(Option::is_none) {
         // Every centroid in one point (or non-finite): no plane separates
         // them.
-        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+        return if n <= o.max_leaf {
+            Split::Leaf
+        } else {
+            Split::Median { axis: longest }
+        };
     }
 
     // Fill the bins of every axis in one pass.
@@ -230,7 +240,11 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
         }
     }
     let Some((cost, axis, last_left)) = best else {
-        return if n <= o.max_leaf { Split::Leaf } else { Split::Median { axis: longest } };
+        return if n <= o.max_leaf {
+            Split::Leaf
+        } else {
+            Split::Median { axis: longest }
+        };
     };
     // Termination: a leaf costs n tests; a split one traversal step plus
     // the children's tests weighted by the chance of entering them.
@@ -306,7 +320,14 @@ struct Ctx<'o> {
 impl Ctx<'_> {
     /// Builds the subtree over `refs`, which occupy slots `first ..` of
     /// the final primitive order.
-    fn build(&self, refs: &mut [PrimRef], first: u32, bounds: Aabb, cb: Aabb, depth: usize) -> Subtree {
+    fn build(
+        &self,
+        refs: &mut [PrimRef],
+        first: u32,
+        bounds: Aabb,
+        cb: Aabb,
+        depth: usize,
+    ) -> Subtree {
         if refs.len() < self.opts.parallel_threshold.max(2) {
             let mut out = Vec::with_capacity(2 * refs.len() / self.opts.max_leaf.max(1) + 1);
             self.build_flat(refs, first, bounds, cb, depth, &mut out);
@@ -399,7 +420,10 @@ fn flatten(t: Subtree, out: &mut Vec<Node>) {
 
 /// Builds the tree: the node array (root first, empty for no primitives)
 /// and the primitive index of each leaf slot.
-pub(super) fn build<P: Primitives + ?Sized>(prims: &P, opts: &BuildOptions) -> (Vec<Node>, Vec<u32>) {
+pub(super) fn build<P: Primitives + ?Sized>(
+    prims: &P,
+    opts: &BuildOptions,
+) -> (Vec<Node>, Vec<u32>) {
     let n = prims.len().min(u32::MAX as usize);
     if n == 0 {
         return (Vec::new(), Vec::new());

@@ -162,7 +162,15 @@ impl Bvh {
         t_max: f32,
     ) -> Option<Hit> {
         let pr = PreparedRay::new(ray);
-        traverse::closest(&self.nodes, &self.indices, prims, &pr, t_min, t_max, &mut ())
+        traverse::closest(
+            &self.nodes,
+            &self.indices,
+            prims,
+            &pr,
+            t_min,
+            t_max,
+            &mut (),
+        )
     }
 
     /// True when anything is hit with `t_min < t ≤ t_max`, generic over
@@ -176,7 +184,15 @@ impl Bvh {
         t_max: f32,
     ) -> bool {
         let pr = PreparedRay::new(ray);
-        traverse::occluded(&self.nodes, &self.indices, prims, &pr, t_min, t_max, &mut ())
+        traverse::occluded(
+            &self.nodes,
+            &self.indices,
+            prims,
+            &pr,
+            t_min,
+            t_max,
+            &mut (),
+        )
     }
 
     /// [`Bvh::intersect_with`] that also adds its work to `counters`.
@@ -190,7 +206,15 @@ impl Bvh {
     ) -> Option<Hit> {
         counters.rays += 1;
         let pr = PreparedRay::new(ray);
-        traverse::closest(&self.nodes, &self.indices, prims, &pr, t_min, t_max, counters)
+        traverse::closest(
+            &self.nodes,
+            &self.indices,
+            prims,
+            &pr,
+            t_min,
+            t_max,
+            counters,
+        )
     }
 
     /// [`Bvh::occluded_with`] that also adds its work to `counters`.
@@ -204,7 +228,15 @@ impl Bvh {
     ) -> bool {
         counters.rays += 1;
         let pr = PreparedRay::new(ray);
-        traverse::occluded(&self.nodes, &self.indices, prims, &pr, t_min, t_max, counters)
+        traverse::occluded(
+            &self.nodes,
+            &self.indices,
+            prims,
+            &pr,
+            t_min,
+            t_max,
+            counters,
+        )
     }
 
     fn update_stats(&mut self, build_time: Duration) {
@@ -315,7 +347,10 @@ mod tests {
         }
         assert!(seen.iter().all(|&c| c == 1));
         for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             let other = pool.install(|| Bvh::build(&mesh));
             assert_eq!(other.nodes(), bvh.nodes(), "{threads} threads");
             assert_eq!(other.indices(), bvh.indices());

@@ -37,7 +37,7 @@ impl Node {
     /// below 2³¹).
     #[inline]
     pub fn leaf(bounds: Aabb, first: u32, count: u32) -> Node {
-        debug_assert!(count >= 1 && count < INTERIOR);
+        debug_assert!((1..INTERIOR).contains(&count));
         Node {
             min: bounds.min,
             offset: first,

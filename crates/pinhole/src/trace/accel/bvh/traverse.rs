@@ -16,7 +16,7 @@ use glam::Vec3A;
 
 use super::node::Node;
 use crate::trace::accel::Primitives;
-use crate::trace::intersect::{slab_interval_a, PreparedRay};
+use crate::trace::intersect::{PreparedRay, SLAB_SLACK};
 use crate::trace::Hit;
 
 /// Traversal stack depth: the builder bounds the tree depth by
@@ -64,10 +64,34 @@ impl Counter for TraversalCounters {
     }
 }
 
-/// True when the clipped interval is non-empty: the ray may hit the box.
+/// The slab interval of the ray in a box, widened by [`SLAB_SLACK`].
+/// `ROBUST` handles axis-parallel rays (an infinite `inv` component, where
+/// `0 · ∞ = NaN` means "in the slab plane": unconstrained); rays with a
+/// finite inverse direction take the shorter path. Widening by `∓ s·|x|`
+/// turns an infinite entry (+∞) or exit (−∞) into NaN, which
+/// [`overlaps`] rejects: such a ray runs parallel outside the box.
+#[inline(always)]
+fn slab<const ROBUST: bool>(o: Vec3A, inv: Vec3A, n: &Node) -> (f32, f32) {
+    let t1 = (Vec3A::from(n.min) - o) * inv;
+    let t2 = (Vec3A::from(n.max) - o) * inv;
+    let (lo, hi) = if ROBUST {
+        let nan = t1.is_nan_mask() | t2.is_nan_mask();
+        (
+            Vec3A::select(nan, Vec3A::NEG_INFINITY, t1.min(t2)),
+            Vec3A::select(nan, Vec3A::INFINITY, t1.max(t2)),
+        )
+    } else {
+        (t1.min(t2), t1.max(t2))
+    };
+    let (lo, hi) = (lo.max_element(), hi.min_element());
+    (lo - SLAB_SLACK * lo.abs(), hi + SLAB_SLACK * hi.abs())
+}
+
+/// True when the interval meets `(t_min, t_max]`: the ray may hit the box.
+/// Written with comparisons that fail on NaN.
 #[inline(always)]
 fn overlaps((lo, hi): (f32, f32), t_min: f32, t_max: f32) -> bool {
-    lo.max(t_min) <= hi.min(t_max)
+    lo <= hi && lo <= t_max && hi >= t_min
 }
 
 /// The slots a leaf covers.
@@ -88,12 +112,27 @@ pub(super) fn closest<P: Primitives + ?Sized, C: Counter>(
     t_max: f32,
     counter: &mut C,
 ) -> Option<Hit> {
-    let Some(root) = nodes.first() else {
-        return None;
-    };
+    if ray.inv_dir.is_finite() {
+        closest_impl::<P, C, false>(nodes, indices, prims, ray, t_min, t_max, counter)
+    } else {
+        closest_impl::<P, C, true>(nodes, indices, prims, ray, t_min, t_max, counter)
+    }
+}
+
+#[inline(always)]
+fn closest_impl<P: Primitives + ?Sized, C: Counter, const ROBUST: bool>(
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+    counter: &mut C,
+) -> Option<Hit> {
+    let root = nodes.first()?;
     let o = Vec3A::from(ray.ray.origin);
     let inv = Vec3A::from(ray.inv_dir);
-    if !overlaps(slab_interval_a(o, inv, root.min, root.max), t_min, t_max) {
+    if !overlaps(slab::<ROBUST>(o, inv, root), t_min, t_max) {
         return None;
     }
     let neg = [
@@ -122,8 +161,8 @@ pub(super) fn closest<P: Primitives + ?Sized, C: Counter>(
                 std::mem::swap(&mut near, &mut far);
             }
             let (a, b) = (&nodes[near], &nodes[far]);
-            let sa = slab_interval_a(o, inv, a.min, a.max);
-            let sb = slab_interval_a(o, inv, b.min, b.max);
+            let sa = slab::<ROBUST>(o, inv, a);
+            let sb = slab::<ROBUST>(o, inv, b);
             match (overlaps(sa, t_min, t_best), overlaps(sb, t_min, t_best)) {
                 (true, true) => {
                     stack[sp] = (far as u32, sb.0);
@@ -169,12 +208,29 @@ pub(super) fn occluded<P: Primitives + ?Sized, C: Counter>(
     t_max: f32,
     counter: &mut C,
 ) -> bool {
+    if ray.inv_dir.is_finite() {
+        occluded_impl::<P, C, false>(nodes, indices, prims, ray, t_min, t_max, counter)
+    } else {
+        occluded_impl::<P, C, true>(nodes, indices, prims, ray, t_min, t_max, counter)
+    }
+}
+
+#[inline(always)]
+fn occluded_impl<P: Primitives + ?Sized, C: Counter, const ROBUST: bool>(
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+    counter: &mut C,
+) -> bool {
     let Some(root) = nodes.first() else {
         return false;
     };
     let o = Vec3A::from(ray.ray.origin);
     let inv = Vec3A::from(ray.inv_dir);
-    if !overlaps(slab_interval_a(o, inv, root.min, root.max), t_min, t_max) {
+    if !overlaps(slab::<ROBUST>(o, inv, root), t_min, t_max) {
         return false;
     }
     let neg = [
@@ -200,8 +256,8 @@ pub(super) fn occluded<P: Primitives + ?Sized, C: Counter>(
                 std::mem::swap(&mut near, &mut far);
             }
             let (a, b) = (&nodes[near], &nodes[far]);
-            let ha = overlaps(slab_interval_a(o, inv, a.min, a.max), t_min, t_max);
-            let hb = overlaps(slab_interval_a(o, inv, b.min, b.max), t_min, t_max);
+            let ha = overlaps(slab::<ROBUST>(o, inv, a), t_min, t_max);
+            let hb = overlaps(slab::<ROBUST>(o, inv, b), t_min, t_max);
             match (ha, hb) {
                 (true, true) => {
                     stack[sp] = far as u32;
