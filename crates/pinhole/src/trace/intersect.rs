@@ -391,7 +391,7 @@ impl PreparedRay {
 /// [`PreparedRay::slab_interval`] with the origin and inverse direction
 /// already in SIMD registers (traversal loops keep them there).
 #[inline(always)]
-pub(crate) fn slab_interval_a(o: Vec3A, inv: Vec3A, min: Vec3, max: Vec3) -> (f32, f32) {
+fn slab_interval_a(o: Vec3A, inv: Vec3A, min: Vec3, max: Vec3) -> (f32, f32) {
     let t1 = (Vec3A::from(min) - o) * inv;
     let t2 = (Vec3A::from(max) - o) * inv;
     let nan = t1.is_nan_mask() | t2.is_nan_mask();

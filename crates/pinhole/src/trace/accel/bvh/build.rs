@@ -20,7 +20,7 @@ use crate::geometry::Aabb;
 use crate::trace::accel::Primitives;
 
 /// Most bins a build may use.
-pub const MAX_BINS: usize = 64;
+pub const MAX_BINS: usize = 32;
 
 /// Depth from which the builder stops using the SAH and splits at the
 /// object median instead: the median halves the count, so no tree is
@@ -31,7 +31,7 @@ pub const SAH_DEPTH: usize = 48;
 /// How a BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
-    /// SAH bins per axis (clamped to `2 ..= 64`).
+    /// SAH bins per axis (clamped to `2 ..= MAX_BINS`).
     pub bins: usize,
     /// Bin all three axes (better trees) or only the longest axis of the
     /// centroid bounds (faster builds).
