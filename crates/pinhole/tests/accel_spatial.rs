@@ -96,7 +96,12 @@ impl Primitives for Shapes {
         }?;
         let b = self.bounds(i);
         let p = ray.at(hit.0);
-        let magnitude = b.min.abs().max(b.max.abs()).max(ray.origin.abs()).max_element();
+        let magnitude = b
+            .min
+            .abs()
+            .max(b.max.abs())
+            .max(ray.origin.abs())
+            .max_element();
         let tol = Vec3::splat(4e-7 * magnitude);
         (p.cmpge(b.min - tol).all() && p.cmple(b.max + tol).all()).then_some(hit)
     }
@@ -387,8 +392,14 @@ trait Counted: Accel {
         t1: f32,
         c: &mut TraversalCounters,
     ) -> Option<Hit>;
-    fn occluded_c(&self, p: &dyn Primitives, r: &Ray, t0: f32, t1: f32, c: &mut TraversalCounters)
-        -> bool;
+    fn occluded_c(
+        &self,
+        p: &dyn Primitives,
+        r: &Ray,
+        t0: f32,
+        t1: f32,
+        c: &mut TraversalCounters,
+    ) -> bool;
     fn stats_(&self) -> AccelStats;
 }
 
@@ -562,13 +573,23 @@ fn empty_scenes_invalid_rays_and_unusable_bounds_do_not_panic() {
     ];
     for (name, build) in structures() {
         let a = build(&empty);
-        assert_eq!(a.intersect(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY), None);
+        assert_eq!(
+            a.intersect(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY),
+            None
+        );
         assert!(!a.occluded(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY));
         let a = build(&with_nan);
         assert_eq!(a.stats_().skipped, 2, "{name}");
         for r in &bad_rays {
-            assert_eq!(a.intersect(&with_nan, r, 0.0, f32::INFINITY), None, "{name} {r:?}");
-            assert!(!a.occluded(&with_nan, r, 0.0, f32::INFINITY), "{name} {r:?}");
+            assert_eq!(
+                a.intersect(&with_nan, r, 0.0, f32::INFINITY),
+                None,
+                "{name} {r:?}"
+            );
+            assert!(
+                !a.occluded(&with_nan, r, 0.0, f32::INFINITY),
+                "{name} {r:?}"
+            );
         }
         // NaN or reversed intervals hit nothing.
         let r = Ray::new(Vec3::splat(-20.0), Vec3::ONE);
@@ -578,7 +599,11 @@ fn empty_scenes_invalid_rays_and_unusable_bounds_do_not_panic() {
         let queries = rays(&good, &mut rng, 64, false);
         for q in &queries {
             let want = brute(&good, &q.ray, q.t_min, q.t_max);
-            assert_eq!(a.intersect(&with_nan, &q.ray, q.t_min, q.t_max), want, "{name}");
+            assert_eq!(
+                a.intersect(&with_nan, &q.ray, q.t_min, q.t_max),
+                want,
+                "{name}"
+            );
         }
     }
 }
@@ -612,7 +637,10 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
                 g.resolution()
             );
         }
-        assert_eq!(g.stats().nodes, g.resolution().iter().product::<u32>() as usize);
+        assert_eq!(
+            g.stats().nodes,
+            g.resolution().iter().product::<u32>() as usize
+        );
     }
     // A flat scene gets one layer of cells; an elongated one, cells in
     // proportion.
@@ -621,7 +649,11 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
         (0..1000)
             .map(|_| {
                 let c = rng.vec(-10.0, 10.0) * Vec3::new(1.0, 1.0, 0.0);
-                let mut t = [c + rng.vec(-0.2, 0.2), c + rng.vec(-0.2, 0.2), c + rng.vec(-0.2, 0.2)];
+                let mut t = [
+                    c + rng.vec(-0.2, 0.2),
+                    c + rng.vec(-0.2, 0.2),
+                    c + rng.vec(-0.2, 0.2),
+                ];
                 for v in &mut t {
                     v.z = 0.0;
                 }
@@ -632,7 +664,11 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
     let g = Grid::build(&flat).unwrap();
     let [x, y, z] = g.resolution();
     assert_eq!(z, 1);
-    assert!((x as i32 - 20).abs() <= 1 && (y as i32 - 20).abs() <= 1, "{:?}", g.resolution());
+    assert!(
+        (x as i32 - 20).abs() <= 1 && (y as i32 - 20).abs() <= 1,
+        "{:?}",
+        g.resolution()
+    );
     // The cell cap holds.
     let s = cube_scene(8000, 1);
     let opts = GridOptions {
@@ -682,7 +718,10 @@ fn grid_cells_list_exactly_the_overlapping_primitives() {
             }
         }
         assert_eq!(total, g.stats().references, "kind {kind}: occupancy sum");
-        assert!(cells_of.iter().all(|&k| k >= 1), "kind {kind}: a primitive in no cell");
+        assert!(
+            cells_of.iter().all(|&k| k >= 1),
+            "kind {kind}: a primitive in no cell"
+        );
         let empty = (0..res[2])
             .flat_map(|z| (0..res[1]).flat_map(move |y| (0..res[0]).map(move |x| [x, y, z])))
             .filter(|&c| g.cell(c).is_empty())
@@ -761,7 +800,14 @@ fn grid_finds_triangles_lying_on_its_own_cell_boundaries() {
         let mut d = Vec3::ZERO;
         d[a] = 1.0;
         queries.push(Query {
-            ray: Ray::new(Vec3::new(rng.range(0.0, 16.0), rng.range(0.0, 16.0), rng.range(0.0, 16.0)) - d * 20.0, d),
+            ray: Ray::new(
+                Vec3::new(
+                    rng.range(0.0, 16.0),
+                    rng.range(0.0, 16.0),
+                    rng.range(0.0, 16.0),
+                ) - d * 20.0,
+                d,
+            ),
             t_min: 0.0,
             t_max: f32::INFINITY,
         });
@@ -850,7 +896,10 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
         "octree {o_prims:.1} prims/{o_nodes:.1} nodes per ray ({:?})",
         octree.stats()
     );
-    assert!(o_prims * 10.0 < grid_prims, "octree {o_prims} vs grid {grid_prims}");
+    assert!(
+        o_prims * 10.0 < grid_prims,
+        "octree {o_prims} vs grid {grid_prims}"
+    );
     eprintln!(
         "teapot in a stadium ({} prims): grid {grid_prims:.1} prims/{grid_cells:.1} cells per ray \
          ({:?}, {:?}); hgrid {h_prims:.1} prims/{h_cells:.1} cells ({} levels, {:?})",
@@ -862,7 +911,10 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
     );
     // The uniform grid puts the whole teapot in a cell or a few.
     assert!(grid_prims > 500.0, "grid {grid_prims}");
-    assert!(h_prims * 10.0 < grid_prims, "hgrid {h_prims} vs grid {grid_prims}");
+    assert!(
+        h_prims * 10.0 < grid_prims,
+        "hgrid {h_prims} vs grid {grid_prims}"
+    );
     assert!(hgrid.stats().max_depth >= 1, "{:?}", hgrid.stats());
 }
 
@@ -896,7 +948,14 @@ fn hgrid_nesting_respects_its_depth_limit_and_pays_its_way() {
     let walls = Shapes(walls);
     let h = HGrid::build(&walls).unwrap();
     assert_eq!(h.level_count(), 1, "{:?}", h.stats());
-    assert!(HGrid::build_with(&walls, &HGridOptions { max_depth: 99, ..HGridOptions::default() }).is_err());
+    assert!(HGrid::build_with(
+        &walls,
+        &HGridOptions {
+            max_depth: 99,
+            ..HGridOptions::default()
+        }
+    )
+    .is_err());
 }
 
 // ---------------------------------------------------------------------------
@@ -908,7 +967,11 @@ fn octree_depth_limit_is_respected_and_reached_when_nothing_separates() {
     // exactly to its depth limit around them.
     let mut rng = Rng(8);
     let mut s = scene(0, 200, &mut rng);
-    let t = [Vec3::splat(1.0), Vec3::new(1.001, 1.0, 1.0), Vec3::new(1.0, 1.001, 1.0)];
+    let t = [
+        Vec3::splat(1.0),
+        Vec3::new(1.001, 1.0, 1.0),
+        Vec3::new(1.0, 1.001, 1.0),
+    ];
     for _ in 0..40 {
         s.0.push(Shape::Tri(t));
     }
@@ -928,10 +991,20 @@ fn octree_depth_limit_is_respected_and_reached_when_nothing_separates() {
     let o = Octree::build(&s).unwrap();
     assert_eq!(o.stats().max_depth, OctreeOptions::default().max_depth);
     assert_eq!((o.stats().nodes - 1) % 8, 0, "children come in eights");
-    assert!(Octree::build_with(&s, &OctreeOptions { max_depth: 99, ..OctreeOptions::default() }).is_err());
+    assert!(Octree::build_with(
+        &s,
+        &OctreeOptions {
+            max_depth: 99,
+            ..OctreeOptions::default()
+        }
+    )
+    .is_err());
     // A cube around the scene.
     let e = o.bounds().max - o.bounds().min;
-    assert!((e.x - e.y).abs() <= 1e-5 * e.x && (e.y - e.z).abs() <= 1e-5 * e.x, "{e}");
+    assert!(
+        (e.x - e.y).abs() <= 1e-5 * e.x && (e.y - e.z).abs() <= 1e-5 * e.x,
+        "{e}"
+    );
 }
 
 #[test]

@@ -253,12 +253,28 @@ pub struct TraceStats {
     pub secondary_rays: u64,
 }
 
+/// The built structure: the BVH kept by type, since packets traverse it
+/// directly; the others behind the common interface.
+enum Structure<'a> {
+    Bvh(super::accel::bvh::Bvh),
+    Other(Box<dyn Accel + 'a>),
+}
+
+impl Structure<'_> {
+    fn accel(&self) -> &dyn Accel {
+        match self {
+            Structure::Bvh(b) => b,
+            Structure::Other(a) => a.as_ref(),
+        }
+    }
+}
+
 /// A scene made ready for ray tracing: primitives and their structure.
 pub struct TraceScene<'a> {
     draw: &'a DrawList,
     prims: ScenePrimitives<'a>,
     planes: &'a [Plane],
-    accel: Box<dyn Accel + 'a>,
+    accel: Structure<'a>,
     report: AccelReport,
 }
 
@@ -297,7 +313,32 @@ impl<'a> TraceScene<'a> {
     /// The closest hit in `(t_min, t_max]`: the structure's, then the
     /// planes (indices after the bounded primitives).
     pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let mut best = self.accel.intersect(&self.prims, ray, t_min, t_max);
+        let best = self.accel.accel().intersect(&self.prims, ray, t_min, t_max);
+        self.with_planes(ray, t_min, t_max, best)
+    }
+
+    /// The closest hits of a packet of rays (coherent ones, e.g. a pixel
+    /// tile): traced together through the BVH, bit-identical to
+    /// [`TraceScene::intersect`] ray by ray; other structures go ray by ray.
+    pub fn intersect_many(&self, rays: &[Ray], t_min: f32, t_max: f32, out: &mut [Option<Hit>]) {
+        match &self.accel {
+            Structure::Bvh(b) => {
+                super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
+                for (r, h) in rays.iter().zip(out.iter_mut()) {
+                    *h = self.with_planes(r, t_min, t_max, *h);
+                }
+            }
+            Structure::Other(_) => {
+                for (r, h) in rays.iter().zip(out.iter_mut()) {
+                    *h = self.intersect(r, t_min, t_max);
+                }
+            }
+        }
+    }
+
+    /// `best` improved by the infinite planes, which no structure holds.
+    #[inline]
+    fn with_planes(&self, ray: &Ray, t_min: f32, t_max: f32, mut best: Option<Hit>) -> Option<Hit> {
         let first_plane = self.prims.len() as u32;
         for (k, p) in self.planes.iter().enumerate() {
             let t_max = best.map_or(t_max, |b| b.t);
@@ -324,8 +365,11 @@ impl<'a> TraceScene<'a> {
             .zip(t.par_chunks_mut(BLOCK))
             .zip(id.par_chunks_mut(BLOCK))
             .for_each(|((rays, t), id)| {
-                for ((r, t), id) in rays.iter().zip(t).zip(id) {
-                    match self.intersect(r, 0.0, f32::INFINITY) {
+                let mut hits = [None; BLOCK];
+                let hits = &mut hits[..rays.len()];
+                self.intersect_many(rays, 0.0, f32::INFINITY, hits);
+                for ((h, t), id) in hits.iter().zip(t).zip(id) {
+                    match h {
                         Some(h) => {
                             *t = h.t;
                             *id = h.primitive as i32;
@@ -344,7 +388,7 @@ impl<'a> TraceScene<'a> {
         self.planes
             .iter()
             .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
-            || self.accel.occluded(&self.prims, ray, t_min, t_max)
+            || self.accel.accel().occluded(&self.prims, ray, t_min, t_max)
     }
 
     /// The surface at a hit: position, shading and geometric normals (both
@@ -392,29 +436,29 @@ impl<'a> TraceScene<'a> {
 fn build_accel<'p>(
     kind: AccelKind,
     prims: &ScenePrimitives<'p>,
-) -> Result<(Box<dyn Accel + 'p>, usize, usize)> {
+) -> Result<(Structure<'p>, usize, usize)> {
     use super::accel::{brute::BruteForce, bvh::Bvh, grid::Grid, hgrid::HGrid, octree::Octree};
     Ok(match kind {
-        AccelKind::None => (Box::new(BruteForce), 0, 0),
+        AccelKind::None => (Structure::Other(Box::new(BruteForce)), 0, 0),
         AccelKind::Grid => {
             let g = Grid::build(prims)?;
             let st = g.stats();
-            (Box::new(g), st.memory_bytes, st.nodes)
+            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
         }
         AccelKind::Hgrid => {
             let g = HGrid::build(prims)?;
             let st = g.stats();
-            (Box::new(g), st.memory_bytes, st.nodes)
+            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
         }
         AccelKind::Octree => {
             let g = Octree::build(prims)?;
             let st = g.stats();
-            (Box::new(g), st.memory_bytes, st.nodes)
+            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
         }
         AccelKind::Bvh => {
             let b = Bvh::build(prims);
             let st = *b.stats();
-            (Box::new(b), st.memory_bytes, st.nodes)
+            (Structure::Bvh(b), st.memory_bytes, st.nodes)
         }
         other => {
             return Err(Error::Unsupported(format!(
@@ -477,8 +521,14 @@ impl<'a> Tracer<'a> {
     /// The colour seen along `ray` in `(t_min, t_max]` at recursion `depth`
     /// (1 for primary rays), and the hit's parameter.
     fn radiance(&self, ray: &Ray, t_min: f32, t_max: f32, depth: u32) -> (Vec3, Option<f32>) {
+        let hit = self.scene.intersect(ray, t_min, t_max);
+        self.shade_hit(ray, hit, depth)
+    }
+
+    /// The colour of a ray whose closest hit is known.
+    fn shade_hit(&self, ray: &Ray, hit: Option<Hit>, depth: u32) -> (Vec3, Option<f32>) {
         let draw = self.scene.draw;
-        let Some(hit) = self.scene.intersect(ray, t_min, t_max) else {
+        let Some(hit) = hit else {
             return (draw.background, None);
         };
         let s = self.scene.surface(ray, &hit);
@@ -578,61 +628,80 @@ impl<'a> Tracer<'a> {
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> TraceStats {
         let (w, h) = (fb.width as usize, fb.height as usize);
-        let mut rays = CameraRays::new(self.camera, fb.width, fb.height);
+        let mut rays_gen = CameraRays::new(self.camera, fb.width, fb.height);
         if self.settings.aperture > 0.0 {
             let focus = self
                 .settings
                 .focus_distance
                 .unwrap_or_else(|| self.default_focus());
-            rays = rays.with_lens(self.settings.aperture, focus);
+            rays_gen = rays_gen.with_lens(self.settings.aperture, focus);
         }
         let n = self.settings.samples;
         let grid = (n as f32).sqrt().ceil() as u32;
         let view_row = self.camera.view.view_from_world().row(2);
         let done = AtomicUsize::new(0);
-        const ROWS: usize = 4;
+        // Bands of TILE rows, cut into TILE×TILE tiles: each sample of a
+        // tile's pixels is one packet of primary rays.
+        const TILE: usize = 8;
         fb.color
-            .par_chunks_mut(w * ROWS)
-            .zip(fb.depth.par_chunks_mut(w * ROWS))
+            .par_chunks_mut(w * TILE)
+            .zip(fb.depth.par_chunks_mut(w * TILE))
             .enumerate()
             .for_each(|(band, (colors, depths))| {
-                for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
-                    let (x, y) = (k % w, band * ROWS + k / w);
-                    let mut sum = Vec3::ZERO;
-                    let mut depth = f32::INFINITY;
+                let rows = colors.len() / w;
+                let mut sum = vec![Vec3::ZERO; w * rows];
+                let mut first_t: Vec<Option<(Ray, f32)>> = vec![None; w * rows];
+                let mut rays: Vec<Ray> = Vec::with_capacity(TILE * TILE);
+                let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
+                let mut hits = [None; TILE * TILE];
+                for x0 in (0..w).step_by(TILE) {
                     for s in 0..n {
-                        // Stratified: sample s in cell (s mod g, s div g) of a
-                        // g×g grid, jittered by a hash of pixel and sample;
-                        // one sample goes through the pixel centre.
-                        let (jx, jy) = if n == 1 {
-                            (0.5, 0.5)
-                        } else {
-                            let (hx, hy) = hash2(x as u32, y as u32, s);
-                            (
-                                ((s % grid) as f32 + hx) / grid as f32,
-                                ((s / grid) as f32 + hy) / grid as f32,
-                            )
-                        };
-                        let lens = if self.settings.aperture > 0.0 {
-                            hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
-                        } else {
-                            (0.5, 0.5)
-                        };
-                        let ray = rays.ray(x as f32 + jx, y as f32 + jy, lens);
-                        let (colour, t) = self.radiance(&ray, 0.0, 1.0, 1);
-                        sum += colour;
-                        if s == 0 {
-                            if let Some(t) = t {
-                                depth = -view_row.dot(ray.at(t).extend(1.0));
+                        rays.clear();
+                        slots.clear();
+                        for r in 0..rows {
+                            for x in x0..(x0 + TILE).min(w) {
+                                let y = band * TILE + r;
+                                // Stratified: sample s in cell (s mod g, s div g)
+                                // of a g×g grid, jittered by a hash of pixel and
+                                // sample; a single sample is the pixel centre.
+                                let (jx, jy) = if n == 1 {
+                                    (0.5, 0.5)
+                                } else {
+                                    let (hx, hy) = hash2(x as u32, y as u32, s);
+                                    (
+                                        ((s % grid) as f32 + hx) / grid as f32,
+                                        ((s / grid) as f32 + hy) / grid as f32,
+                                    )
+                                };
+                                let lens = if self.settings.aperture > 0.0 {
+                                    hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
+                                } else {
+                                    (0.5, 0.5)
+                                };
+                                rays.push(rays_gen.ray(x as f32 + jx, y as f32 + jy, lens));
+                                slots.push(r * w + x);
+                            }
+                        }
+                        let hits = &mut hits[..rays.len()];
+                        self.scene.intersect_many(&rays, 0.0, 1.0, hits);
+                        for ((ray, hit), &slot) in rays.iter().zip(hits.iter()).zip(&slots) {
+                            let (colour, t) = self.shade_hit(ray, *hit, 1);
+                            sum[slot] += colour;
+                            if s == 0 {
+                                first_t[slot] = t.map(|t| (*ray, t));
                             }
                         }
                     }
-                    *c = sum / n as f32;
-                    *d = depth;
+                }
+                for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                    *c = sum[k] / n as f32;
+                    *d = first_t[k].map_or(f32::INFINITY, |(ray, t)| {
+                        -view_row.dot(ray.at(t).extend(1.0))
+                    });
                 }
                 if let Some(p) = progress {
                     p(
-                        ((done.fetch_add(1, Ordering::Relaxed) + 1) * ROWS).min(h),
+                        ((done.fetch_add(1, Ordering::Relaxed) + 1) * TILE).min(h),
                         h,
                     );
                 }

@@ -144,7 +144,11 @@ impl Builder<'_> {
             let parts: Vec<Vec<(u32, Aabb)>> = (0..8)
                 .map(|i| {
                     let ob = octant(&bounds, i);
-                    items.iter().copied().filter(|(_, b)| overlaps(b, &ob)).collect()
+                    items
+                        .iter()
+                        .copied()
+                        .filter(|(_, b)| overlaps(b, &ob))
+                        .collect()
                 })
                 .collect();
             let placed: u64 = parts.iter().map(|p| p.len() as u64).sum();
@@ -375,6 +379,7 @@ impl Accel for Octree {
     }
 
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+        self.query(prims, ray, t_min, t_max, true, &mut ())
+            .is_some()
     }
 }
