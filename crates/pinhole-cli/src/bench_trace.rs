@@ -52,16 +52,25 @@ fn read_npy_vec3(path: &Path) -> Result<Vec<Vec3>> {
         .collect())
 }
 
-/// The peers' coherent rays: one per pixel centre from the eye, row 0 at
-/// the top, direction normalised.
+/// The peers' coherent rays: one per pixel centre from the eye, direction
+/// normalised, listed tile by tile (8×8 pixels, tiles in raster order) as
+/// a renderer traces them (Embree's native harness likewise reorders rays
+/// into its trace order).
 fn coherent_rays(w: &crate::bench::Workload) -> Result<Vec<Ray>> {
     let c = &w.camera;
     let view = pinhole::camera::View::look_at(c.eye.into(), c.target.into(), c.up.into())?;
     let tan = (c.fovy_deg.to_radians() * 0.5).tan();
     let aspect = w.width as f32 / w.height as f32;
     let mut rays = Vec::with_capacity((w.width * w.height) as usize);
-    for y in 0..w.height {
-        for x in 0..w.width {
+    const TILE: u32 = 8;
+    let tiles = (0..w.height.div_ceil(TILE))
+        .flat_map(|ty| (0..w.width.div_ceil(TILE)).map(move |tx| (tx, ty)));
+    let pixels = tiles.flat_map(|(tx, ty)| {
+        (ty * TILE..((ty + 1) * TILE).min(w.height))
+            .flat_map(move |y| (tx * TILE..((tx + 1) * TILE).min(w.width)).map(move |x| (x, y)))
+    });
+    {
+        for (x, y) in pixels {
             let px = (2.0 * (x as f32 + 0.5) / w.width as f32 - 1.0) * tan * aspect;
             let py = (1.0 - 2.0 * (y as f32 + 0.5) / w.height as f32) * tan;
             let d = (view.u * px + view.v * py - view.n).normalize();
@@ -126,7 +135,7 @@ pub fn run(
     let mut rates = Vec::new();
     for pass in 0..passes + 1 {
         let t = Instant::now();
-        ts.closest_hits(&rays, &mut t_out, &mut id_out);
+        ts.closest_hits(&rays, set == RaySet::Coherent, &mut t_out, &mut id_out);
         let secs = t.elapsed().as_secs_f64();
         if pass > 0 {
             rates.push(rays.len() as f64 / secs / 1e6);

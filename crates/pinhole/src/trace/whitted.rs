@@ -359,7 +359,9 @@ impl<'a> TraceScene<'a> {
 
     /// The closest hit of every ray in `(0, ∞)`: its distance (+inf for a
     /// miss) and primitive (−1 for a miss), in parallel over blocks of rays.
-    pub fn closest_hits(&self, rays: &[Ray], t: &mut [f32], id: &mut [i32]) {
+    /// `coherent` rays (neighbours in the slice are neighbours in space,
+    /// e.g. pixel tiles) are traced in packets; others one by one.
+    pub fn closest_hits(&self, rays: &[Ray], coherent: bool, t: &mut [f32], id: &mut [i32]) {
         const BLOCK: usize = 1024;
         rays.par_chunks(BLOCK)
             .zip(t.par_chunks_mut(BLOCK))
@@ -367,7 +369,13 @@ impl<'a> TraceScene<'a> {
             .for_each(|((rays, t), id)| {
                 let mut hits = [None; BLOCK];
                 let hits = &mut hits[..rays.len()];
-                self.intersect_many(rays, 0.0, f32::INFINITY, hits);
+                if coherent {
+                    self.intersect_many(rays, 0.0, f32::INFINITY, hits);
+                } else {
+                    for (r, h) in rays.iter().zip(hits.iter_mut()) {
+                        *h = self.intersect(r, 0.0, f32::INFINITY);
+                    }
+                }
                 for ((h, t), id) in hits.iter().zip(t).zip(id) {
                     match h {
                         Some(h) => {
