@@ -12,6 +12,7 @@ use pinhole::geometry::Aabb;
 use pinhole::trace::accel::common::{AccelStats, TraversalCounters};
 use pinhole::trace::accel::grid::{Grid, GridOptions};
 use pinhole::trace::accel::hgrid::{HGrid, HGridOptions};
+use pinhole::trace::accel::kdtree::{auto_depth_limit, KdOptions, KdSplit, KdTree};
 use pinhole::trace::accel::octree::{Octree, OctreeOptions};
 use pinhole::trace::accel::{Accel, Primitives};
 use pinhole::trace::{Hit, Ray};
@@ -425,6 +426,7 @@ macro_rules! counted {
 counted!(Grid);
 counted!(HGrid);
 counted!(Octree);
+counted!(KdTree);
 
 type Builder = fn(&Shapes) -> Box<dyn Counted>;
 
@@ -454,6 +456,22 @@ fn structures() -> Vec<(&'static str, Builder)> {
                     &OctreeOptions {
                         max_leaf: 1,
                         ..OctreeOptions::default()
+                    },
+                )
+                .unwrap(),
+            )
+        }),
+        ("kd-sah", |s| Box::new(KdTree::build(s).unwrap())),
+        ("kd-median", |s| {
+            Box::new(KdTree::build_with(s, &KdOptions::round_robin_median()).unwrap())
+        }),
+        ("kd-median-fine", |s| {
+            Box::new(
+                KdTree::build_with(
+                    s,
+                    &KdOptions {
+                        max_leaf: 1,
+                        ..KdOptions::round_robin_median()
                     },
                 )
                 .unwrap(),
@@ -851,6 +869,18 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
         octree.stats()
     );
     assert!(o_prims * 10.0 < grid_prims, "octree {o_prims} vs grid {grid_prims}");
+    for (name, opts) in [("kd-sah", KdOptions::sah()), ("kd-median", KdOptions::round_robin_median())] {
+        let kd = KdTree::build_with(&s, &opts).unwrap();
+        let (k_prims, k_nodes) = teapot_cost(name, &kd, &s, &queries);
+        eprintln!("{name} {k_prims:.1} prims/{k_nodes:.1} nodes per ray ({:?})", kd.stats());
+        if opts.split == KdSplit::Sah {
+            assert!(k_prims * 10.0 < grid_prims, "{name} {k_prims} vs grid {grid_prims}");
+        } else {
+            // The notes' balanced median cannot cut the empty space around
+            // the teapot: better than the uniform grid, far from SAH.
+            assert!(k_prims < grid_prims, "{name} {k_prims} vs grid {grid_prims}");
+        }
+    }
     eprintln!(
         "teapot in a stadium ({} prims): grid {grid_prims:.1} prims/{grid_cells:.1} cells per ray \
          ({:?}, {:?}); hgrid {h_prims:.1} prims/{h_cells:.1} cells ({} levels, {:?})",
@@ -949,4 +979,102 @@ fn octree_memory_stays_bounded_with_huge_primitives() {
     assert!(o.stats().references <= 64 * s.len(), "{:?}", o.stats());
     let mut rng = Rng(2);
     check("octree", &o, &s, &rays(&s, &mut rng, 200, false)).unwrap();
+}
+
+// ---------------------------------------------------------------------------
+// Kd-tree.
+
+#[test]
+fn kd_depth_limits_are_respected() {
+    for n in [10usize, 1000, 3000] {
+        let mut rng = Rng(n as u64);
+        let mut s = scene(0, n, &mut rng);
+        // Coincident triangles push the tree as deep as it may go.
+        let t = [Vec3::splat(1.0), Vec3::new(1.001, 1.0, 1.0), Vec3::new(1.0, 1.001, 1.0)];
+        for _ in 0..20 {
+            s.0.push(Shape::Tri(t));
+        }
+        let limit = auto_depth_limit(s.len());
+        assert_eq!(limit, (8.0 + 1.3 * (s.len() as f64).log2()).round() as u32);
+        for opts in [KdOptions::sah(), KdOptions::round_robin_median()] {
+            let kd = KdTree::build_with(&s, &opts).unwrap();
+            assert_eq!(kd.depth_limit(), limit);
+            assert!(kd.stats().max_depth <= limit, "{:?} {:?}", opts.split, kd.stats());
+            assert!(kd.splits().iter().all(|x| x.depth < limit));
+            for max_depth in [0, 3] {
+                let kd = KdTree::build_with(&s, &KdOptions { max_depth: Some(max_depth), ..opts }).unwrap();
+                assert_eq!(kd.stats().max_depth, max_depth, "{:?}", opts.split);
+                let queries = rays(&s, &mut rng, 60, false);
+                check("kd", &kd, &s, &queries).unwrap();
+            }
+        }
+    }
+    let s = cube_scene(100, 1);
+    for bad in [
+        KdOptions { max_depth: Some(61), ..KdOptions::sah() },
+        KdOptions { empty_bonus: 1.0, ..KdOptions::sah() },
+        KdOptions { intersection_cost: 0.0, ..KdOptions::sah() },
+        KdOptions { traversal_cost: f32::INFINITY, ..KdOptions::sah() },
+    ] {
+        assert!(KdTree::build_with(&s, &bad).is_err(), "{bad:?}");
+    }
+}
+
+#[test]
+fn kd_round_robin_median_follows_the_notes() {
+    let s = cube_scene(2000, 4);
+    let kd = KdTree::build_with(&s, &KdOptions::round_robin_median()).unwrap();
+    assert_eq!(kd.split_rule(), KdSplit::RoundRobinMedian);
+    let splits = kd.splits();
+    // "Splits are in XY plane, then YZ, then ZX": normals z, x, y, z, …
+    assert!(!splits.is_empty());
+    for x in &splits {
+        assert_eq!(x.axis, [2, 0, 1][x.depth as usize % 3], "{x:?}");
+    }
+    // "Equal no. of objects on each side": the root plane is the median of
+    // the centres.
+    let root = splits[0];
+    assert_eq!(root.depth, 0);
+    let below = (0..s.len()).filter(|&i| s.bounds(i).center().z < root.position).count();
+    let above = (0..s.len()).filter(|&i| s.bounds(i).center().z > root.position).count();
+    assert!(below.abs_diff(above) <= 2, "{below} below, {above} above");
+    // Halving the count each level, leaves of 4 need at least log2(N / 4)
+    // levels; straddlers add a few more, within the limit.
+    let d = kd.stats().max_depth;
+    assert!(d >= 9 && d <= kd.depth_limit(), "{:?}", kd.stats());
+}
+
+#[test]
+fn kd_sah_adapts_to_the_scene() {
+    // A scene long in x: SAH cuts x first; the notes' rule would cut z.
+    let mut rng = Rng(12);
+    let s = Shapes(
+        (0..1000)
+            .map(|_| {
+                let c = Vec3::new(rng.range(-100.0, 100.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                small_tri(&mut rng, c, 0.1)
+            })
+            .collect(),
+    );
+    let kd = KdTree::build(&s).unwrap();
+    assert_eq!(kd.split_rule(), KdSplit::Sah);
+    assert_eq!(kd.splits()[0].axis, 0, "{:?}", kd.splits()[0]);
+    // A single primitive is not worth splitting.
+    let one = Shapes(vec![Shape::Sphere(Vec3::ZERO, 1.0)]);
+    assert_eq!(KdTree::build(&one).unwrap().stats().nodes, 1);
+    // SAH tests fewer primitives per ray than the median rule on clusters.
+    let mut rng = Rng(13);
+    let c = scene(1, 3000, &mut rng);
+    let queries = rays(&c, &mut rng, 500, false);
+    let cost = |kd: &KdTree| {
+        let mut n = TraversalCounters::default();
+        for q in &queries {
+            kd.intersect_counted(&c, &q.ray, q.t_min, q.t_max, &mut n);
+        }
+        n.primitives_tested
+    };
+    let sah = cost(&KdTree::build(&c).unwrap());
+    let median = cost(&KdTree::build_with(&c, &KdOptions::round_robin_median()).unwrap());
+    eprintln!("clustered scene, primitives tested over 500 rays: SAH {sah}, median {median}");
+    assert!(sah < median, "SAH {sah} vs median {median}");
 }

@@ -36,3 +36,4 @@ pub mod common;
 pub mod grid;
 pub mod hgrid;
 pub mod octree;
+pub mod kdtree;
