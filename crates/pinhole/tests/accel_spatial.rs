@@ -38,7 +38,7 @@ fn ray_triangle(tri: &[Vec3; 3], ray: &Ray, t_min: f32, t_max: f32) -> Option<(f
     let p = ray.direction.cross(e2);
     let det = e1.dot(p);
     let scale = e1.cross(e2).length() * ray.direction.length();
-    if !(det.abs() > 1e-4 * scale) || scale == 0.0 {
+    if det.is_nan() || det.abs() <= 1e-4 * scale || scale == 0.0 {
         return None;
     }
     let inv = 1.0 / det;
@@ -63,7 +63,7 @@ fn ray_sphere(c: Vec3, r: f32, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32
     let b = oc.dot(ray.direction);
     let cc = oc.length_squared() - r * r;
     let disc = b * b - a * cc;
-    if !(disc >= 0.0) || a == 0.0 {
+    if disc.is_nan() || disc < 0.0 || a == 0.0 {
         return None;
     }
     let sq = disc.sqrt();
@@ -97,7 +97,12 @@ impl Primitives for Shapes {
         }?;
         let b = self.bounds(i);
         let p = ray.at(hit.0);
-        let magnitude = b.min.abs().max(b.max.abs()).max(ray.origin.abs()).max_element();
+        let magnitude = b
+            .min
+            .abs()
+            .max(b.max.abs())
+            .max(ray.origin.abs())
+            .max_element();
         let tol = Vec3::splat(4e-7 * magnitude);
         (p.cmpge(b.min - tol).all() && p.cmple(b.max + tol).all()).then_some(hit)
     }
@@ -388,8 +393,14 @@ trait Counted: Accel {
         t1: f32,
         c: &mut TraversalCounters,
     ) -> Option<Hit>;
-    fn occluded_c(&self, p: &dyn Primitives, r: &Ray, t0: f32, t1: f32, c: &mut TraversalCounters)
-        -> bool;
+    fn occluded_c(
+        &self,
+        p: &dyn Primitives,
+        r: &Ray,
+        t0: f32,
+        t1: f32,
+        c: &mut TraversalCounters,
+    ) -> bool;
     fn stats_(&self) -> AccelStats;
 }
 
@@ -580,13 +591,23 @@ fn empty_scenes_invalid_rays_and_unusable_bounds_do_not_panic() {
     ];
     for (name, build) in structures() {
         let a = build(&empty);
-        assert_eq!(a.intersect(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY), None);
+        assert_eq!(
+            a.intersect(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY),
+            None
+        );
         assert!(!a.occluded(&empty, &Ray::new(Vec3::ZERO, Vec3::X), 0.0, f32::INFINITY));
         let a = build(&with_nan);
         assert_eq!(a.stats_().skipped, 2, "{name}");
         for r in &bad_rays {
-            assert_eq!(a.intersect(&with_nan, r, 0.0, f32::INFINITY), None, "{name} {r:?}");
-            assert!(!a.occluded(&with_nan, r, 0.0, f32::INFINITY), "{name} {r:?}");
+            assert_eq!(
+                a.intersect(&with_nan, r, 0.0, f32::INFINITY),
+                None,
+                "{name} {r:?}"
+            );
+            assert!(
+                !a.occluded(&with_nan, r, 0.0, f32::INFINITY),
+                "{name} {r:?}"
+            );
         }
         // NaN or reversed intervals hit nothing.
         let r = Ray::new(Vec3::splat(-20.0), Vec3::ONE);
@@ -596,7 +617,11 @@ fn empty_scenes_invalid_rays_and_unusable_bounds_do_not_panic() {
         let queries = rays(&good, &mut rng, 64, false);
         for q in &queries {
             let want = brute(&good, &q.ray, q.t_min, q.t_max);
-            assert_eq!(a.intersect(&with_nan, &q.ray, q.t_min, q.t_max), want, "{name}");
+            assert_eq!(
+                a.intersect(&with_nan, &q.ray, q.t_min, q.t_max),
+                want,
+                "{name}"
+            );
         }
     }
 }
@@ -630,7 +655,10 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
                 g.resolution()
             );
         }
-        assert_eq!(g.stats().nodes, g.resolution().iter().product::<u32>() as usize);
+        assert_eq!(
+            g.stats().nodes,
+            g.resolution().iter().product::<u32>() as usize
+        );
     }
     // A flat scene gets one layer of cells; an elongated one, cells in
     // proportion.
@@ -639,7 +667,11 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
         (0..1000)
             .map(|_| {
                 let c = rng.vec(-10.0, 10.0) * Vec3::new(1.0, 1.0, 0.0);
-                let mut t = [c + rng.vec(-0.2, 0.2), c + rng.vec(-0.2, 0.2), c + rng.vec(-0.2, 0.2)];
+                let mut t = [
+                    c + rng.vec(-0.2, 0.2),
+                    c + rng.vec(-0.2, 0.2),
+                    c + rng.vec(-0.2, 0.2),
+                ];
                 for v in &mut t {
                     v.z = 0.0;
                 }
@@ -650,7 +682,11 @@ fn grid_resolution_follows_the_cube_root_of_the_count() {
     let g = Grid::build(&flat).unwrap();
     let [x, y, z] = g.resolution();
     assert_eq!(z, 1);
-    assert!((x as i32 - 20).abs() <= 1 && (y as i32 - 20).abs() <= 1, "{:?}", g.resolution());
+    assert!(
+        (x as i32 - 20).abs() <= 1 && (y as i32 - 20).abs() <= 1,
+        "{:?}",
+        g.resolution()
+    );
     // The cell cap holds.
     let s = cube_scene(8000, 1);
     let opts = GridOptions {
@@ -700,7 +736,10 @@ fn grid_cells_list_exactly_the_overlapping_primitives() {
             }
         }
         assert_eq!(total, g.stats().references, "kind {kind}: occupancy sum");
-        assert!(cells_of.iter().all(|&k| k >= 1), "kind {kind}: a primitive in no cell");
+        assert!(
+            cells_of.iter().all(|&k| k >= 1),
+            "kind {kind}: a primitive in no cell"
+        );
         let empty = (0..res[2])
             .flat_map(|z| (0..res[1]).flat_map(move |y| (0..res[0]).map(move |x| [x, y, z])))
             .filter(|&c| g.cell(c).is_empty())
@@ -779,7 +818,14 @@ fn grid_finds_triangles_lying_on_its_own_cell_boundaries() {
         let mut d = Vec3::ZERO;
         d[a] = 1.0;
         queries.push(Query {
-            ray: Ray::new(Vec3::new(rng.range(0.0, 16.0), rng.range(0.0, 16.0), rng.range(0.0, 16.0)) - d * 20.0, d),
+            ray: Ray::new(
+                Vec3::new(
+                    rng.range(0.0, 16.0),
+                    rng.range(0.0, 16.0),
+                    rng.range(0.0, 16.0),
+                ) - d * 20.0,
+                d,
+            ),
             t_min: 0.0,
             t_max: f32::INFINITY,
         });
@@ -868,17 +914,32 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
         "octree {o_prims:.1} prims/{o_nodes:.1} nodes per ray ({:?})",
         octree.stats()
     );
-    assert!(o_prims * 10.0 < grid_prims, "octree {o_prims} vs grid {grid_prims}");
-    for (name, opts) in [("kd-sah", KdOptions::sah()), ("kd-median", KdOptions::round_robin_median())] {
+    assert!(
+        o_prims * 10.0 < grid_prims,
+        "octree {o_prims} vs grid {grid_prims}"
+    );
+    for (name, opts) in [
+        ("kd-sah", KdOptions::sah()),
+        ("kd-median", KdOptions::round_robin_median()),
+    ] {
         let kd = KdTree::build_with(&s, &opts).unwrap();
         let (k_prims, k_nodes) = teapot_cost(name, &kd, &s, &queries);
-        eprintln!("{name} {k_prims:.1} prims/{k_nodes:.1} nodes per ray ({:?})", kd.stats());
+        eprintln!(
+            "{name} {k_prims:.1} prims/{k_nodes:.1} nodes per ray ({:?})",
+            kd.stats()
+        );
         if opts.split == KdSplit::Sah {
-            assert!(k_prims * 10.0 < grid_prims, "{name} {k_prims} vs grid {grid_prims}");
+            assert!(
+                k_prims * 10.0 < grid_prims,
+                "{name} {k_prims} vs grid {grid_prims}"
+            );
         } else {
             // The notes' balanced median cannot cut the empty space around
             // the teapot: better than the uniform grid, far from SAH.
-            assert!(k_prims < grid_prims, "{name} {k_prims} vs grid {grid_prims}");
+            assert!(
+                k_prims < grid_prims,
+                "{name} {k_prims} vs grid {grid_prims}"
+            );
         }
     }
     eprintln!(
@@ -892,7 +953,10 @@ fn teapot_in_a_stadium_nested_structures_test_far_fewer_primitives() {
     );
     // The uniform grid puts the whole teapot in a cell or a few.
     assert!(grid_prims > 500.0, "grid {grid_prims}");
-    assert!(h_prims * 10.0 < grid_prims, "hgrid {h_prims} vs grid {grid_prims}");
+    assert!(
+        h_prims * 10.0 < grid_prims,
+        "hgrid {h_prims} vs grid {grid_prims}"
+    );
     assert!(hgrid.stats().max_depth >= 1, "{:?}", hgrid.stats());
 }
 
@@ -926,7 +990,14 @@ fn hgrid_nesting_respects_its_depth_limit_and_pays_its_way() {
     let walls = Shapes(walls);
     let h = HGrid::build(&walls).unwrap();
     assert_eq!(h.level_count(), 1, "{:?}", h.stats());
-    assert!(HGrid::build_with(&walls, &HGridOptions { max_depth: 99, ..HGridOptions::default() }).is_err());
+    assert!(HGrid::build_with(
+        &walls,
+        &HGridOptions {
+            max_depth: 99,
+            ..HGridOptions::default()
+        }
+    )
+    .is_err());
 }
 
 // ---------------------------------------------------------------------------
@@ -938,7 +1009,11 @@ fn octree_depth_limit_is_respected_and_reached_when_nothing_separates() {
     // exactly to its depth limit around them.
     let mut rng = Rng(8);
     let mut s = scene(0, 200, &mut rng);
-    let t = [Vec3::splat(1.0), Vec3::new(1.001, 1.0, 1.0), Vec3::new(1.0, 1.001, 1.0)];
+    let t = [
+        Vec3::splat(1.0),
+        Vec3::new(1.001, 1.0, 1.0),
+        Vec3::new(1.0, 1.001, 1.0),
+    ];
     for _ in 0..40 {
         s.0.push(Shape::Tri(t));
     }
@@ -958,10 +1033,20 @@ fn octree_depth_limit_is_respected_and_reached_when_nothing_separates() {
     let o = Octree::build(&s).unwrap();
     assert_eq!(o.stats().max_depth, OctreeOptions::default().max_depth);
     assert_eq!((o.stats().nodes - 1) % 8, 0, "children come in eights");
-    assert!(Octree::build_with(&s, &OctreeOptions { max_depth: 99, ..OctreeOptions::default() }).is_err());
+    assert!(Octree::build_with(
+        &s,
+        &OctreeOptions {
+            max_depth: 99,
+            ..OctreeOptions::default()
+        }
+    )
+    .is_err());
     // A cube around the scene.
     let e = o.bounds().max - o.bounds().min;
-    assert!((e.x - e.y).abs() <= 1e-5 * e.x && (e.y - e.z).abs() <= 1e-5 * e.x, "{e}");
+    assert!(
+        (e.x - e.y).abs() <= 1e-5 * e.x && (e.y - e.z).abs() <= 1e-5 * e.x,
+        "{e}"
+    );
 }
 
 #[test]
@@ -990,7 +1075,11 @@ fn kd_depth_limits_are_respected() {
         let mut rng = Rng(n as u64);
         let mut s = scene(0, n, &mut rng);
         // Coincident triangles push the tree as deep as it may go.
-        let t = [Vec3::splat(1.0), Vec3::new(1.001, 1.0, 1.0), Vec3::new(1.0, 1.001, 1.0)];
+        let t = [
+            Vec3::splat(1.0),
+            Vec3::new(1.001, 1.0, 1.0),
+            Vec3::new(1.0, 1.001, 1.0),
+        ];
         for _ in 0..20 {
             s.0.push(Shape::Tri(t));
         }
@@ -999,10 +1088,22 @@ fn kd_depth_limits_are_respected() {
         for opts in [KdOptions::sah(), KdOptions::round_robin_median()] {
             let kd = KdTree::build_with(&s, &opts).unwrap();
             assert_eq!(kd.depth_limit(), limit);
-            assert!(kd.stats().max_depth <= limit, "{:?} {:?}", opts.split, kd.stats());
+            assert!(
+                kd.stats().max_depth <= limit,
+                "{:?} {:?}",
+                opts.split,
+                kd.stats()
+            );
             assert!(kd.splits().iter().all(|x| x.depth < limit));
             for max_depth in [0, 3] {
-                let kd = KdTree::build_with(&s, &KdOptions { max_depth: Some(max_depth), ..opts }).unwrap();
+                let kd = KdTree::build_with(
+                    &s,
+                    &KdOptions {
+                        max_depth: Some(max_depth),
+                        ..opts
+                    },
+                )
+                .unwrap();
                 assert_eq!(kd.stats().max_depth, max_depth, "{:?}", opts.split);
                 let queries = rays(&s, &mut rng, 60, false);
                 check("kd", &kd, &s, &queries).unwrap();
@@ -1011,10 +1112,22 @@ fn kd_depth_limits_are_respected() {
     }
     let s = cube_scene(100, 1);
     for bad in [
-        KdOptions { max_depth: Some(61), ..KdOptions::sah() },
-        KdOptions { empty_bonus: 1.0, ..KdOptions::sah() },
-        KdOptions { intersection_cost: 0.0, ..KdOptions::sah() },
-        KdOptions { traversal_cost: f32::INFINITY, ..KdOptions::sah() },
+        KdOptions {
+            max_depth: Some(61),
+            ..KdOptions::sah()
+        },
+        KdOptions {
+            empty_bonus: 1.0,
+            ..KdOptions::sah()
+        },
+        KdOptions {
+            intersection_cost: 0.0,
+            ..KdOptions::sah()
+        },
+        KdOptions {
+            traversal_cost: f32::INFINITY,
+            ..KdOptions::sah()
+        },
     ] {
         assert!(KdTree::build_with(&s, &bad).is_err(), "{bad:?}");
     }
@@ -1035,8 +1148,12 @@ fn kd_round_robin_median_follows_the_notes() {
     // the centres.
     let root = splits[0];
     assert_eq!(root.depth, 0);
-    let below = (0..s.len()).filter(|&i| s.bounds(i).center().z < root.position).count();
-    let above = (0..s.len()).filter(|&i| s.bounds(i).center().z > root.position).count();
+    let below = (0..s.len())
+        .filter(|&i| s.bounds(i).center().z < root.position)
+        .count();
+    let above = (0..s.len())
+        .filter(|&i| s.bounds(i).center().z > root.position)
+        .count();
     assert!(below.abs_diff(above) <= 2, "{below} below, {above} above");
     // Halving the count each level, leaves of 4 need at least log2(N / 4)
     // levels; straddlers add a few more, within the limit.
@@ -1051,7 +1168,11 @@ fn kd_sah_adapts_to_the_scene() {
     let s = Shapes(
         (0..1000)
             .map(|_| {
-                let c = Vec3::new(rng.range(-100.0, 100.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+                let c = Vec3::new(
+                    rng.range(-100.0, 100.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                );
                 small_tri(&mut rng, c, 0.1)
             })
             .collect(),

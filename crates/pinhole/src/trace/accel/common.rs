@@ -18,7 +18,7 @@
 //! - the closest hit is kept over *every* primitive tested (not only those
 //!   whose hit lies in the current cell), and traversal stops only when the
 //!   next cell starts beyond that hit by a ray-dependent margin
-//!   ([`Query::finished_before`]), so a primitive that is hit at the same `t`
+//!   (`Query::finished_before`), so a primitive that is hit at the same `t`
 //!   in a later cell, with a lower index, is still found;
 //! - the tie rule (equal `t` → lower index) is applied at every test.
 
@@ -235,8 +235,6 @@ pub(crate) fn surface_area(b: &Aabb) -> f32 {
 pub(crate) struct Prepared {
     /// (primitive index, widened bounds) of every usable primitive.
     pub items: Vec<(u32, Aabb)>,
-    /// The union of the *unwidened* bounds.
-    pub scene: Aabb,
     /// The widening applied, see [`spatial_epsilon`].
     pub eps: f32,
     /// Primitives left out (empty or non-finite bounds).
@@ -272,7 +270,6 @@ pub(crate) fn prepare(prims: &dyn Primitives) -> Result<Prepared> {
     }
     Ok(Prepared {
         items,
-        scene,
         eps,
         skipped,
     })

@@ -4,7 +4,7 @@
 //! Woo (1987).
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`]. The [`Level`] type (one grid over a box) is also the
+//! through [`Accel`]. The crate-internal `Level` type (one grid over a box) is also the
 //! building block of the hierarchical grid in `hgrid`.
 //!
 //! # Layout
@@ -191,7 +191,8 @@ impl Level {
     /// The flat index of cell (x, y, z).
     #[inline]
     pub fn index(&self, c: [u32; 3]) -> usize {
-        c[0] as usize + self.res[0] as usize * (c[1] as usize + self.res[1] as usize * c[2] as usize)
+        c[0] as usize
+            + self.res[0] as usize * (c[1] as usize + self.res[1] as usize * c[2] as usize)
     }
 
     /// The cell coordinates of flat index `i`.
@@ -549,6 +550,7 @@ impl Accel for Grid {
     }
 
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+        self.query(prims, ray, t_min, t_max, true, &mut ())
+            .is_some()
     }
 }

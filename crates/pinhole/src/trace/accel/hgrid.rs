@@ -370,8 +370,9 @@ impl HGrid {
     /// entered.
     fn walk<C: Counter>(&self, li: usize, q: &mut Query<'_>, counter: &mut C) {
         let level = &self.levels[li];
-        level.grid.walk(q, counter, |q, counter, cell| {
-            match level.child.get(cell) {
+        level
+            .grid
+            .walk(q, counter, |q, counter, cell| match level.child.get(cell) {
                 Some(&ch) if ch != NO_CHILD => self.walk(ch as usize, q, counter),
                 _ => {
                     for &i in level.grid.prims(cell) {
@@ -381,8 +382,7 @@ impl HGrid {
                         }
                     }
                 }
-            }
-        });
+            });
     }
 }
 
@@ -392,6 +392,7 @@ impl Accel for HGrid {
     }
 
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+        self.query(prims, ray, t_min, t_max, true, &mut ())
+            .is_some()
     }
 }

@@ -253,8 +253,16 @@ impl Builder<'_> {
             };
             if let Some((axis, pos)) = choice {
                 // Straddling or touching the plane: both sides.
-                let below: Vec<_> = items.iter().copied().filter(|(_, b)| b.min[axis] <= pos).collect();
-                let above: Vec<_> = items.iter().copied().filter(|(_, b)| b.max[axis] >= pos).collect();
+                let below: Vec<_> = items
+                    .iter()
+                    .copied()
+                    .filter(|(_, b)| b.min[axis] <= pos)
+                    .collect();
+                let above: Vec<_> = items
+                    .iter()
+                    .copied()
+                    .filter(|(_, b)| b.max[axis] >= pos)
+                    .collect();
                 let grown = self.references + (below.len() + above.len()) as u64 - n as u64;
                 let useful = below.len() < n || above.len() < n;
                 if useful && grown <= self.budget {
@@ -287,8 +295,8 @@ impl Builder<'_> {
         let o = self.options;
         let n = items.len();
         let area = surface_area(bounds);
-        if !(area > 0.0) {
-            return None;
+        if area <= 0.0 {
+            return None; // bounds are finite, so no NaN here
         }
         let mut best = None;
         let mut best_cost = o.intersection_cost * n as f32;
@@ -298,7 +306,7 @@ impl Builder<'_> {
         let mut cands = Vec::with_capacity(2 * n);
         for axis in 0..3 {
             let (lo, hi) = (bounds.min[axis], bounds.max[axis]);
-            if !(hi > lo) {
+            if hi <= lo {
                 continue;
             }
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -311,7 +319,12 @@ impl Builder<'_> {
             mins.sort_unstable_by(f32::total_cmp);
             maxs.sort_unstable_by(f32::total_cmp);
             cands.clear();
-            cands.extend(mins.iter().chain(maxs.iter()).copied().filter(|&s| s > lo && s < hi));
+            cands.extend(
+                mins.iter()
+                    .chain(maxs.iter())
+                    .copied()
+                    .filter(|&s| s > lo && s < hi),
+            );
             cands.sort_unstable_by(f32::total_cmp);
             cands.dedup();
             // Sweep: below = boxes starting at or before s, above = boxes
@@ -389,8 +402,8 @@ impl KdTree {
             nodes: Vec::new(),
             indices: Vec::new(),
             references: n as u64,
-            budget: (options.max_references_per_primitive as f64 * n as f64)
-                .min(u32::MAX as f64) as u64,
+            budget: (options.max_references_per_primitive as f64 * n as f64).min(u32::MAX as f64)
+                as u64,
             max_depth: 0,
             leaves: 0,
             empty_leaves: 0,
@@ -528,7 +541,11 @@ impl KdTree {
                 if q.slab.parallel[a] {
                     // The ray stays on one side; on the plane either side
                     // will do, since what touches the plane is on both.
-                    ni = if q.slab.origin[a] <= split { below } else { above };
+                    ni = if q.slab.origin[a] <= split {
+                        below
+                    } else {
+                        above
+                    };
                     continue;
                 }
                 // The child the ray is in before the plane comes first.
@@ -573,6 +590,7 @@ impl Accel for KdTree {
     }
 
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+        self.query(prims, ray, t_min, t_max, true, &mut ())
+            .is_some()
     }
 }

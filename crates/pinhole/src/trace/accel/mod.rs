@@ -35,5 +35,5 @@ pub trait Accel: Sync + Send {
 pub mod common;
 pub mod grid;
 pub mod hgrid;
-pub mod octree;
 pub mod kdtree;
+pub mod octree;

@@ -144,7 +144,11 @@ impl Builder<'_> {
             let parts: Vec<Vec<(u32, Aabb)>> = (0..8)
                 .map(|i| {
                     let ob = octant(&bounds, i);
-                    items.iter().copied().filter(|(_, b)| overlaps(b, &ob)).collect()
+                    items
+                        .iter()
+                        .copied()
+                        .filter(|(_, b)| overlaps(b, &ob))
+                        .collect()
                 })
                 .collect();
             let placed: u64 = parts.iter().map(|p| p.len() as u64).sum();
@@ -350,9 +354,10 @@ impl Octree {
         // Sort at most three crossings.
         let crossings = &mut crossings[..n];
         crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        // The last piece runs to t1 and flips nothing.
+        let last = (t1, usize::MAX);
         let mut start = t0;
-        for k in 0..=n {
-            let end = if k < n { crossings[k].0 } else { t1 };
+        for &(end, axis) in crossings.iter().chain(std::iter::once(&last)) {
             if q.finished_before(start) {
                 return;
             }
@@ -361,10 +366,10 @@ impl Octree {
             if q.done() {
                 return;
             }
-            if k < n {
-                octant_bits ^= 1 << crossings[k].1;
-                start = end;
+            if axis < 3 {
+                octant_bits ^= 1 << axis;
             }
+            start = end;
         }
     }
 }
@@ -375,6 +380,7 @@ impl Accel for Octree {
     }
 
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+        self.query(prims, ray, t_min, t_max, true, &mut ())
+            .is_some()
     }
 }
