@@ -445,7 +445,9 @@ fn build_accel<'p>(
     kind: AccelKind,
     prims: &ScenePrimitives<'p>,
 ) -> Result<(Structure<'p>, usize, usize)> {
-    use super::accel::{brute::BruteForce, bvh::Bvh, grid::Grid, hgrid::HGrid, octree::Octree};
+    use super::accel::{
+        brute::BruteForce, bvh::Bvh, grid::Grid, hgrid::HGrid, kdtree::KdTree, octree::Octree,
+    };
     Ok(match kind {
         AccelKind::None => (Structure::Other(Box::new(BruteForce)), 0, 0),
         AccelKind::Grid => {
@@ -468,10 +470,10 @@ fn build_accel<'p>(
             let st = *b.stats();
             (Structure::Bvh(b), st.memory_bytes, st.nodes)
         }
-        other => {
-            return Err(Error::Unsupported(format!(
-                "acceleration structure {other}"
-            )))
+        AccelKind::Kdtree => {
+            let g = KdTree::build(prims)?;
+            let st = g.stats();
+            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
         }
     })
 }

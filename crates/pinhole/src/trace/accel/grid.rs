@@ -4,7 +4,7 @@
 //! Woo (1987).
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`]. The [`Level`] type (one grid over a box) is also the
+//! through [`Accel`]. The crate-internal `Level` type (one grid over a box) is also the
 //! building block of the hierarchical grid in `hgrid`.
 //!
 //! # Layout

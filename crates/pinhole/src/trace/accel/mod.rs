@@ -99,4 +99,5 @@ pub trait Accel: Sync + Send {
 pub mod common;
 pub mod grid;
 pub mod hgrid;
+pub mod kdtree;
 pub mod octree;

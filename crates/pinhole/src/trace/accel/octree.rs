@@ -354,9 +354,10 @@ impl Octree {
         // Sort at most three crossings.
         let crossings = &mut crossings[..n];
         crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+        // The last piece runs to t1 and flips nothing.
+        let last = (t1, usize::MAX);
         let mut start = t0;
-        for k in 0..=n {
-            let end = if k < n { crossings[k].0 } else { t1 };
+        for &(end, axis) in crossings.iter().chain(std::iter::once(&last)) {
             if q.finished_before(start) {
                 return;
             }
@@ -365,10 +366,10 @@ impl Octree {
             if q.done() {
                 return;
             }
-            if k < n {
-                octant_bits ^= 1 << crossings[k].1;
-                start = end;
+            if axis < 3 {
+                octant_bits ^= 1 << axis;
             }
+            start = end;
         }
     }
 }
