@@ -14,6 +14,7 @@ ASSETS=${ASSETS:-bunny,dragon,armadillo}
 FRAMES=${FRAMES:-20}
 MESHDIR=${PEERS_MESH_DIR:-${TMPDIR:-/tmp}/peers-meshes}
 OUT=${OUT:-$(mktemp -d)}
+mkdir -p "$OUT"
 
 cargo build --release -q
 "$PY" "$PEERS/workload.py" --sizes "$SIZES" --assets "$ASSETS" > "$OUT/workloads.txt"
