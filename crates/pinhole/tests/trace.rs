@@ -157,12 +157,10 @@ fn every_acceleration_structure_gives_the_same_image() {
         },
     );
     for accel in AccelKind::ALL {
-        let Ok(()) = (|| -> pinhole::Result<()> {
-            let draw = DrawList::from_scene(&scene);
-            TraceScene::new(&scene, &draw, accel).map(|_| ())
-        })() else {
-            panic!("{accel} does not build");
-        };
+        let draw = DrawList::from_scene(&scene);
+        if let Err(e) = TraceScene::new(&scene, &draw, accel) {
+            panic!("{accel} does not build: {e}");
+        }
         let img = trace(
             &scene,
             &cam,
