@@ -52,6 +52,16 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 5)]
         passes: usize,
     },
+    /// Every acceleration structure on the built-in "teapot in a stadium"
+    /// scene: build time, memory, rays per second and work per ray.
+    Accel {
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Include brute force (slow: every ray tests every triangle).
+        #[arg(long)]
+        with_brute_force: bool,
+    },
 }
 
 /// The two ray sets of the peers' workload.
@@ -138,6 +148,10 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             accel,
             passes,
         } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes),
+        BenchCommand::Accel {
+            threads,
+            with_brute_force,
+        } => crate::bench_trace::accel_table(*threads, *with_brute_force),
     }
 }
 

@@ -169,3 +169,92 @@ pub fn run(
     println!("{line}");
     Ok(())
 }
+
+/// `pinhole bench accel`: the table of all structures on the teapot in a
+/// stadium, two views: the teapot close up from the stands (narrow field of
+/// view: most rays hit the dense model) and the whole stadium (wide: most
+/// rays hit big sparse triangles, a few the teapot).
+pub fn accel_table(threads: Option<usize>, with_brute_force: bool) -> Result<()> {
+    use pinhole::camera::{Camera, ProjectionKind};
+    use pinhole::trace::camera::CameraRays;
+    crate::set_threads(threads)?;
+    let scene = pinhole::scene::default::teapot_in_stadium();
+    let draw = DrawList::from_scene(&scene);
+    // Few rays: the uniform grid tests tens of thousands of triangles for
+    // each ray through the teapot, which is the point of the scene.
+    let (w, h) = (200u32, 150u32);
+    let views = [
+        ("teapot view", Vec3::new(0.0, 12.0, 60.0), 2.5f32),
+        ("stadium view", Vec3::new(0.0, 40.0, 95.0), 70.0),
+    ];
+    let mut ray_sets = Vec::new();
+    for (name, eye, fov) in views {
+        let cam = Camera::from_parts(
+            eye,
+            Vec3::new(0.0, 0.6, 0.0),
+            Vec3::Y,
+            ProjectionKind::Perspective,
+            fov.to_radians(),
+            w as f32 / h as f32,
+            0.1,
+            1000.0,
+        )?;
+        let gen = CameraRays::new(&cam, w, h);
+        let rays: Vec<Ray> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| gen.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5)))
+            .collect();
+        ray_sets.push((name, rays));
+    }
+    println!(
+        "teapot in a stadium: {} triangles ({} in the teapot), {}x{} rays per view, {} threads, single rays",
+        draw.triangles.len(),
+        scene.objects[0].mesh.triangle_count() + scene.objects[1].mesh.triangle_count(),
+        w,
+        h,
+        rayon::current_num_threads()
+    );
+    println!();
+    println!("| structure | build ms | memory MiB | nodes | teapot view Mrays/s | nodes / ray | triangles / ray | stadium view Mrays/s | nodes / ray | triangles / ray |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut reference: Option<Vec<Vec<i32>>> = None;
+    for kind in AccelKind::ALL {
+        if kind == AccelKind::None && !with_brute_force {
+            continue;
+        }
+        let mut ts = TraceScene::new(&scene, &draw, kind)?;
+        let mut cells = Vec::new();
+        let mut ids_all = Vec::new();
+        for (_, rays) in &ray_sets {
+            let mut t = vec![0.0; rays.len()];
+            let mut id = vec![0; rays.len()];
+            let start = Instant::now();
+            ts.closest_hits(rays, false, &mut t, &mut id);
+            let rate = rays.len() as f64 / start.elapsed().as_secs_f64() / 1e6;
+            let (nodes, prims) = ts.measure_queries(rays, 1.0);
+            cells.push(format!("{rate:.3} | {nodes:.1} | {prims:.1}"));
+            ids_all.push(id);
+        }
+        // Every structure must find the same closest triangles.
+        match &reference {
+            None => reference = Some(ids_all),
+            Some(r) if *r != ids_all => {
+                return Err(Error::invalid(format!(
+                    "{kind} disagrees with the first structure's hits"
+                )));
+            }
+            _ => {}
+        }
+        let rep = ts.report();
+        println!(
+            "| {} | {:.1} | {:.2} | {} | {} | {} |",
+            kind,
+            rep.build.as_secs_f64() * 1e3,
+            rep.memory as f64 / (1 << 20) as f64,
+            rep.nodes,
+            cells[0],
+            cells[1]
+        );
+    }
+    Ok(())
+}

@@ -380,7 +380,18 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 shadows: true,
             };
             ts.validate()?;
-            let trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            if args.stats {
+                // Work per primary ray, on every 4th pixel of every 4th row.
+                let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);
+                let sample: Vec<_> = (0..height)
+                    .step_by(4)
+                    .flat_map(|y| (0..width).step_by(4).map(move |x| (x, y)))
+                    .map(|(x, y)| gen.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5)))
+                    .collect();
+                trace_scene.measure_queries(&sample, 1.0);
+            }
+            let trace_scene = trace_scene;
             let tracer = Tracer::new(&trace_scene, &camera, ts)?;
             let stats = tracer.render(&mut fb, Some(&progress));
             bar.finish_and_clear();

@@ -110,3 +110,41 @@ pub fn scene() -> Scene {
     });
     s
 }
+
+/// The notes' "teapot in a stadium" (Acceleration Techniques, Grids): a
+/// dense little model (a finely tessellated ball and ring, ~100k triangles,
+/// two units across) in the middle of a huge sparse one (a stadium: a floor
+/// 240 units wide and a ring wall of radius 100, a few hundred triangles).
+/// A uniform grid sized to the stadium puts the whole "teapot" in a cell or
+/// two; adaptive structures subdivide around it.
+pub fn teapot_in_stadium() -> Scene {
+    let ok = |m: crate::Result<crate::geometry::Mesh>| m.expect("valid procedural parameters");
+    let mut s = Scene::default();
+    s.add(
+        "teapot body",
+        ok(uv_sphere(0.6, 256, 128)),
+        translation(Vec3::new(0.0, 0.6, 0.0)),
+        material("porcelain", Vec3::new(0.85, 0.85, 0.8), 0.5, 64.0),
+    );
+    s.add(
+        "teapot handle",
+        ok(torus(0.55, 0.12, 256, 64)),
+        translation(Vec3::new(0.0, 0.6, 0.0)) * rotation_x(90f32.to_radians()),
+        material("porcelain", Vec3::new(0.85, 0.85, 0.8), 0.5, 64.0),
+    );
+    s.add(
+        "pitch",
+        ok(plane(240.0, 240.0, 4)),
+        glam::Mat4::IDENTITY,
+        material("grass", Vec3::new(0.2, 0.5, 0.2), 0.0, 1.0),
+    );
+    s.add(
+        "stands",
+        ok(cylinder(100.0, 30.0, 64)),
+        translation(Vec3::new(0.0, 15.0, 0.0)),
+        material("concrete", Vec3::new(0.6, 0.6, 0.6), 0.0, 1.0),
+    );
+    s.lights
+        .push(Light::directional(Vec3::new(-0.3, -1.0, -0.2), Vec3::ONE));
+    s
+}

@@ -22,6 +22,13 @@ use std::time::{Duration, Instant};
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::accel::brute::BruteForce;
+use super::accel::bvh::Bvh;
+use super::accel::common::TraversalCounters;
+use super::accel::grid::Grid;
+use super::accel::hgrid::HGrid;
+use super::accel::kdtree::KdTree;
+use super::accel::octree::Octree;
 use super::accel::{closer, Accel, Primitives};
 use super::camera::CameraRays;
 use super::intersect::{ray_plane, ray_sphere, ray_triangle_watertight, PreparedRay};
@@ -253,19 +260,58 @@ pub struct TraceStats {
     pub secondary_rays: u64,
 }
 
-/// The built structure: the BVH kept by type, since packets traverse it
-/// directly; the others behind the common interface.
-enum Structure<'a> {
-    Bvh(super::accel::bvh::Bvh),
-    Other(Box<dyn Accel + 'a>),
+/// The built structure, kept by type: packets traverse the BVH directly,
+/// and the work counters are each structure's own.
+enum Structure {
+    Brute(BruteForce),
+    Grid(Grid),
+    Hgrid(HGrid),
+    Octree(Octree),
+    Kdtree(KdTree),
+    Bvh(Bvh),
 }
 
-impl Structure<'_> {
+impl Structure {
     fn accel(&self) -> &dyn Accel {
         match self {
-            Structure::Bvh(b) => b,
-            Structure::Other(a) => a.as_ref(),
+            Structure::Brute(a) => a,
+            Structure::Grid(a) => a,
+            Structure::Hgrid(a) => a,
+            Structure::Octree(a) => a,
+            Structure::Kdtree(a) => a,
+            Structure::Bvh(a) => a,
         }
+    }
+
+    /// The closest hit, counting (nodes or cells visited, primitives tested).
+    fn intersect_counted(
+        &self,
+        prims: &dyn Primitives,
+        ray: &Ray,
+        t_max: f32,
+        count: &mut (u64, u64),
+    ) -> Option<Hit> {
+        let mut c = TraversalCounters::default();
+        let hit = match self {
+            Structure::Brute(a) => {
+                count.1 += prims.len() as u64;
+                return a.intersect(prims, ray, 0.0, t_max);
+            }
+            Structure::Grid(a) => a.intersect_counted(prims, ray, 0.0, t_max, &mut c),
+            Structure::Hgrid(a) => a.intersect_counted(prims, ray, 0.0, t_max, &mut c),
+            Structure::Octree(a) => a.intersect_counted(prims, ray, 0.0, t_max, &mut c),
+            Structure::Kdtree(a) => a.intersect_counted(prims, ray, 0.0, t_max, &mut c),
+            Structure::Bvh(a) => {
+                let mut b = super::accel::bvh::TraversalCounters::default();
+                let h = a.intersect_counted(prims, ray, 0.0, t_max, &mut b);
+                count.0 += b.nodes_visited;
+                count.1 += b.primitives_tested;
+                return h;
+            }
+        };
+        count.0 += c.nodes_visited;
+        count.1 += c.primitives_tested;
+        hit
     }
 }
 
@@ -274,7 +320,7 @@ pub struct TraceScene<'a> {
     draw: &'a DrawList,
     prims: ScenePrimitives<'a>,
     planes: &'a [Plane],
-    accel: Structure<'a>,
+    accel: Structure,
     report: AccelReport,
 }
 
@@ -310,6 +356,20 @@ impl<'a> TraceScene<'a> {
         &self.report
     }
 
+    /// Mean nodes (or cells) visited and primitives tested per ray over
+    /// `rays` (closest-hit queries in `(0, t_max]`), recorded in the report.
+    pub fn measure_queries(&mut self, rays: &[Ray], t_max: f32) -> (f64, f64) {
+        let mut count = (0u64, 0u64);
+        for r in rays {
+            self.accel
+                .intersect_counted(&self.prims, r, t_max, &mut count);
+        }
+        let n = rays.len().max(1) as f64;
+        let per_ray = (count.0 as f64 / n, count.1 as f64 / n);
+        self.report.per_ray = Some(per_ray);
+        per_ray
+    }
+
     /// The closest hit in `(t_min, t_max]`: the structure's, then the
     /// planes (indices after the bounded primitives).
     pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
@@ -328,7 +388,7 @@ impl<'a> TraceScene<'a> {
                     *h = self.with_planes(r, t_min, t_max, *h);
                 }
             }
-            Structure::Other(_) => {
+            _ => {
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
                     *h = self.intersect(r, t_min, t_max);
                 }
@@ -441,39 +501,33 @@ impl<'a> TraceScene<'a> {
 }
 
 /// Builds the structure of `kind`; returns it with its memory and node count.
-fn build_accel<'p>(
-    kind: AccelKind,
-    prims: &ScenePrimitives<'p>,
-) -> Result<(Structure<'p>, usize, usize)> {
-    use super::accel::{
-        brute::BruteForce, bvh::Bvh, grid::Grid, hgrid::HGrid, kdtree::KdTree, octree::Octree,
-    };
+fn build_accel(kind: AccelKind, prims: &ScenePrimitives<'_>) -> Result<(Structure, usize, usize)> {
     Ok(match kind {
-        AccelKind::None => (Structure::Other(Box::new(BruteForce)), 0, 0),
+        AccelKind::None => (Structure::Brute(BruteForce), 0, 0),
         AccelKind::Grid => {
             let g = Grid::build(prims)?;
             let st = g.stats();
-            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
+            (Structure::Grid(g), st.memory_bytes, st.nodes)
         }
         AccelKind::Hgrid => {
             let g = HGrid::build(prims)?;
             let st = g.stats();
-            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
+            (Structure::Hgrid(g), st.memory_bytes, st.nodes)
         }
         AccelKind::Octree => {
             let g = Octree::build(prims)?;
             let st = g.stats();
-            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
+            (Structure::Octree(g), st.memory_bytes, st.nodes)
+        }
+        AccelKind::Kdtree => {
+            let g = KdTree::build(prims)?;
+            let st = g.stats();
+            (Structure::Kdtree(g), st.memory_bytes, st.nodes)
         }
         AccelKind::Bvh => {
             let b = Bvh::build(prims);
             let st = *b.stats();
             (Structure::Bvh(b), st.memory_bytes, st.nodes)
-        }
-        AccelKind::Kdtree => {
-            let g = KdTree::build(prims)?;
-            let st = g.stats();
-            (Structure::Other(Box::new(g)), st.memory_bytes, st.nodes)
         }
     })
 }
