@@ -466,3 +466,119 @@ fn bench_rejects_bad_workloads() {
         "{err}"
     );
 }
+
+/// The npy bytes of a float32 (n, 3) array.
+fn npy3(v: &[[f32; 3]]) -> Vec<u8> {
+    let mut header = format!(
+        "{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, 3), }}",
+        v.len()
+    );
+    let pad = (10 + header.len() + 1).next_multiple_of(64) - (10 + header.len() + 1);
+    header.push_str(&" ".repeat(pad));
+    header.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    b.extend_from_slice(header.as_bytes());
+    for p in v {
+        for c in p {
+            b.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    b
+}
+
+#[test]
+fn bench_commands_run_a_small_workload() {
+    let d = scratch("bench-small");
+    let ply = write(
+        &d,
+        "tet.ply",
+        b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+    );
+    // Two rays at the tetrahedron, one away from it.
+    let o = write(
+        &d,
+        "o.npy",
+        &npy3(&[[0.2, 0.2, 5.0], [0.2, 0.2, 5.0], [0.2, 0.2, 5.0]]),
+    );
+    let dir = write(
+        &d,
+        "d.npy",
+        &npy3(&[[0.0, 0.0, -1.0], [0.01, 0.0, -1.0], [0.0, 0.0, 1.0]]),
+    );
+    let json = format!(
+        r#"{{"mesh": "{ply}", "triangles": 4, "width": 64, "height": 48,
+            "camera": {{"eye": [2, 2, 3], "target": [0.3, 0.3, 0.3], "up": [0, 1, 0], "fovy_deg": 40, "near": 1, "far": 10}},
+            "light": {{"position": [3, 5, 4]}},
+            "material": {{"albedo": [0.8, 0.55, 0.3], "ambient": 0.08, "specular": 0.5, "shininess": 32}},
+            "cull": "back", "depth_test": "less",
+            "rays": {{"incoherent": {{"origins": "{o}", "directions": "{dir}", "count": 3}}}}}}"#
+    );
+    let wl = write(&d, "tet.workload.json", json.as_bytes());
+    let line = |args: &[&str]| {
+        let o = run(args);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let r = line(&[
+        "bench",
+        "raster",
+        "--workload",
+        &wl,
+        "--frames",
+        "2",
+        "--threads",
+        "1",
+    ]);
+    assert!(
+        r.contains(r#""work":"raster""#)
+            && r.contains(r#""triangles":4"#)
+            && r.contains(r#""n":2"#),
+        "{r}"
+    );
+    let r = line(&[
+        "bench",
+        "raster",
+        "--workload",
+        &wl,
+        "--frames",
+        "1",
+        "--size",
+        "32x24",
+    ]);
+    assert!(r.contains(r#""size":"32x24""#), "{r}");
+    for accel in ["bvh", "grid", "kdtree"] {
+        let r = line(&[
+            "bench",
+            "trace",
+            "--workload",
+            &wl,
+            "--rays",
+            "incoherent",
+            "--accel",
+            accel,
+            "--passes",
+            "1",
+        ]);
+        // Two of the three rays hit.
+        assert!(
+            r.contains(r#""hit_fraction":0.667"#) && r.contains(accel),
+            "{r}"
+        );
+    }
+    let r = line(&[
+        "bench",
+        "trace",
+        "--workload",
+        &wl,
+        "--rays",
+        "coherent",
+        "--passes",
+        "1",
+    ]);
+    assert!(r.contains(r#""rays":"coherent""#), "{r}");
+}
