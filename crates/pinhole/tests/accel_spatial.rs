@@ -1066,6 +1066,54 @@ fn octree_memory_stays_bounded_with_huge_primitives() {
     check("octree", &o, &s, &rays(&s, &mut rng, 200, false)).unwrap();
 }
 
+/// Many triangles fanned around one shared edge (a rounded box corner, a
+/// cylinder's axis) can never be separated along it, so every cell along
+/// the edge lists them all. Built depth first against one reference
+/// budget, that edge's cells spent it all and the rest of the scene was
+/// left in leaves of thousands (the built-in scene took 150 µs a ray).
+#[test]
+fn octree_shared_edges_do_not_starve_the_rest_of_the_scene() {
+    let mut rng = Rng(77);
+    let mut v = Vec::new();
+    for _ in 0..4000 {
+        let c = rng.vec(-3.5, 3.5);
+        v.push(small_tri(&mut rng, c, 0.05));
+    }
+    for edge in 0..4 {
+        let (x, z) = (edge as f32 - 1.6, 0.7 - edge as f32 * 0.4);
+        for i in 0..32 {
+            let a = std::f32::consts::FRAC_PI_2 * i as f32 / 32.0;
+            let r = Vec3::new(-a.cos(), 0.0, -a.sin()) * 0.3;
+            let (lo, hi) = (Vec3::new(x, 0.0, z), Vec3::new(x, 1.2, z));
+            v.push(Shape::Tri([lo, hi, lo + r]));
+        }
+    }
+    let s = Shapes(v);
+    let queries = rays(&s, &mut rng, 400, false);
+    let grid = Grid::build(&s).unwrap();
+    let octree = Octree::build(&s).unwrap();
+    let (g_prims, _) = teapot_cost("grid", &grid, &s, &queries);
+    let (o_prims, o_nodes) = teapot_cost("octree", &octree, &s, &queries);
+    eprintln!(
+        "shared edges: grid {g_prims:.1} prims per ray, octree {o_prims:.1} prims/{o_nodes:.1} \
+         nodes ({:?})",
+        octree.stats()
+    );
+    // Measured: the depth-first build ran out of budget (264k references)
+    // and tested 343 primitives a ray, 57 times the grid's 6; breadth first
+    // with the area rule it tests 40 (K = 16 leaves are coarser than the
+    // grid's cells) and stops at 88k references.
+    assert!(
+        o_prims < 10.0 * g_prims,
+        "octree {o_prims} vs grid {g_prims}"
+    );
+    assert!(
+        octree.stats().references < 32 * s.len(),
+        "the budget must not run out: {:?}",
+        octree.stats()
+    );
+}
+
 // ---------------------------------------------------------------------------
 // Kd-tree.
 

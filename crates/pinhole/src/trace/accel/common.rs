@@ -206,12 +206,6 @@ pub(crate) fn widen(b: &Aabb, eps: f32) -> Aabb {
     }
 }
 
-/// True when two closed boxes share at least one point.
-#[inline]
-pub(crate) fn overlaps(a: &Aabb, b: &Aabb) -> bool {
-    a.min.cmple(b.max).all() && a.max.cmpge(b.min).all()
-}
-
 /// The intersection of two boxes (possibly empty).
 #[inline]
 pub(crate) fn intersection(a: &Aabb, b: &Aabb) -> Aabb {

@@ -7,14 +7,17 @@
 //!
 //! # Build
 //! The root is the cube around the scene (its longest extent on every axis,
-//! centred on the scene, slightly widened). A node is split into its eight
-//! octants while it lists more than [`OctreeOptions::max_leaf`] primitives
-//! (K = 16) and is shallower than [`OctreeOptions::max_depth`]; a primitive
-//! goes to every octant its (widened) box touches. Two guards keep memory
-//! bounded whatever the input: a split that leaves all eight octants with
-//! every primitive (nothing separated, no empty space cut off) is not made,
-//! and once the tree holds [`OctreeOptions::max_references_per_primitive`]
-//! references per primitive no node is split further.
+//! centred on the scene, slightly widened). Nodes are filled breadth first;
+//! a node is split into its eight octants while it lists more than
+//! [`OctreeOptions::max_leaf`] primitives (K = 16), is shallower than
+//! [`OctreeOptions::max_depth`], and the split pays by a surface-area
+//! estimate (see `Builder::split`); a primitive goes to every octant its
+//! (widened) box touches. Two guards keep memory bounded whatever the input:
+//! a split that leaves all eight octants with every primitive (nothing
+//! separated, no empty space cut off) is not made, and once the tree holds
+//! [`OctreeOptions::max_references_per_primitive`] references per primitive
+//! no node is split further. Breadth first, that budget runs out at the
+//! deepest level rather than wherever a depth-first walk happened to be.
 //!
 //! # Traversal
 //! Front to back by parametric entry: at an interior node the ray's
@@ -32,8 +35,7 @@ use std::time::Instant;
 use glam::Vec3;
 
 use super::common::{
-    check_positive, max_abs, overlaps, prepare, vec_bytes, AccelStats, Counter, Query,
-    TraversalCounters,
+    check_positive, max_abs, prepare, vec_bytes, AccelStats, Counter, Query, TraversalCounters,
 };
 use crate::geometry::Aabb;
 use crate::trace::accel::{Accel, Primitives};
@@ -123,8 +125,27 @@ fn octant(b: &Aabb, i: usize) -> Aabb {
     out
 }
 
+/// Cost of visiting one more node, in primitive tests, for the split rule.
+const TRAVERSAL_COST: f32 = 1.0;
+
+/// Discount on the split estimate when some octant is empty: cutting empty
+/// space off is worth more than the area estimate says (a ray through it
+/// ends its walk there or passes on at no cost), the kd-tree's bonus.
+const EMPTY_BONUS: f32 = 0.2;
+
+/// A node waiting to be filled: its slot, its box, its depth and the
+/// primitives its box touches (positions in `Builder::boxes`).
+struct Pending {
+    me: usize,
+    bounds: Aabb,
+    depth: u32,
+    items: Vec<u32>,
+}
+
 struct Builder<'a> {
     options: &'a OctreeOptions,
+    /// (primitive index, widened bounds) of every usable primitive.
+    boxes: Vec<(u32, Aabb)>,
     nodes: Vec<Node>,
     indices: Vec<u32>,
     /// References (primitives listed in leaves, plus those still to be
@@ -137,47 +158,113 @@ struct Builder<'a> {
 }
 
 impl Builder<'_> {
-    /// Fills node `me`, whose box is `bounds`, with `items`.
-    fn build(&mut self, me: usize, items: Vec<(u32, Aabb)>, bounds: Aabb, depth: u32) {
-        self.max_depth = self.max_depth.max(depth);
-        if items.len() > self.options.max_leaf && depth < self.options.max_depth {
-            let parts: Vec<Vec<(u32, Aabb)>> = (0..8)
-                .map(|i| {
-                    let ob = octant(&bounds, i);
-                    items
-                        .iter()
-                        .copied()
-                        .filter(|(_, b)| overlaps(b, &ob))
-                        .collect()
-                })
-                .collect();
-            let placed: u64 = parts.iter().map(|p| p.len() as u64).sum();
-            let separates = parts.iter().any(|p| p.len() < items.len());
-            let grown = self.references + placed - items.len() as u64;
-            if separates && grown <= self.budget {
-                self.references = grown;
-                let first = self.nodes.len();
-                self.nodes[me] = Node {
-                    first: first as u32,
-                    count: INTERIOR,
-                };
-                self.nodes.extend([Node { first: 0, count: 0 }; 8]);
-                drop(items);
-                for (i, part) in parts.into_iter().enumerate() {
-                    self.build(first + i, part, octant(&bounds, i), depth + 1);
+    /// Builds the whole tree from the root's box, level by level.
+    ///
+    /// Breadth first, so that when the reference budget runs out it does so
+    /// at one depth across the whole tree: depth first, one dense corner
+    /// (where many primitives meet and cannot be separated) could spend it
+    /// all while the root's later octants were left as leaves of thousands.
+    fn build(&mut self, root: Aabb) {
+        let mut queue = std::collections::VecDeque::new();
+        queue.push_back(Pending {
+            me: 0,
+            bounds: root,
+            depth: 0,
+            items: (0..self.boxes.len() as u32).collect(),
+        });
+        while let Some(p) = queue.pop_front() {
+            self.max_depth = self.max_depth.max(p.depth);
+            match self.split(&p) {
+                Some(parts) => {
+                    let first = self.nodes.len();
+                    self.nodes[p.me] = Node {
+                        first: first as u32,
+                        count: INTERIOR,
+                    };
+                    self.nodes.extend([Node { first: 0, count: 0 }; 8]);
+                    for (i, items) in parts.into_iter().enumerate() {
+                        queue.push_back(Pending {
+                            me: first + i,
+                            bounds: octant(&p.bounds, i),
+                            depth: p.depth + 1,
+                            items,
+                        });
+                    }
                 }
-                return;
+                None => self.leaf(p),
             }
         }
+    }
+
+    /// The eight octants' primitives when node `p` is worth splitting.
+    ///
+    /// Split only while the node lists more than K primitives, is above the
+    /// depth limit, separates something (some octant lists fewer, possibly
+    /// none), fits the reference budget, and pays by the surface area
+    /// estimate: a ray that crosses the node crosses each octant with
+    /// probability 1/4 (an octant of a cube has a quarter of its area), so
+    /// the split is made when `TRAVERSAL_COST + (sum of octant counts) / 4`,
+    /// times `1 - EMPTY_BONUS` when an octant is empty, is below the node's
+    /// count: the octants may list at most about 4 (5 with empty space cut
+    /// off) times the node's references. That refuses the splits that
+    /// mostly copy large primitives into all eight octants (each copy
+    /// multiplies the references without sparing a test), which let a few
+    /// large triangles fill tens of thousands of leaves.
+    fn split(&mut self, p: &Pending) -> Option<Vec<Vec<u32>>> {
+        let n = p.items.len();
+        if n <= self.options.max_leaf || p.depth >= self.options.max_depth {
+            return None;
+        }
+        let mut parts: Vec<Vec<u32>> = vec![Vec::new(); 8];
+        let c = p.bounds.center();
+        for &k in &p.items {
+            let b = &self.boxes[k as usize].1;
+            // The octants the box touches on each axis: low (bit clear),
+            // high (bit set) or both; the same closed-box overlap as
+            // `overlaps` against `octant(&p.bounds, i)`.
+            let mut lo = [false; 3];
+            let mut hi = [false; 3];
+            for a in 0..3 {
+                lo[a] = b.min[a] <= c[a] && b.max[a] >= p.bounds.min[a];
+                hi[a] = b.max[a] >= c[a] && b.min[a] <= p.bounds.max[a];
+            }
+            for (i, part) in parts.iter_mut().enumerate() {
+                let inside = (0..3).all(|a| if i >> a & 1 == 1 { hi[a] } else { lo[a] });
+                if inside {
+                    part.push(k);
+                }
+            }
+        }
+        let placed: u64 = parts.iter().map(|p| p.len() as u64).sum();
+        let separates = parts.iter().any(|part| part.len() < n);
+        let bonus = if parts.iter().any(Vec::is_empty) {
+            1.0 - EMPTY_BONUS
+        } else {
+            1.0
+        };
+        let pays = TRAVERSAL_COST + 0.25 * bonus * (placed as f32) < n as f32;
+        let grown = self.references + placed - n as u64;
+        if separates && pays && grown <= self.budget {
+            self.references = grown;
+            Some(parts)
+        } else {
+            None
+        }
+    }
+
+    /// Makes node `p` a leaf listing its primitives.
+    fn leaf(&mut self, p: Pending) {
         self.leaves += 1;
-        if items.is_empty() {
+        if p.items.is_empty() {
             self.empty_leaves += 1;
         }
-        self.nodes[me] = Node {
+        self.nodes[p.me] = Node {
             first: self.indices.len() as u32,
-            count: items.len() as u32,
+            count: p.items.len() as u32,
         };
-        self.indices.extend(items.iter().map(|(i, _)| *i));
+        let boxes = &self.boxes;
+        self.indices
+            .extend(p.items.iter().map(|&k| boxes[k as usize].0));
     }
 }
 
@@ -216,6 +303,7 @@ impl Octree {
         let n = prep.items.len() as u64;
         let mut b = Builder {
             options,
+            boxes: prep.items,
             nodes: vec![Node { first: 0, count: 0 }],
             indices: Vec::new(),
             references: n,
@@ -224,7 +312,7 @@ impl Octree {
             leaves: 0,
             empty_leaves: 0,
         };
-        b.build(0, prep.items, root, 0);
+        b.build(root);
         let stats = AccelStats {
             build_time: start.elapsed(),
             memory_bytes: vec_bytes(&b.nodes) + vec_bytes(&b.indices),
