@@ -182,7 +182,7 @@ pub fn accel_table(threads: Option<usize>, with_brute_force: bool) -> Result<()>
     let draw = DrawList::from_scene(&scene);
     // Few rays: the uniform grid tests tens of thousands of triangles for
     // each ray through the teapot, which is the point of the scene.
-    let (w, h) = (200u32, 150u32);
+    let (w, h) = (160u32, 120u32);
     let views = [
         ("teapot view", Vec3::new(0.0, 12.0, 60.0), 2.5f32),
         ("stadium view", Vec3::new(0.0, 40.0, 95.0), 70.0),
