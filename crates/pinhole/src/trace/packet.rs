@@ -217,13 +217,23 @@ fn trace_one<P: Primitives + ?Sized>(
         return;
     }
     let prepared: Vec<PreparedRay> = rays.iter().map(PreparedRay::new).collect();
-    let soa = Soa::new(&prepared);
     let all = if n == PACKET {
         u64::MAX
     } else {
         (1u64 << n) - 1
     };
-    let interval = Interval::of(&prepared, all);
+    let Some(interval) = Interval::of(&prepared, all) else {
+        // Direction signs differ within the packet (incoherent rays): the
+        // rays would part at the first nodes and the packet would pay for
+        // masks nobody shares, so trace them one by one (the same hits by
+        // definition).
+        for (p, o) in prepared.iter().zip(out.iter_mut()) {
+            *o = bvh.intersect_prepared(prims, p, t_min, t_max);
+        }
+        return;
+    };
+    let soa = Soa::new(&prepared);
+    let interval = Some(interval);
     let mut t_best = [t_max; PACKET];
     // The farthest closest hit so far: the frustum test's t_max.
     let mut t_far = t_max;

@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 
 pub use build::BuildOptions;
-pub use node::Node;
+pub use node::{Node, Node4};
 pub use traverse::{Counter, TraversalCounters};
 
 use super::{Accel, Primitives};
@@ -46,7 +46,8 @@ pub struct BvhStats {
     pub leaves: usize,
     /// Depth of the deepest leaf (the root is depth 0).
     pub max_depth: usize,
-    /// Bytes of the node array and the primitive order.
+    /// Bytes of the node arrays (binary and 4-wide) and the primitive
+    /// order.
     pub memory_bytes: usize,
     /// The SAH cost of the tree: expected traversal steps plus primitive
     /// tests of a random ray that hits the root, with the build's costs.
@@ -59,6 +60,9 @@ pub struct BvhStats {
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
+    /// The traversal layout, collapsed from `nodes` (empty when the root is
+    /// a leaf: the binary walk handles that).
+    wide: Vec<Node4>,
     indices: Vec<u32>,
     options: BuildOptions,
     stats: BvhStats,
@@ -74,8 +78,10 @@ impl Bvh {
     pub fn build_with<P: Primitives + ?Sized>(prims: &P, options: &BuildOptions) -> Bvh {
         let start = Instant::now();
         let (nodes, indices) = build::build(prims, options);
+        let wide = node::collapse(&nodes);
         let mut bvh = Bvh {
             nodes,
+            wide,
             indices,
             options: *options,
             stats: BvhStats::default(),
@@ -127,6 +133,7 @@ impl Bvh {
             };
             self.nodes[k].set_bounds(b);
         }
+        self.wide = node::collapse(&self.nodes);
         self.update_stats(start.elapsed());
         Ok(())
     }
@@ -161,15 +168,38 @@ impl Bvh {
         t_min: f32,
         t_max: f32,
     ) -> Option<Hit> {
-        let pr = PreparedRay::new(ray);
-        traverse::closest(
+        self.intersect_prepared(prims, &PreparedRay::new(ray), t_min, t_max)
+    }
+
+    /// [`Bvh::intersect_with`] for a ray already prepared (packets fall
+    /// back to it for rays that do not travel together).
+    #[inline]
+    pub fn intersect_prepared<P: Primitives + ?Sized>(
+        &self,
+        prims: &P,
+        ray: &PreparedRay,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<Hit> {
+        if self.wide.is_empty() {
+            return traverse::closest(
+                &self.nodes,
+                &self.indices,
+                prims,
+                ray,
+                t_min,
+                t_max,
+                &mut (),
+            );
+        }
+        traverse::closest4(
+            &self.wide,
             &self.nodes,
             &self.indices,
             prims,
-            &pr,
+            ray,
             t_min,
             t_max,
-            &mut (),
         )
     }
 
@@ -184,14 +214,25 @@ impl Bvh {
         t_max: f32,
     ) -> bool {
         let pr = PreparedRay::new(ray);
-        traverse::occluded(
+        if self.wide.is_empty() {
+            return traverse::occluded(
+                &self.nodes,
+                &self.indices,
+                prims,
+                &pr,
+                t_min,
+                t_max,
+                &mut (),
+            );
+        }
+        traverse::occluded4(
+            &self.wide,
             &self.nodes,
             &self.indices,
             prims,
             &pr,
             t_min,
             t_max,
-            &mut (),
         )
     }
 
@@ -245,6 +286,7 @@ impl Bvh {
             primitives: self.indices.len(),
             nodes: self.nodes.len(),
             memory_bytes: self.nodes.len() * std::mem::size_of::<Node>()
+                + self.wide.len() * std::mem::size_of::<Node4>()
                 + self.indices.len() * std::mem::size_of::<u32>(),
             ..BvhStats::default()
         };
@@ -346,6 +388,25 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&c| c == 1));
+        // The 4-wide layout reaches every binary leaf exactly once, with
+        // the binary boxes in its lanes.
+        let (mut leaves, mut todo) = (0, vec![0u32]);
+        while let Some(w) = todo.pop() {
+            let w = &bvh.wide[w as usize];
+            assert!(w.lanes.count_ones() >= 2);
+            for l in (0..4).filter(|l| w.lanes >> l & 1 == 1) {
+                let c = w.child[l];
+                if c & node::LEAF_REF != 0 {
+                    let n = bvh.nodes()[(c & !node::LEAF_REF) as usize];
+                    assert!(n.is_leaf());
+                    assert_eq!([w.min[0][l], w.max[2][l]], [n.min.x, n.max.z]);
+                    leaves += 1;
+                } else {
+                    todo.push(c);
+                }
+            }
+        }
+        assert_eq!(leaves, s.leaves);
         for threads in [1, 2, 3] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

@@ -12,12 +12,16 @@
 //! [`SLAB_SLACK`](crate::trace::intersect::SLAB_SLACK), so culling never
 //! hides the hit brute force would return.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 
-use super::node::Node;
+use super::node::{Node, Node4, LEAF_REF};
 use crate::trace::accel::Primitives;
 use crate::trace::intersect::{PreparedRay, SLAB_SLACK};
 use crate::trace::Hit;
+
+/// Entries of the 4-wide traversal stack: at most three are pushed per
+/// wide level, and there are no more wide levels than binary ones.
+const STACK4: usize = 3 * STACK;
 
 /// Traversal stack depth: the builder bounds the tree depth by
 /// `build::SAH_DEPTH + 32` levels, and at most one entry is pushed per
@@ -281,5 +285,220 @@ fn occluded_impl<P: Primitives + ?Sized, C: Counter, const ROBUST: bool>(
         }
         sp -= 1;
         node = stack[sp] as usize;
+    }
+}
+
+/// The ray as the 4-wide traversal uses it: origin and inverse direction
+/// splatted per axis, the interval end, computed once per ray.
+struct Ray4 {
+    o: [Vec4; 3],
+    inv: [Vec4; 3],
+    t_min: Vec4,
+}
+
+impl Ray4 {
+    #[inline(always)]
+    fn new(ray: &PreparedRay, t_min: f32) -> Ray4 {
+        let (o, inv) = (ray.ray.origin, ray.inv_dir);
+        Ray4 {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            t_min: Vec4::splat(t_min),
+        }
+    }
+
+    /// The slab test of all four children of `w` at once, the same test
+    /// as [`slab`] and [`overlaps`] per lane: the lanes the ray may hit in
+    /// `(t_min, t_max]` as a bit mask, and their widened entry distances.
+    #[inline(always)]
+    fn test<const ROBUST: bool>(&self, w: &Node4, t_max: f32) -> (u32, [f32; 4]) {
+        let mut lo = Vec4::NEG_INFINITY;
+        let mut hi = Vec4::INFINITY;
+        for a in 0..3 {
+            let t1 = (Vec4::from_array(w.min[a]) - self.o[a]) * self.inv[a];
+            let t2 = (Vec4::from_array(w.max[a]) - self.o[a]) * self.inv[a];
+            let (l, h) = if ROBUST {
+                let nan = t1.is_nan_mask() | t2.is_nan_mask();
+                (
+                    Vec4::select(nan, Vec4::NEG_INFINITY, t1.min(t2)),
+                    Vec4::select(nan, Vec4::INFINITY, t1.max(t2)),
+                )
+            } else {
+                (t1.min(t2), t1.max(t2))
+            };
+            lo = lo.max(l);
+            hi = hi.min(h);
+        }
+        let s = Vec4::splat(SLAB_SLACK);
+        let lo = lo - s * lo.abs();
+        let hi = hi + s * hi.abs();
+        // Comparisons that fail on NaN, as in `overlaps`.
+        let hit = lo.cmple(hi) & lo.cmple(Vec4::splat(t_max)) & hi.cmpge(self.t_min);
+        (hit.bitmask() & w.lanes, lo.to_array())
+    }
+}
+
+/// [`closest`] over the 4-wide nodes (`wide` non-empty, from
+/// `node::collapse(nodes)`): the hit lanes of a node are visited nearest
+/// entry first, the others pushed with their entry distances so a popped
+/// one already beyond the closest hit is skipped.
+#[inline]
+pub(super) fn closest4<P: Primitives + ?Sized>(
+    wide: &[Node4],
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+) -> Option<Hit> {
+    if ray.inv_dir.is_finite() {
+        closest4_impl::<P, false>(wide, nodes, indices, prims, ray, t_min, t_max)
+    } else {
+        closest4_impl::<P, true>(wide, nodes, indices, prims, ray, t_min, t_max)
+    }
+}
+
+#[inline(always)]
+fn closest4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
+    wide: &[Node4],
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+) -> Option<Hit> {
+    let o = Vec3A::from(ray.ray.origin);
+    let inv = Vec3A::from(ray.inv_dir);
+    if !overlaps(slab::<ROBUST>(o, inv, &nodes[0]), t_min, t_max) {
+        return None;
+    }
+    let r4 = Ray4::new(ray, t_min);
+    let mut best: Option<Hit> = None;
+    let mut t_best = t_max;
+    // (child reference, entry distance).
+    let mut stack = [(0u32, 0.0f32); STACK4];
+    let mut sp = 0usize;
+    let mut cur = 0u32;
+    loop {
+        if cur & LEAF_REF != 0 {
+            let n = &nodes[(cur & !LEAF_REF) as usize];
+            prims.intersect_ids(leaf_ids(indices, n), ray, t_min, t_best, &mut best);
+            if let Some(b) = best {
+                t_best = b.t;
+            }
+        } else {
+            let w = &wide[cur as usize];
+            let (mut mask, lo) = r4.test::<ROBUST>(w, t_best);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    cur = w.child[first];
+                    continue;
+                }
+                // Two or more: push all but the nearest, farthest first.
+                let mut hits = [(0u32, 0.0f32); 4];
+                hits[0] = (w.child[first], lo[first]);
+                let mut k = 1;
+                while mask != 0 {
+                    let l = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    // Insertion by descending entry distance.
+                    let e = (w.child[l], lo[l]);
+                    let mut j = k;
+                    while j > 0 && hits[j - 1].1 < e.1 {
+                        hits[j] = hits[j - 1];
+                        j -= 1;
+                    }
+                    hits[j] = e;
+                    k += 1;
+                }
+                stack[sp..sp + k - 1].copy_from_slice(&hits[..k - 1]);
+                sp += k - 1;
+                cur = hits[k - 1].0;
+                continue;
+            }
+        }
+        // Pop the next child that may still hold a closer hit.
+        loop {
+            if sp == 0 {
+                return best;
+            }
+            sp -= 1;
+            let (c, entry) = stack[sp];
+            if entry <= t_best {
+                cur = c;
+                break;
+            }
+        }
+    }
+}
+
+/// [`occluded`] over the 4-wide nodes (`wide` non-empty): any order, the
+/// first hit ends it.
+#[inline]
+pub(super) fn occluded4<P: Primitives + ?Sized>(
+    wide: &[Node4],
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+) -> bool {
+    if ray.inv_dir.is_finite() {
+        occluded4_impl::<P, false>(wide, nodes, indices, prims, ray, t_min, t_max)
+    } else {
+        occluded4_impl::<P, true>(wide, nodes, indices, prims, ray, t_min, t_max)
+    }
+}
+
+#[inline(always)]
+fn occluded4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
+    wide: &[Node4],
+    nodes: &[Node],
+    indices: &[u32],
+    prims: &P,
+    ray: &PreparedRay,
+    t_min: f32,
+    t_max: f32,
+) -> bool {
+    let o = Vec3A::from(ray.ray.origin);
+    let inv = Vec3A::from(ray.inv_dir);
+    if !overlaps(slab::<ROBUST>(o, inv, &nodes[0]), t_min, t_max) {
+        return false;
+    }
+    let r4 = Ray4::new(ray, t_min);
+    let mut stack = [0u32; STACK4];
+    let mut sp = 0usize;
+    let mut cur = 0u32;
+    loop {
+        if cur & LEAF_REF != 0 {
+            let n = &nodes[(cur & !LEAF_REF) as usize];
+            if prims.occluded_ids(leaf_ids(indices, n), ray, t_min, t_max) {
+                return true;
+            }
+        } else {
+            let w = &wide[cur as usize];
+            let (mut mask, _) = r4.test::<ROBUST>(w, t_max);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                while mask != 0 {
+                    stack[sp] = w.child[mask.trailing_zeros() as usize];
+                    sp += 1;
+                    mask &= mask - 1;
+                }
+                cur = w.child[first];
+                continue;
+            }
+        }
+        if sp == 0 {
+            return false;
+        }
+        sp -= 1;
+        cur = stack[sp];
     }
 }
