@@ -395,10 +395,12 @@ mod tests {
             let w = &bvh.wide[w as usize];
             assert!(w.lanes.count_ones() >= 2);
             for l in (0..4).filter(|l| w.lanes >> l & 1 == 1) {
-                let c = w.child[l];
-                if c & node::LEAF_REF != 0 {
-                    let n = bvh.nodes()[(c & !node::LEAF_REF) as usize];
-                    assert!(n.is_leaf());
+                let (c, count) = (w.child[l], u32::from(w.count[l]));
+                if count != 0 {
+                    // A leaf's lane holds its range and box.
+                    let n = bvh.nodes().iter().find(|n| n.is_leaf() && n.first() == c);
+                    let n = n.expect("the leaf of this range");
+                    assert_eq!(n.count(), count);
                     assert_eq!([w.min[0][l], w.max[2][l]], [n.min.x, n.max.z]);
                     leaves += 1;
                 } else {

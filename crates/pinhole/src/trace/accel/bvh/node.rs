@@ -119,11 +119,6 @@ impl Node {
     }
 }
 
-/// The flag of a [`Node4`] child reference that names a leaf: the rest is
-/// the leaf's index in the binary [`Node`] array (which holds its primitive
-/// range). Without it the reference is the index of a `Node4`.
-pub const LEAF_REF: u32 = 1 << 31;
-
 /// The traversal layout: a 4-wide node (Embree's BVH4) made by collapsing
 /// the binary tree, 128 bytes (two cache lines) holding the boxes of up to
 /// four children in structure-of-arrays form, so one ray tests all four
@@ -137,12 +132,15 @@ pub struct Node4 {
     pub min: [[f32; 4]; 3],
     /// The children's largest corners: `[axis][lane]`.
     pub max: [[f32; 4]; 3],
-    /// Per lane: a `Node4` index, or [`LEAF_REF`] with a binary leaf's
-    /// index.
+    /// Per lane: a `Node4` index (interior child) or the first primitive
+    /// slot (leaf child), so a leaf is tested without reading its node.
     pub child: [u32; 4],
+    /// Per lane: 0 for an interior child, else the leaf's primitive count
+    /// (leaves hold at most 64).
+    pub count: [u8; 4],
     /// Bit `i` set when lane `i` holds a child (the first 2 to 4 do).
     pub lanes: u32,
-    _pad: [u32; 3],
+    _pad: [u32; 2],
 }
 
 const _: () = assert!(std::mem::size_of::<Node4>() == 128);
@@ -152,12 +150,18 @@ const _: () = assert!(std::mem::size_of::<Node4>() == 128);
 /// children and, while it has fewer than four, replaces the interior child
 /// of largest surface area by that child's two children (the usual SAH
 /// collapse). Empty when the binary root is a leaf (nothing to collapse),
-/// or when the tree is too large for [`LEAF_REF`] (2³¹ nodes and more);
-/// traversal then walks the binary nodes.
+/// when a leaf holds more than 255 primitives (the builder makes at most
+/// 64), or when there would be 2²⁹ `Node4`s or more (traversal names a
+/// leaf by its parent and lane in 31 bits); traversal then walks the
+/// binary nodes.
 pub fn collapse(nodes: &[Node]) -> Vec<Node4> {
     let mut out = Vec::with_capacity(nodes.len() / 2 + 1);
-    if nodes.first().is_some_and(|n| !n.is_leaf()) && nodes.len() < LEAF_REF as usize {
+    let small_leaves = nodes.iter().all(|n| n.count() <= u32::from(u8::MAX));
+    if nodes.first().is_some_and(|n| !n.is_leaf()) && small_leaves {
         collapse_into(nodes, 0, &mut out);
+    }
+    if out.len() >= 1 << 29 {
+        out.clear();
     }
     out
 }
@@ -195,15 +199,16 @@ fn collapse_into(nodes: &[Node], k: usize, out: &mut Vec<Node4>) -> u32 {
         min: [[f32::NAN; 4]; 3],
         max: [[f32::NAN; 4]; 3],
         child: [0; 4],
+        count: [0; 4],
         lanes: (1 << len) - 1,
-        _pad: [0; 3],
+        _pad: [0; 2],
     });
     for (lane, &c) in kids[..len].iter().enumerate() {
         let n = &nodes[c];
-        let child = if n.is_leaf() {
-            LEAF_REF | c as u32
+        let (child, count) = if n.is_leaf() {
+            (n.first(), n.count() as u8)
         } else {
-            collapse_into(nodes, c, out)
+            (collapse_into(nodes, c, out), 0)
         };
         let w = &mut out[me];
         for a in 0..3 {
@@ -211,6 +216,7 @@ fn collapse_into(nodes: &[Node], k: usize, out: &mut Vec<Node4>) -> u32 {
             w.max[a][lane] = n.max[a];
         }
         w.child[lane] = child;
+        w.count[lane] = count;
     }
     me as u32
 }

@@ -14,7 +14,7 @@
 
 use glam::{Vec3A, Vec4};
 
-use super::node::{Node, Node4, LEAF_REF};
+use super::node::{Node, Node4};
 use crate::trace::accel::Primitives;
 use crate::trace::intersect::{PreparedRay, SLAB_SLACK};
 use crate::trace::Hit;
@@ -288,6 +288,30 @@ fn occluded_impl<P: Primitives + ?Sized, C: Counter, const ROBUST: bool>(
     }
 }
 
+/// The flag of a 4-wide child reference that names a leaf lane: the rest
+/// is `4 · parent + lane`, the `Node4` and lane holding the leaf's range
+/// (the parent was just visited, so it is in cache). Without the flag the
+/// reference is a `Node4` index.
+const LEAF_LANE: u32 = 1 << 31;
+
+/// The reference to child `lane` of `w`, whose own reference is `me`.
+#[inline(always)]
+fn child_ref(w: &Node4, me: u32, lane: usize) -> u32 {
+    if w.count[lane] == 0 {
+        w.child[lane]
+    } else {
+        LEAF_LANE | me << 2 | lane as u32
+    }
+}
+
+/// The primitive slots of the leaf lane `r` names.
+#[inline(always)]
+fn lane_ids<'a>(wide: &[Node4], indices: &'a [u32], r: u32) -> &'a [u32] {
+    let w = &wide[((r & !LEAF_LANE) >> 2) as usize];
+    let lane = (r & 3) as usize;
+    &indices[w.child[lane] as usize..][..usize::from(w.count[lane])]
+}
+
 /// The ray as the 4-wide traversal uses it: origin and inverse direction
 /// splatted per axis, the interval end, computed once per ray.
 struct Ray4 {
@@ -377,14 +401,15 @@ fn closest4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
     let r4 = Ray4::new(ray, t_min);
     let mut best: Option<Hit> = None;
     let mut t_best = t_max;
-    // (child reference, entry distance).
+    // (child reference, entry distance): 8 bytes, so the stack is cheap
+    // to set up for every ray.
     let mut stack = [(0u32, 0.0f32); STACK4];
     let mut sp = 0usize;
     let mut cur = 0u32;
     loop {
-        if cur & LEAF_REF != 0 {
-            let n = &nodes[(cur & !LEAF_REF) as usize];
-            prims.intersect_ids(leaf_ids(indices, n), ray, t_min, t_best, &mut best);
+        if cur & LEAF_LANE != 0 {
+            let ids = lane_ids(wide, indices, cur);
+            prims.intersect_ids(ids, ray, t_min, t_best, &mut best);
             if let Some(b) = best {
                 t_best = b.t;
             }
@@ -395,18 +420,18 @@ fn closest4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if mask == 0 {
-                    cur = w.child[first];
+                    cur = child_ref(w, cur, first);
                     continue;
                 }
                 // Two or more: push all but the nearest, farthest first.
                 let mut hits = [(0u32, 0.0f32); 4];
-                hits[0] = (w.child[first], lo[first]);
+                hits[0] = (child_ref(w, cur, first), lo[first]);
                 let mut k = 1;
                 while mask != 0 {
                     let l = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     // Insertion by descending entry distance.
-                    let e = (w.child[l], lo[l]);
+                    let e = (child_ref(w, cur, l), lo[l]);
                     let mut j = k;
                     while j > 0 && hits[j - 1].1 < e.1 {
                         hits[j] = hits[j - 1];
@@ -475,9 +500,9 @@ fn occluded4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
     let mut sp = 0usize;
     let mut cur = 0u32;
     loop {
-        if cur & LEAF_REF != 0 {
-            let n = &nodes[(cur & !LEAF_REF) as usize];
-            if prims.occluded_ids(leaf_ids(indices, n), ray, t_min, t_max) {
+        if cur & LEAF_LANE != 0 {
+            let ids = lane_ids(wide, indices, cur);
+            if prims.occluded_ids(ids, ray, t_min, t_max) {
                 return true;
             }
         } else {
@@ -487,11 +512,12 @@ fn occluded4_impl<P: Primitives + ?Sized, const ROBUST: bool>(
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 while mask != 0 {
-                    stack[sp] = w.child[mask.trailing_zeros() as usize];
+                    let l = mask.trailing_zeros() as usize;
+                    stack[sp] = child_ref(w, cur, l);
                     sp += 1;
                     mask &= mask - 1;
                 }
-                cur = w.child[first];
+                cur = child_ref(w, cur, first);
                 continue;
             }
         }
