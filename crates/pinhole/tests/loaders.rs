@@ -20,11 +20,11 @@ use pinhole::Error;
 /// A fresh, empty folder under the system temp folder.
 fn temp_dir() -> PathBuf {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "pinhole-loaders-{}-{}",
-        std::process::id(),
-        NEXT.fetch_add(1, Ordering::Relaxed)
-    ));
+    // One folder per test run (`pinhole-loaders-<pid>`), one sub-folder per
+    // call, so a run leaves one entry in the temporary folder, not dozens.
+    let dir = std::env::temp_dir()
+        .join(format!("pinhole-loaders-{}", std::process::id()))
+        .join(NEXT.fetch_add(1, Ordering::Relaxed).to_string());
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
     dir
