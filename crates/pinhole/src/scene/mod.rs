@@ -2,7 +2,7 @@
 //! lights and the ambient term. It knows neither renderer nor file format.
 //!
 //! Produced by loaders (`scene::load`) and `scene::default_scene`; consumed by
-//! the renderers through [`DrawList`](crate::scene::DrawList).
+//! the renderers through [`DrawList`].
 
 pub mod default;
 pub mod draw;

@@ -402,6 +402,57 @@ pub(crate) fn check_positive(name: &str, value: f32) -> Result<()> {
     }
 }
 
+/// The counted queries and the [`Accel`](super::Accel) implementation of a
+/// spatial structure, written once over its generic
+/// `query(prims, ray, t_min, t_max, any, counter)`: the normal queries pass
+/// the no-op counter `()`, so counting costs nothing unless asked for.
+macro_rules! spatial_queries {
+    ($t:ty, $what:literal) => {
+        impl $t {
+            #[doc = concat!("[`Accel::intersect`](super::Accel::intersect), counting ", $what, " visited and primitives tested.")]
+            pub fn intersect_counted(
+                &self,
+                prims: &dyn super::Primitives,
+                ray: &crate::trace::Ray,
+                t_min: f32,
+                t_max: f32,
+                counters: &mut super::common::TraversalCounters,
+            ) -> Option<crate::trace::Hit> {
+                self.query(prims, ray, t_min, t_max, false, counters)
+            }
+
+            #[doc = concat!("[`Accel::occluded`](super::Accel::occluded), counting ", $what, " visited and primitives tested.")]
+            pub fn occluded_counted(
+                &self,
+                prims: &dyn super::Primitives,
+                ray: &crate::trace::Ray,
+                t_min: f32,
+                t_max: f32,
+                counters: &mut super::common::TraversalCounters,
+            ) -> bool {
+                self.query(prims, ray, t_min, t_max, true, counters).is_some()
+            }
+        }
+
+        impl super::Accel for $t {
+            fn intersect(
+                &self,
+                prims: &dyn super::Primitives,
+                ray: &crate::trace::Ray,
+                t_min: f32,
+                t_max: f32,
+            ) -> Option<crate::trace::Hit> {
+                self.query(prims, ray, t_min, t_max, false, &mut ())
+            }
+
+            fn occluded(&self, prims: &dyn super::Primitives, ray: &crate::trace::Ray, t_min: f32, t_max: f32) -> bool {
+                self.query(prims, ray, t_min, t_max, true, &mut ()).is_some()
+            }
+        }
+    };
+}
+pub(crate) use spatial_queries;
+
 #[cfg(test)]
 mod tests {
     use super::*;

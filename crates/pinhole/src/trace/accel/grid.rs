@@ -4,7 +4,7 @@
 //! Woo (1987).
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`]. The crate-internal `Level` type (one grid over a box) is also the
+//! through [`Accel`](super::Accel). The crate-internal `Level` type (one grid over a box) is also the
 //! building block of the hierarchical grid in `hgrid`.
 //!
 //! # Layout
@@ -41,11 +41,9 @@ use std::time::Instant;
 
 use glam::Vec3;
 
-use super::common::{
-    check_positive, prepare, vec_bytes, AccelStats, Counter, Query, SlabRay, TraversalCounters,
-};
+use super::common::{check_positive, prepare, vec_bytes, AccelStats, Counter, Query, SlabRay};
 use crate::geometry::Aabb;
-use crate::trace::accel::{Accel, Primitives};
+use crate::trace::accel::Primitives;
 use crate::trace::{Hit, Ray};
 use crate::{Error, Result};
 
@@ -490,31 +488,6 @@ impl Grid {
         self.level.prims(self.level.index(cell))
     }
 
-    /// [`Accel::intersect`], counting cells visited and primitives tested.
-    pub fn intersect_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, counters)
-    }
-
-    /// [`Accel::occluded`], counting cells visited and primitives tested.
-    pub fn occluded_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> bool {
-        self.query(prims, ray, t_min, t_max, true, counters)
-            .is_some()
-    }
-
     fn query<C: Counter>(
         &self,
         prims: &dyn Primitives,
@@ -544,13 +517,4 @@ impl Grid {
     }
 }
 
-impl Accel for Grid {
-    fn intersect(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, &mut ())
-    }
-
-    fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ())
-            .is_some()
-    }
-}
+super::common::spatial_queries!(Grid, "cells");

@@ -3,7 +3,7 @@
 //! a single cell)", "Acceleration Techniques", 1) Grids).
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`]. Each level is a `grid::Level`, walked by the same
+//! through [`Accel`](super::Accel). Each level is a `grid::Level`, walked by the same
 //! 3D-DDA as the uniform grid.
 //!
 //! # Design
@@ -42,11 +42,10 @@ use glam::Vec3;
 
 use super::common::{
     check_positive, intersection, max_abs, prepare, vec_bytes, widen, AccelStats, Counter, Query,
-    TraversalCounters,
 };
 use super::grid::Level;
 use crate::geometry::Aabb;
-use crate::trace::accel::{Accel, Primitives};
+use crate::trace::accel::Primitives;
 use crate::trace::{Hit, Ray};
 use crate::{Error, Result};
 
@@ -322,32 +321,6 @@ impl HGrid {
         self.levels.first().map_or([1, 1, 1], |l| l.grid.res)
     }
 
-    /// [`Accel::intersect`], counting cells visited (on every level) and
-    /// primitives tested.
-    pub fn intersect_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, counters)
-    }
-
-    /// [`Accel::occluded`], counting cells visited and primitives tested.
-    pub fn occluded_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> bool {
-        self.query(prims, ray, t_min, t_max, true, counters)
-            .is_some()
-    }
-
     fn query<C: Counter>(
         &self,
         prims: &dyn Primitives,
@@ -386,13 +359,4 @@ impl HGrid {
     }
 }
 
-impl Accel for HGrid {
-    fn intersect(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, &mut ())
-    }
-
-    fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ())
-            .is_some()
-    }
-}
+super::common::spatial_queries!(HGrid, "cells");

@@ -3,7 +3,7 @@
 //! round-robin median.
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`].
+//! through [`Accel`](super::Accel).
 //!
 //! # The two split rules
 //! The notes: "Adaptive dividing plane so as to minimize the amount of
@@ -54,10 +54,10 @@ use glam::Vec3;
 
 use super::common::{
     check_positive, intersection, max_abs, prepare, surface_area, vec_bytes, AccelStats, Counter,
-    Query, TraversalCounters,
+    Query,
 };
 use crate::geometry::Aabb;
-use crate::trace::accel::{Accel, Primitives};
+use crate::trace::accel::Primitives;
 use crate::trace::{Hit, Ray};
 use crate::{Error, Result};
 
@@ -485,31 +485,6 @@ impl KdTree {
         out
     }
 
-    /// [`Accel::intersect`], counting nodes visited and primitives tested.
-    pub fn intersect_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, counters)
-    }
-
-    /// [`Accel::occluded`], counting nodes visited and primitives tested.
-    pub fn occluded_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> bool {
-        self.query(prims, ray, t_min, t_max, true, counters)
-            .is_some()
-    }
-
     fn query<C: Counter>(
         &self,
         prims: &dyn Primitives,
@@ -584,13 +559,4 @@ impl KdTree {
     }
 }
 
-impl Accel for KdTree {
-    fn intersect(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, &mut ())
-    }
-
-    fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ())
-            .is_some()
-    }
-}
+super::common::spatial_queries!(KdTree, "nodes");

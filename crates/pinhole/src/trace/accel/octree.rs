@@ -3,7 +3,7 @@
 //! many D'les", "Works for the Teapot in a stadium problem").
 //!
 //! Built from a [`Primitives`] set's bounds; consumed by the ray tracer
-//! through [`Accel`].
+//! through [`Accel`](super::Accel).
 //!
 //! # Build
 //! The root is the cube around the scene (its longest extent on every axis,
@@ -34,11 +34,9 @@ use std::time::Instant;
 
 use glam::Vec3;
 
-use super::common::{
-    check_positive, max_abs, prepare, vec_bytes, AccelStats, Counter, Query, TraversalCounters,
-};
+use super::common::{check_positive, max_abs, prepare, vec_bytes, AccelStats, Counter, Query};
 use crate::geometry::Aabb;
-use crate::trace::accel::{Accel, Primitives};
+use crate::trace::accel::Primitives;
 use crate::trace::{Hit, Ray};
 use crate::{Error, Result};
 
@@ -343,31 +341,6 @@ impl Octree {
         self.root
     }
 
-    /// [`Accel::intersect`], counting nodes visited and primitives tested.
-    pub fn intersect_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, counters)
-    }
-
-    /// [`Accel::occluded`], counting nodes visited and primitives tested.
-    pub fn occluded_counted(
-        &self,
-        prims: &dyn Primitives,
-        ray: &Ray,
-        t_min: f32,
-        t_max: f32,
-        counters: &mut TraversalCounters,
-    ) -> bool {
-        self.query(prims, ray, t_min, t_max, true, counters)
-            .is_some()
-    }
-
     fn query<C: Counter>(
         &self,
         prims: &dyn Primitives,
@@ -462,13 +435,4 @@ impl Octree {
     }
 }
 
-impl Accel for Octree {
-    fn intersect(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.query(prims, ray, t_min, t_max, false, &mut ())
-    }
-
-    fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
-        self.query(prims, ray, t_min, t_max, true, &mut ())
-            .is_some()
-    }
-}
+super::common::spatial_queries!(Octree, "nodes");

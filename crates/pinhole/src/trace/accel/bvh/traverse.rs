@@ -9,7 +9,7 @@
 //! along it) is entered first and the far one pushed with its entry
 //! distance, so a popped node already beyond the closest hit is skipped
 //! without touching it. Box tests are widened by
-//! [`SLAB_SLACK`](crate::trace::intersect::SLAB_SLACK), so culling never
+//! [`SLAB_SLACK`], so culling never
 //! hides the hit brute force would return.
 
 use glam::{Vec3A, Vec4};
