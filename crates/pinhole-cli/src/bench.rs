@@ -214,10 +214,7 @@ fn raster(
         )));
     }
     let settings = RasterSettings {
-        shading: std::env::var("PINHOLE_BENCH_SHADING")
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(ShadingMode::Phong),
+        shading: ShadingMode::Phong,
         cull,
         ..RasterSettings::default()
     };

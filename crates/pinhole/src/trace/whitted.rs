@@ -214,9 +214,17 @@ impl Primitives for ScenePrimitives<'_> {
         t_max: f32,
         best: &mut Option<Hit>,
     ) {
+        // The watertight test's per-ray set-up is done once per ray, in
+        // `PreparedRay`, not once per triangle as `intersect` must.
         for &i in ids {
             let t_max = best.map_or(t_max, |b| b.t);
-            if let Some((t, u, v)) = self.intersect(i as usize, &ray.ray, t_min, t_max) {
+            let found = if (i as usize) < self.triangles.len() {
+                let [a, b, c] = self.triangle(i as usize);
+                ray.watertight.intersect(a, b, c, t_min, t_max)
+            } else {
+                self.intersect(i as usize, &ray.ray, t_min, t_max)
+            };
+            if let Some((t, u, v)) = found {
                 let h = Hit {
                     t,
                     primitive: i,

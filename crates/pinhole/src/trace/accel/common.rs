@@ -235,6 +235,16 @@ pub(crate) struct Prepared {
     pub skipped: usize,
 }
 
+impl Prepared {
+    /// The box around every usable primitive's widened bounds: the root of
+    /// each structure.
+    pub fn bounds(&self) -> Aabb {
+        self.items
+            .iter()
+            .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b))
+    }
+}
+
 /// Reads every primitive's bounds, leaves out the unusable ones and widens
 /// the rest. Fails only when the primitive count does not fit the `u32`
 /// index of [`Hit::primitive`].

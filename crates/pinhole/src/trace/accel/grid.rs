@@ -416,10 +416,7 @@ impl Grid {
         options.validate()?;
         let start = Instant::now();
         let prep = prepare(prims)?;
-        let bounds = prep
-            .items
-            .iter()
-            .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
+        let bounds = prep.bounds();
         let n = prep.items.len();
         let level = if n == 0 {
             let mut level = Level::empty(

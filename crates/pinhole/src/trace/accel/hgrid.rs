@@ -249,10 +249,7 @@ impl HGrid {
         options.validate()?;
         let start = Instant::now();
         let prep = prepare(prims)?;
-        let bounds = prep
-            .items
-            .iter()
-            .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
+        let bounds = prep.bounds();
         let mut boxes = vec![Aabb::EMPTY; prims.len()];
         for (i, b) in &prep.items {
             boxes[*i as usize] = *b;

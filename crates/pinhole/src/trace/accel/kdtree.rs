@@ -385,10 +385,7 @@ impl KdTree {
         options.validate()?;
         let start = Instant::now();
         let prep = prepare(prims)?;
-        let root = prep
-            .items
-            .iter()
-            .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
+        let root = prep.bounds();
         let n = prep.items.len();
         if n > MAX_FIELD {
             return Err(Error::Limits(format!(

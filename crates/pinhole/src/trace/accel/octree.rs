@@ -280,10 +280,7 @@ impl Octree {
         options.validate()?;
         let start = Instant::now();
         let prep = prepare(prims)?;
-        let bounds = prep
-            .items
-            .iter()
-            .fold(Aabb::EMPTY, |acc, (_, b)| acc.union(b));
+        let bounds = prep.bounds();
         let root = if bounds.is_empty() {
             Aabb {
                 min: Vec3::ZERO,
