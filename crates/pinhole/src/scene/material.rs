@@ -5,6 +5,23 @@
 
 use glam::Vec3;
 
+use super::texture::TextureMap;
+
+/// How a material's alpha (its `opacity` times the diffuse map's alpha)
+/// is used, as glTF defines it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha is ignored: the surface is opaque (transmission still applies
+    /// through `opacity`, the notes' `k_t`).
+    #[default]
+    Opaque,
+    /// A fragment with alpha below the cutoff is discarded; others are opaque.
+    Mask(f32),
+    /// Alpha blends the surface over what lies behind it (the notes'
+    /// interpolated transparency with `k_t = 1 − alpha`).
+    Blend,
+}
+
 /// The surface coefficients of the total illumination equation, per RGB
 /// channel. Each colour is the product the notes write as `k O`: a
 /// coefficient times the object's colour (`k_a O_a`, `k_d O_d`, `k_s O_s`).
@@ -30,6 +47,16 @@ pub struct Material {
     pub reflectivity: Vec3,
     /// Index of refraction for the ray tracer's refracted rays (MTL `Ni`).
     pub ior: f32,
+    /// A texture whose colour multiplies `ambient` and `diffuse` (MTL
+    /// `map_Kd`, glTF `baseColorTexture`); its alpha multiplies `opacity`.
+    pub diffuse_map: Option<TextureMap>,
+    /// A texture whose colour multiplies `emissive` (glTF `emissiveTexture`).
+    pub emissive_map: Option<TextureMap>,
+    /// How alpha is used.
+    pub alpha_mode: AlphaMode,
+    /// Whether back faces are drawn and lit (with the normal flipped) even
+    /// when back-face culling is on (glTF `doubleSided`).
+    pub double_sided: bool,
 }
 
 impl Default for Material {
@@ -53,6 +80,10 @@ impl Material {
             opacity: 1.0,
             reflectivity: Vec3::ZERO,
             ior: 1.0,
+            diffuse_map: None,
+            emissive_map: None,
+            alpha_mode: AlphaMode::Opaque,
+            double_sided: false,
         }
     }
 
