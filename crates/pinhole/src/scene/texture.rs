@@ -5,9 +5,11 @@
 //! which look a texel up at a surface point's interpolated `(u, v)`.
 //!
 //! Texels are stored linear (an sRGB image is decoded once, at load), so
-//! that filtering averages light, not its encoding. `(u, v) = (0, 0)` is
-//! the top-left of the image, as in glTF; OBJ's bottom-left `v` is flipped
-//! by its loader.
+//! that filtering averages light, not its encoding. Texture coordinates
+//! follow OBJ and OpenGL (see `scene::load`): `v = 0` is the bottom row of
+//! the image, and the sampler addresses rows top-down at `1 − v`. glTF's
+//! top-left `v` is converted to this convention by its loader (`v' = 1 − v`,
+//! with its KHR_texture_transform conjugated to match).
 
 use std::sync::Arc;
 
