@@ -49,13 +49,27 @@ pub struct DrawList {
 impl DrawList {
     /// Flattens a scene.
     pub fn from_scene(scene: &Scene) -> DrawList {
+        let objects: Vec<usize> = (0..scene.objects.len()).collect();
+        let spheres: Vec<usize> = (0..scene.spheres.len()).collect();
+        Self::from_objects(scene, &objects, &spheres)
+    }
+
+    /// Flattens only the given objects and analytic spheres (ascending
+    /// indices, e.g. those view frustum culling kept: `scene::cull`), and
+    /// every infinite plane. `triangle_object` keeps the original indices
+    /// (spheres and planes after the objects, as in
+    /// [`DrawList::from_scene`]), and the vertices of the kept objects are
+    /// computed exactly as there, so a render of the kept part equals a
+    /// render of the whole where nothing culled is seen.
+    pub fn from_objects(scene: &Scene, objects: &[usize], spheres: &[usize]) -> DrawList {
         let mut d = DrawList {
             lights: scene.lights.clone(),
             ambient: scene.ambient,
             background: scene.background,
             ..DrawList::default()
         };
-        for (oi, o) in scene.objects.iter().enumerate() {
+        for &oi in objects {
+            let o = &scene.objects[oi];
             let mesh = &*o.mesh;
             let m = o.world_from_object;
             // Normals go through the inverse transpose; a singular transform
@@ -100,7 +114,7 @@ impl DrawList {
             }
         }
         d.mesh_triangles = d.triangles.len();
-        d.tessellate_analytic(scene);
+        d.tessellate_analytic(scene, spheres);
         if d.materials.is_empty() {
             d.materials.push(Material::default());
         }
@@ -111,7 +125,7 @@ impl DrawList {
     /// rasterizer has only triangles). Spheres: 96 × 48 quads. Planes: a
     /// square of side 2000 × the scene's radius (at least 2000 units),
     /// centred under the scene, far larger than any framing's far plane.
-    fn tessellate_analytic(&mut self, scene: &Scene) {
+    fn tessellate_analytic(&mut self, scene: &Scene, spheres: &[usize]) {
         use crate::geometry::procedural::{plane, uv_sphere};
         let (center, radius) = scene.bounds().bounding_sphere();
         let (center, radius) = if radius.is_finite() {
@@ -141,19 +155,20 @@ impl DrawList {
                 d.triangle_object.push(object);
             }
         };
-        let mut object = scene.objects.len() as u32;
-        for s in &scene.spheres {
+        let first_sphere = scene.objects.len() as u32;
+        for &si in spheres {
+            let s = &scene.spheres[si];
             if let Ok(mesh) = uv_sphere(s.radius, 96, 48) {
                 add(
                     self,
                     mesh,
                     Mat4::from_translation(s.center),
                     &s.material,
-                    object,
+                    first_sphere + si as u32,
                 );
             }
-            object += 1;
         }
+        let mut object = first_sphere + scene.spheres.len() as u32;
         let side = (2000.0 * radius).max(2000.0);
         for p in &scene.planes {
             let Some(n) = p.normal.try_normalize() else {

@@ -14,6 +14,7 @@
 //! `Arc<Mesh>` in several objects. Analytic spheres and planes are given in
 //! world coordinates and belong to the root.
 
+pub mod cull;
 pub mod default;
 pub mod draw;
 pub mod light;
