@@ -99,5 +99,6 @@ pub trait Accel: Sync + Send {
 pub mod common;
 pub mod grid;
 pub mod hgrid;
+pub mod instance;
 pub mod kdtree;
 pub mod octree;
