@@ -62,6 +62,27 @@ pub enum BenchCommand {
         #[arg(long)]
         with_brute_force: bool,
     },
+    /// View frustum culling on a field of instanced shapes seen from over
+    /// a corner: culled against unculled rendering, end to end (cull +
+    /// draw list + render), after checking the images are identical.
+    Cull {
+        /// Instances per side of the field (n × n).
+        #[arg(long, default_value_t = 50)]
+        grid: usize,
+        /// Image size.
+        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        size: (u32, u32),
+        /// Frames to time of each.
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also time the ray tracer's two-level structure against the
+        /// flat one on the same scene (build, refit, primary rays).
+        #[arg(long)]
+        trace: bool,
+    },
 }
 
 /// The two ray sets of the peers' workload.
@@ -152,6 +173,13 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             with_brute_force,
         } => crate::bench_trace::accel_table(*threads, *with_brute_force),
+        BenchCommand::Cull {
+            grid,
+            size,
+            frames,
+            threads,
+            trace,
+        } => crate::cull::bench(*grid, *size, *frames, *threads, *trace),
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_trace;
+mod cull;
 mod render;
 
 use std::process::ExitCode;

@@ -95,6 +95,16 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// Rasterizer: hierarchical view frustum culling of the scene graph.
+    #[arg(long, value_enum, default_value_t = crate::cull::FrustumCulling::On)]
+    pub cull_frustum: crate::cull::FrustumCulling,
+    /// Ray tracer: one structure over all triangles, or per-mesh
+    /// structures under an instance BVH (auto: two when a mesh is instanced).
+    #[arg(long, default_value = "auto")]
+    pub levels: pinhole::trace::accel::instance::Levels,
+    /// A built-in scene instead of a model file (default, field, stadium).
+    #[arg(long, value_enum, conflicts_with = "model")]
+    pub builtin: Option<crate::cull::Builtin>,
 }
 
 /// The two renderers.
@@ -183,7 +193,7 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 /// Loads the model (or builds the built-in scene) with lights.
 fn build_scene(args: &RenderArgs) -> Result<Scene> {
     let Some(path) = &args.model else {
-        return Ok(pinhole::scene::default::scene());
+        return crate::cull::builtin_scene(args.builtin.unwrap_or(crate::cull::Builtin::Default));
     };
     let model = pinhole::scene::load::load(path)?;
     for w in &model.warnings {
@@ -321,7 +331,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
         scene.add_default_lights(center, radius, to_eye, camera.view.v);
     }
-    let draw = DrawList::from_scene(&scene);
+    let draw = match args.renderer {
+        Renderer::Raster => {
+            crate::cull::raster_draw_list(&scene, &camera, args.cull_frustum, args.stats)
+        }
+        Renderer::Trace => DrawList::from_scene(&scene),
+    };
     let settings = RasterSettings {
         shading: args.shading,
         cull: args.cull,
@@ -380,7 +395,8 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 shadows: true,
             };
             ts.validate()?;
-            let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            let mut trace_scene =
+                TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
             if args.stats {
                 // Work per primary ray, on every 4th pixel of every 4th row.
                 let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);
@@ -407,6 +423,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     stats.shadow_rays,
                     stats.secondary_rays
                 );
+                if let Some(i) = &a.instances {
+                    eprintln!(
+                        "trace: two levels: {} per-mesh {} structures under an instance BVH over {} instances",
+                        i.meshes, a.kind, i.instances
+                    );
+                }
                 if let Some(q) = &a.per_ray {
                     eprintln!(
                         "trace: per ray {:.1} nodes visited, {:.1} primitives tested",

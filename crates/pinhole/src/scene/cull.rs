@@ -393,6 +393,11 @@ pub struct Visible {
     pub objects: Vec<usize>,
     /// Visible analytic spheres, ascending.
     pub spheres: Vec<usize>,
+    /// The nodes found wholly outside (their subtrees were skipped), in
+    /// visiting order.
+    pub outside: Vec<NodeId>,
+    /// The nodes found wholly inside (their subtrees taken untested).
+    pub inside: Vec<NodeId>,
     /// The counts.
     pub stats: CullStats,
 }
@@ -436,9 +441,13 @@ impl FrustumCuller {
                 self.last_plane[n] = k as u8;
             }
             match class {
-                Classification::Outside => st.nodes_outside += 1,
+                Classification::Outside => {
+                    st.nodes_outside += 1;
+                    vis.outside.push(n);
+                }
                 Classification::Inside => {
                     st.nodes_inside += 1;
+                    vis.inside.push(n);
                     mark_subtree(scene, n, &mut objects);
                     if n == Scene::ROOT {
                         vis.spheres.extend(0..scene.spheres.len());

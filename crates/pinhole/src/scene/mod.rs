@@ -17,6 +17,7 @@
 pub mod cull;
 pub mod default;
 pub mod draw;
+pub mod field;
 pub mod light;
 pub mod load;
 pub mod material;

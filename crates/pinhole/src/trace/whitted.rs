@@ -27,6 +27,7 @@ use super::accel::bvh::Bvh;
 use super::accel::common::TraversalCounters;
 use super::accel::grid::Grid;
 use super::accel::hgrid::HGrid;
+use super::accel::instance::{InstanceAccel, Levels};
 use super::accel::kdtree::KdTree;
 use super::accel::octree::Octree;
 use super::accel::{closer, Accel, Primitives};
@@ -253,6 +254,10 @@ pub struct AccelReport {
     /// Mean nodes (or cells) visited and primitives tested per primary
     /// ray, when measured (`TraceScene::measure_queries`).
     pub per_ray: Option<(f64, f64)>,
+    /// The two-level structure's facts, when there are two levels (then
+    /// `kind` is the per-mesh structures' kind, `nodes` and `memory` are
+    /// both levels', and `per_ray` counts top-level nodes and instances).
+    pub instances: Option<super::accel::instance::InstanceStats>,
 }
 
 /// What the tracer counted.
@@ -330,6 +335,9 @@ pub struct TraceScene<'a> {
     planes: &'a [Plane],
     accel: Structure,
     report: AccelReport,
+    /// Per-mesh structures under an instance BVH, used instead of `accel`
+    /// when present (`trace::accel::instance`).
+    two_level: Option<InstanceAccel>,
 }
 
 impl<'a> TraceScene<'a> {
@@ -349,6 +357,7 @@ impl<'a> TraceScene<'a> {
             memory,
             nodes,
             per_ray: None,
+            instances: None,
         };
         Ok(TraceScene {
             draw,
@@ -356,7 +365,70 @@ impl<'a> TraceScene<'a> {
             planes: &scene.planes,
             accel,
             report,
+            two_level: None,
         })
+    }
+
+    /// As [`TraceScene::new`], with one or two levels as `levels` says
+    /// (two: one structure of `kind` per unique mesh under an instance BVH).
+    pub fn with_levels(
+        scene: &'a Scene,
+        draw: &'a DrawList,
+        kind: AccelKind,
+        levels: Levels,
+    ) -> Result<TraceScene<'a>> {
+        if levels.two_level_for(scene) {
+            Self::from_instances(scene, draw, InstanceAccel::build(scene, kind)?)
+        } else {
+            Self::new(scene, draw, kind)
+        }
+    }
+
+    /// A scene traced through an already built (or refitted) two-level
+    /// structure of the same scene; `draw` must be the scene's full draw
+    /// list ([`DrawList::from_scene`]), whose triangles the hits name.
+    pub fn from_instances(
+        scene: &'a Scene,
+        draw: &'a DrawList,
+        instances: InstanceAccel,
+    ) -> Result<TraceScene<'a>> {
+        scene.validate()?;
+        if instances.mesh_triangles() != draw.mesh_triangles
+            || draw.mesh_triangles != scene.triangle_count()
+        {
+            return Err(Error::invalid(format!(
+                "the two-level structure holds {} mesh triangles, the draw list {} and the scene {}: use the scene's full draw list",
+                instances.mesh_triangles(),
+                draw.mesh_triangles,
+                scene.triangle_count()
+            )));
+        }
+        let st = *instances.stats();
+        let report = AccelReport {
+            kind: instances.kind(),
+            build: st.mesh_build_time + st.top_time,
+            memory: st.memory_bytes,
+            nodes: st.nodes,
+            per_ray: None,
+            instances: Some(st),
+        };
+        Ok(TraceScene {
+            draw,
+            prims: ScenePrimitives {
+                positions: &draw.positions,
+                triangles: &draw.triangles[..draw.mesh_triangles],
+                spheres: &scene.spheres,
+            },
+            planes: &scene.planes,
+            accel: Structure::Brute(BruteForce),
+            report,
+            two_level: Some(instances),
+        })
+    }
+
+    /// Gives back the two-level structure (to refit it after nodes moved).
+    pub fn into_instances(self) -> Option<InstanceAccel> {
+        self.two_level
     }
 
     /// The build report.
@@ -368,9 +440,17 @@ impl<'a> TraceScene<'a> {
     /// `rays` (closest-hit queries in `(0, t_max]`), recorded in the report.
     pub fn measure_queries(&mut self, rays: &[Ray], t_max: f32) -> (f64, f64) {
         let mut count = (0u64, 0u64);
-        for r in rays {
-            self.accel
-                .intersect_counted(&self.prims, r, t_max, &mut count);
+        if let Some(two) = &self.two_level {
+            let mut c = super::accel::bvh::TraversalCounters::default();
+            for r in rays {
+                two.intersect_counted(r, 0.0, t_max, &mut c);
+            }
+            count = (c.nodes_visited, c.primitives_tested);
+        } else {
+            for r in rays {
+                self.accel
+                    .intersect_counted(&self.prims, r, t_max, &mut count);
+            }
         }
         let n = rays.len().max(1) as f64;
         let per_ray = (count.0 as f64 / n, count.1 as f64 / n);
@@ -381,7 +461,10 @@ impl<'a> TraceScene<'a> {
     /// The closest hit in `(t_min, t_max]`: the structure's, then the
     /// planes (indices after the bounded primitives).
     pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let best = self.accel.accel().intersect(&self.prims, ray, t_min, t_max);
+        let best = match &self.two_level {
+            Some(two) => two.intersect(ray, t_min, t_max),
+            None => self.accel.accel().intersect(&self.prims, ray, t_min, t_max),
+        };
         self.with_planes(ray, t_min, t_max, best)
     }
 
@@ -390,7 +473,7 @@ impl<'a> TraceScene<'a> {
     /// [`TraceScene::intersect`] ray by ray; other structures go ray by ray.
     pub fn intersect_many(&self, rays: &[Ray], t_min: f32, t_max: f32, out: &mut [Option<Hit>]) {
         match &self.accel {
-            Structure::Bvh(b) => {
+            Structure::Bvh(b) if self.two_level.is_none() => {
                 super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
                     *h = self.with_planes(r, t_min, t_max, *h);
@@ -464,7 +547,10 @@ impl<'a> TraceScene<'a> {
         self.planes
             .iter()
             .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
-            || self.accel.accel().occluded(&self.prims, ray, t_min, t_max)
+            || match &self.two_level {
+                Some(two) => two.occluded(ray, t_min, t_max),
+                None => self.accel.accel().occluded(&self.prims, ray, t_min, t_max),
+            }
     }
 
     /// The surface at a hit: position, shading and geometric normals (both

@@ -1,0 +1,237 @@
+//! View frustum culling for `pinhole render` (`--cull-frustum`), the
+//! built-in scenes named by `--builtin`, and `pinhole bench cull`.
+
+use std::time::Instant;
+
+use clap::ValueEnum;
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
+use pinhole::scene::{DrawList, Scene};
+use pinhole::trace::accel::instance::Levels;
+use pinhole::trace::whitted::{AccelKind, TraceScene};
+use pinhole::{Error, Result};
+
+/// `--cull-frustum on|off`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FrustumCulling {
+    /// Draw only the objects whose bounding volumes meet the view volume.
+    On,
+    /// Draw every object (the rasterizer's clipper still rejects what is
+    /// outside, triangle by triangle).
+    Off,
+}
+
+/// `--builtin NAME`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Builtin {
+    /// The default scene (shapes on a floor).
+    Default,
+    /// 50×50 instanced shapes in blocks of 5×5 (the culling demo).
+    Field,
+    /// The teapot in a stadium.
+    Stadium,
+}
+
+/// The built-in scene `b`.
+pub fn builtin_scene(b: Builtin) -> Result<Scene> {
+    Ok(match b {
+        Builtin::Default => pinhole::scene::default::scene(),
+        Builtin::Field => {
+            let mut s = pinhole::scene::field::instanced_field(50, 5)?;
+            // Frame a corner: the camera stands over the field, most of it
+            // behind or beside the view.
+            let corner = 4.0 * pinhole::scene::field::SPACING;
+            s.focus = Some(pinhole::geometry::Aabb {
+                min: glam::Vec3::new(-1.5, 0.0, -1.5),
+                max: glam::Vec3::new(corner, 2.5, corner),
+            });
+            s
+        }
+        Builtin::Stadium => pinhole::scene::default::teapot_in_stadium(),
+    })
+}
+
+/// The rasterizer's draw list: the visible objects only when culling is
+/// on (with the counts on stderr for `--stats`), else everything.
+pub fn raster_draw_list(
+    scene: &Scene,
+    camera: &Camera,
+    culling: FrustumCulling,
+    stats: bool,
+) -> DrawList {
+    if culling == FrustumCulling::Off {
+        return DrawList::from_scene(scene);
+    }
+    let start = Instant::now();
+    let bounds = SceneBounds::new(scene);
+    let visible = FrustumCuller::new().cull(scene, &bounds, &camera.clip_from_world());
+    let draw = visible.draw_list(scene);
+    if stats {
+        eprintln!(
+            "{} ({:.1} ms with the bounds and the draw list)",
+            describe(&visible.stats),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+    }
+    draw
+}
+
+/// The `--stats` line of a culling pass.
+pub fn describe(s: &CullStats) -> String {
+    format!(
+        "cull: {} nodes tested: {} outside, {} inside, {} intersecting; {} objects and {} spheres culled, {} of {} triangles culled",
+        s.nodes_tested,
+        s.nodes_outside,
+        s.nodes_inside,
+        s.nodes_intersecting,
+        s.objects_culled,
+        s.spheres_culled,
+        s.triangles_culled,
+        s.triangles_culled + s.triangles_kept
+    )
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// `pinhole bench cull`: the field of `n × n` instances seen from over a
+/// corner; per frame, culled (cull + visible draw list + render) against
+/// unculled (full draw list + render), end to end, after checking the two
+/// images are identical; with `trace`, the ray tracer's two-level
+/// structure against the flat one on the same scene and view.
+pub fn bench(
+    n: usize,
+    size: (u32, u32),
+    frames: usize,
+    threads: Option<usize>,
+    trace: bool,
+) -> Result<()> {
+    if frames == 0 {
+        return Err(Error::invalid("--frames must be at least 1"));
+    }
+    crate::set_threads(threads)?;
+    pinhole::raster::framebuffer::check_size(size.0, size.1)?;
+    let scene = pinhole::scene::field::instanced_field(n, 5)?;
+    let camera = pinhole::scene::field::field_camera(
+        ProjectionKind::Perspective,
+        size.0 as f32 / size.1 as f32,
+    )?;
+    let view = RasterView::from_camera(&camera);
+    let settings = RasterSettings::default();
+    let mut rasterizer = Rasterizer::new();
+    let mut fb = FrameBuffer::new(size.0, size.1)?;
+    let mut other = FrameBuffer::new(size.0, size.1)?;
+    let t = Instant::now();
+    let bounds = SceneBounds::new(&scene);
+    let bounds_ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut culler = FrustumCuller::new();
+    // One frame of each, compared, as warm-up.
+    let visible = culler.cull(&scene, &bounds, &camera.clip_from_world());
+    rasterizer.render(&visible.draw_list(&scene), &view, &settings, &mut fb, None)?;
+    rasterizer.render(&DrawList::from_scene(&scene), &view, &settings, &mut other, None)?;
+    if fb.color != other.color || fb.depth != other.depth {
+        return Err(Error::invalid(
+            "the culled image differs from the unculled one",
+        ));
+    }
+    let (mut culled, mut full) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        let t = Instant::now();
+        let v = culler.cull(&scene, &bounds, &camera.clip_from_world());
+        let d = v.draw_list(&scene);
+        rasterizer.render(&d, &view, &settings, &mut fb, None)?;
+        culled.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        let d = DrawList::from_scene(&scene);
+        rasterizer.render(&d, &view, &settings, &mut other, None)?;
+        full.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let (c, f) = (median(&mut culled), median(&mut full));
+    let s = &visible.stats;
+    let mut line = serde_json::json!({
+        "work": "cull",
+        "instances": scene.objects.len(),
+        "triangles": scene.triangle_count(),
+        "size": format!("{}x{}", size.0, size.1),
+        "threads": rayon::current_num_threads(),
+        "frames": frames,
+        "bounds_ms": crate::bench::round3(bounds_ms),
+        "culled_frame_ms": crate::bench::round3(c),
+        "unculled_frame_ms": crate::bench::round3(f),
+        "speedup": crate::bench::round3(f / c),
+        "nodes": {"tested": s.nodes_tested, "outside": s.nodes_outside, "inside": s.nodes_inside, "intersecting": s.nodes_intersecting},
+        "objects_drawn": visible.objects.len(),
+        "triangles_drawn": s.triangles_kept,
+        "identical": true,
+    });
+    if trace {
+        line["trace"] = trace_levels(&scene, &camera, size)?;
+    }
+    println!("{line}");
+    Ok(())
+}
+
+/// Flat against two-level tracing of primary rays on `scene`: build time,
+/// a node moved and the structure updated, rays per second, and the share
+/// of identical hits.
+fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serde_json::Value> {
+    let draw = DrawList::from_scene(scene);
+    let gen = pinhole::trace::camera::CameraRays::new(camera, size.0, size.1);
+    let rays: Vec<_> = (0..size.1)
+        .flat_map(|y| (0..size.0).map(move |x| (x, y)))
+        .map(|(x, y)| gen.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5)))
+        .collect();
+    let mut out = serde_json::Map::new();
+    let mut ids = Vec::new();
+    for levels in [Levels::One, Levels::Two] {
+        let t = Instant::now();
+        let ts = TraceScene::with_levels(scene, &draw, AccelKind::Bvh, levels)?;
+        let build = t.elapsed().as_secs_f64() * 1e3;
+        let mut tv = vec![0.0; rays.len()];
+        let mut id = vec![0; rays.len()];
+        ts.closest_hits(&rays, true, &mut tv, &mut id);
+        let mut rates = Vec::new();
+        for _ in 0..3 {
+            let t = Instant::now();
+            ts.closest_hits(&rays, true, &mut tv, &mut id);
+            rates.push(rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6);
+        }
+        let mut entry = serde_json::json!({
+            "build_ms": crate::bench::round3(build),
+            "mrays_per_s": crate::bench::round3(median(&mut rates)),
+        });
+        if let Some(mut inst) = ts.into_instances() {
+            // Move one block and update: the top level only.
+            let mut moved = scene.clone();
+            let block = moved.nodes[1].children[0];
+            let local = moved.nodes[block].local;
+            moved.set_local(
+                block,
+                glam::Mat4::from_translation(glam::Vec3::new(0.5, 0.0, 0.5)) * local,
+            );
+            let t = Instant::now();
+            inst.refit(&moved)?;
+            entry["refit_ms"] = crate::bench::round3(t.elapsed().as_secs_f64() * 1e3).into();
+            let t = Instant::now();
+            inst.rebuild_top(&moved)?;
+            entry["top_rebuild_ms"] = crate::bench::round3(t.elapsed().as_secs_f64() * 1e3).into();
+            entry["mesh_builds"] = inst.mesh_builds().into();
+        }
+        out.insert(levels.name().to_string(), entry);
+        ids.push(id);
+    }
+    let same = ids[0].iter().zip(&ids[1]).filter(|(a, b)| a == b).count();
+    out.insert(
+        "same_hit_fraction".into(),
+        crate::bench::round3(same as f64 / rays.len() as f64).into(),
+    );
+    Ok(serde_json::Value::Object(out))
+}
