@@ -51,6 +51,10 @@ pub enum BenchCommand {
         /// Passes over all rays to time (after one warm-up pass).
         #[arg(long, default_value_t = 5)]
         passes: usize,
+        /// One structure, or the two-level one (a per-mesh structure under
+        /// an instance BVH, here over the single instance).
+        #[arg(long, default_value = "one")]
+        levels: pinhole::trace::accel::instance::Levels,
     },
     /// Every acceleration structure on the built-in "teapot in a stadium"
     /// scene: build time, memory, rays per second and work per ray.
@@ -168,7 +172,8 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             accel,
             passes,
-        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes),
+            levels,
+        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes, *levels),
         BenchCommand::Accel {
             threads,
             with_brute_force,

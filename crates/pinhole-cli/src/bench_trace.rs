@@ -86,6 +86,7 @@ pub fn run(
     threads: Option<usize>,
     kind: AccelKind,
     passes: usize,
+    levels: pinhole::trace::accel::instance::Levels,
 ) -> Result<()> {
     if passes == 0 {
         return Err(Error::invalid("--passes must be at least 1"));
@@ -124,7 +125,7 @@ pub fn run(
     let mut built = None;
     for _ in 0..3 {
         let t = Instant::now();
-        let s = TraceScene::new(&scene, &draw, kind)?;
+        let s = TraceScene::with_levels(&scene, &draw, kind, levels)?;
         builds.push(t.elapsed().as_secs_f64() * 1e3);
         built = Some(s);
     }
@@ -161,6 +162,7 @@ pub fn run(
         "triangles": draw.triangles.len(),
         "rays": match set { RaySet::Coherent => "coherent", RaySet::Incoherent => "incoherent" },
         "accel": kind.name(),
+        "levels": levels.name(),
         "threads": rayon::current_num_threads(),
         "build_ms": {"median": round3(median(&builds)), "min": round3(builds[0]), "max": round3(builds[builds.len() - 1]), "n": builds.len()},
         "mrays_per_s": {"median": round3(median(&rates)), "min": round3(rates[0]), "max": round3(rates[rates.len() - 1]), "n": rates.len()},

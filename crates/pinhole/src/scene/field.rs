@@ -33,9 +33,9 @@ pub fn instanced_field(n: usize, block: usize) -> Result<Scene> {
         )));
     }
     let meshes = [
-        Arc::new(torus(0.9, 0.35, 48, 24)?),
-        Arc::new(uv_sphere(1.0, 40, 20)?),
-        Arc::new(cone(0.9, 2.0, 64)?),
+        Arc::new(torus(0.9, 0.35, 72, 36)?),
+        Arc::new(uv_sphere(1.0, 64, 32)?),
+        Arc::new(cone(0.9, 2.0, 128)?),
     ];
     let materials = [
         Material {
@@ -140,14 +140,14 @@ pub fn instanced_field(n: usize, block: usize) -> Result<Scene> {
 /// view volume.
 pub fn field_camera(kind: ProjectionKind, aspect: f32) -> Result<Camera> {
     Camera::from_parts(
-        Vec3::new(-4.0, 9.0, -4.0),
-        Vec3::new(5.0, 0.0, 5.0),
+        Vec3::new(-3.0, 12.0, -3.0),
+        Vec3::new(4.5, 0.0, 4.5),
         Vec3::Y,
         kind,
         45f32.to_radians(),
         aspect,
         0.5,
-        40.0,
+        30.0,
     )
 }
 
