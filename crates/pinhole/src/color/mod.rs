@@ -1,6 +1,9 @@
 //! Colour: linear RGB inside, sRGB 8-bit out.
 //!
 //! Consumed by the image writers; the renderers only ever see linear values.
+//! [`cmyk`] holds the subtractive models for print.
+
+pub mod cmyk;
 
 /// The sRGB transfer function (IEC 61966-2-1) from linear [0, 1].
 pub fn linear_to_srgb(c: f32) -> f32 {

@@ -5,6 +5,8 @@
 //! beside the target and renames it into place, so a failure never leaves a
 //! partial output behind.
 
+pub mod cmyk;
+
 use std::fs;
 use std::io::Write;
 use std::path::Path;
@@ -22,7 +24,7 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
         .collect()
 }
 
-fn io_error(path: &Path, source: std::io::Error) -> Error {
+pub(crate) fn io_error(path: &Path, source: std::io::Error) -> Error {
     Error::Io {
         path: path.to_path_buf(),
         source,
@@ -30,7 +32,7 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename.
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub(crate) fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let name = path
         .file_name()
         .ok_or_else(|| Error::invalid(format!("{}: not a file name", path.display())))?;

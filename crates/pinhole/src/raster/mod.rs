@@ -7,6 +7,7 @@ pub mod line;
 pub mod line_clip;
 pub mod pipeline;
 pub mod rasterize;
+pub mod scissor;
 pub mod setup;
 pub mod triangle;
 pub mod wireframe;
@@ -15,6 +16,7 @@ pub use framebuffer::FrameBuffer;
 pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use scissor::Scissor;
 pub use triangle::TriangleAlgorithm;
 
 use std::fmt;

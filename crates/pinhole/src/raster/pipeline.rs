@@ -70,6 +70,9 @@ pub struct RasterSettings {
     /// here); the whole image when `None`. Pixels outside it keep the
     /// background.
     pub viewport: Option<Viewport>,
+    /// The scissor rectangle: only pixels inside it are rasterized (the
+    /// rest keep the background); the whole image when `None`.
+    pub scissor: Option<super::scissor::Scissor>,
 }
 
 /// How far a viewport may reach outside the image, in pixels: snapped
@@ -127,9 +130,12 @@ impl Rasterizer {
                 vp.x, vp.y, vp.width, vp.height
             )));
         }
+        if let Some(s) = &settings.scissor {
+            s.validate(fb.width, fb.height)?;
+        }
         // The pixels whose centres lie inside the viewport, within the image.
         let edge = |v: f32, max: usize| ((v - 0.5).ceil().max(0.0) as i32).min(max as i32);
-        let map = WindowMap {
+        let mut map = WindowMap {
             x: vp.x,
             y: vp.y,
             width: vp.width,
@@ -142,6 +148,10 @@ impl Rasterizer {
             },
             tiles,
         };
+        if let Some(s) = &settings.scissor {
+            // Scissoring: the rectangle every bounding box and tile is cut to.
+            map.clip = s.intersect(map.clip);
+        }
         transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
         if settings.wireframe {
             return Ok(super::wireframe::draw(

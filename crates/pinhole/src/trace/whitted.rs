@@ -119,6 +119,10 @@ pub struct TraceSettings {
     /// Cast shadow rays (the notes' `S_i`); without them every light is
     /// seen from everywhere, as in the rasterizer without shadow maps.
     pub shadows: bool,
+    /// The scissor rectangle: rays are cast only for pixels inside it (the
+    /// rest keep the background); the whole image when `None`. A rectangle
+    /// reaching outside the image is cut to it (`Scissor::validate` checks).
+    pub scissor: Option<crate::raster::Scissor>,
 }
 
 impl Default for TraceSettings {
@@ -131,6 +135,7 @@ impl Default for TraceSettings {
             focus_distance: None,
             accel: AccelKind::Bvh,
             shadows: true,
+            scissor: None,
         }
     }
 }
@@ -712,6 +717,11 @@ impl<'a> Tracer<'a> {
         let grid = (n as f32).sqrt().ceil() as u32;
         let view_row = self.camera.view.view_from_world().row(2);
         let done = AtomicUsize::new(0);
+        let scissor = self.settings.scissor;
+        let inside = |x: usize, y: usize| match scissor {
+            Some(s) => s.contains(x as u32, y as u32),
+            None => true,
+        };
         // Bands of TILE rows, cut into TILE×TILE tiles: each sample of a
         // tile's pixels is one packet of primary rays.
         const TILE: usize = 8;
@@ -727,12 +737,24 @@ impl<'a> Tracer<'a> {
                 let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
                 let mut hits = [None; TILE * TILE];
                 for x0 in (0..w).step_by(TILE) {
+                    if let Some(sc) = scissor {
+                        // A tile wholly outside the scissor casts nothing.
+                        let (sx0, sx1) = (sc.x as usize, sc.x as usize + sc.width as usize);
+                        let (sy0, sy1) = (sc.y as usize, sc.y as usize + sc.height as usize);
+                        let y0 = band * TILE;
+                        if x0 >= sx1 || x0 + TILE <= sx0 || y0 >= sy1 || y0 + rows <= sy0 {
+                            continue;
+                        }
+                    }
                     for s in 0..n {
                         rays.clear();
                         slots.clear();
                         for r in 0..rows {
                             for x in x0..(x0 + TILE).min(w) {
                                 let y = band * TILE + r;
+                                if !inside(x, y) {
+                                    continue; // Scissored: no ray.
+                                }
                                 // Stratified: sample s in cell (s mod g, s div g)
                                 // of a g×g grid, jittered by a hash of pixel and
                                 // sample; a single sample is the pixel centre.
@@ -766,6 +788,11 @@ impl<'a> Tracer<'a> {
                     }
                 }
                 for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                    if !inside(k % w, band * TILE + k / w) {
+                        *c = self.scene.draw.background;
+                        *d = f32::INFINITY;
+                        continue;
+                    }
                     *c = sum[k] / n as f32;
                     *d = first_t[k].map_or(f32::INFINITY, |(ray, t)| {
                         -view_row.dot(ray.at(t).extend(1.0))
@@ -783,7 +810,15 @@ impl<'a> Tracer<'a> {
         }
         TraceStats {
             accel: self.scene.report.clone(),
-            primary_rays: (w * h) as u64 * n as u64,
+            primary_rays: scissor.map_or((w * h) as u64, |s| {
+                let cw = (s.x as u64 + s.width as u64)
+                    .min(w as u64)
+                    .saturating_sub(s.x as u64);
+                let ch = (s.y as u64 + s.height as u64)
+                    .min(h as u64)
+                    .saturating_sub(s.y as u64);
+                cw * ch
+            }) * n as u64,
             shadow_rays: self.shadow_rays.load(Ordering::Relaxed) as u64,
             secondary_rays: self.secondary_rays.load(Ordering::Relaxed) as u64,
         }
