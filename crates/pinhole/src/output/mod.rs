@@ -6,6 +6,7 @@
 //! partial output behind.
 
 pub mod cmyk;
+pub mod scanout;
 
 use std::fs;
 use std::io::Write;
