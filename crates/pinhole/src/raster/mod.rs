@@ -10,6 +10,7 @@ pub mod rasterize;
 pub mod scissor;
 pub mod setup;
 pub mod triangle;
+pub mod vector;
 pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;

@@ -17,6 +17,55 @@ use super::setup::WindowMap;
 use super::{CullMode, FrameBuffer};
 use crate::scene::DrawList;
 
+/// What the wireframe does with one triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Facing {
+    /// No part is inside the view volume.
+    Outside,
+    /// Removed by back-face (or front-face) culling, or degenerate.
+    Culled,
+    /// Its edges are drawn.
+    Drawn,
+}
+
+/// Classifies a triangle given in clip space: outside the view volume,
+/// culled by its facing, or drawn. `to_window` divides by w and maps to the
+/// window (y down).
+pub(crate) fn classify(c: [Vec4; 3], cull: CullMode, to_window: impl Fn(Vec4) -> Vec3) -> Facing {
+    let codes = c.map(outcode);
+    if codes[0] & codes[1] & codes[2] != 0 {
+        return Facing::Outside;
+    }
+    // Facing from the clipped polygon, so triangles through the eye plane
+    // are judged by their visible part.
+    let poly = clip_triangle(c, codes[0] | codes[1] | codes[2]);
+    let pts: Vec<Vec3> = poly
+        .as_slice()
+        .iter()
+        .map(|v| to_window(v.position))
+        .collect();
+    if pts.len() < 3 {
+        return Facing::Outside;
+    }
+    let area: f32 = (0..pts.len())
+        .map(|i| {
+            let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+            p.x * q.y - q.x * p.y
+        })
+        .sum();
+    let back = area > 0.0;
+    let culled = match cull {
+        CullMode::Back => back,
+        CullMode::Front => !back,
+        CullMode::None => false,
+    };
+    if culled || area == 0.0 {
+        Facing::Culled
+    } else {
+        Facing::Drawn
+    }
+}
+
 /// Draws the edges of the triangles as lines into `fb`.
 pub fn draw(
     draw: &DrawList,
@@ -43,38 +92,16 @@ pub fn draw(
     for (ti, tri) in draw.triangles.iter().enumerate() {
         stats.setup.triangles += 1;
         let c = tri.map(|i| clip[i as usize]);
-        let codes = c.map(outcode);
-        if codes[0] & codes[1] & codes[2] != 0 {
-            stats.setup.outside += 1;
-            continue;
-        }
-        // Facing from the clipped polygon, so triangles through the eye plane
-        // are judged by their visible part.
-        let poly = clip_triangle(c, codes[0] | codes[1] | codes[2]);
-        let pts: Vec<Vec3> = poly
-            .as_slice()
-            .iter()
-            .map(|v| to_window(v.position))
-            .collect();
-        if pts.len() < 3 {
-            stats.setup.outside += 1;
-            continue;
-        }
-        let area: f32 = (0..pts.len())
-            .map(|i| {
-                let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
-                p.x * q.y - q.x * p.y
-            })
-            .sum();
-        let back = area > 0.0;
-        let culled = match settings.cull {
-            CullMode::Back => back,
-            CullMode::Front => !back,
-            CullMode::None => false,
-        };
-        if culled || area == 0.0 {
-            stats.setup.culled += 1;
-            continue;
+        match classify(c, settings.cull, to_window) {
+            Facing::Outside => {
+                stats.setup.outside += 1;
+                continue;
+            }
+            Facing::Culled => {
+                stats.setup.culled += 1;
+                continue;
+            }
+            Facing::Drawn => {}
         }
         stats.setup.binned += 1;
         let colour = draw.materials[draw.triangle_material[ti] as usize].diffuse;
