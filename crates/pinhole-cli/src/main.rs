@@ -4,6 +4,7 @@
 mod bench;
 mod bench_trace;
 mod render;
+mod scanout;
 
 use std::process::ExitCode;
 
@@ -21,6 +22,9 @@ struct Cli {
 enum Command {
     /// Render a model (OBJ, PLY, STL) or the built-in scene to a PNG.
     Render(Box<render::RenderArgs>),
+    /// Send an image down a virtual display cable (VESA/CEA timing) and
+    /// write the signal as a VCD waveform.
+    Scanout(scanout::ScanoutArgs),
     /// Measure the renderer on the peers' workloads.
     Bench {
         #[command(subcommand)]
@@ -51,6 +55,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render::run(&args),
         Command::Bench { work } => bench::run(&work),
+        Command::Scanout(args) => scanout::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, TriangleAlgorithm,
+    Rasterizer, Scissor, TriangleAlgorithm,
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -25,7 +25,11 @@ const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
 pub struct RenderArgs {
     /// The model to render (.obj, .ply, .stl); the built-in scene if absent.
     pub model: Option<PathBuf>,
-    /// Output PNG.
+    /// Render one procedural shape (unit size, at the origin) instead of a
+    /// model or the built-in scene.
+    #[arg(long, value_enum, conflicts_with = "model")]
+    pub shape: Option<Shape>,
+    /// Output: .png (image) or .svg (the clipped wireframe as vector lines).
     #[arg(short, long, default_value = "out.png")]
     pub output: PathBuf,
     /// Image size, WIDTHxHEIGHT.
@@ -95,6 +99,32 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// Restrict rendering to the pixel rectangle x,y,w,h (top-left origin);
+    /// the projection is unchanged, pixels outside keep the background.
+    #[arg(long, allow_hyphen_values = true)]
+    pub scissor: Option<Scissor>,
+    /// Also write the image's four CMYK separations PREFIX.{c,m,y,k}.png
+    /// (grey, ink dark).
+    #[arg(long, value_name = "PREFIX")]
+    pub cmyk_separations: Option<PathBuf>,
+    /// Also write the image as a CMYK8 TIFF (.tif or .tiff).
+    #[arg(long, value_name = "FILE")]
+    pub cmyk_tiff: Option<PathBuf>,
+}
+
+/// The procedural shapes of `--shape`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Shape {
+    /// A cube of edge 1.
+    Cube,
+    /// A sphere of radius 0.5.
+    Sphere,
+    /// A torus of radii 0.5 and 0.2, around the y axis.
+    Torus,
+    /// A cylinder of radius 0.5 and height 1.
+    Cylinder,
+    /// A cone of radius 0.5 and height 1.
+    Cone,
 }
 
 /// The two renderers.
@@ -182,6 +212,25 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 
 /// Loads the model (or builds the built-in scene) with lights.
 fn build_scene(args: &RenderArgs) -> Result<Scene> {
+    if let Some(shape) = args.shape {
+        use pinhole::geometry::procedural as p;
+        let mesh = match shape {
+            Shape::Cube => p::cube(1.0)?,
+            Shape::Sphere => p::uv_sphere(0.5, 64, 32)?,
+            Shape::Torus => p::torus(0.5, 0.2, 64, 32)?,
+            Shape::Cylinder => p::cylinder(0.5, 1.0, 64)?,
+            Shape::Cone => p::cone(0.5, 1.0, 64)?,
+        };
+        let mut scene = Scene::default();
+        let colour = Vec3::new(0.85, 0.45, 0.2);
+        scene.add(
+            &format!("{shape:?}"),
+            mesh,
+            glam::Mat4::IDENTITY,
+            Material::plastic(colour),
+        );
+        return Ok(scene);
+    }
     let Some(path) = &args.model else {
         return Ok(pinhole::scene::default::scene());
     };
@@ -292,15 +341,23 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let (width, height) = args.size;
     check_size(width, height)?;
     crate::set_threads(args.threads)?;
+    let vector = args
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     if let Some(ext) = args.output.extension() {
-        if !ext.eq_ignore_ascii_case("png") {
+        if !ext.eq_ignore_ascii_case("png") && !vector {
             return Err(Error::invalid(format!(
-                "{}: the output must be a .png file",
+                "{}: the output must be a .png or .svg file",
                 args.output.display()
             )));
         }
     }
     check_output(&args.output)?;
+    if let Some(s) = &args.scissor {
+        s.validate(width, height)?;
+    }
+    check_vector_and_cmyk(args, vector)?;
     if let Some(depth) = &args.depth_out {
         if !depth
             .extension()
@@ -329,7 +386,11 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         wireframe: args.wireframe,
         line_algorithm: args.line_algorithm,
         viewport: None,
+        scissor: args.scissor,
     };
+    if vector {
+        return write_vector(args, &scene, &draw, &camera, &settings, start);
+    }
     let mut fb = FrameBuffer::new(width, height)?;
     let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
     bar.set_style(
@@ -378,6 +439,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 focus_distance: args.focus_distance,
                 accel: args.accel,
                 shadows: true,
+                scissor: args.scissor,
             };
             ts.validate()?;
             let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
@@ -429,6 +491,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
         return Err(e);
     }
+    write_cmyk(args, &fb)?;
     eprintln!(
         "{}x{}, {} triangles ({drawn}), render {:.1} ms, total {:.1} ms -> {}",
         width,
@@ -439,4 +502,101 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// The vector output's and the CMYK outputs' flags, checked before any work.
+fn check_vector_and_cmyk(args: &RenderArgs, vector: bool) -> Result<()> {
+    if vector {
+        if args.renderer != Renderer::Raster {
+            return Err(Error::invalid(
+                "an .svg output is the rasterizer's clipped wireframe: it needs --renderer raster",
+            ));
+        }
+        let raster_only = [
+            (args.depth_out.is_some(), "--depth-out"),
+            (args.cmyk_separations.is_some(), "--cmyk-separations"),
+            (args.cmyk_tiff.is_some(), "--cmyk-tiff"),
+        ];
+        if let Some((_, flag)) = raster_only.iter().find(|(given, _)| *given) {
+            return Err(Error::invalid(format!(
+                "{flag} needs a .png output, not .svg"
+            )));
+        }
+    }
+    if let Some(prefix) = &args.cmyk_separations {
+        for path in pinhole::output::cmyk::separation_paths(prefix) {
+            check_output(&path)?;
+        }
+    }
+    if let Some(tiff) = &args.cmyk_tiff {
+        if !tiff
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+        {
+            return Err(Error::invalid(format!(
+                "{}: the CMYK output must be a .tif or .tiff file",
+                tiff.display()
+            )));
+        }
+        check_output(tiff)?;
+    }
+    Ok(())
+}
+
+/// Writes the clipped wireframe as SVG (`-o FILE.svg`).
+fn write_vector(
+    args: &RenderArgs,
+    scene: &Scene,
+    draw: &DrawList,
+    camera: &Camera,
+    settings: &RasterSettings,
+    start: Instant,
+) -> Result<()> {
+    let (width, height) = args.size;
+    let segments = pinhole::raster::vector::wireframe_segments(
+        draw,
+        &camera.clip_from_world(),
+        settings,
+        width,
+        height,
+    )?;
+    pinhole::output::svg::write_svg(&segments, width, height, draw.background, &args.output)?;
+    eprintln!(
+        "{}x{}, {} triangles, {} line segments, total {:.1} ms -> {}",
+        width,
+        height,
+        scene.triangle_count(),
+        segments.len(),
+        start.elapsed().as_secs_f64() * 1e3,
+        args.output.display()
+    );
+    Ok(())
+}
+
+/// Writes the CMYK separations and TIFF that were asked for; on failure
+/// removes the image written before, so no partial set is left.
+fn write_cmyk(args: &RenderArgs, fb: &FrameBuffer) -> Result<()> {
+    let result = (|| {
+        if let Some(prefix) = &args.cmyk_separations {
+            pinhole::output::cmyk::write_separations(fb, prefix)?;
+        }
+        if let Some(tiff) = &args.cmyk_tiff {
+            if let Err(e) = pinhole::output::cmyk::write_cmyk_tiff(fb, tiff) {
+                if let Some(prefix) = &args.cmyk_separations {
+                    for p in pinhole::output::cmyk::separation_paths(prefix) {
+                        let _ = std::fs::remove_file(p);
+                    }
+                }
+                return Err(e);
+            }
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&args.output);
+        if let Some(depth) = &args.depth_out {
+            let _ = std::fs::remove_file(depth);
+        }
+    }
+    result
 }

@@ -7,6 +7,7 @@
 
 pub mod cmyk;
 pub mod scanout;
+pub mod svg;
 
 use std::fs;
 use std::io::Write;

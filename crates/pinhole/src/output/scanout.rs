@@ -58,6 +58,10 @@ impl Timing {
     }
 }
 
+/// The most ticks one dump may hold (frames × ticks per frame): 2²⁷,
+/// about 54 frames of 1920×1080 or 320 of 640×480, a few GB of VCD at most.
+pub const MAX_DUMP_TICKS: u64 = 1 << 27;
+
 /// A video mode: the pixel clock and the horizontal and vertical timings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VideoMode {
@@ -129,7 +133,7 @@ pub const STANDARD_MODES: [(&str, VideoMode); 4] = [
 
 /// The most ticks of one frame accepted for a custom mode (more than any
 /// standard mode up to 8K needs).
-pub const MAX_FRAME_TICKS: u64 = 1 << 28;
+pub const MAX_FRAME_TICKS: u64 = 1 << 27;
 
 impl VideoMode {
     /// A standard mode by name (`640x480@60`, `800x600@60`, `1280x720@60`,
@@ -312,6 +316,12 @@ impl<'a> ScanOut<'a> {
         }
         if frames == 0 {
             return Err(Error::invalid("the scan-out needs at least 1 frame"));
+        }
+        if mode.frame_ticks() * frames as u64 > MAX_DUMP_TICKS {
+            return Err(Error::Limits(format!(
+                "{frames} frames of {} ticks are more than {MAX_DUMP_TICKS} ticks",
+                mode.frame_ticks()
+            )));
         }
         Ok(ScanOut {
             mode,
