@@ -9,7 +9,10 @@ use pinhole::output::scanout::{tick_time_ps, write_vcd, Sample, ScanOut, VideoMo
 /// The published numbers, written out again from the standards (not taken
 /// from the library): name, pixel clock, H active/fp/sync/bp/total, V
 /// active/fp/sync/bp/total, sync polarity (both the same in these modes).
-const PUBLISHED: [(&str, u64, [u32; 5], [u32; 5], bool); 4] = [
+/// Name, pixel clock (Hz), H, V, sync polarity.
+type Published = (&'static str, u64, [u32; 5], [u32; 5], bool);
+
+const PUBLISHED: [Published; 4] = [
     (
         "640x480@60",
         25_175_000,
