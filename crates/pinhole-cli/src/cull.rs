@@ -136,7 +136,13 @@ pub fn bench(
     // One frame of each, compared, as warm-up.
     let visible = culler.cull(&scene, &bounds, &camera.clip_from_world());
     rasterizer.render(&visible.draw_list(&scene), &view, &settings, &mut fb, None)?;
-    rasterizer.render(&DrawList::from_scene(&scene), &view, &settings, &mut other, None)?;
+    rasterizer.render(
+        &DrawList::from_scene(&scene),
+        &view,
+        &settings,
+        &mut other,
+        None,
+    )?;
     if fb.color != other.color || fb.depth != other.depth {
         return Err(Error::invalid(
             "the culled image differs from the unculled one",

@@ -457,8 +457,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 scissor: args.scissor,
             };
             ts.validate()?;
-            let mut trace_scene =
-                TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
+            let mut trace_scene = TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
             if args.stats {
                 // Work per primary ray, on every 4th pixel of every 4th row.
                 let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);

@@ -42,7 +42,10 @@ fn culling_on_and_off_write_the_same_bytes() {
             ok(&args);
             outs.push(std::fs::read(&out).unwrap());
         }
-        assert!(outs[0] == outs[1], "{scene:?} {projection}: culled PNG differs");
+        assert!(
+            outs[0] == outs[1],
+            "{scene:?} {projection}: culled PNG differs"
+        );
     }
 }
 
@@ -51,7 +54,13 @@ fn stats_report_the_culling_counts() {
     let d = scratch("stats");
     let out = d.join("f.png");
     let err = ok(&[
-        "render", "--builtin", "field", "--size", "96x54", "--stats", "-o",
+        "render",
+        "--builtin",
+        "field",
+        "--size",
+        "96x54",
+        "--stats",
+        "-o",
         out.to_str().unwrap(),
     ]);
     let line = err.lines().find(|l| l.starts_with("cull:")).expect(&err);
@@ -64,8 +73,16 @@ fn stats_report_the_culling_counts() {
     assert!(nums[1] > 0 && line.contains("triangles culled"), "{line}");
     // Off: no culling line.
     let err = ok(&[
-        "render", "--builtin", "field", "--size", "32x18", "--stats", "--cull-frustum", "off",
-        "-o", out.to_str().unwrap(),
+        "render",
+        "--builtin",
+        "field",
+        "--size",
+        "32x18",
+        "--stats",
+        "--cull-frustum",
+        "off",
+        "-o",
+        out.to_str().unwrap(),
     ]);
     assert!(!err.contains("cull:"), "{err}");
 }
@@ -76,14 +93,41 @@ fn two_levels_on_the_command_line() {
     let out = d.join("t.png");
     let o = out.to_str().unwrap();
     let err = ok(&[
-        "render", "--builtin", "field", "--renderer", "trace", "--size", "48x27", "--stats",
-        "--levels", "two", "--max-depth", "1", "-o", o,
+        "render",
+        "--builtin",
+        "field",
+        "--renderer",
+        "trace",
+        "--size",
+        "48x27",
+        "--stats",
+        "--levels",
+        "two",
+        "--max-depth",
+        "1",
+        "-o",
+        o,
     ]);
-    assert!(err.contains("two levels: 4 per-mesh bvh structures"), "{err}");
+    assert!(
+        err.contains("two levels: 4 per-mesh bvh structures"),
+        "{err}"
+    );
     let err = ok(&[
-        "render", "--renderer", "trace", "--size", "32x18", "--stats", "--levels", "auto", "-o", o,
+        "render",
+        "--renderer",
+        "trace",
+        "--size",
+        "32x18",
+        "--stats",
+        "--levels",
+        "auto",
+        "-o",
+        o,
     ]);
-    assert!(!err.contains("two levels"), "the default scene shares no mesh: {err}");
+    assert!(
+        !err.contains("two levels"),
+        "the default scene shares no mesh: {err}"
+    );
 }
 
 #[test]
@@ -94,11 +138,21 @@ fn bad_values_fail_in_one_line() {
     let model = d.join("m.obj");
     std::fs::write(&model, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     for (args, needle) in [
-        (vec!["render", "--cull-frustum", "maybe", "-o", o], "--cull-frustum"),
+        (
+            vec!["render", "--cull-frustum", "maybe", "-o", o],
+            "--cull-frustum",
+        ),
         (vec!["render", "--levels", "three", "-o", o], "--levels"),
         (vec!["render", "--builtin", "moon", "-o", o], "--builtin"),
         (
-            vec!["render", model.to_str().unwrap(), "--builtin", "field", "-o", o],
+            vec![
+                "render",
+                model.to_str().unwrap(),
+                "--builtin",
+                "field",
+                "-o",
+                o,
+            ],
             "--builtin",
         ),
         (vec!["bench", "cull", "--grid", "0"], "field"),
@@ -126,5 +180,8 @@ fn bench_cull_runs_and_checks_the_images() {
     assert_eq!(v["instances"], 16 * 16 + 16);
     assert!(v["nodes"]["outside"].as_u64().unwrap() > 0, "{v}");
     assert_eq!(v["trace"]["two"]["mesh_builds"], 4);
-    assert!(v["trace"]["same_hit_fraction"].as_f64().unwrap() >= 0.999, "{v}");
+    assert!(
+        v["trace"]["same_hit_fraction"].as_f64().unwrap() >= 0.999,
+        "{v}"
+    );
 }

@@ -28,7 +28,13 @@ fn render(draw: &DrawList, cam: &Camera, shading: ShadingMode) -> FrameBuffer {
         ..RasterSettings::default()
     };
     Rasterizer::new()
-        .render(draw, &RasterView::from_camera(cam), &settings, &mut fb, None)
+        .render(
+            draw,
+            &RasterView::from_camera(cam),
+            &settings,
+            &mut fb,
+            None,
+        )
         .unwrap();
     fb
 }
@@ -59,7 +65,11 @@ fn culled_renders_equal_unculled_renders_bit_for_bit() {
     let views = [
         (Vec3::new(-4.0, 9.0, -4.0), Vec3::new(5.0, 0.0, 5.0), 45.0),
         (Vec3::new(18.0, 3.0, 40.0), Vec3::new(14.0, 1.0, 10.0), 30.0),
-        (Vec3::new(20.0, 25.0, 20.0), Vec3::new(18.0, 0.0, 17.0), 20.0),
+        (
+            Vec3::new(20.0, 25.0, 20.0),
+            Vec3::new(18.0, 0.0, 17.0),
+            20.0,
+        ),
         (Vec3::new(2.0, 1.5, 30.0), Vec3::new(30.0, 1.0, 2.0), 70.0),
     ];
     let mut culler = FrustumCuller::new();
@@ -173,7 +183,11 @@ fn counts_are_exact_on_a_scene_built_for_them() {
         // The second frame starts each node at the plane that rejected it.
         let v = culler.cull(&s, &bounds, &c.clip_from_world());
         assert_eq!(v.stats, want, "frame {frame}");
-        let names = |ids: &[usize]| ids.iter().map(|&n| s.nodes[n].name.clone()).collect::<Vec<_>>();
+        let names = |ids: &[usize]| {
+            ids.iter()
+                .map(|&n| s.nodes[n].name.clone())
+                .collect::<Vec<_>>()
+        };
         assert_eq!(names(&v.outside), ["B", "C2"]);
         assert_eq!(names(&v.inside), ["A", "C1"]);
         // Objects: A's two, C1, C3 (indices 0, 1, 5, 7); sphere 0.
@@ -183,7 +197,10 @@ fn counts_are_exact_on_a_scene_built_for_them() {
         let d = v.draw_list(&s);
         let plane_object = (s.objects.len() + s.spheres.len()) as u32;
         assert!(d.triangle_object.contains(&plane_object));
-        assert!(d.triangle_object.iter().all(|&o| o != 2 && o != 3 && o != 4 && o != 6));
+        assert!(d
+            .triangle_object
+            .iter()
+            .all(|&o| o != 2 && o != 3 && o != 4 && o != 6));
     }
     // Turn the camera round: B is in front now, A and C behind.
     let back = Camera::from_parts(
@@ -200,7 +217,11 @@ fn counts_are_exact_on_a_scene_built_for_them() {
     let v = culler.cull(&s, &bounds, &back.clip_from_world());
     assert_eq!(v.objects, [2, 3, 4]);
     assert_eq!(
-        (v.stats.nodes_tested, v.stats.nodes_outside, v.stats.nodes_inside),
+        (
+            v.stats.nodes_tested,
+            v.stats.nodes_outside,
+            v.stats.nodes_inside
+        ),
         (4, 2, 1)
     );
 }
@@ -238,7 +259,11 @@ fn what_is_called_outside_draws_nothing_and_inside_is_never_clipped() {
         for &n in &v.outside {
             let d = DrawList::from_objects(&scene, &subtree(n), &[]);
             let fb = render(&d, &c, ShadingMode::Unlit);
-            let bg = render(&DrawList::from_objects(&scene, &[], &[]), &c, ShadingMode::Unlit);
+            let bg = render(
+                &DrawList::from_objects(&scene, &[], &[]),
+                &c,
+                ShadingMode::Unlit,
+            );
             assert!(
                 fb.color == bg.color,
                 "view {k}: node '{}' was called outside but covers pixels",
@@ -267,7 +292,10 @@ fn what_is_called_outside_draws_nothing_and_inside_is_never_clipped() {
             inside += 1;
         }
     }
-    assert!(outside > 20 && inside > 5, "{outside} outside, {inside} inside");
+    assert!(
+        outside > 20 && inside > 5,
+        "{outside} outside, {inside} inside"
+    );
 }
 
 #[test]
@@ -277,5 +305,9 @@ fn the_field_camera_sees_few_of_many_instances() {
     let c = field_camera(ProjectionKind::Perspective, 16.0 / 9.0).unwrap();
     let v = FrustumCuller::new().cull(&scene, &bounds, &c.clip_from_world());
     assert!(v.objects.len() * 10 < scene.objects.len(), "{:?}", v.stats);
-    assert!(v.stats.nodes_tested * 5 < scene.nodes.len(), "{:?}", v.stats);
+    assert!(
+        v.stats.nodes_tested * 5 < scene.nodes.len(),
+        "{:?}",
+        v.stats
+    );
 }

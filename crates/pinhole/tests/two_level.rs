@@ -73,7 +73,10 @@ fn auto_takes_two_levels_only_for_instanced_meshes() {
     let d = pinhole::scene::default::scene();
     let draw = DrawList::from_scene(&d);
     let ts = TraceScene::with_levels(&d, &draw, AccelKind::Bvh, Levels::Auto).unwrap();
-    assert!(ts.report().instances.is_none(), "the default scene shares no mesh");
+    assert!(
+        ts.report().instances.is_none(),
+        "the default scene shares no mesh"
+    );
     let s = scene();
     let draw = DrawList::from_scene(&s);
     let ts = TraceScene::with_levels(&s, &draw, AccelKind::Bvh, Levels::Auto).unwrap();
@@ -103,7 +106,10 @@ fn a_moved_node_is_refitted_not_rebuilt() {
     let flat = TraceScene::with_levels(&s, &draw, AccelKind::Bvh, Levels::One).unwrap();
     let kind = ProjectionKind::Perspective;
     let (a, b) = (trace(&refitted, kind), trace(&fresh, kind));
-    assert!(a.color == b.color && a.depth == b.depth, "refit differs from a fresh build");
+    assert!(
+        a.color == b.color && a.depth == b.depth,
+        "refit differs from a fresh build"
+    );
     assert!(same_share(&a, &trace(&flat, kind)) >= 0.999);
     // The move is visible: the image is not the unmoved one.
     let unmoved = scene();

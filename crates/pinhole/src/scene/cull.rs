@@ -95,7 +95,11 @@ impl Volume {
         // The sphere through the OBB's corners: |±a ± b ± c| is at most
         // |a| + |b| + |c| and, for orthogonal axes, exactly √(|a|²+|b|²+|c|²).
         // Take the larger bound where the transform shears.
-        let ortho = half_axes.iter().map(|a| a.length_squared()).sum::<f32>().sqrt();
+        let ortho = half_axes
+            .iter()
+            .map(|a| a.length_squared())
+            .sum::<f32>()
+            .sqrt();
         let corner_max = object_box
             .corners()
             .iter()
@@ -105,7 +109,10 @@ impl Volume {
             aabb: object_box.transformed(m),
             center: c,
             radius: ortho.max(corner_max),
-            obb: Some(Obb { center: c, half_axes }),
+            obb: Some(Obb {
+                center: c,
+                half_axes,
+            }),
         }
     }
 
@@ -339,7 +346,12 @@ impl Frustum {
     /// trying `first` before the others. Returns the classification, the
     /// planes still straddled (for the children) and the plane that
     /// rejected the volume, if any.
-    pub fn classify(&self, v: &Volume, mask: u8, first: usize) -> (Classification, u8, Option<usize>) {
+    pub fn classify(
+        &self,
+        v: &Volume,
+        mask: u8,
+        first: usize,
+    ) -> (Classification, u8, Option<usize>) {
         if v.is_empty() {
             return (Classification::Outside, mask, None);
         }
@@ -596,7 +608,10 @@ mod tests {
         s.add_instance(c, "c", mesh.clone(), Vec::new());
         let mut bounds = SceneBounds::new(&s);
         assert_eq!(bounds.nodes[Scene::ROOT].aabb.max, Vec3::new(6.0, 1.0, 1.0));
-        assert_eq!(bounds.nodes[b].obb.unwrap().center, Vec3::new(5.0, 0.0, 0.0));
+        assert_eq!(
+            bounds.nodes[b].obb.unwrap().center,
+            Vec3::new(5.0, 0.0, 0.0)
+        );
         s.set_local(a, Mat4::from_translation(Vec3::Y * 3.0));
         bounds.update(&s, a);
         let fresh = SceneBounds::new(&s);

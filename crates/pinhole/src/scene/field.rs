@@ -103,15 +103,17 @@ pub fn instanced_field(n: usize, block: usize) -> Result<Scene> {
                     let turn = (h >> 8 & 0xff) as f32 / 255.0 * std::f32::consts::TAU;
                     // Torus stands up on its rim; sphere and cone (both centred, 2 high) rest on the floor.
                     let lift = match kind {
-                        0 => Mat4::from_translation(Vec3::Y * 1.25)
-                            * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                        0 => {
+                            Mat4::from_translation(Vec3::Y * 1.25)
+                                * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)
+                        }
                         _ => Mat4::from_translation(Vec3::Y),
                     };
-                    let local = Mat4::from_translation(
-                        Vec3::new(i as f32, 0.0, j as f32) * SPACING,
-                    ) * Mat4::from_rotation_y(turn)
-                        * Mat4::from_scale(Vec3::splat(scale))
-                        * lift;
+                    let local =
+                        Mat4::from_translation(Vec3::new(i as f32, 0.0, j as f32) * SPACING)
+                            * Mat4::from_rotation_y(turn)
+                            * Mat4::from_scale(Vec3::splat(scale))
+                            * lift;
                     let node = s.add_node(b, &format!("shape {gx},{gy}"), local);
                     s.add_instance(
                         node,

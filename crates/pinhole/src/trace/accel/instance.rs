@@ -162,7 +162,9 @@ impl MeshLevel {
     #[inline]
     fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         match &self.accel {
-            MeshAccel::Bvh(b) => b.intersect_prepared(&self.soup, &PreparedRay::new(ray), t_min, t_max),
+            MeshAccel::Bvh(b) => {
+                b.intersect_prepared(&self.soup, &PreparedRay::new(ray), t_min, t_max)
+            }
             MeshAccel::Other(a) => a.intersect(&self.soup, ray, t_min, t_max),
         }
     }
@@ -197,7 +199,10 @@ impl TopLevel<'_> {
     #[inline]
     fn object_ray(inst: &Instance, ray: &Ray) -> Ray {
         let m = &inst.object_from_world;
-        Ray::new(m.transform_point3(ray.origin), m.transform_vector3(ray.direction))
+        Ray::new(
+            m.transform_point3(ray.origin),
+            m.transform_vector3(ray.direction),
+        )
     }
 
     /// The closest hit of primitive `i`, named by its draw-list index.
@@ -394,7 +399,10 @@ impl InstanceAccel {
             let inv = m.inverse();
             // A singular transform flattens the mesh: nothing to hit.
             let (inv, world_box) = if inv.is_finite() {
-                (inv, self.meshes[inst.mesh as usize].object_box.transformed(&m))
+                (
+                    inv,
+                    self.meshes[inst.mesh as usize].object_box.transformed(&m),
+                )
             } else {
                 (Mat4::ZERO, Aabb::EMPTY)
             };
@@ -489,7 +497,8 @@ impl InstanceAccel {
     /// The closest hit with `t_min < t ≤ t_max`, named by draw-list
     /// triangle (then spheres after the mesh triangles).
     pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        self.top.intersect_with(&self.top_level(), ray, t_min, t_max)
+        self.top
+            .intersect_with(&self.top_level(), ray, t_min, t_max)
     }
 
     /// True when anything is hit with `t_min < t ≤ t_max`.
