@@ -50,6 +50,28 @@ fn culling_on_and_off_write_the_same_bytes() {
 }
 
 #[test]
+fn culling_on_and_off_write_the_same_svg() {
+    let d = scratch("svg");
+    let mut outs = Vec::new();
+    for cull in ["on", "off"] {
+        let out = d.join(format!("{cull}.svg"));
+        ok(&[
+            "render",
+            "--builtin",
+            "field",
+            "--size",
+            "64x36",
+            "--cull-frustum",
+            cull,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        outs.push(std::fs::read(&out).unwrap());
+    }
+    assert!(outs[0] == outs[1], "culled SVG differs");
+}
+
+#[test]
 fn stats_report_the_culling_counts() {
     let d = scratch("stats");
     let out = d.join("f.png");
