@@ -9,7 +9,7 @@
 
 use std::ops::{Add, Sub};
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::framebuffer::MAX_DIMENSION;
@@ -20,7 +20,7 @@ use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
-use crate::scene::DrawList;
+use crate::scene::{DrawList, UvFootprint};
 use crate::shade::lanes::{illuminate8, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
@@ -316,9 +316,10 @@ impl Shader<'_> {
                     Some((cid, it)) if *cid == id => it,
                     _ => &cached.insert((id, self.interpolant(id))).1,
                 };
-                if self.mode == ShadingMode::Phong {
+                if self.mode == ShadingMode::Phong && !it.textured {
                     // Phong shading goes eight pixels at a time, the
-                    // divide and the interpolation included.
+                    // divide and the interpolation included (textured
+                    // materials take the scalar path below).
                     batch.push(x, it.weights(x, y0 + r), it);
                     if batch.len == 8 {
                         self.flush(&mut batch, colors, depths);
@@ -329,7 +330,8 @@ impl Shader<'_> {
                 let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
                 // View depth: the distance from the eye plane along the view axis.
                 depths[x] = -view_row.dot(p.extend(1.0));
-                colors[x] = self.shade(it, b, p);
+                let uv = it.textured.then(|| it.uv_footprint(x, y0 + r));
+                colors[x] = self.shade(it, b, p, uv);
             }
             self.flush(&mut batch, colors, depths);
         }
@@ -447,15 +449,48 @@ impl Shader<'_> {
                 tri.map(|v| self.draw.normals[v as usize] * s)
             },
             material: self.draw.triangle_material[t.source as usize],
+            uv: tri.map(|v| self.draw.uvs[v as usize]),
+            textured: self.draw.materials[self.draw.triangle_material[t.source as usize] as usize]
+                .has_textures(),
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
         }
     }
 
     #[inline]
-    fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3) -> Vec3 {
+    fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3, uv: Option<UvFootprint>) -> Vec3 {
         let draw = self.draw;
         let material = &draw.materials[it.material as usize];
+        let c = self.shade_material(it, b, p, material, uv.as_ref());
+        match (uv, self.mode) {
+            // Gouraud and flat colours are lit without the texture and
+            // modulated by it per pixel (OpenGL's GL_MODULATE); Phong and
+            // unlit read the textured coefficients themselves.
+            (Some(at), ShadingMode::Gouraud | ShadingMode::Flat) => {
+                c * material.diffuse_texel(&at).truncate()
+            }
+            _ => c,
+        }
+    }
+
+    #[inline]
+    fn shade_material(
+        &self,
+        it: &Interpolant,
+        b: Vec3,
+        p: Vec3,
+        material: &crate::scene::Material,
+        uv: Option<&UvFootprint>,
+    ) -> Vec3 {
+        let draw = self.draw;
+        let textured;
+        let material = match uv {
+            Some(at) if matches!(self.mode, ShadingMode::Phong | ShadingMode::Unlit) => {
+                textured = material.textured(at);
+                &textured
+            }
+            _ => material,
+        };
         let normal = || self.normal_at(it, b);
         match self.mode {
             ShadingMode::Phong => {
@@ -541,6 +576,10 @@ struct Interpolant {
     p: [Vec3; 3],
     n: [Vec3; 3],
     material: u32,
+    /// The source vertices' texture coordinates, and whether the material
+    /// has a map to look them up in.
+    uv: [Vec2; 3],
+    textured: bool,
     back_facing: bool,
     /// Flat shading's colour, computed on first use.
     flat: std::cell::OnceCell<Vec3>,
@@ -553,6 +592,24 @@ impl Interpolant {
     fn at(&self, x: usize, y: usize) -> Vec3 {
         let q = self.weights(x, y);
         q / q.element_sum()
+    }
+
+    /// Perspective-correct texture coordinates at the centre of pixel
+    /// (x, y) and their exact derivatives along x and y: with `N = Σ q_i
+    /// uv_i` and `D = Σ q_i` both linear in the window, `uv = N / D` and
+    /// `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
+    #[inline]
+    fn uv_footprint(&self, x: usize, y: usize) -> UvFootprint {
+        let q = self.weights(x, y);
+        let d = q.element_sum();
+        let mix = |w: Vec3| self.uv[0] * w.x + self.uv[1] * w.y + self.uv[2] * w.z;
+        let uv = mix(q) / d;
+        let grad = |g: Vec3| (mix(g) - uv * g.element_sum()) / d;
+        UvFootprint {
+            uv,
+            duv_dx: grad(self.dx),
+            duv_dy: grad(self.dy),
+        }
     }
 
     /// The weights before the divide, `q` (their sum is the divisor).

@@ -162,8 +162,15 @@ impl DrawList {
             // The plane's point nearest the scene's centre, and a frame on it.
             let origin = center - n * (center - p.point).dot(n);
             let rotation = glam::Quat::from_rotation_arc(Vec3::Y, n);
-            if let Ok(mesh) = plane(side, side, 8) {
+            if let Ok(mut mesh) = plane(side, side, 8) {
                 let m = Mat4::from_rotation_translation(rotation, origin);
+                // The analytic plane's own texture coordinates (its tangent
+                // frame, in world units), so both renderers texture it alike.
+                mesh.uvs = mesh
+                    .positions
+                    .iter()
+                    .map(|&q| p.uv_at(m.transform_point3(q)))
+                    .collect();
                 add(self, mesh, m, &p.material, object);
             }
             object += 1;

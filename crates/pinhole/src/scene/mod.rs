@@ -30,7 +30,7 @@ pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material};
-pub use texture::{Filter, Sampler, Texture, TextureMap, Wrap};
+pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};
 
 /// The index of a node in [`Scene::nodes`].
 pub type NodeId = usize;

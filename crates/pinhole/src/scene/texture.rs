@@ -10,10 +10,32 @@
 //! the image, and the sampler addresses rows top-down at `1 − v`. glTF's
 //! top-left `v` is converted to this convention by its loader (`v' = 1 − v`,
 //! with its KHR_texture_transform conjugated to match).
+//!
+//! **Sampling.** Texel centres sit at half-integers: texel `(i, j)` of a
+//! `w × h` level covers `u ∈ [i/w, (i+1)/w)` and rows `1 − v ∈ [j/h,
+//! (j+1)/h)`. Nearest takes the texel containing the point; bilinear weighs
+//! the four texels around it; trilinear blends bilinear lookups in the two
+//! mip levels around the level of detail `λ = log2 ρ`, with `ρ` the larger
+//! of the lengths of `∂(u w, v h)/∂x` and `∂(u w, v h)/∂y`, the screen-space
+//! derivatives in texels (OpenGL's scale factor). `λ ≤ 0` is magnification
+//! (`mag_filter`), `λ > 0` minification (`min_filter`); as in OpenGL, a
+//! `Nearest` or `Bilinear` minification filter reads level 0 only.
+//!
+//! **Mip pyramid.** Built once, when the texture is made: level `k + 1`
+//! has `max(1, ⌊w_k / 2⌋) × max(1, ⌊h_k / 2⌋)` texels, each the exact
+//! box-filter average (in linear space) of the part of level `k` it covers,
+//! so odd sizes are weighed by fractional overlap (a texel of a 3-wide
+//! level straddling two destination texels gives half to each). Every level
+//! keeps the mean of level 0.
+//!
+//! **Procedural textures** ([`Texture::checker`], [`Texture::grid`]) are
+//! baked at a resolution and then sampled like images, so they are
+//! filtered and mip-mapped as any other texture.
 
+use std::path::Path;
 use std::sync::Arc;
 
-use glam::{Affine2, Vec4};
+use glam::{Affine2, Vec2, Vec3, Vec4};
 
 use crate::error::{Error, Result};
 
@@ -24,6 +46,15 @@ pub const MAX_TEXTURE_SIDE: u32 = 16384;
 #[derive(Clone, Debug)]
 pub struct Texture {
     name: String,
+    width: u32,
+    height: u32,
+    /// The mip pyramid; `levels[0]` is the image itself.
+    levels: Vec<Level>,
+}
+
+/// One level of the mip pyramid.
+#[derive(Clone, Debug)]
+struct Level {
     width: u32,
     height: u32,
     texels: Vec<Vec4>,
@@ -66,12 +97,7 @@ impl Texture {
                 )
             })
             .collect();
-        Ok(Texture {
-            name: name.to_string(),
-            width,
-            height,
-            texels,
-        })
+        Ok(Texture::with_pyramid(name, width, height, texels))
     }
 
     /// A texture from linear RGBA texels (top row first).
@@ -83,12 +109,24 @@ impl Texture {
                 texels.len()
             )));
         }
-        Ok(Texture {
-            name: name.to_string(),
+        Ok(Texture::with_pyramid(name, width, height, texels))
+    }
+
+    fn with_pyramid(name: &str, width: u32, height: u32, texels: Vec<Vec4>) -> Texture {
+        let mut levels = vec![Level {
             width,
             height,
             texels,
-        })
+        }];
+        while let Some(next) = levels.last().and_then(Level::half) {
+            levels.push(next);
+        }
+        Texture {
+            name: name.to_string(),
+            width,
+            height,
+            levels,
+        }
     }
 
     /// The name, for messages.
@@ -108,7 +146,269 @@ impl Texture {
 
     /// The texel at column `x`, row `y` (from the top), both in range.
     pub fn texel(&self, x: u32, y: u32) -> Vec4 {
-        self.texels[y as usize * self.width as usize + x as usize]
+        self.level_texel(0, x, y)
+    }
+
+    /// The number of mip levels (1 for a 1×1 texture; `⌊log2 max(w, h)⌋ + 1`).
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// The size of mip level `level` (in range).
+    pub fn level_size(&self, level: usize) -> (u32, u32) {
+        let l = &self.levels[level];
+        (l.width, l.height)
+    }
+
+    /// The texel of mip level `level` at column `x`, row `y` (all in range).
+    pub fn level_texel(&self, level: usize, x: u32, y: u32) -> Vec4 {
+        let l = &self.levels[level];
+        l.texels[y as usize * l.width as usize + x as usize]
+    }
+
+    /// Reads a PNG or JPEG file (colour taken as sRGB, alpha linear). A
+    /// missing or unreadable file is [`Error::Io`]; a file that is not a
+    /// decodable image, or larger than [`MAX_TEXTURE_SIDE`], is
+    /// [`Error::Parse`] naming it.
+    pub fn load(path: &Path) -> Result<Texture> {
+        let io = |e: std::io::Error| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
+        let bad = |e: image::ImageError| match e {
+            image::ImageError::IoError(e) => io(e),
+            e => Error::parse(path, format!("not a readable PNG or JPEG image: {e}")),
+        };
+        let mut reader = image::ImageReader::open(path)
+            .map_err(io)?
+            .with_guessed_format()
+            .map_err(io)?;
+        let mut limits = image::Limits::default();
+        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+        reader.limits(limits);
+        let img = reader.decode().map_err(bad)?.into_rgba8();
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into(),
+        );
+        Texture::from_rgba8(&name, img.width(), img.height(), img.as_raw(), true)
+    }
+
+    /// A checkerboard of `n × n` squares (`n ≥ 1`) alternating linear
+    /// colours `a` (at the top-left) and `b`, baked at `size × size` texels
+    /// (`size` a multiple of `n`, so each square is whole texels).
+    pub fn checker(n: u32, a: Vec3, b: Vec3, size: u32) -> Result<Texture> {
+        check_cells("checker", n, size)?;
+        let cell = size / n;
+        let texels = (0..size * size)
+            .map(|i| {
+                let (x, y) = (i % size / cell, i / size / cell);
+                if (x + y) % 2 == 0 { a } else { b }.extend(1.0)
+            })
+            .collect();
+        Texture::from_linear(&format!("checker {n}x{n}"), size, size, texels)
+    }
+
+    /// A grid of `n × n` cells: lines of `line_width` texels in linear
+    /// colour `line`, centred on the cell borders (the texture's edges carry
+    /// half a line each, so repeated copies join into whole lines), on
+    /// `background`; baked at `size × size` texels (`size` a multiple of
+    /// `n`, `line_width` at most a cell).
+    pub fn grid(
+        n: u32,
+        line: Vec3,
+        background: Vec3,
+        size: u32,
+        line_width: u32,
+    ) -> Result<Texture> {
+        check_cells("grid", n, size)?;
+        let cell = size / n;
+        if line_width == 0 || line_width > cell {
+            return Err(Error::invalid(format!(
+                "grid texture: line width {line_width} must be 1..={cell} texels"
+            )));
+        }
+        let (lo, hi) = (line_width / 2, cell - (line_width - line_width / 2));
+        let on = |c: u32| {
+            let k = c % cell;
+            k < lo || k >= hi
+        };
+        let texels = (0..size * size)
+            .map(|i| {
+                if on(i % size) || on(i / size) {
+                    line
+                } else {
+                    background
+                }
+                .extend(1.0)
+            })
+            .collect();
+        Texture::from_linear(&format!("grid {n}x{n}"), size, size, texels)
+    }
+
+    /// The level of detail `λ = log2 ρ` for screen-space derivatives of
+    /// `(u, v)` along x and y (see the module docs); `−∞` for zero
+    /// derivatives, and 0 when they are not finite.
+    pub fn lod(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+        let size = Vec2::new(self.width as f32, self.height as f32);
+        let rho = (duv_dx * size).length().max((duv_dy * size).length());
+        if rho.is_finite() {
+            rho.log2()
+        } else {
+            0.0
+        }
+    }
+
+    /// The filtered colour at `uv` for level of detail `lod`.
+    pub fn sample(&self, uv: Vec2, lod: f32, sampler: &Sampler) -> Vec4 {
+        let wrap = (sampler.wrap_u, sampler.wrap_v);
+        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+        // NaN compares false: a NaN level of detail is magnification.
+        let filter = if lod > 0.0 {
+            sampler.min_filter
+        } else {
+            sampler.mag_filter
+        };
+        match filter {
+            Filter::Nearest => self.nearest(0, uv, wrap),
+            Filter::Bilinear => self.bilinear(0, uv, wrap),
+            Filter::Trilinear if lod <= 0.0 => self.bilinear(0, uv, wrap),
+            Filter::Trilinear => {
+                let top = (self.levels.len() - 1) as f32;
+                let l = lod.min(top);
+                let l0 = l.floor();
+                let f = l - l0;
+                let a = self.bilinear(l0 as usize, uv, wrap);
+                if f == 0.0 {
+                    return a;
+                }
+                let b = self.bilinear((l0 as usize + 1).min(self.levels.len() - 1), uv, wrap);
+                a + (b - a) * f
+            }
+        }
+    }
+
+    /// The texel of `level` containing `uv` (row `1 − v`), after wrapping.
+    pub fn nearest(&self, level: usize, uv: Vec2, wrap: (Wrap, Wrap)) -> Vec4 {
+        let l = &self.levels[level];
+        let x = wrap_index((uv.x as f64 * l.width as f64).floor(), l.width, wrap.0);
+        let y = wrap_index(
+            ((1.0 - uv.y as f64) * l.height as f64).floor(),
+            l.height,
+            wrap.1,
+        );
+        l.texels[y as usize * l.width as usize + x as usize]
+    }
+
+    /// Bilinear interpolation of the four texels of `level` around `uv`,
+    /// each wrapped on its own (so `Repeat` blends across the seam).
+    pub fn bilinear(&self, level: usize, uv: Vec2, wrap: (Wrap, Wrap)) -> Vec4 {
+        let l = &self.levels[level];
+        // In f64: uvs of thousands (a tiled floor) keep their fraction.
+        let s = uv.x as f64 * l.width as f64 - 0.5;
+        let t = (1.0 - uv.y as f64) * l.height as f64 - 0.5;
+        let (x0, y0) = (s.floor(), t.floor());
+        let (fx, fy) = ((s - x0) as f32, (t - y0) as f32);
+        let xs = [
+            wrap_index(x0, l.width, wrap.0),
+            wrap_index(x0 + 1.0, l.width, wrap.0),
+        ];
+        let ys = [
+            wrap_index(y0, l.height, wrap.1),
+            wrap_index(y0 + 1.0, l.height, wrap.1),
+        ];
+        let at = |x: u32, y: u32| l.texels[y as usize * l.width as usize + x as usize];
+        let top = at(xs[0], ys[0]) * (1.0 - fx) + at(xs[1], ys[0]) * fx;
+        let bottom = at(xs[0], ys[1]) * (1.0 - fx) + at(xs[1], ys[1]) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }
+}
+
+/// A texel index `i` (a whole number, possibly far outside) wrapped into
+/// `0..n`. Mirror is OpenGL's MIRRORED_REPEAT: `…, 1, 0 | 0, 1, …, n−1 |
+/// n−1, …`.
+fn wrap_index(i: f64, n: u32, wrap: Wrap) -> u32 {
+    let n = n as i64;
+    // Beyond ±2^62 texels the clamp keeps the conversion defined.
+    let i = i.clamp(-4.0e18, 4.0e18) as i64;
+    let w = match wrap {
+        Wrap::Repeat => i.rem_euclid(n),
+        Wrap::Clamp => i.clamp(0, n - 1),
+        Wrap::Mirror => {
+            let m = i.rem_euclid(2 * n);
+            if m >= n {
+                2 * n - 1 - m
+            } else {
+                m
+            }
+        }
+    };
+    w as u32
+}
+
+fn check_cells(what: &str, n: u32, size: u32) -> Result<()> {
+    if n == 0 || size == 0 || size % n != 0 || size > MAX_TEXTURE_SIDE {
+        return Err(Error::invalid(format!(
+            "{what} texture: {n} cells must divide the size {size} (1..={MAX_TEXTURE_SIDE})"
+        )));
+    }
+    Ok(())
+}
+
+impl Level {
+    /// The next level down: half the size (at least 1), each texel the box
+    /// average of the region of `self` it covers, one axis at a time.
+    fn half(&self) -> Option<Level> {
+        if self.width == 1 && self.height == 1 {
+            return None;
+        }
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        // Rows first: w → nw columns in each row.
+        let mut rows = vec![Vec4::ZERO; nw * h];
+        for y in 0..h {
+            box_1d(
+                &self.texels[y * w..(y + 1) * w],
+                1,
+                &mut rows[y * nw..],
+                1,
+                w,
+                nw,
+            );
+        }
+        let mut out = vec![Vec4::ZERO; nw * nh];
+        for x in 0..nw {
+            box_1d(&rows[x..], nw, &mut out[x..], nw, h, nh);
+        }
+        Some(Level {
+            width: nw as u32,
+            height: nh as u32,
+            texels: out,
+        })
+    }
+}
+
+/// Box-filters `n` samples (stride `ss`) down to `m ≤ n` (stride `ds`):
+/// output `i` averages the source interval `[i n/m, (i+1) n/m)`, a sample
+/// cut by an interval end counted by the part inside.
+fn box_1d(src: &[Vec4], ss: usize, dst: &mut [Vec4], ds: usize, n: usize, m: usize) {
+    if n == m {
+        for i in 0..n {
+            dst[i * ds] = src[i * ss];
+        }
+        return;
+    }
+    for i in 0..m {
+        // Interval ends in units of 1/m source samples (exact integers).
+        let (a, b) = (i * n, (i + 1) * n);
+        let mut acc = Vec4::ZERO;
+        for k in a / m..b.div_ceil(m) {
+            let lo = (k * m).max(a);
+            let hi = ((k + 1) * m).min(b);
+            acc += src[k * ss] * (hi - lo) as f32;
+        }
+        dst[i * ds] = acc / n as f32;
     }
 }
 
@@ -191,6 +491,70 @@ impl TextureMap {
             transform: Affine2::IDENTITY,
         }
     }
+
+    /// The filtered colour at surface coordinates `uv` whose screen-space
+    /// derivatives (per pixel along x and y) are `duv_dx`, `duv_dy`: the
+    /// transform applied to all three (its linear part to the
+    /// derivatives), the level of detail from the derivatives.
+    pub fn sample(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
+        let m = self.transform.matrix2;
+        let lod = self.texture.lod(m * duv_dx, m * duv_dy);
+        self.texture
+            .sample(self.transform.transform_point2(uv), lod, &self.sampler)
+    }
+}
+
+/// A surface point's texture coordinates and their screen-space
+/// derivatives, what a texture lookup needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UvFootprint {
+    /// `(u, v)` at the point.
+    pub uv: Vec2,
+    /// `∂(u, v)/∂x` per pixel.
+    pub duv_dx: Vec2,
+    /// `∂(u, v)/∂y` per pixel.
+    pub duv_dy: Vec2,
+}
+
+impl super::Material {
+    /// Whether the material has a diffuse or emissive map.
+    pub fn has_textures(&self) -> bool {
+        self.diffuse_map.is_some() || self.emissive_map.is_some()
+    }
+
+    /// The diffuse map's colour at the point (white without a map).
+    pub fn diffuse_texel(&self, at: &UvFootprint) -> Vec4 {
+        match &self.diffuse_map {
+            Some(map) => map.sample(at.uv, at.duv_dx, at.duv_dy),
+            None => Vec4::ONE,
+        }
+    }
+
+    /// The material at one surface point, its maps looked up: the diffuse
+    /// map's colour multiplies `ambient` and `diffuse` (and its alpha
+    /// `opacity`, unless the alpha mode is opaque), the emissive map's
+    /// multiplies `emissive`. The copy has no name and no maps (it is made
+    /// per pixel and must not allocate).
+    pub fn textured(&self, at: &UvFootprint) -> super::Material {
+        let mut m = super::Material {
+            name: String::new(),
+            diffuse_map: None,
+            emissive_map: None,
+            ..*self
+        };
+        if let Some(map) = &self.diffuse_map {
+            let c = map.sample(at.uv, at.duv_dx, at.duv_dy);
+            m.ambient *= c.truncate();
+            m.diffuse *= c.truncate();
+            if self.alpha_mode != super::AlphaMode::Opaque {
+                m.opacity *= c.w;
+            }
+        }
+        if let Some(map) = &self.emissive_map {
+            m.emissive *= map.sample(at.uv, at.duv_dx, at.duv_dy).truncate();
+        }
+        m
+    }
 }
 
 impl PartialEq for TextureMap {
@@ -199,5 +563,43 @@ impl PartialEq for TextureMap {
         Arc::ptr_eq(&self.texture, &other.texture)
             && self.sampler == other.sampler
             && self.transform == other.transform
+    }
+}
+
+impl super::Sphere {
+    /// The sphere's natural texture coordinates at (or in the direction of)
+    /// world point `p`: longitude and latitude, as `geometry::procedural::
+    /// uv_sphere` lays them out, so the ray tracer's exact sphere and the
+    /// rasterizer's tessellation show a texture alike: `u = φ / 2π` with
+    /// `φ` counter-clockwise about +y from +x, `v = 1 − θ / π` with `θ` from
+    /// the north pole (v = 1 at the top, 0 at the bottom).
+    pub fn uv_at(&self, p: Vec3) -> Vec2 {
+        let d = (p - self.center).normalize_or(Vec3::Y);
+        let phi = (-d.z).atan2(d.x).rem_euclid(std::f32::consts::TAU);
+        let theta = d.y.clamp(-1.0, 1.0).acos();
+        Vec2::new(
+            phi / std::f32::consts::TAU,
+            1.0 - theta / std::f32::consts::PI,
+        )
+    }
+}
+
+impl super::Plane {
+    /// The plane's tangent frame `(origin, t_u, t_v)`: the plane's point
+    /// nearest the world origin and the images of +x and −z under the
+    /// shortest rotation taking +y to the normal (for a floor facing +y,
+    /// `u = x`, `v = −z`, as `geometry::procedural::plane` lays them out).
+    pub fn tangent_frame(&self) -> (Vec3, Vec3, Vec3) {
+        let n = self.normal.normalize_or(Vec3::Y);
+        let origin = n * n.dot(self.point);
+        let r = glam::Quat::from_rotation_arc(Vec3::Y, n);
+        (origin, r * Vec3::X, r * -Vec3::Z)
+    }
+
+    /// Texture coordinates of world point `p` in the tangent frame, one
+    /// unit of `u` or `v` per world unit.
+    pub fn uv_at(&self, p: Vec3) -> Vec2 {
+        let (o, tu, tv) = self.tangent_frame();
+        Vec2::new((p - o).dot(tu), (p - o).dot(tv))
     }
 }

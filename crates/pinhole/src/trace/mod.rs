@@ -8,6 +8,7 @@
 
 pub mod accel;
 pub mod camera;
+pub mod differentials;
 pub mod intersect;
 pub mod packet;
 pub mod ray;

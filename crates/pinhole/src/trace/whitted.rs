@@ -19,7 +19,7 @@ use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::accel::brute::BruteForce;
@@ -31,13 +31,14 @@ use super::accel::kdtree::KdTree;
 use super::accel::octree::Octree;
 use super::accel::{closer, Accel, Primitives};
 use super::camera::CameraRays;
+use super::differentials::{footprint, triangle_uv, RayDiff};
 use super::intersect::{ray_plane, ray_sphere, ray_triangle_watertight, PreparedRay};
 use super::{Hit, Ray};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
 use crate::raster::FrameBuffer;
-use crate::scene::{DrawList, Material, Plane, Scene, Sphere};
+use crate::scene::{DrawList, Material, Plane, Scene, Sphere, UvFootprint};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// Which acceleration structure finds the closest hit.
@@ -504,7 +505,51 @@ impl<'a> TraceScene<'a> {
             material,
             entering,
             corners,
+            primitive: i,
         }
+    }
+
+    /// The texture coordinates of primitive `i` at point `p` (on or near
+    /// it): a triangle's interpolated uvs (barycentric `weights` when `p`
+    /// is the hit itself), a sphere's longitude and latitude, a plane's
+    /// tangent-frame coordinates.
+    fn uv_at(&self, i: usize, p: Vec3, weights: Option<Vec3>) -> Vec2 {
+        let ntri = self.prims.triangles.len();
+        let nsph = self.prims.spheres.len();
+        if i < ntri {
+            let tri = self.prims.triangles[i];
+            let uvs = tri.map(|v| self.draw.uvs[v as usize]);
+            match weights {
+                Some(w) => uvs[0] * w.x + uvs[1] * w.y + uvs[2] * w.z,
+                None => triangle_uv(tri.map(|v| self.draw.positions[v as usize]), uvs, p),
+            }
+        } else if i < ntri + nsph {
+            self.prims.spheres[i - ntri].uv_at(p)
+        } else {
+            self.planes[i - ntri - nsph].uv_at(p)
+        }
+    }
+
+    /// The uv footprint of a surface point seen through ray differentials
+    /// `diff` met at `at` (see `trace::differentials`); zero derivatives
+    /// (the finest level) without them.
+    fn footprint(&self, s: &Surface<'_>, at: Option<(Vec3, Vec3)>) -> UvFootprint {
+        let uv = self.uv_at(s.primitive, s.p, s.corners.map(|c| c.1));
+        let Some((px, py)) = at else {
+            return UvFootprint {
+                uv,
+                ..UvFootprint::default()
+            };
+        };
+        let sphere = (self.prims.triangles.len()
+            ..self.prims.triangles.len() + self.prims.spheres.len())
+            .contains(&s.primitive);
+        footprint(
+            uv,
+            self.uv_at(s.primitive, px, None),
+            self.uv_at(s.primitive, py, None),
+            sphere,
+        )
     }
 }
 
@@ -547,6 +592,8 @@ struct Surface<'a> {
     material: &'a Material,
     entering: bool,
     corners: Option<([u32; 3], Vec3)>,
+    /// The primitive hit (for its texture coordinates).
+    primitive: usize,
 }
 
 /// An offset that lifts a secondary ray's origin off the surface it
@@ -564,6 +611,9 @@ pub struct Tracer<'a> {
     scene: &'a TraceScene<'a>,
     camera: &'a Camera,
     settings: TraceSettings,
+    /// Whether any material has a texture map: only then are ray
+    /// differentials made and carried.
+    textured: bool,
     shadow_rays: AtomicUsize,
     secondary_rays: AtomicUsize,
 }
@@ -585,6 +635,7 @@ impl<'a> Tracer<'a> {
             scene,
             camera,
             settings,
+            textured: scene.draw.materials.iter().any(Material::has_textures),
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
         })
@@ -592,20 +643,54 @@ impl<'a> Tracer<'a> {
 
     /// The colour seen along `ray` in `(t_min, t_max]` at recursion `depth`
     /// (1 for primary rays), and the hit's parameter.
-    fn radiance(&self, ray: &Ray, t_min: f32, t_max: f32, depth: u32) -> (Vec3, Option<f32>) {
+    fn radiance(
+        &self,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        depth: u32,
+        diff: Option<&RayDiff>,
+    ) -> (Vec3, Option<f32>) {
         let hit = self.scene.intersect(ray, t_min, t_max);
-        self.shade_hit(ray, hit, depth)
+        self.shade_hit(ray, hit, depth, diff)
     }
 
-    /// The colour of a ray whose closest hit is known.
-    fn shade_hit(&self, ray: &Ray, hit: Option<Hit>, depth: u32) -> (Vec3, Option<f32>) {
+    /// The colour of a ray whose closest hit is known; `diff` are its ray
+    /// differentials when textures need them.
+    fn shade_hit(
+        &self,
+        ray: &Ray,
+        hit: Option<Hit>,
+        depth: u32,
+        diff: Option<&RayDiff>,
+    ) -> (Vec3, Option<f32>) {
         let draw = self.scene.draw;
         let Some(hit) = hit else {
             return (draw.background, None);
         };
         let s = self.scene.surface(ray, &hit);
         let to_eye = (-ray.direction).normalize_or(Vec3::Z);
-        let m = s.material;
+        // Texture lookups: Phong and unlit read the textured coefficients;
+        // Gouraud and flat are modulated by the texel afterwards, as in the
+        // rasterizer.
+        let meets = diff.and_then(|d| d.meet(s.p, s.ng));
+        let uv = s
+            .material
+            .has_textures()
+            .then(|| self.scene.footprint(&s, meets));
+        let textured;
+        let m = match &uv {
+            Some(at)
+                if matches!(
+                    self.settings.shading,
+                    ShadingMode::Phong | ShadingMode::Unlit
+                ) =>
+            {
+                textured = s.material.textured(at);
+                &textured
+            }
+            _ => s.material,
+        };
         let shadow = |_: usize, l: Vec3, dist: f32| {
             if !self.settings.shadows {
                 return 1.0;
@@ -657,6 +742,12 @@ impl<'a> Tracer<'a> {
             }
             ShadingMode::Depth => return (Vec3::ZERO, Some(hit.t)),
         };
+        let local = match (&uv, self.settings.shading) {
+            (Some(at), ShadingMode::Gouraud | ShadingMode::Flat) => {
+                local * m.diffuse_texel(at).truncate()
+            }
+            _ => local,
+        };
         if depth >= self.settings.max_depth {
             return (local, Some(hit.t));
         }
@@ -667,7 +758,9 @@ impl<'a> Tracer<'a> {
         let reflect = |dir: Vec3| {
             self.secondary_rays.fetch_add(1, Ordering::Relaxed);
             let r = Ray::new(offset(s.p, s.ng), dir);
-            self.radiance(&r, 0.0, f32::INFINITY, depth + 1).0
+            let rd = diff.zip(meets).map(|(d, at)| d.reflected(at, n));
+            self.radiance(&r, 0.0, f32::INFINITY, depth + 1, rd.as_ref())
+                .0
         };
         let mirror = d - 2.0 * d.dot(n) * n;
         if m.reflectivity != Vec3::ZERO {
@@ -685,7 +778,9 @@ impl<'a> Tracer<'a> {
                 self.secondary_rays.fetch_add(1, Ordering::Relaxed);
                 let t = eta * d + (eta * cos_i - k.sqrt()) * n;
                 let r = Ray::new(offset(s.p, -s.ng), t.normalize_or(d));
-                self.radiance(&r, 0.0, f32::INFINITY, depth + 1).0
+                let rd = diff.zip(meets).and_then(|(d, at)| d.refracted(at, n, eta));
+                self.radiance(&r, 0.0, f32::INFINITY, depth + 1, rd.as_ref())
+                    .0
             };
             // The notes' interpolated transparency, I = (1 − k_t) I_near + k_t I_far.
             colour = colour * (1.0 - kt) + through * kt;
@@ -725,11 +820,13 @@ impl<'a> Tracer<'a> {
                 let mut first_t: Vec<Option<(Ray, f32)>> = vec![None; w * rows];
                 let mut rays: Vec<Ray> = Vec::with_capacity(TILE * TILE);
                 let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
+                let mut diffs: Vec<RayDiff> = Vec::new();
                 let mut hits = [None; TILE * TILE];
                 for x0 in (0..w).step_by(TILE) {
                     for s in 0..n {
                         rays.clear();
                         slots.clear();
+                        diffs.clear();
                         for r in 0..rows {
                             for x in x0..(x0 + TILE).min(w) {
                                 let y = band * TILE + r;
@@ -750,14 +847,24 @@ impl<'a> Tracer<'a> {
                                 } else {
                                     (0.5, 0.5)
                                 };
-                                rays.push(rays_gen.ray(x as f32 + jx, y as f32 + jy, lens));
+                                let (sx, sy) = (x as f32 + jx, y as f32 + jy);
+                                rays.push(rays_gen.ray(sx, sy, lens));
+                                if self.textured {
+                                    // The neighbours one pixel right and down.
+                                    diffs.push(RayDiff {
+                                        dx: rays_gen.ray(sx + 1.0, sy, lens),
+                                        dy: rays_gen.ray(sx, sy + 1.0, lens),
+                                    });
+                                }
                                 slots.push(r * w + x);
                             }
                         }
                         let hits = &mut hits[..rays.len()];
                         self.scene.intersect_many(&rays, 0.0, 1.0, hits);
-                        for ((ray, hit), &slot) in rays.iter().zip(hits.iter()).zip(&slots) {
-                            let (colour, t) = self.shade_hit(ray, *hit, 1);
+                        for (k, ((ray, hit), &slot)) in
+                            rays.iter().zip(hits.iter()).zip(&slots).enumerate()
+                        {
+                            let (colour, t) = self.shade_hit(ray, *hit, 1, diffs.get(k));
                             sum[slot] += colour;
                             if s == 0 {
                                 first_t[slot] = t.map(|t| (*ray, t));
