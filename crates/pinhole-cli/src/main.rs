@@ -4,6 +4,7 @@
 mod bench;
 mod bench_trace;
 mod render;
+mod texture;
 
 use std::process::ExitCode;
 

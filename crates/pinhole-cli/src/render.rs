@@ -95,6 +95,16 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// A diffuse map on every material: checker, grid, or a PNG/JPEG file
+    /// (the model's uvs; spheres and planes have their own).
+    #[arg(long)]
+    pub texture: Option<String>,
+    /// How every texture is filtered (default: trilinear, bilinear when magnified).
+    #[arg(long, value_enum)]
+    pub texture_filter: Option<crate::texture::TextureFilter>,
+    /// How every texture wraps outside [0, 1] (default: repeat).
+    #[arg(long, value_enum)]
+    pub texture_wrap: Option<crate::texture::TextureWrap>,
 }
 
 /// The two renderers.
@@ -315,6 +325,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let start = Instant::now();
     let mut scene = build_scene(args)?;
+    crate::texture::apply(
+        &mut scene,
+        args.texture.as_deref(),
+        args.texture_filter,
+        args.texture_wrap,
+    )?;
     let camera = build_camera(args, &scene, width as f32 / height as f32)?;
     if scene.lights.is_empty() {
         let (center, radius) = scene.framing_bounds().bounding_sphere();

@@ -55,7 +55,7 @@ use glam::{Vec2, Vec3};
 use super::{check_triangle_limit, io_error, parse_error_at, Model};
 use crate::error::{Error, Result};
 use crate::geometry::Mesh;
-use crate::scene::Material;
+use crate::scene::{Material, Texture, TextureMap, Wrap};
 
 /// Reads an OBJ file and the MTL libraries it names into one mesh (not yet
 /// validated: [`super::load`] does that) and its materials.
@@ -379,7 +379,7 @@ impl MaterialLibs {
         let mut names = Vec::new();
         for file in files {
             let parsed = match File::open(&file) {
-                Ok(f) => parse_mtl(&file, BufReader::new(f)),
+                Ok(f) => parse_mtl_with_warnings(&file, BufReader::new(f), &mut self.warnings),
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                     self.warnings.push(format!(
                         "material library {} not found; its materials are replaced by the default",
@@ -420,9 +420,30 @@ impl MaterialLibs {
 }
 
 /// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke` (r g b, or one
-/// grey value), `Ns`, `Ni` (index of refraction), `d` and `Tr`; other
-/// statements (textures, `illum`, …) are skipped. Errors name the line.
+/// grey value), `Ns`, `Ni` (index of refraction), `d`, `Tr` and `map_Kd`;
+/// other statements (other maps, `illum`, …) are skipped. Errors name the
+/// line. A `map_Kd` file that does not exist is left out silently here
+/// ([`parse_mtl_with_warnings`] reports it).
 pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
+    parse_mtl_with_warnings(path, reader, &mut Vec::new())
+}
+
+/// [`parse_mtl`], recording problems that do not stop the load (a
+/// `map_Kd` file that does not exist) in `warnings`.
+///
+/// `map_Kd [options] file`: the image (PNG or JPEG, sRGB) relative to the
+/// MTL file's folder, shared by every material naming the same file. Of
+/// the options, `-s u v` (scale) and `-o u v` (offset) become the map's
+/// transform `uv' = s · uv + o`, and `-clamp on` clamp wrapping; the
+/// others (`-blendu`, `-bm`, `-mm`, `-t`, …) are read and ignored. A file
+/// that exists but is not a readable image is an error naming it.
+pub fn parse_mtl_with_warnings(
+    path: &Path,
+    reader: impl BufRead,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Material>> {
+    let mut textures: std::collections::HashMap<PathBuf, std::sync::Arc<Texture>> =
+        std::collections::HashMap::new();
     struct Partial {
         m: Material,
         ambient: bool,
@@ -456,7 +477,10 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
             });
             continue;
         }
-        let known = matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d" | "Tr");
+        let known = matches!(
+            key,
+            "Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d" | "Tr" | "map_Kd"
+        );
         if !known {
             continue;
         }
@@ -481,6 +505,38 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
                     "Ks" => cur.m.specular = c,
                     _ => cur.m.emissive = c,
                 }
+            }
+            "map_Kd" => {
+                let (file, map) = map_statement(&args).map_err(|m| at(format!("map_Kd: {m}")))?;
+                let dir = path.parent().unwrap_or(Path::new(""));
+                let mut full = dir.join(&file);
+                if !full.exists() && file.contains('\\') {
+                    // Exporters on Windows write backslashes.
+                    full = dir.join(file.replace('\\', "/"));
+                }
+                let texture = match textures.get(&full) {
+                    Some(t) => Some(t.clone()),
+                    None => match Texture::load(&full) {
+                        Ok(t) => {
+                            let t = std::sync::Arc::new(t);
+                            textures.insert(full.clone(), t.clone());
+                            Some(t)
+                        }
+                        Err(Error::Io { source, .. })
+                            if source.kind() == std::io::ErrorKind::NotFound =>
+                        {
+                            warnings.push(format!(
+                                "{}:{line_no}: texture {} not found; material '{}' is drawn without it",
+                                path.display(),
+                                full.display(),
+                                cur.m.name
+                            ));
+                            None
+                        }
+                        Err(e) => return Err(e),
+                    },
+                };
+                cur.m.diffuse_map = texture.map(|texture| TextureMap { texture, ..map });
             }
             "Ns" => {
                 let v = number(&args).map_err(|m| at(format!("Ns: {m}")))?;
@@ -509,6 +565,61 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
         }
     }
     Ok(out.into_iter().map(|p| p.m).collect())
+}
+
+/// The options and file name of a `map_…` statement: the file and a map
+/// (with a placeholder texture) carrying the transform and wrapping.
+fn map_statement(args: &[&str]) -> std::result::Result<(String, TextureMap), String> {
+    let mut map = TextureMap::new(std::sync::Arc::new(
+        Texture::from_linear("placeholder", 1, 1, vec![glam::Vec4::ONE]).map_err(|e| e.to_string())?,
+    ));
+    let (mut scale, mut offset) = (glam::Vec2::ONE, glam::Vec2::ZERO);
+    let mut i = 0;
+    while i < args.len() {
+        let opt = args[i];
+        // Numbers following an option (at most `max`).
+        let numbers = |from: usize, max: usize| -> Vec<f32> {
+            args[from..]
+                .iter()
+                .take(max)
+                .map_while(|a| a.parse::<f32>().ok().filter(|v| v.is_finite()))
+                .collect()
+        };
+        match opt {
+            "-s" | "-o" | "-t" => {
+                let v = numbers(i + 1, 3);
+                if v.is_empty() {
+                    return Err(format!("{opt} needs 1 to 3 numbers"));
+                }
+                let uv = glam::Vec2::new(v[0], v.get(1).copied().unwrap_or(if opt == "-s" { 1.0 } else { 0.0 }));
+                match opt {
+                    "-s" => scale = uv,
+                    "-o" => offset = uv,
+                    _ => {}
+                }
+                i += 1 + v.len();
+            }
+            "-clamp" => {
+                match args.get(i + 1).copied() {
+                    Some("on") => {
+                        map.sampler.wrap_u = Wrap::Clamp;
+                        map.sampler.wrap_v = Wrap::Clamp;
+                    }
+                    Some("off") => {}
+                    _ => return Err("-clamp needs on or off".to_string()),
+                }
+                i += 2;
+            }
+            "-blendu" | "-blendv" | "-cc" | "-bm" | "-boost" | "-texres" | "-imfchan" => i += 2,
+            "-mm" => i += 3,
+            _ => break,
+        }
+    }
+    if i >= args.len() {
+        return Err("no texture file named".to_string());
+    }
+    map.transform = glam::Affine2::from_mat2_translation(glam::Mat2::from_diagonal(scale), offset);
+    Ok((args[i..].join(" "), map))
 }
 
 /// An MTL colour: `r g b`, or one value for grey.
