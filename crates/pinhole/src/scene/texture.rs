@@ -603,3 +603,301 @@ impl super::Plane {
         Vec2::new((p - o).dot(tu), (p - o).dot(tv))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{AlphaMode, Material, Plane, Sphere};
+
+    fn rgba(v: &[[f32; 4]]) -> Vec<Vec4> {
+        v.iter().map(|&c| Vec4::from_array(c)).collect()
+    }
+
+    /// 2×2: A B on the top row, C D below.
+    fn quad() -> Texture {
+        let t = rgba(&[
+            [1.0, 0.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0, 1.0],
+            [1.0, 1.0, 1.0, 0.0],
+        ]);
+        Texture::from_linear("quad", 2, 2, t).unwrap()
+    }
+
+    /// 4×1 whose red channel is the column index.
+    fn ramp() -> Texture {
+        let t = (0..4).map(|i| Vec4::new(i as f32, 0.0, 0.0, 1.0)).collect();
+        Texture::from_linear("ramp", 4, 1, t).unwrap()
+    }
+
+    const ALL: [Wrap; 3] = [Wrap::Repeat, Wrap::Clamp, Wrap::Mirror];
+
+    #[test]
+    fn nearest_reads_the_texel_containing_the_point_with_v_up() {
+        let t = quad();
+        let w = (Wrap::Repeat, Wrap::Repeat);
+        // v = 0.75 is the top row (row 0), v = 0.25 the bottom.
+        assert_eq!(t.nearest(0, Vec2::new(0.25, 0.75), w), t.texel(0, 0));
+        assert_eq!(t.nearest(0, Vec2::new(0.75, 0.75), w), t.texel(1, 0));
+        assert_eq!(t.nearest(0, Vec2::new(0.25, 0.25), w), t.texel(0, 1));
+        assert_eq!(t.nearest(0, Vec2::new(0.99, 0.01), w), t.texel(1, 1));
+        assert_eq!(t.texel(1, 1), Vec4::new(1.0, 1.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn nearest_wraps_negative_and_large_coordinates_by_hand() {
+        let t = ramp();
+        // (u, expected column for repeat, clamp, mirror); column = ⌊4u⌋ wrapped.
+        let cases = [
+            (0.6, [2, 2, 2]),
+            (-0.1, [3, 0, 0]), // ⌊−0.4⌋ = −1
+            (-0.6, [1, 0, 2]), // ⌊−2.4⌋ = −3: mirror reads u = 0.6
+            (1.3, [1, 3, 2]),  // ⌊5.2⌋ = 5: mirror reads u = 0.7
+            (-1.3, [2, 0, 2]), // ⌊−5.2⌋ = −6: mirror: −6 mod 8 = 2
+            (2.1, [0, 3, 0]),  // ⌊8.4⌋ = 8: mirror period is 8 texels
+            (1e6 + 0.3, [1, 3, 1]),
+        ];
+        for (u, want) in cases {
+            for (w, col) in ALL.into_iter().zip(want) {
+                let got = t.nearest(0, Vec2::new(u as f32, 0.5), (w, w)).x;
+                assert_eq!(got, col as f32, "u = {u}, {w:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_at_known_positions() {
+        let t = quad();
+        let [a, b, c, d] = [t.texel(0, 0), t.texel(1, 0), t.texel(0, 1), t.texel(1, 1)];
+        let clamp = (Wrap::Clamp, Wrap::Clamp);
+        let close = |x: Vec4, y: Vec4| (x - y).abs().max_element() < 1e-6;
+        // At a texel centre: the texel.
+        assert!(close(t.bilinear(0, Vec2::new(0.25, 0.75), clamp), a));
+        // Between two centres: their mean; at the middle: the mean of all four.
+        assert!(close(
+            t.bilinear(0, Vec2::new(0.5, 0.75), clamp),
+            (a + b) / 2.0
+        ));
+        assert!(close(
+            t.bilinear(0, Vec2::new(0.5, 0.5), clamp),
+            (a + b + c + d) / 4.0
+        ));
+        // A quarter of the way from A's centre to B's (u = 0.25 + 0.125).
+        assert!(close(
+            t.bilinear(0, Vec2::new(0.375, 0.75), clamp),
+            a * 0.75 + b * 0.25
+        ));
+        // At the left edge: clamp holds A, repeat blends with B across the
+        // seam, mirror reflects A onto itself.
+        let edge = Vec2::new(0.0, 0.75);
+        assert!(close(t.bilinear(0, edge, clamp), a));
+        let rep = (Wrap::Repeat, Wrap::Repeat);
+        assert!(close(t.bilinear(0, edge, rep), (a + b) / 2.0));
+        let mir = (Wrap::Mirror, Wrap::Mirror);
+        assert!(close(t.bilinear(0, edge, mir), a));
+        // Far outside, repeat is periodic: u − 7 samples as u.
+        let far = t.bilinear(0, Vec2::new(0.375 - 7.0, 0.75 + 3.0), rep);
+        assert!(close(far, a * 0.75 + b * 0.25));
+        // Mirror at u = −0.375 reads u = 0.375.
+        assert!(close(
+            t.bilinear(0, Vec2::new(-0.375, 0.75), mir),
+            a * 0.75 + b * 0.25
+        ));
+    }
+
+    #[test]
+    fn pyramid_levels_average_blocks_and_keep_the_mean() {
+        // 4×4 with texel value 16y + x in red.
+        let t4 = Texture::from_linear(
+            "t",
+            4,
+            4,
+            (0..16)
+                .map(|i| Vec4::new(i as f32, 0.0, 0.0, 1.0))
+                .collect(),
+        )
+        .unwrap();
+        assert_eq!(t4.level_count(), 3);
+        assert_eq!(t4.level_size(1), (2, 2));
+        // Level 1 texel (1, 0) averages texels 2, 3, 6, 7.
+        assert_eq!(t4.level_texel(1, 1, 0).x, (2.0 + 3.0 + 6.0 + 7.0) / 4.0);
+        assert_eq!(t4.level_texel(2, 0, 0).x, 7.5);
+        // Odd sizes: 3×1 → 1×1 is the mean of the three texels; 5 wide → 2:
+        // the middle texel counts half to each side.
+        let t3 = Texture::from_linear("t", 3, 1, rgba(&[[3.0; 4], [6.0; 4], [12.0; 4]])).unwrap();
+        assert_eq!(t3.level_count(), 2);
+        assert_eq!(t3.level_texel(1, 0, 0).x, 7.0);
+        let t5 = Texture::from_linear("t", 5, 1, (0..5).map(|i| Vec4::splat(i as f32)).collect())
+            .unwrap();
+        assert_eq!(t5.level_size(1), (2, 1));
+        assert!((t5.level_texel(1, 0, 0).x - (0.0 + 1.0 + 0.5 * 2.0) / 2.5).abs() < 1e-6);
+        assert!((t5.level_texel(1, 1, 0).x - (0.5 * 2.0 + 3.0 + 4.0) / 2.5).abs() < 1e-6);
+        // A 7×5 texture of scattered values: every level has level 0's mean.
+        let texels: Vec<Vec4> = (0..35u32)
+            .map(|i| Vec4::splat(((i * 37 + 11) % 17) as f32))
+            .collect();
+        let mean0 = texels.iter().sum::<Vec4>().x / 35.0;
+        let t = Texture::from_linear("t", 7, 5, texels).unwrap();
+        assert_eq!(
+            (0..t.level_count())
+                .map(|l| t.level_size(l))
+                .collect::<Vec<_>>(),
+            vec![(7, 5), (3, 2), (1, 1)]
+        );
+        for l in 0..t.level_count() {
+            let (w, h) = t.level_size(l);
+            let sum: f32 = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (x, y)))
+                .map(|(x, y)| t.level_texel(l, x, y).x)
+                .sum();
+            assert!((sum / (w * h) as f32 - mean0).abs() < 1e-4, "level {l}");
+        }
+    }
+
+    #[test]
+    fn level_of_detail_from_derivatives_picks_the_level() {
+        // A one-texel checker of 0 and 1: level 0 alternates, level 1 on is 0.5.
+        let t = Arc::new(Texture::checker(256, Vec3::ZERO, Vec3::ONE, 256).unwrap());
+        // 4 texels per pixel along x, 1 along y: ρ = 4, λ = 2.
+        assert_eq!(
+            t.lod(Vec2::new(4.0 / 256.0, 0.0), Vec2::new(0.0, 1.0 / 256.0)),
+            2.0
+        );
+        // ρ is the longer of the two derivative vectors, in texels.
+        assert!((t.lod(Vec2::new(3.0, 4.0) / 256.0, Vec2::ZERO) - 5f32.log2()).abs() < 1e-6);
+        assert_eq!(t.lod(Vec2::ZERO, Vec2::ZERO), f32::NEG_INFINITY);
+        let map = TextureMap::new(t.clone());
+        let centre = Vec2::new(0.5 / 256.0, 1.0 - 0.5 / 256.0); // texel (0, 0)
+                                                                // Magnified (ρ = 1/2): level 0, bilinear, the texel itself.
+        let mag = map.sample(centre, Vec2::new(0.5 / 256.0, 0.0), Vec2::ZERO);
+        assert_eq!(mag.x, 0.0);
+        // ρ = 2: level 1, uniform grey; ρ = 1.5 blends level 0 (λ = 0.585).
+        let min = map.sample(centre, Vec2::new(2.0 / 256.0, 0.0), Vec2::ZERO);
+        assert!((min.x - 0.5).abs() < 1e-6, "{min}");
+        let between = map.sample(centre, Vec2::new(1.5 / 256.0, 0.0), Vec2::ZERO);
+        assert!((between.x - 0.5 * 1.5f32.log2()).abs() < 1e-5, "{between}");
+        // Nearest and bilinear minification read level 0 only.
+        let mut near = map.clone();
+        near.sampler.min_filter = Filter::Nearest;
+        assert_eq!(
+            near.sample(centre, Vec2::new(8.0 / 256.0, 0.0), Vec2::ZERO)
+                .x,
+            0.0
+        );
+        // The transform scales the derivatives: a 2× scale doubles ρ.
+        let mut scaled = map.clone();
+        scaled.transform = Affine2::from_scale(Vec2::splat(2.0));
+        let s = scaled.sample(centre / 2.0, Vec2::new(1.0 / 256.0, 0.0), Vec2::ZERO);
+        assert!((s.x - 0.5).abs() < 1e-6, "{s}");
+        // Past the top level, the top level (the mean).
+        assert_eq!(t.sample(centre, 40.0, &Sampler::default()).x, 0.5);
+    }
+
+    #[test]
+    fn procedural_checker_and_grid() {
+        let (a, b) = (Vec3::X, Vec3::Y);
+        let c = Texture::checker(2, a, b, 4).unwrap();
+        assert_eq!(c.texel(0, 0).truncate(), a);
+        assert_eq!(c.texel(1, 1).truncate(), a);
+        assert_eq!(c.texel(2, 0).truncate(), b);
+        assert_eq!(c.texel(0, 3).truncate(), b);
+        assert_eq!(c.texel(3, 3).truncate(), a);
+        let g = Texture::grid(2, a, b, 8, 2).unwrap();
+        // Cells of 4 texels: lines on texels 0 and 3 of each cell.
+        let row: Vec<bool> = (0..8).map(|x| g.texel(x, 1).truncate() == a).collect();
+        assert_eq!(row, [true, false, false, true, true, false, false, true]);
+        assert_eq!(g.texel(1, 0).truncate(), a);
+        assert!(Texture::checker(3, a, b, 8).is_err());
+        assert!(Texture::checker(0, a, b, 8).is_err());
+        assert!(Texture::grid(2, a, b, 8, 5).is_err());
+    }
+
+    #[test]
+    fn textured_material_multiplies_ambient_diffuse_and_alpha_when_blending() {
+        let map = TextureMap::new(Arc::new(quad()));
+        let mut m = Material::plastic(Vec3::splat(0.5));
+        m.opacity = 0.8;
+        m.diffuse_map = Some(map);
+        // Texel D: white, alpha 0.
+        let at = UvFootprint {
+            uv: Vec2::new(0.75, 0.25),
+            ..Default::default()
+        };
+        let t = m.textured(&at);
+        assert_eq!(t.diffuse, Vec3::splat(0.5));
+        assert_eq!(t.opacity, 0.8);
+        assert!(t.diffuse_map.is_none() && t.name.is_empty());
+        let at_a = UvFootprint {
+            uv: Vec2::new(0.25, 0.75),
+            ..Default::default()
+        };
+        assert_eq!(m.textured(&at_a).ambient, Vec3::new(0.5, 0.0, 0.0));
+        m.alpha_mode = AlphaMode::Blend;
+        assert_eq!(m.textured(&at).opacity, 0.0);
+        assert_eq!(m.textured(&at).specular, m.specular);
+    }
+
+    #[test]
+    fn load_errors_name_the_file() {
+        let dir = std::env::temp_dir().join(format!("pinhole-tex-unit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let missing = dir.join("missing.png");
+        assert!(matches!(Texture::load(&missing), Err(Error::Io { .. })));
+        let bad = dir.join("bad.png");
+        std::fs::write(&bad, b"not a png at all").unwrap();
+        let e = Texture::load(&bad).unwrap_err();
+        assert!(matches!(e, Error::Parse { .. }), "{e}");
+        assert!(e.to_string().contains("bad.png"), "{e}");
+        // A real 2×1 PNG: sRGB 188 decodes to linear 0.5.
+        let ok = dir.join("ok.png");
+        image::RgbaImage::from_raw(2, 1, vec![188, 0, 255, 255, 0, 0, 0, 128])
+            .unwrap()
+            .save(&ok)
+            .unwrap();
+        let t = Texture::load(&ok).unwrap();
+        assert_eq!((t.width(), t.height(), t.name()), (2, 1, "ok.png"));
+        assert!((t.texel(0, 0).x - 0.5).abs() < 3e-3);
+        assert_eq!(t.texel(0, 0).z, 1.0);
+        assert!((t.texel(1, 0).w - 128.0 / 255.0).abs() < 1e-6);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn sphere_uvs_match_the_tessellation() {
+        let s = Sphere {
+            name: "s".into(),
+            center: Vec3::new(1.0, 2.0, 3.0),
+            radius: 2.0,
+            material: Material::default(),
+        };
+        let mesh = crate::geometry::procedural::uv_sphere(2.0, 16, 8).unwrap();
+        for (p, uv) in mesh.positions.iter().zip(&mesh.uvs) {
+            // Poles (any u) and the seam (u = 0 or 1) are excluded.
+            if uv.y <= 0.0 || uv.y >= 1.0 || uv.x <= 0.0 || uv.x >= 1.0 {
+                continue;
+            }
+            let got = s.uv_at(*p + s.center);
+            assert!((got - *uv).length() < 1e-5, "{p}: {got} vs {uv}");
+        }
+    }
+
+    #[test]
+    fn plane_uvs_are_tangent_frame_coordinates() {
+        let floor = Plane {
+            name: "f".into(),
+            point: Vec3::new(3.0, 0.0, 4.0),
+            normal: Vec3::Y,
+            material: Material::default(),
+        };
+        assert!((floor.uv_at(Vec3::new(2.0, 0.0, -5.0)) - Vec2::new(2.0, 5.0)).length() < 1e-6);
+        let tilted = Plane {
+            normal: Vec3::new(1.0, 2.0, -0.5).normalize(),
+            ..floor
+        };
+        let (o, tu, tv) = tilted.tangent_frame();
+        assert!(tu.dot(tilted.normal).abs() < 1e-6 && tv.dot(tilted.normal).abs() < 1e-6);
+        assert!(tu.dot(tv).abs() < 1e-6);
+        let p = o + 1.5 * tu - 2.5 * tv + 0.3 * tilted.normal;
+        assert!((tilted.uv_at(p) - Vec2::new(1.5, -2.5)).length() < 1e-5);
+    }
+}

@@ -571,7 +571,8 @@ pub fn parse_mtl_with_warnings(
 /// (with a placeholder texture) carrying the transform and wrapping.
 fn map_statement(args: &[&str]) -> std::result::Result<(String, TextureMap), String> {
     let mut map = TextureMap::new(std::sync::Arc::new(
-        Texture::from_linear("placeholder", 1, 1, vec![glam::Vec4::ONE]).map_err(|e| e.to_string())?,
+        Texture::from_linear("placeholder", 1, 1, vec![glam::Vec4::ONE])
+            .map_err(|e| e.to_string())?,
     ));
     let (mut scale, mut offset) = (glam::Vec2::ONE, glam::Vec2::ZERO);
     let mut i = 0;
@@ -591,7 +592,12 @@ fn map_statement(args: &[&str]) -> std::result::Result<(String, TextureMap), Str
                 if v.is_empty() {
                     return Err(format!("{opt} needs 1 to 3 numbers"));
                 }
-                let uv = glam::Vec2::new(v[0], v.get(1).copied().unwrap_or(if opt == "-s" { 1.0 } else { 0.0 }));
+                let uv = glam::Vec2::new(
+                    v[0],
+                    v.get(1)
+                        .copied()
+                        .unwrap_or(if opt == "-s" { 1.0 } else { 0.0 }),
+                );
                 match opt {
                     "-s" => scale = uv,
                     "-o" => offset = uv,
