@@ -7,11 +7,15 @@
 //! screen-space uv derivatives a mip-mapped lookup needs
 //! ([`crate::scene::UvFootprint`]).
 //!
-//! At a hit, each neighbour ray is intersected with the tangent plane of
-//! the hit (the plane through it with the geometric normal); the surface's
-//! uv at those points minus the uv at the hit are the derivatives per
-//! pixel. For primary rays this is the finite-difference twin of the
-//! rasterizer's analytic derivatives. Secondary rays reflect and refract
+//! A camera ray's origin and direction are affine functions of the window
+//! position for every projection (the near- and far-plane points are), so
+//! a neighbour minus the ray is exactly the ray's derivative per pixel.
+//! At a hit at `t` on a surface with normal `n`, Igehy's transfer moves
+//! the hit by `∂p = ∂o + t ∂d + ∂t d` with `∂t = −n·(∂o + t ∂d) / n·d`
+//! (the hit stays on the tangent plane); the surface's uv at `p + ∂p`
+//! minus the uv at `p` is the uv derivative, exact for triangles and
+//! planes (their uv is affine in the point). For primary rays this is
+//! the twin of the rasterizer's analytic derivatives. Secondary rays reflect and refract
 //! their neighbours about the same normal (the flat-surface case of
 //! Igehy's transfer: the change of the normal across the footprint is
 //! ignored, so curved mirrors keep the footprint of a flat one).
@@ -30,11 +34,14 @@ pub struct RayDiff {
     pub dy: Ray,
 }
 
-/// Where `ray` meets the plane through `p` with normal `n`, if it does.
-fn meet(ray: &Ray, p: Vec3, n: Vec3) -> Option<Vec3> {
-    let denom = n.dot(ray.direction);
-    let t = n.dot(p - ray.origin) / denom;
-    let q = ray.at(t);
+/// The hit `main.at(t)` on the plane of normal `n`, moved by the
+/// derivative towards `neighbour` (the transfer in the module docs).
+fn transfer(main: &Ray, t: f32, n: Vec3, neighbour: &Ray) -> Option<Vec3> {
+    let denom = n.dot(main.direction);
+    let d_o = neighbour.origin - main.origin;
+    let d_d = neighbour.direction - main.direction;
+    let d_t = -n.dot(d_o + t * d_d) / denom;
+    let q = main.at(t) + d_o + t * d_d + d_t * main.direction;
     (denom != 0.0 && q.is_finite()).then_some(q)
 }
 
@@ -47,10 +54,14 @@ pub fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 }
 
 impl RayDiff {
-    /// The points where the neighbours meet the tangent plane at `p`
-    /// (normal `n`); `None` when one runs parallel to it.
-    pub fn meet(&self, p: Vec3, n: Vec3) -> Option<(Vec3, Vec3)> {
-        Some((meet(&self.dx, p, n)?, meet(&self.dy, p, n)?))
+    /// The hit `main.at(t)` (normal `n`) moved one pixel along x and
+    /// along y, on its tangent plane; `None` when `main` runs parallel to
+    /// the plane.
+    pub fn meet(&self, main: &Ray, t: f32, n: Vec3) -> Option<(Vec3, Vec3)> {
+        Some((
+            transfer(main, t, n, &self.dx)?,
+            transfer(main, t, n, &self.dy)?,
+        ))
     }
 
     /// The neighbours after a mirror reflection about `n`, leaving the
@@ -147,22 +158,32 @@ mod tests {
 
     #[test]
     fn neighbours_meet_the_tangent_plane_and_reflect() {
+        // The main ray straight down onto y = 0, hitting at t = 1.
+        let main = Ray::new(Vec3::Y, -Vec3::Y);
         let d = RayDiff {
             dx: Ray::new(Vec3::new(0.1, 1.0, 0.0), Vec3::new(0.0, -1.0, 0.0)),
             dy: Ray::new(Vec3::new(0.0, 1.0, 0.1), Vec3::new(1.0, -1.0, 0.0)),
         };
-        let (px, py) = d.meet(Vec3::ZERO, Vec3::Y).unwrap();
+        let (px, py) = d.meet(&main, 1.0, Vec3::Y).unwrap();
         assert!((px - Vec3::new(0.1, 0.0, 0.0)).length() < 1e-6);
         assert!((py - Vec3::new(1.0, 0.0, 0.1)).length() < 1e-6);
+        // At a slant the transfer is the linearisation, not the neighbour's
+        // own hit: ray (0,1,0) + t (1,−1,0) hits at t = 1; a neighbour with
+        // ∂d = (0.5, 0, 0) moves the hit by t ∂d = (0.5, 0, 0) (its own hit
+        // would be at x = 1.5 too, for a plane the two agree to first order).
+        let slant = Ray::new(Vec3::Y, Vec3::new(1.0, -1.0, 0.0));
+        let n = RayDiff {
+            dx: Ray::new(Vec3::Y, Vec3::new(1.5, -1.0, 0.0)),
+            dy: Ray::new(Vec3::Y, Vec3::new(1.0, -1.0, 0.5)),
+        };
+        let (qx, qy) = n.meet(&slant, 1.0, Vec3::Y).unwrap();
+        assert!((qx - Vec3::new(1.5, 0.0, 0.0)).length() < 1e-6);
+        assert!((qy - Vec3::new(1.0, 0.0, 0.5)).length() < 1e-6);
         let r = d.reflected((px, py), Vec3::Y);
         assert!((r.dx.direction - Vec3::Y).length() < 1e-6);
         assert!((r.dy.direction - Vec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-6);
         // Parallel to the plane: no footprint.
-        let flat = RayDiff {
-            dx: Ray::new(Vec3::Y, Vec3::X),
-            ..d
-        };
-        assert!(flat.meet(Vec3::ZERO, Vec3::Y).is_none());
+        assert!(d.meet(&Ray::new(Vec3::Y, Vec3::X), 1.0, Vec3::Y).is_none());
         // Snell: straight through at normal incidence, none beyond the critical angle.
         assert_eq!(refract(-Vec3::Y, Vec3::Y, 1.5), Some(-Vec3::Y));
         assert!(refract(Vec3::new(0.9, -0.1, 0.0).normalize(), Vec3::Y, 1.5).is_none());

@@ -673,7 +673,7 @@ impl<'a> Tracer<'a> {
         // Texture lookups: Phong and unlit read the textured coefficients;
         // Gouraud and flat are modulated by the texel afterwards, as in the
         // rasterizer.
-        let meets = diff.and_then(|d| d.meet(s.p, s.ng));
+        let meets = diff.and_then(|d| d.meet(ray, hit.t, s.ng));
         let uv = s
             .material
             .has_textures()
