@@ -30,7 +30,8 @@
 //!   line that holds it.
 //!
 //! Materials map as ambient = `Ka`, diffuse = `Kd`, specular = `Ks`,
-//! shininess = `Ns`, emissive = `Ke`, opacity = `d` (or `1 − Tr`); a value
+//! shininess = `Ns`, emissive = `Ke`, opacity = `d` (or `1 − Tr`), diffuse
+//! map = `map_Kd` (see [`parse_mtl_with_warnings`]); a value
 //! the MTL leaves out keeps [`Material::default`]'s, except that a missing
 //! `Ka` follows `Kd`. Faces with no `usemtl`, or one naming an unknown
 //! material, use a default material placed after the file's materials. A
