@@ -51,6 +51,14 @@ pub fn apply(
     wrap: Option<TextureWrap>,
 ) -> Result<()> {
     let texture = texture.map(named_texture).transpose()?.map(Arc::new);
+    if texture.is_some() {
+        for o in scene.objects.iter().filter(|o| o.mesh.uvs.is_empty()) {
+            eprintln!(
+                "warning: {}: no texture coordinates; --texture shows as one colour on it",
+                o.name
+            );
+        }
+    }
     let materials = scene
         .objects
         .iter_mut()
