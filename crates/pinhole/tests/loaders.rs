@@ -418,7 +418,9 @@ fn obj_polygons_are_triangulated_and_materials_mapped() {
     fs::write(&path, QUAD_AND_PENTAGON_OBJ).unwrap();
     fs::write(dir.join("shapes.mtl"), SHAPES_MTL).unwrap();
     let model = load(&path).unwrap();
-    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    // `map_Kd red.png` names a file that is not there: a warning, not a failure.
+    assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
+    assert!(model.warnings[0].contains("red.png"), "{:?}", model.warnings);
     let m = &model.mesh;
     // A quad is 2 triangles, a pentagon 3.
     assert_eq!(m.triangle_count(), 5);
