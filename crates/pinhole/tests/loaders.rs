@@ -420,7 +420,11 @@ fn obj_polygons_are_triangulated_and_materials_mapped() {
     let model = load(&path).unwrap();
     // `map_Kd red.png` names a file that is not there: a warning, not a failure.
     assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
-    assert!(model.warnings[0].contains("red.png"), "{:?}", model.warnings);
+    assert!(
+        model.warnings[0].contains("red.png"),
+        "{:?}",
+        model.warnings
+    );
     let m = &model.mesh;
     // A quad is 2 triangles, a pentagon 3.
     assert_eq!(m.triangle_count(), 5);
