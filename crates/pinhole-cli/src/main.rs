@@ -6,6 +6,7 @@ mod bench_trace;
 mod cull;
 mod render;
 mod scanout;
+mod texture;
 
 use std::process::ExitCode;
 
