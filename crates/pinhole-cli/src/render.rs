@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, TriangleAlgorithm,
+    Rasterizer, TriangleAlgorithm, Visibility,
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -67,6 +67,10 @@ pub struct RenderArgs {
     /// Triangle algorithm: halfspace, scanline.
     #[arg(long, default_value = "halfspace")]
     pub triangle_algorithm: TriangleAlgorithm,
+    /// Visible-surface algorithm of the rasterizer: zbuffer, painter,
+    /// newell (list priority with splitting), bsp.
+    #[arg(long, default_value = "zbuffer")]
+    pub visibility: Visibility,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -329,6 +333,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         wireframe: args.wireframe,
         line_algorithm: args.line_algorithm,
         viewport: None,
+        visibility: args.visibility,
     };
     let mut fb = FrameBuffer::new(width, height)?;
     let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
@@ -366,6 +371,36 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
                     stats.raster.fragments, stats.raster.depth_passed, stats.shaded
                 );
+                let v = stats.visibility;
+                match args.visibility {
+                    Visibility::ZBuffer => {}
+                    Visibility::Painter => eprintln!(
+                        "visibility: painter: {} polygons sorted back to front",
+                        v.polygons
+                    ),
+                    Visibility::Newell => eprintln!(
+                        "visibility: newell: {} polygons, {} swaps, {} splits, {} pieces drawn{}",
+                        v.polygons,
+                        v.swaps,
+                        v.splits,
+                        v.pieces,
+                        if v.unresolved > 0 {
+                            format!(", {} unresolved", v.unresolved)
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    Visibility::Bsp => eprintln!(
+                        "visibility: bsp: {} polygons, {} splits, tree of {} nodes holding {} polygons; {} back faces skipped, {} pieces drawn",
+                        v.polygons, v.splits, v.nodes, v.tree_polygons, v.back_faces, v.pieces
+                    ),
+                }
+                if v.transparent > 0 {
+                    eprintln!(
+                        "transparency: {} transparent pieces, {} fragments composited",
+                        v.transparent, stats.composited
+                    );
+                }
             }
             format!("{} drawn", stats.setup.binned)
         }

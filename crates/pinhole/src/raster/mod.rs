@@ -8,7 +8,9 @@ pub mod line_clip;
 pub mod pipeline;
 pub mod rasterize;
 pub mod setup;
+pub mod transparency;
 pub mod triangle;
+pub mod visibility;
 pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;
@@ -16,6 +18,7 @@ pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
 pub use triangle::TriangleAlgorithm;
+pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
 
 use std::fmt;
 use std::str::FromStr;

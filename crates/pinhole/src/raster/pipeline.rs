@@ -13,9 +13,10 @@ use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::framebuffer::MAX_DIMENSION;
-use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
+use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
+use super::visibility::{self, BspScene, Visibility, VisibilityStats};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
@@ -70,6 +71,8 @@ pub struct RasterSettings {
     /// here); the whole image when `None`. Pixels outside it keep the
     /// background.
     pub viewport: Option<Viewport>,
+    /// The visible-surface algorithm (`raster::visibility`).
+    pub visibility: Visibility,
 }
 
 /// How far a viewport may reach outside the image, in pixels: snapped
@@ -85,6 +88,10 @@ pub struct RenderStats {
     pub raster: RasterStats,
     /// Pixels shaded (visible pixels).
     pub shaded: u64,
+    /// Counters of the visible-surface ordering and transparency.
+    pub visibility: VisibilityStats,
+    /// Transparent fragments composited.
+    pub composited: u64,
 }
 
 /// A rasterizer that keeps its buffers between frames.
@@ -94,6 +101,7 @@ pub struct Rasterizer {
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
+    transparent_chunks: Vec<Chunk>,
 }
 
 impl Rasterizer {
@@ -109,6 +117,33 @@ impl Rasterizer {
     pub fn render(
         &mut self,
         draw: &DrawList,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<RenderStats> {
+        self.render_with(draw, None, view, settings, fb, progress)
+    }
+
+    /// [`Rasterizer::render`] with BSP trees built beforehand (once per
+    /// scene, by [`BspScene::build`]), used when `settings.visibility` is
+    /// `Bsp`: a redraw from a new viewpoint then costs one traversal.
+    pub fn render_bsp(
+        &mut self,
+        draw: &DrawList,
+        bsp: &BspScene,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<RenderStats> {
+        self.render_with(draw, Some(bsp), view, settings, fb, progress)
+    }
+
+    fn render_with(
+        &mut self,
+        draw: &DrawList,
+        bsp: Option<&BspScene>,
         view: &RasterView,
         settings: &RasterSettings,
         fb: &mut FrameBuffer,
@@ -148,13 +183,36 @@ impl Rasterizer {
                 draw, view, settings, &self.clip, &map, fb,
             ));
         }
+        // Visible-surface ordering and transparency: when either is in play,
+        // the opaque pass draws a list of pieces and the transparent pieces
+        // are composited after it (raster::visibility, raster::transparency).
+        let passes = visibility::plan(
+            draw,
+            view,
+            settings.visibility,
+            settings.cull,
+            settings.shading,
+            &map,
+            &self.clip,
+            bsp,
+        )?;
+        let opaque = passes.opaque.as_ref();
         let setup_stats = setup(
-            &draw.triangles,
+            opaque.map_or(&draw.triangles[..], |p| &p.triangles),
             &self.clip,
             &map,
             settings.cull,
             &mut self.chunks,
         );
+        if let Some(t) = &passes.transparent {
+            setup(
+                &t.triangles,
+                &self.clip,
+                &map,
+                settings.cull,
+                &mut self.transparent_chunks,
+            );
+        }
         if settings.shading == ShadingMode::Gouraud {
             self.light_vertices(draw, view, settings.cull != CullMode::Back);
         }
@@ -163,37 +221,61 @@ impl Rasterizer {
             view,
             mode: settings.shading,
             chunks: &self.chunks,
+            sources: opaque.map(|p| &p.order.sources[..]),
             vertex_color: &self.vertex_color,
             vertex_color_back: &self.vertex_color_back,
         };
+        let composer = passes.transparent.as_ref().map(|t| {
+            (
+                t,
+                Shader {
+                    chunks: &self.transparent_chunks,
+                    sources: Some(&t.order.sources[..]),
+                    ..shader
+                },
+            )
+        });
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
-        let (raster, shaded) = fb
+        let (raster, shaded, composited) = fb
             .color
             .par_chunks_mut(band)
             .zip(fb.depth.par_chunks_mut(band))
             .enumerate()
             .map_init(TileBuffer::default, |buf, (tile, (color, depth))| {
-                let rs = rasterize_tile(
+                let rs = rasterize_tile_with(
                     &self.chunks,
                     tile,
                     width,
                     map.clip,
                     settings.triangle_algorithm,
+                    passes.test,
+                    opaque.map(|p| &p.filter),
                     buf,
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                let composited = composer.as_ref().map_or(0, |(t, s)| {
+                    s.composite_tile(
+                        t,
+                        tile,
+                        width,
+                        map.clip,
+                        settings.triangle_algorithm,
+                        buf,
+                        color,
+                    )
+                });
                 if let Some(p) = progress {
                     p(
                         done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                         tiles,
                     );
                 }
-                (rs, shaded)
+                (rs, shaded, composited)
             })
             .reduce(
-                || (RasterStats::default(), 0),
-                |a, b| (a.0 + b.0, a.1 + b.1),
+                || (RasterStats::default(), 0, 0),
+                |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
             );
         if settings.shading == ShadingMode::Depth {
             depth_to_grey(fb);
@@ -202,6 +284,8 @@ impl Rasterizer {
             setup: setup_stats,
             raster,
             shaded,
+            visibility: passes.stats,
+            composited,
         })
     }
 
@@ -272,16 +356,56 @@ pub fn depth_to_grey(fb: &mut FrameBuffer) {
 }
 
 /// The fragment stage: shades the visible pixel of each tile position.
+#[derive(Clone, Copy)]
 struct Shader<'a> {
     draw: &'a DrawList,
     view: &'a RasterView,
     mode: ShadingMode,
     chunks: &'a [Chunk],
+    /// When setup ran on a list of pieces: the source triangle of each
+    /// (setup's `source` is then the piece's index).
+    sources: Option<&'a [u32]>,
     vertex_color: &'a [Vec3],
     vertex_color_back: &'a [Vec3],
 }
 
 impl Shader<'_> {
+    /// The transparent pass of one tile: composites `pass`'s fragments in
+    /// front of the opaque depth over the tile's shaded colours.
+    #[allow(clippy::too_many_arguments)]
+    fn composite_tile(
+        &self,
+        pass: &visibility::ListPass,
+        tile: usize,
+        width: usize,
+        clip: PixelRect,
+        algorithm: TriangleAlgorithm,
+        buf: &TileBuffer,
+        color: &mut [Vec3],
+    ) -> u64 {
+        let mut cached: Option<(FragmentId, Interpolant)> = None;
+        super::transparency::composite_tile(
+            self.chunks,
+            &pass.filter,
+            tile,
+            width,
+            clip,
+            algorithm,
+            &buf.depth,
+            color,
+            |id, x, y| {
+                let it = match &cached {
+                    Some((cid, it)) if *cid == id => it,
+                    _ => &cached.insert((id, self.interpolant(id))).1,
+                };
+                let b = it.at(x, y);
+                let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
+                let material = &self.draw.materials[it.material as usize];
+                (self.shade(it, b, p), visibility::fragment_alpha(material))
+            },
+        )
+    }
+
     fn shade_tile(
         &self,
         tile: usize,
@@ -434,7 +558,8 @@ impl Shader<'_> {
                 glam::Mat3::from_cols(c[0], c[1], c[2])
             }
         };
-        let tri = self.draw.triangles[t.source as usize];
+        let source = self.sources.map_or(t.source, |s| s[t.source as usize]) as usize;
+        let tri = self.draw.triangles[source];
         Interpolant {
             origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
             k: m * k,
@@ -446,7 +571,7 @@ impl Shader<'_> {
                 let s = if t.back_facing { -1.0 } else { 1.0 };
                 tri.map(|v| self.draw.normals[v as usize] * s)
             },
-            material: self.draw.triangle_material[t.source as usize],
+            material: self.draw.triangle_material[source],
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
         }

@@ -8,6 +8,7 @@
 
 use super::setup::{Chunk, TILE_ROWS};
 use super::triangle::{halfspace, scanline, PixelRect, TriangleAlgorithm};
+use super::visibility::PieceFilter;
 
 /// The id of a setup triangle: chunk index in the high 16 bits, index in
 /// the chunk in the low 16.
@@ -52,6 +53,16 @@ impl std::ops::Add for RasterStats {
     }
 }
 
+/// The depth test of the back end.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthTest {
+    /// Keep the fragment when nearer than the stored one (the z-buffer).
+    #[default]
+    Less,
+    /// Always overwrite: the list-priority algorithms draw back to front.
+    Always,
+}
+
 /// Rasterizes tile `tile` (rows `tile·TILE_ROWS ..`) of a `width`-wide image
 /// clipped to `clip`, drawing every chunk's bin in order with the depth test
 /// "less" (the first of equal-depth fragments wins, as in OpenGL).
@@ -61,6 +72,32 @@ pub fn rasterize_tile(
     width: usize,
     clip: PixelRect,
     algorithm: TriangleAlgorithm,
+    buf: &mut TileBuffer,
+) -> RasterStats {
+    rasterize_tile_with(
+        chunks,
+        tile,
+        width,
+        clip,
+        algorithm,
+        DepthTest::Less,
+        None,
+        buf,
+    )
+}
+
+/// [`rasterize_tile`] with a choice of depth test, and for pieces of split
+/// triangles a filter that keeps only the piece's fragments (the setup
+/// triangle's `source` is then the piece's index in the draw order).
+#[allow(clippy::too_many_arguments)]
+pub fn rasterize_tile_with(
+    chunks: &[Chunk],
+    tile: usize,
+    width: usize,
+    clip: PixelRect,
+    algorithm: TriangleAlgorithm,
+    test: DepthTest,
+    pieces: Option<&PieceFilter>,
     buf: &mut TileBuffer,
 ) -> RasterStats {
     let y0 = tile as i32 * TILE_ROWS;
@@ -85,12 +122,17 @@ pub fn rasterize_tile(
             continue;
         };
         for &k in bin {
-            let t = &chunk.triangles[k as usize].fixed;
+            let setup = &chunk.triangles[k as usize];
+            let t = &setup.fixed;
             let id = ((ci as u32) << 16) | k as u32;
+            let cuts = pieces.map_or(&[][..], |p| p.of(setup.source));
             let mut frag = |x: i32, y: i32, z: f32| {
+                if !cuts.iter().all(|c| c.keeps(x, y, z)) {
+                    return; // another piece of the source triangle
+                }
                 stats.fragments += 1;
                 let i = (y - y0) as usize * width + x as usize;
-                if z < depth[i] {
+                if test == DepthTest::Always || z < depth[i] {
                     depth[i] = z;
                     ids[i] = id;
                     stats.depth_passed += 1;
