@@ -88,8 +88,10 @@ impl BspTree {
             if polys.is_empty() {
                 continue;
             }
-            let splitter = choose_splitter(&polys);
-            let plane = polys[splitter].plane;
+            let (splitter, plane) = match choose_splitter(&polys) {
+                Splitter::Polygon(i) => (i, polys[i].plane),
+                Splitter::Free(plane) => (usize::MAX, plane),
+            };
             let index = tree.nodes.len() as u32;
             if parent != NONE {
                 let p = &mut tree.nodes[parent as usize];
@@ -245,14 +247,25 @@ impl BspScene {
     }
 }
 
-fn choose_splitter(polys: &[Polygon]) -> usize {
+enum Splitter {
+    /// The plane of this polygon.
+    Polygon(usize),
+    /// A plane of no polygon.
+    Free(Vec4),
+}
+
+/// Below this many polygons a node always splits by a polygon's plane.
+pub const FREE_SPLIT_MIN: usize = 256;
+
+fn choose_splitter(polys: &[Polygon]) -> Splitter {
     if polys.len() <= 2 {
-        return 0;
+        return Splitter::Polygon(0);
     }
     let stride = |n: usize, k: usize| (n / k).max(1);
     let cand_step = stride(polys.len(), CANDIDATES);
     let sample_step = stride(polys.len(), SAMPLE);
     let mut best = (u64::MAX, 0);
+    let mut one_sided = true;
     for c in (0..polys.len()).step_by(cand_step).take(CANDIDATES) {
         let plane = polys[c].plane;
         let (mut splits, mut front, mut back) = (0u64, 0i64, 0i64);
@@ -267,12 +280,48 @@ fn choose_splitter(polys: &[Polygon]) -> usize {
                 Side::Coplanar => {}
             }
         }
+        one_sided &= splits == 0 && (front == 0 || back == 0);
         let score = 8 * splits + (front - back).unsigned_abs();
         if score < best.0 {
             best = (score, c);
         }
     }
-    best.1
+    // Every candidate leaves all the others on one side: the set is (close
+    // to) convex, and polygon planes would make a chain as deep as the set
+    // is large (a quadratic build). Halve it by a plane of no polygon
+    // instead: across the longest extent, through the median centroid.
+    if one_sided && polys.len() > FREE_SPLIT_MIN {
+        if let Some(plane) = median_plane(polys) {
+            return Splitter::Free(plane);
+        }
+    }
+    Splitter::Polygon(best.1)
+}
+
+fn median_plane(polys: &[Polygon]) -> Option<Vec4> {
+    let centroids: Vec<Vec3> = polys.iter().map(Polygon::centroid).collect();
+    let lo = centroids.iter().copied().fold(Vec3::INFINITY, Vec3::min);
+    let hi = centroids
+        .iter()
+        .copied()
+        .fold(Vec3::NEG_INFINITY, Vec3::max);
+    let extent = hi - lo;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    if extent[axis] <= 1e-6 * (lo.abs().max_element() + hi.abs().max_element()) {
+        return None;
+    }
+    let mut coords: Vec<f32> = centroids.iter().map(|c| c[axis]).collect();
+    let mid = coords.len() / 2;
+    let (_, &mut m, _) = coords.select_nth_unstable_by(mid, f32::total_cmp);
+    let mut n = Vec3::ZERO;
+    n[axis] = 1.0;
+    Some(n.extend(-m))
 }
 
 fn sphere(polys: &[Polygon]) -> (Vec3, f32) {
