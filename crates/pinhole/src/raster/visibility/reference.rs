@@ -30,6 +30,15 @@ use crate::scene::DrawList;
 /// How close to an edge (in pixels) a pixel centre counts as ambiguous.
 pub const AMBIGUITY: f64 = 1e-2;
 
+/// Edges shorter than this (in pixels) are ignored: clipping leaves
+/// near-duplicate vertices, and the line through two of them points
+/// anywhere.
+const MIN_EDGE: f64 = 1e-6;
+
+/// Pieces with less doubled area than this (in square pixels) are dropped:
+/// a sliver holds a pixel centre only within a hair of its edges.
+const SLIVER: f64 = 1e-6;
+
 /// What a reference method sees at one pixel.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ReferencePixel {
@@ -130,10 +139,12 @@ fn project(
 fn edge(a: DVec2, b: DVec2, p: DVec2) -> f64 {
     let d = b - a;
     let len = d.length();
-    if len == 0.0 {
-        return 0.0;
+    if len < MIN_EDGE {
+        // A repeated vertex bounds nothing; nor does a hair-length edge,
+        // whose direction is rounding noise.
+        return f64::INFINITY;
     }
-    ((p.x - a.x) * d.y - (p.y - a.y) * d.x) / len
+    ((p.y - a.y) * d.x - (p.x - a.x) * d.y) / len
 }
 
 /// The smallest signed edge distance of `p` to a convex polygon (positive
@@ -204,7 +215,14 @@ fn clip_half(poly: &[DVec2], f: impl Fn(DVec2) -> f64) -> Vec<DVec2> {
             out.push(a + (b - a) * (fa / (fa - fb)));
         }
     }
-    if out.len() < 3 {
+    // Drop slivers: a piece without area holds no pixel centre.
+    let area: f64 = (0..out.len())
+        .map(|i| {
+            let (p, q) = (out[i], out[(i + 1) % out.len()]);
+            p.x * q.y - q.x * p.y
+        })
+        .sum();
+    if out.len() < 3 || area.abs() < SLIVER {
         out.clear();
     }
     out
@@ -218,6 +236,9 @@ fn subtract(region: Vec<DVec2>, hole: &[DVec2], out: &mut Vec<Vec<DVec2>>) {
             return;
         }
         let (a, b) = (hole[i], hole[(i + 1) % hole.len()]);
+        if a.distance(b) < MIN_EDGE {
+            continue;
+        }
         let outside = clip_half(&rest, |p| -edge(a, b, p));
         if !outside.is_empty() {
             out.push(outside);
@@ -287,4 +308,42 @@ pub fn object_precision(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtract_keeps_what_the_hole_does_not_cover() {
+        // Positive orientation in this module's sense.
+        let tri = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(10.0, 0.0),
+            DVec2::new(0.0, 10.0),
+        ];
+        let o = edge(tri[0], tri[1], tri[2]);
+        let region: Vec<DVec2> = if o > 0.0 {
+            tri.to_vec()
+        } else {
+            vec![tri[0], tri[2], tri[1]]
+        };
+        let hole: Vec<DVec2> = region
+            .iter()
+            .map(|p| *p * 0.2 + DVec2::new(1.0, 1.0))
+            .collect();
+        let mut out = Vec::new();
+        subtract(region.clone(), &hole, &mut out);
+        for p in [
+            DVec2::new(6.0, 0.5),
+            DVec2::new(0.5, 6.0),
+            DVec2::new(0.5, 0.5),
+            DVec2::new(3.0, 3.0),
+        ] {
+            assert!(out.iter().any(|r| inside(r, p) > 0.0), "{p} lost: {out:?}");
+        }
+        let h = DVec2::new(1.5, 1.5);
+        assert!(inside(&hole, h) > 0.0);
+        assert!(!out.iter().any(|r| inside(r, h) > 0.0));
+    }
 }
