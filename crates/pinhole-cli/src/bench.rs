@@ -62,6 +62,20 @@ pub enum BenchCommand {
         #[arg(long)]
         with_brute_force: bool,
     },
+    /// BSP redraw cost at three scene sizes: one tree per scene, then the
+    /// back-to-front traversal (and a whole frame) from several eyes.
+    Bsp {
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Viewpoints to time per size.
+        #[arg(long, default_value_t = 16)]
+        frames: usize,
+        /// Cubes (12 triangles each) of the smallest scene; the others have
+        /// 4× and 16× as many.
+        #[arg(long, default_value_t = 1000)]
+        cubes: usize,
+    },
 }
 
 /// The two ray sets of the peers' workload.
@@ -152,6 +166,11 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             with_brute_force,
         } => crate::bench_trace::accel_table(*threads, *with_brute_force),
+        BenchCommand::Bsp {
+            threads,
+            frames,
+            cubes,
+        } => crate::bench_bsp::run(*threads, *frames, *cubes),
     }
 }
 

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const CASES: [(&str, &[&str]); 12] = [
+const CASES: &[(&str, &[&str])] = &[
     ("default.raster.phong", &["--shading", "phong"]),
     ("default.raster.gouraud", &["--shading", "gouraud"]),
     ("default.raster.flat", &["--shading", "flat"]),
@@ -30,6 +30,21 @@ const CASES: [(&str, &[&str]); 12] = [
         "default.trace.depth",
         &["--renderer", "trace", "--shading", "depth"],
     ),
+    // Visible-surface algorithms: BSP and Newell equal the z-buffer image
+    // (default.raster.phong); painter's shows its ordering errors.
+    ("default.raster.painter", &["--visibility", "painter"]),
+    ("default.raster.newell", &["--visibility", "newell"]),
+    ("default.raster.bsp", &["--visibility", "bsp"]),
+    // Interpolated transparency: two tinted panes over three bars, sorted
+    // per triangle and in BSP order.
+    (
+        "transparency.raster.phong",
+        &["tests/data/transparency.obj"],
+    ),
+    (
+        "transparency.raster.bsp",
+        &["tests/data/transparency.obj", "--visibility", "bsp"],
+    ),
 ];
 
 fn golden_dir() -> PathBuf {
@@ -42,7 +57,7 @@ fn golden_images() {
     let tmp = std::env::temp_dir().join(format!("pinhole-golden-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let mut failures = Vec::new();
-    for (name, flags) in CASES {
+    for &(name, flags) in CASES {
         let out = tmp.join(format!("{name}.png"));
         let status = Command::new(env!("CARGO_BIN_EXE_pinhole"))
             .args(["render", "--size", "160x90", "-o", out.to_str().unwrap()])
