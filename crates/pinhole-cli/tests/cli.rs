@@ -582,3 +582,116 @@ fn bench_commands_run_a_small_workload() {
     ]);
     assert!(r.contains(r#""rays":"coherent""#), "{r}");
 }
+
+#[test]
+fn visibility_flags_work() {
+    let d = scratch("visibility");
+    let z = render_ok(&d, "zbuffer", &["--visibility", "zbuffer"]);
+    // BSP and list priority give the z-buffer's image; painter's draws.
+    assert_eq!(render_ok(&d, "bsp", &["--visibility", "bsp"]), z);
+    assert_eq!(render_ok(&d, "newell", &["--visibility", "newell"]), z);
+    assert!(covered(&render_ok(&d, "painter", &["--visibility", "painter"])) > 1000);
+    // --depth-out comes from the painted fragment: the same array.
+    let depth = |name: &str, v: &str| {
+        let out = d.join(format!("{name}.png"));
+        let npy = d.join(format!("{name}.npy"));
+        let o = run(&[
+            "render",
+            "--size",
+            "64x48",
+            "--visibility",
+            v,
+            "-o",
+            out.to_str().unwrap(),
+            "--depth-out",
+            npy.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(npy).unwrap()
+    };
+    assert_eq!(depth("dz", "zbuffer"), depth("db", "bsp"));
+    // --stats names splits and the tree size, and Newell's swaps.
+    let stats = |v: &str| {
+        let out = d.join(format!("stats-{v}.png"));
+        let o = run(&[
+            "render",
+            "--size",
+            "64x48",
+            "--visibility",
+            v,
+            "--stats",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let bsp = stats("bsp");
+    assert!(
+        bsp.contains("visibility: bsp") && bsp.contains("splits") && bsp.contains("nodes"),
+        "{bsp}"
+    );
+    // The default scene's glass ball is composited.
+    assert!(bsp.contains("transparency:"), "{bsp}");
+    let newell = stats("newell");
+    assert!(
+        newell.contains("swaps") && newell.contains("splits"),
+        "{newell}"
+    );
+    // A bad value: one line naming the choices, exit 2, no file.
+    let out = d.join("bad.png");
+    assert_fails(
+        &[
+            "render",
+            "--visibility",
+            "octree",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["visibility", "octree", "bsp"],
+        &out,
+    );
+    assert_eq!(
+        run(&["render", "--visibility", "Z", "-o", out.to_str().unwrap()])
+            .status
+            .code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn transparent_models_composite() {
+    let d = scratch("transparent");
+    let obj = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/transparency.obj");
+    let sorted = render_ok(&d, "sorted", &[obj]);
+    let bsp = render_ok(&d, "bsp", &[obj, "--visibility", "bsp"]);
+    assert_eq!(
+        sorted, bsp,
+        "per-triangle sort and BSP order agree on panes"
+    );
+    // With the panes opaque (an MTL without d) the image changes.
+    let dir = d.join("opaque");
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = std::path::Path::new(obj).parent().unwrap();
+    std::fs::copy(src.join("transparency.obj"), dir.join("transparency.obj")).unwrap();
+    let mtl = std::fs::read_to_string(src.join("transparency.mtl")).unwrap();
+    std::fs::write(
+        dir.join("transparency.mtl"),
+        mtl.lines()
+            .filter(|l| !l.starts_with("d "))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
+    .unwrap();
+    let opaque = render_ok(
+        &d,
+        "opaque",
+        &[dir.join("transparency.obj").to_str().unwrap()],
+    );
+    let differ = sorted
+        .pixels()
+        .zip(opaque.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differ > 500, "{differ}");
+}
