@@ -126,7 +126,20 @@ pub fn rasterize_tile_with(
             let t = &setup.fixed;
             let id = ((ci as u32) << 16) | k as u32;
             let cuts = pieces.map_or(&[][..], |p| p.of(setup.source));
-            let mut frag = |x: i32, y: i32, z: f32| {
+            if cuts.is_empty() && test == DepthTest::Less {
+                // The z-buffer: nothing else per fragment.
+                scan(algorithm, t, rect, |x: i32, y: i32, z: f32| {
+                    stats.fragments += 1;
+                    let i = (y - y0) as usize * width + x as usize;
+                    if z < depth[i] {
+                        depth[i] = z;
+                        ids[i] = id;
+                        stats.depth_passed += 1;
+                    }
+                });
+                continue;
+            }
+            scan(algorithm, t, rect, |x: i32, y: i32, z: f32| {
                 if !cuts.iter().all(|c| c.keeps(x, y, z)) {
                     return; // another piece of the source triangle
                 }
@@ -137,12 +150,21 @@ pub fn rasterize_tile_with(
                     ids[i] = id;
                     stats.depth_passed += 1;
                 }
-            };
-            match algorithm {
-                TriangleAlgorithm::Halfspace => halfspace(t, rect, &mut frag),
-                TriangleAlgorithm::Scanline => scanline(t, rect, &mut frag),
-            }
+            });
         }
     }
     stats
+}
+
+#[inline]
+fn scan(
+    algorithm: TriangleAlgorithm,
+    t: &super::triangle::FixedTriangle,
+    rect: PixelRect,
+    frag: impl FnMut(i32, i32, f32),
+) {
+    match algorithm {
+        TriangleAlgorithm::Halfspace => halfspace(t, rect, frag),
+        TriangleAlgorithm::Scanline => scanline(t, rect, frag),
+    }
 }
