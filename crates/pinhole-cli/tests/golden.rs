@@ -35,6 +35,11 @@ const CASES: &[(&str, &[&str])] = &[
     ("default.raster.painter", &["--visibility", "painter"]),
     ("default.raster.newell", &["--visibility", "newell"]),
     ("default.raster.bsp", &["--visibility", "bsp"]),
+    // The notes' cyclic overlap: painter's paints one crossing wrongly,
+    // Newell and BSP split and get all three right.
+    ("cyclic.raster.painter", &CYCLIC_PAINTER),
+    ("cyclic.raster.newell", &CYCLIC_NEWELL),
+    ("cyclic.raster.bsp", &CYCLIC_BSP),
     // Interpolated transparency: two tinted panes over three bars, sorted
     // per triangle and in BSP order.
     (
@@ -46,6 +51,33 @@ const CASES: &[(&str, &[&str])] = &[
         &["tests/data/transparency.obj", "--visibility", "bsp"],
     ),
 ];
+
+const CYCLIC: [&str; 7] = [
+    "tests/data/cyclic.obj",
+    "--eye",
+    "0,0,8",
+    "--target",
+    "0,0,0",
+    "--cull",
+    "none",
+];
+const CYCLIC_PAINTER: [&str; 9] = concat_flags(CYCLIC, "painter");
+const CYCLIC_NEWELL: [&str; 9] = concat_flags(CYCLIC, "newell");
+const CYCLIC_BSP: [&str; 9] = concat_flags(CYCLIC, "bsp");
+
+const fn concat_flags(base: [&'static str; 7], visibility: &'static str) -> [&'static str; 9] {
+    [
+        base[0],
+        base[1],
+        base[2],
+        base[3],
+        base[4],
+        base[5],
+        base[6],
+        "--visibility",
+        visibility,
+    ]
+}
 
 fn golden_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
