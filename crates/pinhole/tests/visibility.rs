@@ -492,14 +492,16 @@ fn the_reference_methods_agree_with_the_zbuffer_on_small_scenes() {
 
 /// An unlit, axis-aligned quad at depth z facing +z.
 fn quad(s: &mut Scene, half: f32, z: f32, material: Material) {
-    let mut m = Mesh::default();
-    m.positions = vec![
-        Vec3::new(-half, -half, z),
-        Vec3::new(half, -half, z),
-        Vec3::new(half, half, z),
-        Vec3::new(-half, half, z),
-    ];
-    m.triangles = vec![[0, 1, 2], [0, 2, 3]];
+    let mut m = Mesh {
+        positions: vec![
+            Vec3::new(-half, -half, z),
+            Vec3::new(half, -half, z),
+            Vec3::new(half, half, z),
+            Vec3::new(-half, half, z),
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..Mesh::default()
+    };
     m.validate("quad").unwrap();
     s.add("quad", m, Mat4::IDENTITY, material);
 }
@@ -546,8 +548,10 @@ fn a_half_transparent_quad_composites_to_the_formula() {
         Visibility::Painter,
         Visibility::Newell,
     ] {
-        let mut s = Scene::default();
-        s.background = Vec3::new(0.0, 0.5, 0.0);
+        let mut s = Scene {
+            background: Vec3::new(0.0, 0.5, 0.0),
+            ..Scene::default()
+        };
         quad(&mut s, 1.0, 0.0, unlit_material(far, 1.0));
         quad(&mut s, 0.5, 1.0, unlit_material(near, 0.5));
         let (fb, stats) = render_unlit(&s, v);
@@ -562,8 +566,10 @@ fn a_half_transparent_quad_composites_to_the_formula() {
         // Depth is the opaque surface's: the far quad at distance 5.
         assert!((fb.depth[(16 * 32 + 16) as usize] - 5.0).abs() < 1e-4);
         // Over the background alone (a transparent quad with nothing behind).
-        let mut s = Scene::default();
-        s.background = Vec3::new(0.0, 0.5, 0.0);
+        let mut s = Scene {
+            background: Vec3::new(0.0, 0.5, 0.0),
+            ..Scene::default()
+        };
         quad(&mut s, 0.5, 1.0, unlit_material(near, 0.25));
         let (fb, _) = render_unlit(&s, v);
         let want = near * 0.25 + s.background * 0.75;
