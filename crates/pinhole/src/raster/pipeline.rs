@@ -529,6 +529,10 @@ impl Shader<'_> {
     }
 
     /// The per-triangle part of fragment shading for setup triangle `id`.
+    /// Always inlined: built in place in its caller's cache, the large
+    /// value is not copied (two callers made the compiler stop inlining it,
+    /// and the copies cost 15 % of an opaque frame).
+    #[inline(always)]
     fn interpolant(&self, id: FragmentId) -> Interpolant {
         let chunk = &self.chunks[(id >> 16) as usize];
         let t = &chunk.triangles[(id & 0xffff) as usize];
