@@ -322,18 +322,25 @@ pub enum Class {
     Hidden,
 }
 
-/// The fragment alpha of a material (opacity; a texel's alpha multiplies
-/// it once textures are sampled in the rasterizer).
+/// The alpha of a fragment: the material's opacity, times the diffuse
+/// map's texel alpha (`texel_alpha`, 1 without a map) unless the alpha mode
+/// is `Opaque`, as `Material::textured` does.
 #[inline]
-pub fn fragment_alpha(material: &Material) -> f32 {
-    material.opacity.clamp(0.0, 1.0)
+pub fn fragment_alpha(material: &Material, texel_alpha: f32) -> f32 {
+    let alpha = match material.alpha_mode {
+        AlphaMode::Opaque => material.opacity,
+        _ => material.opacity * texel_alpha,
+    };
+    alpha.clamp(0.0, 1.0)
 }
 
 /// Sorts a material into the opaque pass, the transparent pass or neither.
 /// `Blend`, or an opacity below 1, is transparent; `Mask(c)` is opaque when
 /// the alpha reaches `c` and hidden otherwise.
 pub fn classify(material: &Material) -> Class {
-    let alpha = fragment_alpha(material);
+    // Per material: a texel's alpha does not move a triangle between
+    // passes (a textured mask is decided by its opacity alone for now).
+    let alpha = fragment_alpha(material, 1.0);
     match material.alpha_mode {
         AlphaMode::Mask(cutoff) if alpha < cutoff => Class::Hidden,
         AlphaMode::Mask(_) => Class::Opaque,
