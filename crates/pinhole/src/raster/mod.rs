@@ -11,8 +11,8 @@ pub mod scissor;
 pub mod setup;
 pub mod transparency;
 pub mod triangle;
-pub mod visibility;
 pub mod vector;
+pub mod visibility;
 pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;
