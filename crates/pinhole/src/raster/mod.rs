@@ -9,8 +9,10 @@ pub mod pipeline;
 pub mod rasterize;
 pub mod scissor;
 pub mod setup;
+pub mod transparency;
 pub mod triangle;
 pub mod vector;
+pub mod visibility;
 pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;
@@ -19,6 +21,7 @@ pub use line::LineAlgorithm;
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
 pub use scissor::Scissor;
 pub use triangle::TriangleAlgorithm;
+pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
 
 use std::fmt;
 use std::str::FromStr;
