@@ -12,7 +12,7 @@ use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
     Rasterizer, TriangleAlgorithm,
 };
-use pinhole::scene::{DrawList, Material, Scene};
+use pinhole::scene::{DrawList, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
 use pinhole::{Error, Result};
@@ -23,8 +23,13 @@ const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// The model to render (.obj, .ply, .stl); the built-in scene if absent.
+    /// The model to render (.obj, .ply, .stl, .gltf, .glb); the built-in
+    /// scene if absent.
     pub model: Option<PathBuf>,
+    /// Render through camera N of a glTF file (0-based, in node order)
+    /// instead of framing automatically; the camera flags are then unused.
+    #[arg(long)]
+    pub camera_index: Option<usize>,
     /// Output PNG.
     #[arg(short, long, default_value = "out.png")]
     pub output: PathBuf,
@@ -180,25 +185,32 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
     }
 }
 
-/// Loads the model (or builds the built-in scene) with lights.
-fn build_scene(args: &RenderArgs) -> Result<Scene> {
+/// Loads the model (or builds the built-in scene) with the file's lights
+/// and cameras; prints the loader's warnings.
+fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
     let Some(path) = &args.model else {
-        return Ok(pinhole::scene::default::scene());
+        return Ok((pinhole::scene::default::scene(), Vec::new()));
     };
-    let model = pinhole::scene::load::load(path)?;
-    for w in &model.warnings {
+    let loaded = pinhole::scene::load::load_scene(path)?;
+    for w in &loaded.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
-    let (mesh, materials) = (model.mesh, model.materials);
-    let mut scene = Scene::default();
-    scene.add(
-        &path.display().to_string(),
-        mesh,
-        glam::Mat4::IDENTITY,
-        Material::default(),
-    );
-    scene.objects[0].materials = materials;
-    Ok(scene)
+    Ok((loaded.scene, loaded.cameras))
+}
+
+/// The file's camera `index`, refitted to the image's aspect.
+fn file_camera(cameras: &[(String, Camera)], index: usize, aspect: f32) -> Result<Camera> {
+    let Some((_, camera)) = cameras.get(index) else {
+        return Err(Error::invalid(match cameras.len() {
+            0 => format!("--camera-index {index}: the model has no cameras"),
+            n => format!(
+                "--camera-index {index}: the model has {n} camera{} (0..={})",
+                if n == 1 { "" } else { "s" },
+                n - 1
+            ),
+        }));
+    };
+    pinhole::scene::load::gltf::fit_aspect(camera, aspect)
 }
 
 /// The camera from the flags, or framed on the scene's bounding sphere.
@@ -314,8 +326,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         check_output(depth)?;
     }
     let start = Instant::now();
-    let mut scene = build_scene(args)?;
-    let camera = build_camera(args, &scene, width as f32 / height as f32)?;
+    let (mut scene, cameras) = build_scene(args)?;
+    let aspect = width as f32 / height as f32;
+    let camera = match args.camera_index {
+        Some(i) => file_camera(&cameras, i, aspect)?,
+        None => build_camera(args, &scene, aspect)?,
+    };
     if scene.lights.is_empty() {
         let (center, radius) = scene.framing_bounds().bounding_sphere();
         let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);

@@ -27,6 +27,7 @@
 //! Things a library cannot print, such as a missing MTL file, are recorded
 //! in [`Model::warnings`].
 
+pub mod gltf;
 pub mod obj;
 pub mod ply;
 pub mod stl;
@@ -60,6 +61,62 @@ pub struct Model {
     /// fewer than three vertices skipped, …), one sentence each, for the
     /// caller to show.
     pub warnings: Vec<String>,
+}
+
+/// The file formats [`load_scene`] understands: [`SUPPORTED_EXTENSIONS`]
+/// and glTF 2.0.
+pub const SCENE_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
+
+/// A file loaded as a scene, with the cameras it defines and what the
+/// loader overlooked.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// The scene: a glTF file's node graph and lights, or a one-mesh
+    /// format's model on one node under the root (no lights).
+    pub scene: crate::scene::Scene,
+    /// Named cameras from the file (glTF only), in world coordinates.
+    pub cameras: Vec<(String, crate::camera::Camera)>,
+    /// Problems that did not stop the load, one sentence each.
+    pub warnings: Vec<String>,
+}
+
+/// Loads any supported file as a scene, by extension: `.gltf` and `.glb`
+/// through [`gltf::load`], the one-mesh formats through [`load`] wrapped in
+/// a one-node scene.
+pub fn load_scene(path: &Path) -> Result<LoadedScene> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if matches!(ext.as_deref(), Some("gltf" | "glb")) {
+        let g = gltf::load(path)?;
+        return Ok(LoadedScene {
+            scene: g.scene,
+            cameras: g.cameras,
+            warnings: g.warnings,
+        });
+    }
+    let model = load(path).map_err(|e| match e {
+        Error::Unsupported(_) if !matches!(ext.as_deref(), Some("obj" | "ply" | "stl")) => {
+            Error::Unsupported(format!(
+                "model format {} of {} (supported: {})",
+                ext.as_deref()
+                    .map(|e| format!("'.{e}'"))
+                    .unwrap_or_else(|| "without an extension".into()),
+                path.display(),
+                SCENE_EXTENSIONS.join(", ")
+            ))
+        }
+        other => other,
+    })?;
+    let mut scene = crate::scene::Scene::default();
+    let name = path.display().to_string();
+    let node = scene.add_node(crate::scene::Scene::ROOT, &name, glam::Mat4::IDENTITY);
+    scene.add_instance(node, &name, std::sync::Arc::new(model.mesh), model.materials);
+    Ok(LoadedScene {
+        scene,
+        cameras: Vec::new(),
+        warnings: model.warnings,
+    })
 }
 
 /// Loads a model file, choosing the format by extension, and returns the
