@@ -291,6 +291,21 @@ impl Loader {
         }
         root.extensions_required
             .retain(|e| e != "KHR_mesh_quantization");
+        // The `gltf` crate's validation indexes the POSITION accessor
+        // without a bounds check: check it first.
+        for (m, mesh) in root.meshes.iter().enumerate() {
+            for (p, prim) in mesh.primitives.iter().enumerate() {
+                for (semantic, index) in &prim.attributes {
+                    if index.value() >= root.accessors.len() {
+                        return Err(self.parse(format!(
+                            "mesh {m} primitive {p}: attribute {semantic:?} names accessor {}, but there are {}",
+                            index.value(),
+                            root.accessors.len()
+                        )));
+                    }
+                }
+            }
+        }
         Ok(())
     }
 
