@@ -43,39 +43,91 @@ fn golden_images() {
     std::fs::create_dir_all(&tmp).unwrap();
     let mut failures = Vec::new();
     for (name, flags) in CASES {
-        let out = tmp.join(format!("{name}.png"));
-        let status = Command::new(env!("CARGO_BIN_EXE_pinhole"))
-            .args(["render", "--size", "160x90", "-o", out.to_str().unwrap()])
-            .args(flags)
-            .output()
-            .unwrap();
-        assert!(
-            status.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&status.stderr)
-        );
-        let golden = golden_dir().join(format!("{name}.png"));
-        if bless {
-            std::fs::copy(&out, &golden).unwrap();
-            continue;
-        }
-        let want = image::open(&golden)
-            .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
-            .to_rgb8();
-        let got = image::open(&out).unwrap().to_rgb8();
-        assert_eq!(want.dimensions(), got.dimensions(), "{name}");
-        let bad = want
-            .pixels()
-            .zip(got.pixels())
-            .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
-            .count();
-        let limit = (want.width() * want.height()) as usize / 500;
-        if bad > limit {
-            failures.push(format!(
-                "{name}: {bad} pixels differ (limit {limit}); see {}",
-                out.display()
-            ));
-        }
+        let mut args = vec!["--size", "160x90"];
+        args.extend_from_slice(flags);
+        failures.extend(check(name, &args, bless, &tmp));
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// glTF sample models from `../shared/assets/gltf` (each skipped, saying
+/// so, when its file is absent): the model's file under that folder, the
+/// flags. Textured and alpha-blended models wait for texture sampling and
+/// blending in the renderers (see docs/ARCHITECTURE.md, "glTF 2.0").
+const GLTF_CASES: [(&str, &str, &[&str]); 3] = [
+    // Arrows rotated by quaternions and matrices point at their targets.
+    (
+        "gltf.orientation",
+        "OrientationTest/glTF-Binary/OrientationTest.glb",
+        &["--size", "240x180"],
+    ),
+    // The file's perspective and orthographic cameras.
+    (
+        "gltf.cameras.0",
+        "Cameras/glTF/Cameras.gltf",
+        &["--size", "160x120", "--camera-index", "0"],
+    ),
+    (
+        "gltf.cameras.1",
+        "Cameras/glTF/Cameras.gltf",
+        &["--size", "160x120", "--camera-index", "1"],
+    ),
+];
+
+#[test]
+fn gltf_golden_images() {
+    let bless = std::env::var_os("PINHOLE_BLESS").is_some();
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
+    let tmp = std::env::temp_dir().join(format!("pinhole-golden-gltf-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut failures = Vec::new();
+    for (name, file, flags) in GLTF_CASES {
+        let model = assets.join(file);
+        if !model.is_file() {
+            println!("skipped {name}: {} is absent", model.display());
+            continue;
+        }
+        let mut args = vec![model.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        failures.extend(check(name, &args, bless, &tmp));
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// Renders `pinhole render ARGS` into `tmp` and compares it with the
+/// golden `name` (or blesses it); returns a failure message.
+fn check(name: &str, args: &[&str], bless: bool, tmp: &std::path::Path) -> Option<String> {
+    let out = tmp.join(format!("{name}.png"));
+    let status = Command::new(env!("CARGO_BIN_EXE_pinhole"))
+        .args(["render", "-o", out.to_str().unwrap()])
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let golden = golden_dir().join(format!("{name}.png"));
+    if bless {
+        std::fs::copy(&out, &golden).unwrap();
+        return None;
+    }
+    let want = image::open(&golden)
+        .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
+        .to_rgb8();
+    let got = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(want.dimensions(), got.dimensions(), "{name}");
+    let bad = want
+        .pixels()
+        .zip(got.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
+        .count();
+    let limit = (want.width() * want.height()) as usize / 500;
+    (bad > limit).then(|| {
+        format!(
+            "{name}: {bad} pixels differ (limit {limit}); see {}",
+            out.display()
+        )
+    })
 }
