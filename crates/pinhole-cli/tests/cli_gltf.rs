@@ -99,7 +99,11 @@ fn assert_fails(args: &[&str], needles: &[&str], out: &Path) {
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "{args:?}: want one error line, got {err:?}");
     for n in needles {
-        assert!(lines[0].contains(n), "{args:?}: '{}' does not mention '{n}'", lines[0]);
+        assert!(
+            lines[0].contains(n),
+            "{args:?}: '{}' does not mention '{n}'",
+            lines[0]
+        );
     }
     assert!(!out.exists(), "{args:?} left {} behind", out.display());
 }
@@ -147,18 +151,32 @@ fn camera_index_picks_the_files_camera() {
     });
     let path = write(&d, "cam.glb", &glb(&doc, &bin));
     let (framed, _) = render_ok(&d, "auto", &[&path, "--shading", "unlit"]);
-    let (c0, _) = render_ok(&d, "c0", &[&path, "--shading", "unlit", "--camera-index", "0"]);
-    let (c1, _) = render_ok(&d, "c1", &[&path, "--shading", "unlit", "--camera-index", "1"]);
+    let (c0, _) = render_ok(
+        &d,
+        "c0",
+        &[&path, "--shading", "unlit", "--camera-index", "0"],
+    );
+    let (c1, _) = render_ok(
+        &d,
+        "c1",
+        &[&path, "--shading", "unlit", "--camera-index", "1"],
+    );
     let count = |m: Vec<bool>| m.into_iter().filter(|&b| b).count();
     let (nf, n0) = (count(mask(&framed)), count(mask(&c0)));
-    assert!(n0 > 100 && n0 != nf, "camera 0 covers {n0}, auto framing {nf}");
+    assert!(
+        n0 > 100 && n0 != nf,
+        "camera 0 covers {n0}, auto framing {nf}"
+    );
     // Analytic: from (0.3, 0.3, 4) with yfov 0.8 at aspect 1.5, vertex
     // (0, 1, 0) projects to ndc y = 0.7 / (4 tan 0.4) = 0.414, row 18.8;
     // vertex (1, 0, 0) to ndc x = 0.7 / (4 tan 0.4 · 1.5) = 0.276, column
     // 61.2. The silhouette's top row and right column are there.
     let m0 = mask(&c0);
     let top = (0..64).find(|&y| (0..96).any(|x| m0[y * 96 + x])).unwrap();
-    let right = (0..96).rev().find(|&x| (0..64).any(|y| m0[y * 96 + x])).unwrap();
+    let right = (0..96)
+        .rev()
+        .find(|&x| (0..64).any(|y| m0[y * 96 + x]))
+        .unwrap();
     assert!((18..=19).contains(&top), "top row {top}");
     assert!((60..=61).contains(&right), "right column {right}");
     assert_eq!(count(mask(&c1)), 0, "camera 1 sees nothing");
@@ -191,17 +209,29 @@ fn bad_gltf_files_fail_with_one_line() {
     });
     let _ = bin;
     let esc = write(&d, "esc.gltf", &serde_json::to_vec(&doc).unwrap());
-    assert_fails(&["render", &esc, "-o", o], &["esc.gltf", "leaves the model's folder"], &out);
+    assert_fails(
+        &["render", &esc, "-o", o],
+        &["esc.gltf", "leaves the model's folder"],
+        &out,
+    );
     let (doc, bin) = tetrahedron(|doc| {
         doc["extensionsUsed"] = json!(["EXT_meshopt_compression"]);
         doc["extensionsRequired"] = json!(["EXT_meshopt_compression"]);
     });
     let req = write(&d, "req.glb", &glb(&doc, &bin));
-    assert_fails(&["render", &req, "-o", o], &["req.glb", "EXT_meshopt_compression"], &out);
+    assert_fails(
+        &["render", &req, "-o", o],
+        &["req.glb", "EXT_meshopt_compression"],
+        &out,
+    );
     let (doc, mut bin) = tetrahedron(|_| {});
     bin[48..50].copy_from_slice(&9u16.to_le_bytes());
     let ix = write(&d, "ix.glb", &glb(&doc, &bin));
-    assert_fails(&["render", &ix, "-o", o], &["ix.glb", "index 9 out of range"], &out);
+    assert_fails(
+        &["render", &ix, "-o", o],
+        &["ix.glb", "index 9 out of range"],
+        &out,
+    );
     let junk = write(&d, "junk.gltf", b"not json at all");
     assert_fails(&["render", &junk, "-o", o], &["junk.gltf", "JSON"], &out);
 }
@@ -218,7 +248,10 @@ fn optional_extension_warns_once_on_stderr() {
     let (_, err) = render_ok(&d, "w", &[&path]);
     let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
     assert_eq!(warnings.len(), 1, "{err}");
-    assert!(warnings[0].contains("KHR_materials_unlit") && warnings[0].contains("w.glb"), "{err}");
+    assert!(
+        warnings[0].contains("KHR_materials_unlit") && warnings[0].contains("w.glb"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -236,6 +269,9 @@ fn sample_models_render() {
             continue;
         }
         let (img, err) = render_ok(&d, model, &[path.to_str().unwrap()]);
-        assert!(mask(&img).iter().filter(|&&m| m).count() > 500, "{model}: {err}");
+        assert!(
+            mask(&img).iter().filter(|&&m| m).count() > 500,
+            "{model}: {err}"
+        );
     }
 }

@@ -43,8 +43,15 @@ fn assets() -> Option<PathBuf> {
 /// The sample model `name` in `variant` ("glTF", "glTF-Binary",
 /// "glTF-Embedded"), or `None` (printing why) when it is missing.
 fn sample(name: &str, variant: &str) -> Option<PathBuf> {
-    let ext = if variant == "glTF-Binary" { "glb" } else { "gltf" };
-    let path = assets()?.join(name).join(variant).join(format!("{name}.{ext}"));
+    let ext = if variant == "glTF-Binary" {
+        "glb"
+    } else {
+        "gltf"
+    };
+    let path = assets()?
+        .join(name)
+        .join(variant)
+        .join(format!("{name}.{ext}"));
     if path.is_file() {
         Some(path)
     } else {
@@ -64,7 +71,12 @@ fn u16_bytes(v: &[u16]) -> Vec<u8> {
 /// A minimal valid glTF document for one primitive: positions (and, when
 /// given, uvs and u16 indices) in one buffer, which the caller places.
 /// Returns the JSON (buffer 0 without a uri) and the buffer's bytes.
-fn document(positions: &[[f32; 3]], uvs: Option<&[[f32; 2]]>, indices: Option<&[u16]>, mode: u32) -> (Value, Vec<u8>) {
+fn document(
+    positions: &[[f32; 3]],
+    uvs: Option<&[[f32; 2]]>,
+    indices: Option<&[u16]>,
+    mode: u32,
+) -> (Value, Vec<u8>) {
     let mut bin = f32_bytes(&positions.concat());
     let (min, max) = positions.iter().fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
@@ -111,7 +123,12 @@ fn document(positions: &[[f32; 3]], uvs: Option<&[[f32; 2]]>, indices: Option<&[
 /// A unit quad in z = 0 as two indexed triangles, with uvs.
 fn quad() -> (Value, Vec<u8>) {
     document(
-        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]],
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
         Some(&[[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]),
         Some(&[0, 1, 2, 0, 2, 3]),
         4,
@@ -198,13 +215,21 @@ fn every_sample_model_loads_and_its_variants_agree() {
         .filter(|p| p.is_dir() && p.file_name().unwrap() != "LICENSES")
         .collect();
     models.sort();
-    assert!(models.len() >= 15, "expected the sample models in {}", dir.display());
+    assert!(
+        models.len() >= 15,
+        "expected the sample models in {}",
+        dir.display()
+    );
     let mut loaded = 0;
     for model in models {
         let name = model.file_name().unwrap().to_string_lossy().to_string();
         let mut first: Option<(String, usize, pinhole::geometry::Aabb, usize)> = None;
         for variant in ["glTF", "glTF-Binary", "glTF-Embedded"] {
-            let ext = if variant == "glTF-Binary" { "glb" } else { "gltf" };
+            let ext = if variant == "glTF-Binary" {
+                "glb"
+            } else {
+                "gltf"
+            };
             let path = model.join(variant).join(format!("{name}.{ext}"));
             if !model.join(variant).is_dir() {
                 continue;
@@ -228,14 +253,25 @@ fn every_sample_model_loads_and_its_variants_agree() {
                 assert_eq!(o.mesh.normals.len(), o.mesh.positions.len());
                 assert!(o.mesh.uvs.is_empty() || o.mesh.uvs.len() == o.mesh.positions.len());
             }
-            let summary = (variant.to_string(), s.triangle_count(), s.bounds(), g.cameras.len());
+            let summary = (
+                variant.to_string(),
+                s.triangle_count(),
+                s.bounds(),
+                g.cameras.len(),
+            );
             match &first {
                 None => first = Some(summary),
                 Some(f) => {
                     // Twins: the same model stored three ways loads alike.
                     assert_eq!(f.1, summary.1, "{name}: {} vs {variant} triangles", f.0);
-                    assert!((f.2.min - summary.2.min).abs().max_element() < 1e-5, "{name}");
-                    assert!((f.2.max - summary.2.max).abs().max_element() < 1e-5, "{name}");
+                    assert!(
+                        (f.2.min - summary.2.min).abs().max_element() < 1e-5,
+                        "{name}"
+                    );
+                    assert!(
+                        (f.2.max - summary.2.max).abs().max_element() < 1e-5,
+                        "{name}"
+                    );
                     assert_eq!(f.3, summary.3, "{name} cameras");
                 }
             }
@@ -255,18 +291,20 @@ fn manifest_triangle_counts_count_each_instance() {
         ("MetalRoughSpheresNoTextures", "glTF", 1_040_409),
         ("TriangleWithoutIndices", "glTF", 1),
     ] {
-        let Some(path) = sample(name, variant) else { continue };
+        let Some(path) = sample(name, variant) else {
+            continue;
+        };
         let g = gltf::load(&path).unwrap();
         assert_eq!(g.scene.triangle_count(), want, "{name}");
     }
     // The truck's two wheel nodes share one mesh: instanced, not copied.
     if let Some(path) = sample("CesiumMilkTruck", "glTF") {
         let s = gltf::load(&path).unwrap().scene;
-        let shared = s
-            .objects
-            .iter()
-            .enumerate()
-            .any(|(i, a)| s.objects[i + 1..].iter().any(|b| std::sync::Arc::ptr_eq(&a.mesh, &b.mesh)));
+        let shared = s.objects.iter().enumerate().any(|(i, a)| {
+            s.objects[i + 1..]
+                .iter()
+                .any(|b| std::sync::Arc::ptr_eq(&a.mesh, &b.mesh))
+        });
         assert!(shared, "no mesh instanced twice in the milk truck");
     }
 }
@@ -283,11 +321,16 @@ fn centroid(p: &[Vec3]) -> Vec3 {
 #[test]
 fn orientation_test_arrows_point_at_their_targets() {
     for variant in ["glTF", "glTF-Binary", "glTF-Embedded"] {
-        let Some(path) = sample("OrientationTest", variant) else { continue };
+        let Some(path) = sample("OrientationTest", variant) else {
+            continue;
+        };
         let s = gltf::load(&path).unwrap().scene;
         for name in ["X1", "X2", "Y1", "Y2", "Z1", "Z2"] {
             let arrow = object_named(&s, &format!("Arrow{name}"));
-            let target = centroid(&world_positions(&s, object_named(&s, &format!("Target{name}"))));
+            let target = centroid(&world_positions(
+                &s,
+                object_named(&s, &format!("Target{name}")),
+            ));
             let node = s.objects[arrow].node;
             let world = s.world_from_node(node);
             let origin = world.transform_point3(Vec3::ZERO);
@@ -295,13 +338,22 @@ fn orientation_test_arrows_point_at_their_targets() {
             // the end farther from the node's origin.
             let b = s.objects[arrow].mesh.bounds();
             let ext = b.max - b.min;
-            let k = if ext.x >= ext.y && ext.x >= ext.z { 0 } else if ext.y >= ext.z { 1 } else { 2 };
+            let k = if ext.x >= ext.y && ext.x >= ext.z {
+                0
+            } else if ext.y >= ext.z {
+                1
+            } else {
+                2
+            };
             let mut axis = Vec3::ZERO;
             axis[k] = (b.max[k] + b.min[k]).signum();
             let tip = origin + world.transform_vector3(axis);
             let a = angle(origin, tip, target);
             // 3°: the targets' centroids sit 0.1 off the arrows' axes.
-            assert!(a < 3.0, "{variant} Arrow{name} misses its target by {a:.2}°");
+            assert!(
+                a < 3.0,
+                "{variant} Arrow{name} misses its target by {a:.2}°"
+            );
             // The test discriminates: with the rotation transposed (the
             // model's documented failure), the arrow misses clearly.
             let local = s.nodes[node].local;
@@ -317,7 +369,9 @@ fn orientation_test_arrows_point_at_their_targets() {
 #[test]
 fn texture_coordinate_test_corners_map_to_the_labelled_image_corners() {
     for variant in ["glTF", "glTF-Binary", "glTF-Embedded"] {
-        let Some(path) = sample("TextureCoordinateTest", variant) else { continue };
+        let Some(path) = sample("TextureCoordinateTest", variant) else {
+            continue;
+        };
         let s = gltf::load(&path).unwrap().scene;
         // Each labelled quad: the texture region its label names, in
         // pinhole's v-up convention (glTF's TopLeft u, v in [0, 0.4] is
@@ -327,15 +381,26 @@ fn texture_coordinate_test_corners_map_to_the_labelled_image_corners() {
             ("TopLeftObj", (0.0, 0.4), (0.6, 1.0), Vec2::new(0.0, 1.0)),
             ("TopRightObj", (0.6, 1.0), (0.6, 1.0), Vec2::new(1.0, 1.0)),
             ("BottomLeftObj", (0.0, 0.4), (0.0, 0.4), Vec2::new(0.0, 0.0)),
-            ("BottomRightObj", (0.6, 1.0), (0.0, 0.4), Vec2::new(1.0, 0.0)),
+            (
+                "BottomRightObj",
+                (0.6, 1.0),
+                (0.0, 0.4),
+                Vec2::new(1.0, 0.0),
+            ),
         ] {
             let o = object_named(&s, name);
             let mesh = &s.objects[o].mesh;
             let world = world_positions(&s, o);
             assert_eq!(mesh.uvs.len(), world.len(), "{name}");
             for uv in &mesh.uvs {
-                assert!(uv.x >= u_range.0 - 1e-5 && uv.x <= u_range.1 + 1e-5, "{name} u {uv}");
-                assert!(uv.y >= v_range.0 - 1e-5 && uv.y <= v_range.1 + 1e-5, "{name} v {uv}");
+                assert!(
+                    uv.x >= u_range.0 - 1e-5 && uv.x <= u_range.1 + 1e-5,
+                    "{name} u {uv}"
+                );
+                assert!(
+                    uv.y >= v_range.0 - 1e-5 && uv.y <= v_range.1 + 1e-5,
+                    "{name} v {uv}"
+                );
             }
             // u grows to the right (+x) and v upward (+y) across the quad,
             // as the image is seen from the front.
@@ -360,10 +425,18 @@ fn texture_coordinate_test_corners_map_to_the_labelled_image_corners() {
                     key(a).total_cmp(&key(b))
                 })
                 .unwrap();
-            assert!((mesh.uvs[outer] - corner).length() < 1e-3, "{name}: {}", mesh.uvs[outer]);
+            assert!(
+                (mesh.uvs[outer] - corner).length() < 1e-3,
+                "{name}: {}",
+                mesh.uvs[outer]
+            );
             // Rows are addressed top-down at 1 − v: the image's top-left
             // texel for TopLeft, and so on.
-            let t = &s.objects[o].materials[0].diffuse_map.as_ref().expect("a base colour texture").texture;
+            let t = &s.objects[o].materials[0]
+                .diffuse_map
+                .as_ref()
+                .expect("a base colour texture")
+                .texture;
             assert_eq!(t.width(), 512, "{name}");
         }
     }
@@ -372,7 +445,9 @@ fn texture_coordinate_test_corners_map_to_the_labelled_image_corners() {
 #[test]
 fn alpha_blend_mode_test_materials() {
     for variant in ["glTF", "glTF-Binary", "glTF-Embedded"] {
-        let Some(path) = sample("AlphaBlendModeTest", variant) else { continue };
+        let Some(path) = sample("AlphaBlendModeTest", variant) else {
+            continue;
+        };
         let s = gltf::load(&path).unwrap().scene;
         let mode = |name: &str| {
             s.objects
@@ -394,7 +469,9 @@ fn alpha_blend_mode_test_materials() {
         let alpha = |name: &str| {
             let m = mode(name);
             let t = m.diffuse_map.expect("texture").texture;
-            (0..t.width()).map(|x| t.texel(x, t.height() / 2).w).fold(1.0f32, f32::min)
+            (0..t.width())
+                .map(|x| t.texel(x, t.height() / 2).w)
+                .fold(1.0f32, f32::min)
         };
         assert!(alpha("MatBlend") < 0.5);
     }
@@ -403,7 +480,9 @@ fn alpha_blend_mode_test_materials() {
 #[test]
 fn cameras_model_perspective_and_orthographic() {
     for variant in ["glTF", "glTF-Embedded"] {
-        let Some(path) = sample("Cameras", variant) else { continue };
+        let Some(path) = sample("Cameras", variant) else {
+            continue;
+        };
         let g = gltf::load(&path).unwrap();
         assert_eq!(g.cameras.len(), 2);
         for (_, c) in &g.cameras {
@@ -412,54 +491,86 @@ fn cameras_model_perspective_and_orthographic() {
             assert!((c.view.v - Vec3::Y).length() < 1e-6);
         }
         match g.cameras[0].1.projection {
-            Projection::Perspective { fovy, aspect, near, far } => {
+            Projection::Perspective {
+                fovy,
+                aspect,
+                near,
+                far,
+            } => {
                 assert_eq!((fovy, aspect, near, far), (0.7, 1.0, 0.01, 100.0));
             }
             other => panic!("camera 0: {other:?}"),
         }
         match g.cameras[1].1.projection {
-            Projection::Orthographic { left, right, bottom, top, near, far } => {
-                assert_eq!((left, right, bottom, top, near, far), (-1.0, 1.0, -1.0, 1.0, 0.01, 100.0));
+            Projection::Orthographic {
+                left,
+                right,
+                bottom,
+                top,
+                near,
+                far,
+            } => {
+                assert_eq!(
+                    (left, right, bottom, top, near, far),
+                    (-1.0, 1.0, -1.0, 1.0, 0.01, 100.0)
+                );
             }
             other => panic!("camera 1: {other:?}"),
         }
         // Refitting to a 2:1 image keeps the vertical extent.
         let wide = gltf::fit_aspect(&g.cameras[1].1, 2.0).unwrap();
-        assert!(matches!(wide.projection, Projection::Orthographic { left, top, .. } if left == -2.0 && top == 1.0));
+        assert!(
+            matches!(wide.projection, Projection::Orthographic { left, top, .. } if left == -2.0 && top == 1.0)
+        );
         let wide = gltf::fit_aspect(&g.cameras[0].1, 2.0).unwrap();
-        assert!(matches!(wide.projection, Projection::Perspective { fovy, aspect, .. } if fovy == 0.7 && aspect == 2.0));
+        assert!(
+            matches!(wide.projection, Projection::Perspective { fovy, aspect, .. } if fovy == 0.7 && aspect == 2.0)
+        );
     }
 }
 
 #[test]
 fn damaged_helmet_materials_follow_the_mapping() {
-    let Some(path) = sample("DamagedHelmet", "glTF-Binary") else { return };
+    let Some(path) = sample("DamagedHelmet", "glTF-Binary") else {
+        return;
+    };
     let s = gltf::load(&path).unwrap().scene;
     let m = &s.objects[0].materials[0];
     assert!(m.diffuse_map.is_some() && m.emissive_map.is_some());
     // Factors 1 and a metallicRoughness texture: its mean metal/roughness
     // give a partly metallic, partly rough surface.
     assert!(m.diffuse.x > 0.0 && m.diffuse.x < 1.0, "{:?}", m.diffuse);
-    assert!(m.shininess > gltf::MIN_SHININESS && m.shininess < gltf::MAX_SHININESS, "{}", m.shininess);
+    assert!(
+        m.shininess > gltf::MIN_SHININESS && m.shininess < gltf::MAX_SHININESS,
+        "{}",
+        m.shininess
+    );
     assert_eq!(m.emissive, Vec3::ONE);
     // The external-buffer variant loads the same scene.
     if let Some(p) = sample("DamagedHelmet", "glTF") {
         let t = gltf::load(&p).unwrap().scene;
         let n = &t.objects[0].materials[0];
-        assert_eq!((n.diffuse, n.specular, n.shininess, n.emissive), (m.diffuse, m.specular, m.shininess, m.emissive));
+        assert_eq!(
+            (n.diffuse, n.specular, n.shininess, n.emissive),
+            (m.diffuse, m.specular, m.shininess, m.emissive)
+        );
     }
 }
 
 #[test]
 fn missing_textures_are_warnings_naming_the_file() {
-    let Some(path) = sample("Lantern", "glTF") else { return };
+    let Some(path) = sample("Lantern", "glTF") else {
+        return;
+    };
     if path.with_file_name("Lantern_baseColor.png").is_file() {
         println!("skipped: Lantern_baseColor.png is present");
         return;
     }
     let g = gltf::load(&path).unwrap();
     assert!(
-        g.warnings.iter().any(|w| w.contains("Lantern_baseColor.png")),
+        g.warnings
+            .iter()
+            .any(|w| w.contains("Lantern_baseColor.png")),
         "{:?}",
         g.warnings
     );
@@ -499,15 +610,30 @@ fn quad_loads_from_gltf_data_uri_external_buffer_and_glb_alike() {
 
 #[test]
 fn strips_fans_and_unindexed_primitives() {
-    let strip = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [2.0, 0.0, 0.0]];
+    let strip = [
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [2.0, 0.0, 0.0],
+    ];
     // TRIANGLE_STRIP without indices: 3 triangles, all facing one way.
     let (doc, bin) = document(&strip, None, None, 5);
     let m = load_doc(doc, &bin).unwrap().scene.objects[0].mesh.clone();
     assert_eq!(m.triangle_count(), 3);
     let first = m.normals[0];
-    assert!(first.z.abs() > 0.99 && m.normals.iter().all(|n| *n == first), "{:?}", m.normals);
+    assert!(
+        first.z.abs() > 0.99 && m.normals.iter().all(|n| *n == first),
+        "{:?}",
+        m.normals
+    );
     // TRIANGLE_FAN with indices.
-    let fan = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    let fan = [
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+    ];
     let (doc, bin) = document(&fan, None, Some(&[0, 1, 2, 3]), 6);
     let m = load_doc(doc, &bin).unwrap().scene.objects[0].mesh.clone();
     assert_eq!(m.triangle_count(), 2);
@@ -517,43 +643,78 @@ fn strips_fans_and_unindexed_primitives() {
     let (mut doc, bin) = document(&fan, None, Some(&[0, 1, 2, 3, 0, 2]), 4);
     let mut lines = doc["meshes"][0]["primitives"][0].clone();
     lines["mode"] = json!(1);
-    doc["meshes"][0]["primitives"].as_array_mut().unwrap().push(lines);
+    doc["meshes"][0]["primitives"]
+        .as_array_mut()
+        .unwrap()
+        .push(lines);
     let g = load_doc(doc.clone(), &bin).unwrap();
     assert_eq!(g.scene.triangle_count(), 2);
-    assert!(g.warnings.iter().any(|w| w.contains("Lines") && w.contains("skipped")), "{:?}", g.warnings);
-    doc["meshes"][0]["primitives"].as_array_mut().unwrap().remove(0);
+    assert!(
+        g.warnings
+            .iter()
+            .any(|w| w.contains("Lines") && w.contains("skipped")),
+        "{:?}",
+        g.warnings
+    );
+    doc["meshes"][0]["primitives"]
+        .as_array_mut()
+        .unwrap()
+        .remove(0);
     let e = load_doc(doc, &bin).unwrap_err().to_string();
     assert!(e.contains("no triangles"), "{e}");
 }
 
 #[test]
 fn given_normals_are_kept_and_nodes_compose() {
+    const H: f32 = std::f32::consts::FRAC_1_SQRT_2;
     let (mut doc, mut bin) = quad();
     let offset = bin.len();
     bin.extend(f32_bytes(&[0.0, 0.0, 1.0].repeat(4)));
-    doc["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": offset, "byteLength": 48}));
-    doc["accessors"].as_array_mut().unwrap().push(json!({"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3"}));
+    doc["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": 48}));
+    doc["accessors"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"bufferView": 3, "componentType": 5126, "count": 4, "type": "VEC3"}));
     doc["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = json!(3);
     doc["buffers"][0]["byteLength"] = json!(bin.len());
     // Node 1 (TRS) holds node 0 (matrix) and node 2 reuses the mesh.
     doc["nodes"] = json!([
         {"mesh": 0, "matrix": [2,0,0,0, 0,2,0,0, 0,0,2,0, 1,0,0,1]},
-        {"children": [0, 2], "translation": [0, 0, -5], "rotation": [0, 0.7071068, 0, 0.7071068], "scale": [1, 1, 1]},
+        {"children": [0, 2], "translation": [0, 0, -5], "rotation": [0, H, 0, H], "scale": [1, 1, 1]},
         {"mesh": 0, "translation": [0, 3, 0]}
     ]);
     doc["scenes"] = json!([{"nodes": [1]}]);
     let s = load_doc(doc, &bin).unwrap().scene;
     assert_eq!(s.objects.len(), 2);
-    assert!(std::sync::Arc::ptr_eq(&s.objects[0].mesh, &s.objects[1].mesh));
-    assert_eq!(s.objects[0].mesh.positions.len(), 4, "shared vertices with file normals");
+    assert!(std::sync::Arc::ptr_eq(
+        &s.objects[0].mesh,
+        &s.objects[1].mesh
+    ));
+    assert_eq!(
+        s.objects[0].mesh.positions.len(),
+        4,
+        "shared vertices with file normals"
+    );
     // Brute force: T(0,0,-5) · Ry(90°) · (2·p + (1,0,0)).
     let ry = Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2);
     let expect = |p: Vec3| Vec3::new(0.0, 0.0, -5.0) + ry.transform_vector3(2.0 * p + Vec3::X);
-    for (p, q) in s.objects[0].mesh.positions.iter().zip(world_positions(&s, 0)) {
+    for (p, q) in s.objects[0]
+        .mesh
+        .positions
+        .iter()
+        .zip(world_positions(&s, 0))
+    {
         assert!((expect(*p) - q).length() < 1e-5, "{p} -> {q}");
     }
     let p1 = world_positions(&s, 1)[2];
-    assert!((p1 - (Vec3::new(0.0, 0.0, -5.0) + ry.transform_vector3(Vec3::new(1.0, 4.0, 0.0)))).length() < 1e-5);
+    assert!(
+        (p1 - (Vec3::new(0.0, 0.0, -5.0) + ry.transform_vector3(Vec3::new(1.0, 4.0, 0.0))))
+            .length()
+            < 1e-5
+    );
 }
 
 #[test]
@@ -561,19 +722,29 @@ fn materials_samplers_and_texture_transform() {
     let (mut doc, mut bin) = quad();
     // A 2x2 PNG: red, green / blue, white (top row first).
     let mut png = Vec::new();
-    image::RgbaImage::from_raw(2, 2, vec![255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 128, 255, 255, 255, 255])
-        .unwrap()
-        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .unwrap();
+    image::RgbaImage::from_raw(
+        2,
+        2,
+        vec![
+            255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 128, 255, 255, 255, 255,
+        ],
+    )
+    .unwrap()
+    .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+    .unwrap();
     let offset = bin.len();
     bin.extend(&png);
     while bin.len() % 4 != 0 {
         bin.push(0);
     }
-    doc["bufferViews"].as_array_mut().unwrap().push(json!({"buffer": 0, "byteOffset": offset, "byteLength": png.len()}));
+    doc["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": png.len()}));
     doc["buffers"][0]["byteLength"] = json!(bin.len());
     doc["images"] = json!([{"bufferView": 3, "mimeType": "image/png"}]);
-    doc["samplers"] = json!([{"magFilter": 9728, "minFilter": 9987, "wrapS": 33071, "wrapT": 33648}]);
+    doc["samplers"] =
+        json!([{"magFilter": 9728, "minFilter": 9987, "wrapS": 33071, "wrapT": 33648}]);
     doc["textures"] = json!([{"source": 0, "sampler": 0}]);
     doc["extensionsUsed"] = json!(["KHR_texture_transform", "KHR_materials_emissive_strength"]);
     doc["materials"] = json!([{
@@ -590,7 +761,10 @@ fn materials_samplers_and_texture_transform() {
     let g = load_doc(doc, &bin).unwrap();
     let m = &g.scene.objects[0].materials[0];
     let c = gltf::metallic_roughness(Vec3::new(0.5, 0.5, 1.0), 1.0, 0.5);
-    assert_eq!((m.diffuse, m.specular, m.shininess, m.ambient), (c.diffuse, c.specular, c.shininess, c.ambient));
+    assert_eq!(
+        (m.diffuse, m.specular, m.shininess, m.ambient),
+        (c.diffuse, c.specular, c.shininess, c.ambient)
+    );
     assert_eq!(m.opacity, 0.5);
     assert_eq!(m.emissive, Vec3::new(4.0, 2.0, 0.0));
     assert_eq!(m.alpha_mode, AlphaMode::Mask(0.3));
@@ -598,19 +772,29 @@ fn materials_samplers_and_texture_transform() {
     let d = m.diffuse_map.as_ref().unwrap();
     assert_eq!(d.sampler.mag_filter, Filter::Nearest);
     assert_eq!(d.sampler.min_filter, Filter::Trilinear);
-    assert_eq!((d.sampler.wrap_u, d.sampler.wrap_v), (Wrap::Clamp, Wrap::Mirror));
-    assert_eq!(d.transform, gltf::texture_transform([0.5, 0.0], 0.0, [2.0, 2.0]));
+    assert_eq!(
+        (d.sampler.wrap_u, d.sampler.wrap_v),
+        (Wrap::Clamp, Wrap::Mirror)
+    );
+    assert_eq!(
+        d.transform,
+        gltf::texture_transform([0.5, 0.0], 0.0, [2.0, 2.0])
+    );
     // sRGB decoded: the blue texel's alpha stays linear.
     let t = &d.texture;
     assert_eq!(t.texel(0, 0).truncate(), Vec3::new(1.0, 0.0, 0.0));
     assert!((t.texel(0, 1).w - 128.0 / 255.0).abs() < 1e-6);
     // Base colour and emissive share the image (both sRGB): decoded once.
-    assert!(std::sync::Arc::ptr_eq(&d.texture, &m.emissive_map.as_ref().unwrap().texture));
+    assert!(std::sync::Arc::ptr_eq(
+        &d.texture,
+        &m.emissive_map.as_ref().unwrap().texture
+    ));
     assert!(g.warnings.is_empty(), "{:?}", g.warnings);
 }
 
 #[test]
 fn punctual_lights_follow_their_nodes() {
+    const H: f32 = std::f32::consts::FRAC_1_SQRT_2;
     let (mut doc, bin) = quad();
     doc["extensionsUsed"] = json!(["KHR_lights_punctual"]);
     doc["extensions"] = json!({"KHR_lights_punctual": {"lights": [
@@ -621,14 +805,19 @@ fn punctual_lights_follow_their_nodes() {
     doc["nodes"] = json!([
         {"mesh": 0},
         {"translation": [1, 2, 3], "extensions": {"KHR_lights_punctual": {"light": 0}}},
-        {"rotation": [-0.7071068, 0, 0, 0.7071068], "extensions": {"KHR_lights_punctual": {"light": 1}}},
-        {"translation": [0, 5, 0], "rotation": [-0.7071068, 0, 0, 0.7071068], "extensions": {"KHR_lights_punctual": {"light": 2}}}
+        {"rotation": [-H, 0, 0, H], "extensions": {"KHR_lights_punctual": {"light": 1}}},
+        {"translation": [0, 5, 0], "rotation": [-H, 0, 0, H], "extensions": {"KHR_lights_punctual": {"light": 2}}}
     ]);
     doc["scenes"] = json!([{"nodes": [0, 1, 2, 3]}]);
     let g = load_doc(doc, &bin).unwrap();
     let l = &g.scene.lights;
     assert_eq!(l.len(), 3);
-    assert_eq!(l[0].kind, LightKind::Point { position: Vec3::new(1.0, 2.0, 3.0) });
+    assert_eq!(
+        l[0].kind,
+        LightKind::Point {
+            position: Vec3::new(1.0, 2.0, 3.0)
+        }
+    );
     assert_eq!(l[0].color, Vec3::new(2.0, 1.0, 0.5));
     assert_eq!(l[0].attenuation, [0.0, 0.0, 1.0]);
     // −z rotated −90° about x points down.
@@ -638,14 +827,23 @@ fn punctual_lights_follow_their_nodes() {
     }
     assert_eq!(l[1].color, Vec3::splat(3.0));
     match l[2].kind {
-        LightKind::Spot { position, direction, cone_angle, falloff } => {
+        LightKind::Spot {
+            position,
+            direction,
+            cone_angle,
+            falloff,
+        } => {
             assert!((position - Vec3::new(0.0, 5.0, 0.0)).length() < 1e-5);
             assert!((direction + Vec3::Y).length() < 1e-5);
             assert_eq!((cone_angle, falloff), gltf::spot_cone(0.2, 0.6));
         }
         k => panic!("{k:?}"),
     }
-    assert!(g.warnings.iter().any(|w| w.contains("range")), "{:?}", g.warnings);
+    assert!(
+        g.warnings.iter().any(|w| w.contains("range")),
+        "{:?}",
+        g.warnings
+    );
 }
 
 #[test]
@@ -673,11 +871,22 @@ fn extensions_required_and_optional() {
     let e = load_doc(doc.clone(), &bin).unwrap_err();
     assert!(matches!(e, Error::Unsupported(_)), "{e:?}");
     let e = e.to_string();
-    assert!(e.contains("KHR_draco_mesh_compression") && e.contains("m.gltf"), "{e}");
+    assert!(
+        e.contains("KHR_draco_mesh_compression") && e.contains("m.gltf"),
+        "{e}"
+    );
     doc["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
     doc["extensionsUsed"] = json!(["KHR_mesh_quantization", "KHR_materials_unlit"]);
     let g = load_doc(doc, &bin).unwrap();
-    assert_eq!(g.warnings.iter().filter(|w| w.contains("KHR_materials_unlit")).count(), 1, "{:?}", g.warnings);
+    assert_eq!(
+        g.warnings
+            .iter()
+            .filter(|w| w.contains("KHR_materials_unlit"))
+            .count(),
+        1,
+        "{:?}",
+        g.warnings
+    );
 }
 
 #[test]
@@ -781,7 +990,11 @@ fn accessor_outside_its_buffer_is_an_error() {
     doc["meshes"][0]["primitives"][0]["indices"] = json!(99);
     let m = parse_message(&write(&dir, "g2.gltf", &embedded(doc, &bin)));
     assert!(m.contains("invalid glTF") && m.contains("indices"), "{m}");
-    let m = parse_message(&write(&dir, "h.gltf", b"{\"asset\": {\"version\": \"2.0\"}, "));
+    let m = parse_message(&write(
+        &dir,
+        "h.gltf",
+        b"{\"asset\": {\"version\": \"2.0\"}, ",
+    ));
     assert!(m.contains("JSON"), "{m}");
 }
 
@@ -793,7 +1006,10 @@ fn out_of_range_indices_are_an_error() {
     bin[at..at + 2].copy_from_slice(&7u16.to_le_bytes());
     let path = write(&temp_dir(), "i.glb", &glb(&doc, &bin));
     let m = parse_message(&path);
-    assert!(m.contains("index 7 out of range") && m.contains("4 vertices"), "{m}");
+    assert!(
+        m.contains("index 7 out of range") && m.contains("4 vertices"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -809,7 +1025,10 @@ fn uris_that_leave_the_folder_are_refused() {
         d["buffers"][0]["uri"] = json!(uri);
         let p = write(&inner, "m.gltf", &serde_json::to_vec(&d).unwrap());
         let m = parse_message(&p);
-        assert!(m.contains("leaves the model's folder") && m.contains(uri), "{m}");
+        assert!(
+            m.contains("leaves the model's folder") && m.contains(uri),
+            "{m}"
+        );
     }
     let abs = dir.join("secret.bin").display().to_string();
     let mut d = doc.clone();
@@ -833,7 +1052,13 @@ fn uris_that_leave_the_folder_are_refused() {
     d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
     let p = write(&inner, "t.gltf", &embedded(d, &bin));
     let g = gltf::load(&p).unwrap();
-    assert!(g.warnings.iter().any(|w| w.contains("leaves the model's folder")), "{:?}", g.warnings);
+    assert!(
+        g.warnings
+            .iter()
+            .any(|w| w.contains("leaves the model's folder")),
+        "{:?}",
+        g.warnings
+    );
     // A missing buffer file is an I/O error naming it.
     let mut d = doc.clone();
     d["buffers"][0]["uri"] = json!("absent.bin");
@@ -849,7 +1074,10 @@ fn node_cycles_and_bad_transforms_are_errors() {
     let (mut doc, bin) = quad();
     doc["nodes"] = json!([{"mesh": 0, "children": [1]}, {"children": [0]}]);
     let e = load_doc(doc, &bin).unwrap_err().to_string();
-    assert!(e.contains("node") && (e.contains("ancestor") || e.contains("invalid")), "{e}");
+    assert!(
+        e.contains("node") && (e.contains("ancestor") || e.contains("invalid")),
+        "{e}"
+    );
     let (mut doc, bin) = quad();
     doc["nodes"] = json!([{"mesh": 0}, {"children": [0]}, {"children": [0]}]);
     doc["scenes"] = json!([{"nodes": [1, 2]}]);

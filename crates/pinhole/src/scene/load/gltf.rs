@@ -206,6 +206,9 @@ fn percent_decode(s: &str) -> Vec<u8> {
     out
 }
 
+/// A mesh built once and its material slots, shared by the nodes using it.
+type SharedMesh = (Arc<Mesh>, Vec<Material>);
+
 /// Per-load state: the file, its folder, its buffers and the caches that
 /// make shared meshes, materials and images shared in the scene too.
 struct Loader {
@@ -216,7 +219,7 @@ struct Loader {
     textures: HashMap<(usize, bool), Option<Arc<Texture>>>,
     metal_rough: HashMap<usize, Option<(f32, f32)>>,
     materials: HashMap<Option<usize>, Material>,
-    meshes: HashMap<usize, Option<(Arc<Mesh>, Vec<Material>)>>,
+    meshes: HashMap<usize, Option<SharedMesh>>,
 }
 
 impl Loader {
@@ -418,7 +421,12 @@ impl Loader {
             )));
         }
         let count = acc.count();
-        let mut out = vec![0.0f32; count.checked_mul(width).ok_or_else(|| self.parse(format!("{what}: count {count} too large")))?];
+        let mut out = vec![
+            0.0f32;
+            count.checked_mul(width).ok_or_else(
+                || self.parse(format!("{what}: count {count} too large"))
+            )?
+        ];
         if let Some(view) = acc.view() {
             let elements = self.elements(acc, &view, count)?;
             let size = acc.data_type().size();
@@ -440,8 +448,7 @@ impl Loader {
             let elem = size * dims;
             let need = values
                 .offset()
-                .checked_add(indices.len().checked_mul(elem).unwrap_or(usize::MAX))
-                .unwrap_or(usize::MAX);
+                .saturating_add(indices.len().saturating_mul(elem));
             if need > bytes.len() {
                 return Err(self.parse(format!(
                     "{what}: sparse values need {need} bytes, buffer view {} has {}",
@@ -467,7 +474,10 @@ impl Loader {
     fn read_indices(&self, acc: &gltf::Accessor) -> Result<Vec<u32>> {
         let what = format!("accessor {}", acc.index());
         if acc.dimensions() != Dimensions::Scalar
-            || !matches!(acc.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+            || !matches!(
+                acc.data_type(),
+                DataType::U8 | DataType::U16 | DataType::U32
+            )
         {
             return Err(self.parse(format!(
                 "{what}: indices must be unsigned scalars, not {:?} {:?}",
@@ -517,7 +527,7 @@ impl Loader {
             || idx
                 .offset()
                 .checked_add(n.saturating_mul(size))
-                .is_none_or(|end| end > bytes.len())
+                .map_or(true, |end| end > bytes.len())
         {
             return Err(self.parse(format!(
                 "{what}: {n} sparse indices do not fit their buffer view or exceed the count {count}"
@@ -560,7 +570,7 @@ impl Loader {
                 .checked_mul(stride as u64)
                 .and_then(|x| x.checked_add(size as u64))
                 .and_then(|x| x.checked_add(acc.offset() as u64));
-            if end.is_none_or(|e| e > bytes.len() as u64) {
+            if end.map_or(true, |e| e > bytes.len() as u64) {
                 return Err(self.parse(format!(
                     "accessor {}: {count} elements of {size} bytes (stride {stride}) from byte {} overrun buffer view {} of {} bytes",
                     acc.index(),
@@ -625,7 +635,9 @@ impl Loader {
                 }
             }
             if node.skin().is_some() {
-                self.warn("skins are not supported: skinned meshes are drawn in their bind pose".into());
+                self.warn(
+                    "skins are not supported: skinned meshes are drawn in their bind pose".into(),
+                );
             }
             let world = scene.world_from_node(id);
             if let Some(cam) = node.camera() {
@@ -695,7 +707,7 @@ impl Loader {
 
     /// The pinhole mesh of a glTF mesh (all its triangle primitives, one
     /// material slot each), built once and shared by every node using it.
-    fn mesh(&mut self, mesh: &gltf::Mesh) -> Result<Option<(Arc<Mesh>, Vec<Material>)>> {
+    fn mesh(&mut self, mesh: &gltf::Mesh) -> Result<Option<SharedMesh>> {
         if let Some(m) = self.meshes.get(&mesh.index()) {
             return Ok(m.clone());
         }
@@ -803,8 +815,7 @@ impl Loader {
                         out.uvs.push(uv(i).unwrap_or(Vec2::ZERO));
                     }
                     let b = base as u32;
-                    out.triangles
-                        .extend(tris.iter().map(|t| t.map(|i| i + b)));
+                    out.triangles.extend(tris.iter().map(|t| t.map(|i| i + b)));
                 }
                 None => {
                     // The spec asks for flat normals: three vertices per
@@ -823,7 +834,7 @@ impl Loader {
                 }
             }
             out.material_ids
-                .extend(std::iter::repeat_n(slot, tris.len()));
+                .extend(std::iter::repeat(slot).take(tris.len()));
             if prim.get(&gltf::Semantic::Tangents).is_some() {
                 // Read to check it, then dropped: pinhole's Mesh has no
                 // tangents and no normal mapping uses them.
@@ -1048,7 +1059,9 @@ impl Loader {
         }) {
             Ok(t) => Some(Arc::new(t)),
             Err(e) => {
-                self.warn(format!("texture '{name}' not loaded ({e}); its material keeps its factors"));
+                self.warn(format!(
+                    "texture '{name}' not loaded ({e}); its material keeps its factors"
+                ));
                 None
             }
         };
@@ -1100,9 +1113,17 @@ impl Loader {
         let direction = world
             .transform_vector3(-Vec3::Z)
             .try_normalize()
-            .ok_or_else(|| self.parse(format!("light {}: its node's transform is singular", light.index())))?;
+            .ok_or_else(|| {
+                self.parse(format!(
+                    "light {}: its node's transform is singular",
+                    light.index()
+                ))
+            })?;
         if light.range().is_some() {
-            self.warn("light range is ignored: lights fall off with the inverse square to infinity".into());
+            self.warn(
+                "light range is ignored: lights fall off with the inverse square to infinity"
+                    .into(),
+            );
         }
         let inverse_square = [0.0, 0.0, 1.0];
         Ok(match light.kind() {
@@ -1132,8 +1153,8 @@ impl Loader {
         let eye = world.transform_point3(Vec3::ZERO);
         let look = world.transform_vector3(-Vec3::Z);
         let up = world.transform_vector3(Vec3::Y);
-        let view = View::look_along(eye, look, up)
-            .map_err(|e| self.parse(format!("{what}: {e}")))?;
+        let view =
+            View::look_along(eye, look, up).map_err(|e| self.parse(format!("{what}: {e}")))?;
         let projection = match cam.projection() {
             gltf::camera::Projection::Perspective(p) => {
                 let far = match p.zfar() {
@@ -1337,7 +1358,10 @@ mod tests {
             triangulate(Mode::TriangleFan, &[0, 1, 2, 3]),
             vec![[1, 2, 0], [2, 3, 0]]
         );
-        assert_eq!(triangulate(Mode::Triangles, &[0, 1, 2, 3, 4]), vec![[0, 1, 2]]);
+        assert_eq!(
+            triangulate(Mode::Triangles, &[0, 1, 2, 3, 4]),
+            vec![[0, 1, 2]]
+        );
         // A strip restart by a repeated index leaves no degenerate triangle.
         assert_eq!(
             triangulate(Mode::TriangleStrip, &[0, 1, 2, 2, 3, 4]).len(),
@@ -1405,7 +1429,10 @@ mod tests {
             let got = t.transform_point2(ours);
             assert!((got - Vec2::new(want.x, 1.0 - want.y)).length() < 1e-5);
         }
-        assert_eq!(texture_transform([0.0, 0.0], 0.0, [1.0, 1.0]), Affine2::IDENTITY);
+        assert_eq!(
+            texture_transform([0.0, 0.0], 0.0, [1.0, 1.0]),
+            Affine2::IDENTITY
+        );
     }
 
     #[test]
@@ -1418,7 +1445,15 @@ mod tests {
     #[test]
     fn uris_may_not_leave_the_folder() {
         let l = Loader::new(Path::new("/tmp/models/a.gltf")).unwrap();
-        for bad in ["../x.bin", "/etc/passwd", "sub/../../x.bin", "http://e.com/x.bin", "C:/x.bin", "..%2Fx.bin", "a\\..\\b"] {
+        for bad in [
+            "../x.bin",
+            "/etc/passwd",
+            "sub/../../x.bin",
+            "http://e.com/x.bin",
+            "C:/x.bin",
+            "..%2Fx.bin",
+            "a\\..\\b",
+        ] {
             let e = l.resolve("buffer 0", bad).unwrap_err().to_string();
             assert!(e.contains("leaves the model's folder"), "{bad}: {e}");
             assert!(e.contains("a.gltf"), "{e}");

@@ -111,7 +111,12 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene> {
     let mut scene = crate::scene::Scene::default();
     let name = path.display().to_string();
     let node = scene.add_node(crate::scene::Scene::ROOT, &name, glam::Mat4::IDENTITY);
-    scene.add_instance(node, &name, std::sync::Arc::new(model.mesh), model.materials);
+    scene.add_instance(
+        node,
+        &name,
+        std::sync::Arc::new(model.mesh),
+        model.materials,
+    );
     Ok(LoadedScene {
         scene,
         cameras: Vec::new(),
