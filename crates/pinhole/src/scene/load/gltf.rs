@@ -1054,9 +1054,10 @@ impl Loader {
                 _ => None,
             })
             .unwrap_or_else(|| format!("image {}", image.index()));
-        let texture = match self.decode(image).and_then(|img| {
-            Texture::from_rgba8(&name, img.width(), img.height(), img.as_raw(), srgb)
-        }) {
+        let texture = match self
+            .decode(image)
+            .and_then(|img| texture_from_rgba8(&name, &img, srgb))
+        {
             Ok(t) => Some(Arc::new(t)),
             Err(e) => {
                 self.warn(format!(
@@ -1183,6 +1184,35 @@ impl Loader {
         .map_err(|e| self.parse(format!("{what}: {e}")))?;
         Camera::new(view, projection).map_err(|e| self.parse(format!("{what}: {e}")))
     }
+}
+
+/// A linear texture from 8-bit RGBA, the colour channels decoded from sRGB
+/// through a 256-entry table (the same curve as `Texture::from_rgba8`,
+/// evaluated 256 times instead of three times a texel).
+fn texture_from_rgba8(name: &str, img: &image::RgbaImage, srgb: bool) -> Result<Texture> {
+    let table: Vec<f32> = (0..=255u8)
+        .map(|c| {
+            let v = c as f32 / 255.0;
+            if srgb {
+                crate::color::srgb_to_linear(v)
+            } else {
+                v
+            }
+        })
+        .collect();
+    let texels = img
+        .pixels()
+        .map(|p| {
+            let [r, g, b, a] = p.0;
+            glam::Vec4::new(
+                table[r as usize],
+                table[g as usize],
+                table[b as usize],
+                a as f32 / 255.0,
+            )
+        })
+        .collect();
+    Texture::from_linear(name, img.width(), img.height(), texels)
 }
 
 /// Where an accessor's elements are: bytes of its view, the first
@@ -1462,6 +1492,19 @@ mod tests {
             l.resolve("buffer 0", "sub/my%20file.bin").unwrap(),
             Path::new("/tmp/models/sub/my file.bin")
         );
+    }
+
+    #[test]
+    fn table_decoding_matches_the_texture_constructor() {
+        let rgba: Vec<u8> = (0..=255u8).flat_map(|c| [c, 255 - c, c / 2, c]).collect();
+        let img = image::RgbaImage::from_raw(256, 1, rgba.clone()).unwrap();
+        for srgb in [false, true] {
+            let ours = texture_from_rgba8("t", &img, srgb).unwrap();
+            let theirs = Texture::from_rgba8("t", 256, 1, &rgba, srgb).unwrap();
+            for x in 0..256 {
+                assert_eq!(ours.texel(x, 0), theirs.texel(x, 0));
+            }
+        }
     }
 
     #[test]
