@@ -5,6 +5,7 @@ mod bench;
 mod bench_trace;
 mod render;
 mod scanout;
+mod texture;
 
 use std::process::ExitCode;
 
