@@ -52,9 +52,9 @@ fn golden_images() {
 
 /// glTF sample models from `../shared/assets/gltf` (each skipped, saying
 /// so, when its file is absent): the model's file under that folder, the
-/// flags. Textured and alpha-blended models wait for texture sampling and
-/// blending in the renderers (see docs/ARCHITECTURE.md, "glTF 2.0").
-const GLTF_CASES: [(&str, &str, &[&str]); 3] = [
+/// flags. Alpha-blended models wait for blending in the renderers (see
+/// docs/ARCHITECTURE.md, "glTF 2.0").
+const GLTF_CASES: [(&str, &str, &[&str]); 5] = [
     // Arrows rotated by quaternions and matrices point at their targets.
     (
         "gltf.orientation",
@@ -71,6 +71,27 @@ const GLTF_CASES: [(&str, &str, &[&str]); 3] = [
         "gltf.cameras.1",
         "Cameras/glTF/Cameras.gltf",
         &["--size", "160x120", "--camera-index", "1"],
+    ),
+    // Each labelled quad shows its corner of the texture, text upright.
+    (
+        "gltf.texcoord",
+        "TextureCoordinateTest/glTF-Binary/TextureCoordinateTest.glb",
+        &["--size", "200x200", "--eye", "0,0,5", "--target", "0,0,0"],
+    ),
+    // Base colour and emissive maps, the metallic-roughness mapping.
+    (
+        "gltf.damaged-helmet",
+        "DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+        &[
+            "--size",
+            "200x200",
+            "--eye",
+            "2.6,0.9,4.6",
+            "--target",
+            "0,0,0",
+            "--fov",
+            "35",
+        ],
     ),
 ];
 
