@@ -99,9 +99,8 @@ fn golden_images() {
 
 /// glTF sample models from `../shared/assets/gltf` (each skipped, saying
 /// so, when its file is absent): the model's file under that folder, the
-/// flags. Alpha-blended models wait for blending in the renderers (see
-/// docs/ARCHITECTURE.md, "glTF 2.0").
-const GLTF_CASES: [(&str, &str, &[&str]); 5] = [
+/// flags.
+const GLTF_CASES: [(&str, &str, &[&str]); 6] = [
     // Arrows rotated by quaternions and matrices point at their targets.
     (
         "gltf.orientation",
@@ -124,6 +123,15 @@ const GLTF_CASES: [(&str, &str, &[&str]); 5] = [
         "gltf.texcoord",
         "TextureCoordinateTest/glTF-Binary/TextureCoordinateTest.glb",
         &["--size", "200x200", "--eye", "0,0,5", "--target", "0,0,0"],
+    ),
+    // OPAQUE ignores alpha, BLEND composites, MASK cuts at 0.25, the
+    // default 0.5 and 0.75, texel by texel.
+    (
+        "gltf.alpha-modes",
+        "AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb",
+        &[
+            "--size", "240x135", "--eye", "0,1.2,7", "--target", "0,1.2,0",
+        ],
     ),
     // Base colour and emissive maps, the metallic-roughness mapping.
     (
