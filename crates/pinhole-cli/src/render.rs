@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, TriangleAlgorithm,
+    Rasterizer, ShadowFilter, ShadowSettings, TriangleAlgorithm,
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -95,6 +95,38 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// Shadows, both renderers: shadow maps in the rasterizer, shadow rays
+    /// in the ray tracer.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    pub shadows: OnOff,
+    /// Rasterizer: shadow map filter, none or pcf (3×3 percentage-closer).
+    #[arg(long, default_value = "pcf")]
+    pub shadow_filter: ShadowFilter,
+    /// Rasterizer: shadow map size, texels per side (each cube face too).
+    #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE)]
+    pub shadow_map_size: u32,
+    /// The built-in scene when no model is given: default, or lights (one
+    /// light of each kind, for shadows).
+    #[arg(long, value_enum, default_value_t = BuiltinScene::Default)]
+    pub scene: BuiltinScene,
+}
+
+/// A switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
+}
+
+/// The built-in scenes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BuiltinScene {
+    /// Shapes, a mirror and a glass ball under three lights.
+    Default,
+    /// Shapes under a directional, a spot and a point light.
+    Lights,
 }
 
 /// The two renderers.
@@ -183,7 +215,10 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 /// Loads the model (or builds the built-in scene) with lights.
 fn build_scene(args: &RenderArgs) -> Result<Scene> {
     let Some(path) = &args.model else {
-        return Ok(pinhole::scene::default::scene());
+        return Ok(match args.scene {
+            BuiltinScene::Default => pinhole::scene::default::scene(),
+            BuiltinScene::Lights => pinhole::scene::light_kinds::scene(),
+        });
     };
     let model = pinhole::scene::load::load(path)?;
     for w in &model.warnings {
@@ -301,6 +336,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         }
     }
     check_output(&args.output)?;
+    let shadows = ShadowSettings {
+        enabled: args.shadows == OnOff::On,
+        map_size: args.shadow_map_size,
+        filter: args.shadow_filter,
+    };
+    shadows.validate()?;
     if let Some(depth) = &args.depth_out {
         if !depth
             .extension()
@@ -350,7 +391,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     let drawn = match args.renderer {
         Renderer::Raster => {
-            let stats = Rasterizer::new().render(
+            let mut rasterizer = Rasterizer::new();
+            rasterizer.set_shadows(shadows)?;
+            let stats = rasterizer.render(
                 &draw,
                 &RasterView::from_camera(&camera),
                 &settings,
@@ -366,6 +409,21 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
                     stats.raster.fragments, stats.raster.depth_passed, stats.shaded
                 );
+                let sh = stats.shadow;
+                if sh.passes > 0 {
+                    eprintln!(
+                        "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB), built in {:.1} ms",
+                        sh.lights,
+                        sh.passes,
+                        sh.map_size,
+                        sh.map_size,
+                        sh.texels as f64 / 1e6,
+                        (sh.texels * 4) as f64 / (1 << 20) as f64,
+                        sh.time.as_secs_f64() * 1e3
+                    );
+                } else {
+                    eprintln!("shadows: none");
+                }
             }
             format!("{} drawn", stats.setup.binned)
         }
@@ -377,7 +435,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 aperture: args.aperture,
                 focus_distance: args.focus_distance,
                 accel: args.accel,
-                shadows: true,
+                shadows: shadows.enabled,
             };
             ts.validate()?;
             let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;

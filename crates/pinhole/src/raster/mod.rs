@@ -8,6 +8,7 @@ pub mod line_clip;
 pub mod pipeline;
 pub mod rasterize;
 pub mod setup;
+pub mod shadow;
 pub mod triangle;
 pub mod wireframe;
 
@@ -15,6 +16,7 @@ pub use framebuffer::FrameBuffer;
 pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 
 use std::fmt;

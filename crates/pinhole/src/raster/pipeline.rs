@@ -15,13 +15,14 @@ use rayon::prelude::*;
 use super::framebuffer::MAX_DIMENSION;
 use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
+use super::shadow::{DepthScratch, ShadowMaps, ShadowSettings, ShadowStats};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
 use crate::scene::DrawList;
-use crate::shade::lanes::{illuminate8, Materials8, V3x8};
+use crate::shade::lanes::{illuminate8_shadowed, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// What the pipeline needs to know of the camera.
@@ -85,6 +86,8 @@ pub struct RenderStats {
     pub raster: RasterStats,
     /// Pixels shaded (visible pixels).
     pub shaded: u64,
+    /// Shadow-map passes of the frame (zero with shadows off).
+    pub shadow: ShadowStats,
 }
 
 /// A rasterizer that keeps its buffers between frames.
@@ -94,12 +97,27 @@ pub struct Rasterizer {
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
+    shadow: ShadowSettings,
+    shadow_maps: ShadowMaps,
 }
 
 impl Rasterizer {
     /// A rasterizer with empty buffers.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Sets the shadow settings of the frames to come (off until set).
+    /// Errors for a map size out of range.
+    pub fn set_shadows(&mut self, shadows: ShadowSettings) -> Result<()> {
+        shadows.validate()?;
+        self.shadow = shadows;
+        Ok(())
+    }
+
+    /// The shadow settings.
+    pub fn shadows(&self) -> ShadowSettings {
+        self.shadow
     }
 
     /// Renders `draw` as seen by `view` into `fb` (every pixel is written;
@@ -142,6 +160,23 @@ impl Rasterizer {
             },
             tiles,
         };
+        // The first pass of the notes' 2-pass z-buffer shadow: a depth map
+        // per light, for the modes that evaluate the equation per pixel.
+        let shadowed = self.shadow.enabled
+            && !settings.wireframe
+            && matches!(settings.shading, ShadingMode::Phong | ShadingMode::Flat);
+        let shadow_stats = if shadowed {
+            self.shadow_maps.build(
+                draw,
+                &self.shadow,
+                DepthScratch {
+                    clip: &mut self.clip,
+                    chunks: &mut self.chunks,
+                },
+            )?
+        } else {
+            ShadowStats::default()
+        };
         transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
         if settings.wireframe {
             return Ok(super::wireframe::draw(
@@ -165,6 +200,7 @@ impl Rasterizer {
             chunks: &self.chunks,
             vertex_color: &self.vertex_color,
             vertex_color_back: &self.vertex_color_back,
+            shadows: shadowed.then_some(&self.shadow_maps),
         };
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
@@ -202,6 +238,7 @@ impl Rasterizer {
             setup: setup_stats,
             raster,
             shaded,
+            shadow: shadow_stats,
         })
     }
 
@@ -279,6 +316,8 @@ struct Shader<'a> {
     chunks: &'a [Chunk],
     vertex_color: &'a [Vec3],
     vertex_color_back: &'a [Vec3],
+    /// The shadow maps, when shadows are on.
+    shadows: Option<&'a ShadowMaps>,
 }
 
 impl Shader<'_> {
@@ -395,7 +434,25 @@ impl Shader<'_> {
         } else {
             Materials8::gather(batch.material.map(|k| &draw.materials[k as usize]))
         };
-        let c = illuminate8(&m, draw.ambient, &draw.lights, p, nrm, v);
+        let c = match self.shadows {
+            None => illuminate8_shadowed(&m, draw.ambient, &draw.lights, p, nrm, v, |_, _, _| {
+                wide::f32x8::ONE
+            }),
+            Some(maps) => {
+                // S_i per lit lane, from the maps (a gather: lane by lane).
+                let shadow = |i: usize, lit: wide::f32x8, l: V3x8| {
+                    let lit = lit.to_bitmask();
+                    wide::f32x8::new(std::array::from_fn(|k| {
+                        if k < n && lit & (1 << k) != 0 {
+                            maps.visibility(i, p.lane(k), nrm.lane(k), l.lane(k))
+                        } else {
+                            1.0
+                        }
+                    }))
+                };
+                illuminate8_shadowed(&m, draw.ambient, &draw.lights, p, nrm, v, shadow)
+            }
+        };
         let d = depth.to_array();
         for i in 0..n {
             colors[batch.x[i]] = c.lane(i);
@@ -464,7 +521,8 @@ impl Shader<'_> {
                     normal: normal(),
                     to_eye: to_eye(self.view, p),
                 };
-                illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+                let shadow = |i, l, _| self.shadows.map_or(1.0, |m| m.visibility(i, p, s.normal, l));
+                illuminate(material, draw.ambient, &draw.lights, &s, shadow)
             }
             ShadingMode::Gouraud => {
                 let colors = if it.back_facing && !self.vertex_color_back.is_empty() {
@@ -475,19 +533,18 @@ impl Shader<'_> {
                 let c = it.tri.map(|v| colors[v as usize]);
                 c[0] * b.x + c[1] * b.y + c[2] * b.z
             }
+            // With shadows, flat shading keeps the triangle's one normal and
+            // centroid for the equation but looks S_i up at the pixel.
+            ShadingMode::Flat if self.shadows.is_some() => {
+                let (s, n) = flat_point(self.view, it);
+                let maps = self.shadows.expect("checked by the guard");
+                illuminate(material, draw.ambient, &draw.lights, &s, |i, l, _| {
+                    maps.visibility(i, p, n, l)
+                })
+            }
             ShadingMode::Flat => *it.flat.get_or_init(|| {
                 // Once per triangle: at the centroid, with the face normal.
-                let ps = it.p;
-                let centroid = (ps[0] + ps[1] + ps[2]) / 3.0;
-                let mut n = (ps[1] - ps[0]).cross(ps[2] - ps[0]).normalize_or(Vec3::Z);
-                if it.back_facing {
-                    n = -n;
-                }
-                let s = SurfacePoint {
-                    position: centroid,
-                    normal: n,
-                    to_eye: to_eye(self.view, centroid),
-                };
+                let (s, _) = flat_point(self.view, it);
                 illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
             }),
             ShadingMode::Unlit => material.diffuse,
@@ -499,6 +556,23 @@ impl Shader<'_> {
             ShadingMode::Depth => Vec3::ZERO,
         }
     }
+}
+
+/// Flat shading's surface point: the triangle's centroid with its face
+/// normal (turned to the viewer for a back face); the normal again.
+fn flat_point(view: &RasterView, it: &Interpolant) -> (SurfacePoint, Vec3) {
+    let ps = it.p;
+    let centroid = (ps[0] + ps[1] + ps[2]) / 3.0;
+    let mut n = (ps[1] - ps[0]).cross(ps[2] - ps[0]).normalize_or(Vec3::Z);
+    if it.back_facing {
+        n = -n;
+    }
+    let s = SurfacePoint {
+        position: centroid,
+        normal: n,
+        to_eye: to_eye(view, centroid),
+    };
+    (s, n)
 }
 
 /// Up to eight visible pixels of a row waiting for Phong shading: their

@@ -17,6 +17,7 @@
 pub mod default;
 pub mod draw;
 pub mod light;
+pub mod light_kinds;
 pub mod load;
 pub mod material;
 pub mod texture;

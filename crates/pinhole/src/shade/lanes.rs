@@ -186,9 +186,26 @@ pub fn illuminate8(
     n: V3x8,
     v: V3x8,
 ) -> V3x8 {
+    illuminate8_shadowed(m, ambient, lights, p, n, v, |_, _, _| f32x8::ONE)
+}
+
+/// [`illuminate8`] with the shadow term: `shadow(i, lit, l)` gives `S_i`
+/// per lane for light `i`, where `lit` masks the lanes the light reaches
+/// (only those need an answer) and `l` holds the unit directions to it.
+/// It is not called for a light that reaches no lane.
+#[inline]
+pub fn illuminate8_shadowed(
+    m: &Materials8,
+    ambient: Vec3,
+    lights: &[Light],
+    p: V3x8,
+    n: V3x8,
+    v: V3x8,
+    mut shadow: impl FnMut(usize, f32x8, V3x8) -> f32x8,
+) -> V3x8 {
     let zero = f32x8::ZERO;
     let mut c = V3x8::splat(ambient).mul(m.ambient).add(m.emissive);
-    for light in lights {
+    for (li, light) in lights.iter().enumerate() {
         // Direction to the light, distance, spot factor.
         let (l, dist, spot) = match light.kind {
             LightKind::Directional { direction } => (
@@ -232,7 +249,7 @@ pub fn illuminate8(
         let denom = a1 + a2 * dist + a3 * dist * dist;
         let finite = dist.simd_le(f32x8::splat(f32::MAX));
         let att = (finite & denom.simd_gt(f32x8::ONE)).select(f32x8::ONE / denom, f32x8::ONE);
-        let f = att * spot;
+        let f = att * spot * shadow(li, lit, l);
         let term = diffuse.add(specular).mul(V3x8::splat(light.color)).scale(f);
         c = c.add(V3x8::select(lit, term, V3x8::splat(Vec3::ZERO)));
     }

@@ -1,0 +1,726 @@
+//! Shadow maps (notes: "Shadows", "2-Pass Z-buffer Shadow"): the scene's
+//! depth seen from each light, and the shadow term `S_i` looked up in it.
+//!
+//! Produced by [`ShadowMaps::build`] from the draw list, with the
+//! rasterizer's own front end (`setup::setup`) and back end
+//! (`rasterize::rasterize_tile`) run as a depth-only pass per map, in
+//! parallel over tiles; consumed by the shading pass (`pipeline`), which
+//! calls [`ShadowMaps::visibility`] for each lit pixel and light.
+//!
+//! - Directional lights: one orthographic map along the light, fitted to
+//!   the scene's bounds.
+//! - Spot lights: one perspective map along the cone's axis with the cone's
+//!   angle (plus a margin); a cone wider than [`SPOT_CUBE_ANGLE`] gets a
+//!   cube map instead, as a point light.
+//! - Point lights: a cube map, six 90° perspective faces (a little wider,
+//!   so filter taps at a face's border stay on the face); faces whose
+//!   frustum misses the scene's bounds are not rendered.
+//!
+//! The maps store linear depth along the light's view axis, so the depth
+//! bias is in scene units: a normal offset of the lookup point and a
+//! constant plus slope-scaled bias, each in units of the texel's size at
+//! the point (see [`ShadowMaps::visibility`]).
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+use glam::{Mat4, Vec3, Vec4};
+use rayon::prelude::*;
+
+use super::rasterize::{rasterize_tile, TileBuffer};
+use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
+use super::triangle::{PixelRect, TriangleAlgorithm};
+use super::CullMode;
+use crate::error::{Error, Result};
+use crate::geometry::Aabb;
+use crate::scene::{DrawList, LightKind};
+
+/// The default shadow map size, texels per side (each cube face too).
+pub const DEFAULT_MAP_SIZE: u32 = 2048;
+/// The smallest accepted map size.
+pub const MIN_MAP_SIZE: u32 = 16;
+/// The largest accepted map size: a cube map of 4096² faces holds
+/// 6 × 64 MiB of f32 depth, which is as much as is sensible to allocate
+/// per light.
+pub const MAX_MAP_SIZE: u32 = 4096;
+/// Spot lights whose cone half-angle exceeds this (60°) get a cube map: a
+/// single perspective map of a wider cone wastes most texels at its rim.
+pub const SPOT_CUBE_ANGLE: f32 = std::f32::consts::FRAC_PI_3;
+
+/// Normal offset of the lookup point, in texels at the point.
+const NORMAL_OFFSET: f32 = 1.0;
+/// Constant depth bias, in texels at the point.
+const CONSTANT_BIAS: f32 = 1.0;
+/// Slope-scaled depth bias: texels per unit of `tan θ` (θ between the
+/// normal and the light), `tan θ` clamped to [`MAX_SLOPE`].
+const SLOPE_BIAS: f32 = 1.0;
+/// The largest `tan θ` the slope bias follows (θ ≈ 76°).
+const MAX_SLOPE: f32 = 4.0;
+
+/// How the shadow map is sampled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ShadowFilter {
+    /// One depth comparison at the nearest texel: `S_i` is 0 or 1, as the
+    /// notes' bitmap.
+    None,
+    /// Percentage-closer filtering: a 3×3 grid of comparisons one texel
+    /// apart, each bilinearly weighted (a tent over 4×4 texels), so
+    /// `S_i` goes smoothly from 0 to 1 across an edge. Deterministic.
+    #[default]
+    Pcf,
+}
+
+impl fmt::Display for ShadowFilter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ShadowFilter::None => "none",
+            ShadowFilter::Pcf => "pcf",
+        })
+    }
+}
+
+impl FromStr for ShadowFilter {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "none" => Ok(ShadowFilter::None),
+            "pcf" => Ok(ShadowFilter::Pcf),
+            _ => Err(format!(
+                "unknown shadow filter '{s}' (expected none or pcf)"
+            )),
+        }
+    }
+}
+
+/// Shadow settings of the rasterizer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShadowSettings {
+    /// Render shadow maps and apply `S_i`. Off by default in the library
+    /// (a `Rasterizer` draws without shadows unless asked); the CLI turns
+    /// it on by default for both renderers.
+    pub enabled: bool,
+    /// Texels per side of each map (each cube face too).
+    pub map_size: u32,
+    /// How the maps are sampled.
+    pub filter: ShadowFilter,
+}
+
+impl Default for ShadowSettings {
+    fn default() -> Self {
+        ShadowSettings {
+            enabled: false,
+            map_size: DEFAULT_MAP_SIZE,
+            filter: ShadowFilter::Pcf,
+        }
+    }
+}
+
+impl ShadowSettings {
+    /// Shadows on, with the default size and filter.
+    pub fn on() -> Self {
+        ShadowSettings {
+            enabled: true,
+            ..ShadowSettings::default()
+        }
+    }
+
+    /// Rejects a map size outside [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`].
+    pub fn validate(&self) -> Result<()> {
+        if self.map_size < MIN_MAP_SIZE {
+            return Err(Error::invalid(format!(
+                "shadow map size {} is too small: at least {MIN_MAP_SIZE}",
+                self.map_size
+            )));
+        }
+        if self.map_size > MAX_MAP_SIZE {
+            return Err(Error::Limits(format!(
+                "shadow map size {} is too large: at most {MAX_MAP_SIZE}",
+                self.map_size
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// What building the shadow maps of one frame cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowStats {
+    /// Depth-only passes rendered (one per map or cube face).
+    pub passes: u32,
+    /// Texels per side of each map.
+    pub map_size: u32,
+    /// Texels in all maps together.
+    pub texels: u64,
+    /// Lights with a map (directional, spot) or cube map (point).
+    pub lights: u32,
+    /// Wall-clock time of building the maps.
+    pub time: Duration,
+}
+
+/// One depth map: a light's view and projection and the linear depth of
+/// the nearest surface at each texel.
+#[derive(Clone, Debug)]
+struct DepthMap {
+    view_from_world: Mat4,
+    clip_from_world: Mat4,
+    perspective: bool,
+    size: u32,
+    /// World size of one texel: at view depth 1 for a perspective map, and
+    /// everywhere for an orthographic one.
+    texel: f32,
+    /// Linear depth along the view axis, row 0 at the top; +inf where no
+    /// surface is seen.
+    depth: Vec<f32>,
+}
+
+impl DepthMap {
+    /// The world size of a texel at view depth `d`.
+    #[inline]
+    fn texel_at(&self, d: f32) -> f32 {
+        if self.perspective {
+            self.texel * d
+        } else {
+            self.texel
+        }
+    }
+
+    /// The fraction of light reaching `p` (after any offset), comparing its
+    /// view depth minus `bias` with the map. Points outside the map's
+    /// frustum are lit: no surface the map saw can shadow them.
+    #[inline]
+    fn lookup(&self, p: Vec3, bias: f32, filter: ShadowFilter) -> f32 {
+        let c = self.clip_from_world * p.extend(1.0);
+        if c.w <= 0.0 {
+            return 1.0;
+        }
+        let d = -(self.view_from_world.row(2).dot(p.extend(1.0))) - bias;
+        let inv_w = 1.0 / c.w;
+        let n = self.size as f32;
+        // Window coordinates as the depth pass's viewport map: y down.
+        let fx = (c.x * inv_w + 1.0) * 0.5 * n;
+        let fy = (1.0 - c.y * inv_w) * 0.5 * n;
+        if !(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n) {
+            return 1.0;
+        }
+        let size = self.size as i32;
+        let at = |x: i32, y: i32| -> f32 {
+            let (x, y) = (x.clamp(0, size - 1), y.clamp(0, size - 1));
+            // The notes' test: shadowed when the point is farther from the
+            // light than the surface the light sees there.
+            if self.depth[(y * size + x) as usize] < d {
+                0.0
+            } else {
+                1.0
+            }
+        };
+        match filter {
+            ShadowFilter::None => at(fx as i32, fy as i32),
+            ShadowFilter::Pcf => {
+                // Three taps per axis one texel apart, each bilinear: the
+                // texel weights along an axis are (1 − a, 1, 1, a) / 3.
+                let (ux, uy) = (fx - 0.5, fy - 0.5);
+                let (x0, y0) = (ux.floor(), uy.floor());
+                let (ax, ay) = (ux - x0, uy - y0);
+                let (x0, y0) = (x0 as i32 - 1, y0 as i32 - 1);
+                let wx = [1.0 - ax, 1.0, 1.0, ax];
+                let wy = [1.0 - ay, 1.0, 1.0, ay];
+                let mut s = 0.0;
+                for (j, wyj) in wy.iter().enumerate() {
+                    let mut row = 0.0;
+                    for (i, wxi) in wx.iter().enumerate() {
+                        row += wxi * at(x0 + i as i32, y0 + j as i32);
+                    }
+                    s += wyj * row;
+                }
+                s / 9.0
+            }
+        }
+    }
+}
+
+/// A light's maps.
+#[derive(Clone, Debug)]
+enum LightMap {
+    /// No map: the light casts no shadow (nothing in its view).
+    Unshadowed,
+    /// One map (directional or narrow spot).
+    Single(DepthMap),
+    /// Six faces +x, −x, +y, −y, +z, −z around `position`; `None` for a
+    /// face that sees no part of the scene.
+    Cube {
+        position: Vec3,
+        faces: Box<[Option<DepthMap>; 6]>,
+    },
+}
+
+/// The shadow maps of every light of a draw list, and how to sample them.
+#[derive(Clone, Debug, Default)]
+pub struct ShadowMaps {
+    lights: Vec<LightMap>,
+    filter: ShadowFilter,
+}
+
+/// One depth-only pass to be rendered.
+struct PassSpec {
+    view_from_world: Mat4,
+    clip_from_world: Mat4,
+    perspective: bool,
+    texel: f32,
+}
+
+/// A unit vector not parallel to `d`, for a look-to matrix's up.
+fn up_for(d: Vec3) -> Vec3 {
+    if d.y.abs() < 0.99 {
+        Vec3::Y
+    } else {
+        Vec3::Z
+    }
+}
+
+/// False when the box lies wholly outside one plane of `clip_from_world`'s
+/// view volume (conservative: true may still see nothing).
+fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
+    let c = bounds
+        .corners()
+        .map(|p| *clip_from_world * p.extend(1.0));
+    let out = |f: &dyn Fn(Vec4) -> bool| c.iter().all(|&v| f(v));
+    !(out(&|v| v.x < -v.w)
+        || out(&|v| v.x > v.w)
+        || out(&|v| v.y < -v.w)
+        || out(&|v| v.y > v.w)
+        || out(&|v| v.z < -v.w)
+        || out(&|v| v.z > v.w))
+}
+
+/// A perspective pass from `eye` along `dir` with half-angle `half`
+/// (tangent `tan_half`), near and far fitted to the bounds; `None` when the
+/// bounds lie behind the eye or outside the frustum.
+fn perspective_pass(eye: Vec3, dir: Vec3, tan_half: f32, size: u32, bounds: &Aabb) -> Option<PassSpec> {
+    let view = Mat4::look_to_rh(eye, dir, up_for(dir));
+    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+    for c in bounds.corners() {
+        let d = -view.transform_point3(c).z;
+        lo = lo.min(d);
+        hi = hi.max(d);
+    }
+    if !(hi > 0.0) {
+        return None;
+    }
+    let far = hi * 1.01 + 1e-6;
+    // Linear depth is recovered from window depth, so far/near bounds its
+    // precision: 10³ keeps it near 10⁻⁴ of far (well under a texel).
+    let near = (lo * 0.99).max(far * 1e-3);
+    let fovy = 2.0 * tan_half.atan();
+    let clip_from_world = Mat4::perspective_rh_gl(fovy, 1.0, near, far) * view;
+    if !sees(&clip_from_world, bounds) {
+        return None;
+    }
+    Some(PassSpec {
+        view_from_world: view,
+        clip_from_world,
+        perspective: true,
+        texel: 2.0 * tan_half / size as f32,
+    })
+}
+
+/// An orthographic pass along `dir`, its square window fitted around the
+/// bounds' projection and its depth range around the bounds.
+fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb) -> PassSpec {
+    let view = Mat4::look_to_rh(bounds.center(), dir, up_for(dir));
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for c in bounds.corners() {
+        let v = view.transform_point3(c);
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    let ext = hi - lo;
+    let side = ext.x.max(ext.y).max(1e-6) * 1.01;
+    let (mx, my) = ((lo.x + hi.x) * 0.5, (lo.y + hi.y) * 0.5);
+    let margin = 0.01 * ext.max_element().max(1e-6);
+    let clip_from_world = Mat4::orthographic_rh_gl(
+        mx - side * 0.5,
+        mx + side * 0.5,
+        my - side * 0.5,
+        my + side * 0.5,
+        -hi.z - margin,
+        -lo.z + margin,
+    ) * view;
+    PassSpec {
+        view_from_world: view,
+        clip_from_world,
+        perspective: false,
+        texel: side / size as f32,
+    }
+}
+
+/// The six cube faces' directions, in [`LightMap::Cube`] order.
+const CUBE_DIRECTIONS: [Vec3; 6] = [
+    Vec3::X,
+    Vec3::NEG_X,
+    Vec3::Y,
+    Vec3::NEG_Y,
+    Vec3::Z,
+    Vec3::NEG_Z,
+];
+
+/// The face of a cube map that `v` (from the light) points into.
+#[inline]
+fn cube_face(v: Vec3) -> usize {
+    let a = v.abs();
+    if a.x >= a.y && a.x >= a.z {
+        if v.x > 0.0 {
+            0
+        } else {
+            1
+        }
+    } else if a.y >= a.z {
+        if v.y > 0.0 {
+            2
+        } else {
+            3
+        }
+    } else if v.z > 0.0 {
+        4
+    } else {
+        5
+    }
+}
+
+/// Scratch buffers of a depth-only pass (the rasterizer lends its own).
+pub struct DepthScratch<'a> {
+    /// Clip-space positions.
+    pub clip: &'a mut Vec<Vec4>,
+    /// Setup chunks and bins.
+    pub chunks: &'a mut Vec<Chunk>,
+}
+
+/// A depth-only pass of `draw` through `clip_from_world` into a
+/// `width`×`height` buffer, with the pipeline's own front end and back end
+/// (no culling, half-space scan conversion, depth test "less"), in parallel
+/// over tiles. `out` receives `convert(window depth)` per pixel, row 0 at
+/// the top, and `convert(+inf)` where nothing is drawn.
+pub fn depth_pass(
+    draw: &DrawList,
+    clip_from_world: &Mat4,
+    width: u32,
+    height: u32,
+    scratch: DepthScratch<'_>,
+    out: &mut Vec<f32>,
+    convert: impl Fn(f32) -> f32 + Sync,
+) {
+    let (w, h) = (width as usize, height as usize);
+    let map = WindowMap {
+        x: 0.0,
+        y: 0.0,
+        width: width as f32,
+        height: height as f32,
+        clip: PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: width as i32,
+            y1: height as i32,
+        },
+        tiles: h.div_ceil(TILE_ROWS as usize),
+    };
+    transform_vertices(&draw.positions, clip_from_world, scratch.clip);
+    // No culling: a closed mesh's back faces are what the light sees of it
+    // from behind, and an open one (a floor) must shadow from both sides.
+    setup(
+        &draw.triangles,
+        scratch.clip,
+        &map,
+        CullMode::None,
+        scratch.chunks,
+    );
+    let chunks: &[Chunk] = scratch.chunks;
+    out.resize(w * h, 0.0);
+    out.par_chunks_mut(w * TILE_ROWS as usize)
+        .enumerate()
+        .for_each_init(TileBuffer::default, |buf, (tile, dst)| {
+            rasterize_tile(
+                chunks,
+                tile,
+                w,
+                map.clip,
+                TriangleAlgorithm::Halfspace,
+                buf,
+            );
+            for (o, &z) in dst.iter_mut().zip(&buf.depth) {
+                *o = convert(z);
+            }
+        });
+}
+
+/// The linear view depth of window depth `z` for a map with `near`, `far`.
+#[inline]
+fn linear_depth(z: f32, perspective: bool, near: f32, far: f32) -> f32 {
+    if !z.is_finite() {
+        return f32::INFINITY;
+    }
+    let ndc = 2.0 * z - 1.0;
+    if perspective {
+        2.0 * near * far / ((far + near) - ndc * (far - near))
+    } else {
+        ((far - near) * ndc + far + near) * 0.5
+    }
+}
+
+impl ShadowMaps {
+    /// No maps: every light unshadowed.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// True when no light has a map.
+    pub fn is_empty(&self) -> bool {
+        self.lights
+            .iter()
+            .all(|l| matches!(l, LightMap::Unshadowed))
+    }
+
+    /// Renders a depth map per light of `draw` (a cube map for point
+    /// lights), `settings.map_size` texels a side, with the rasterizer's
+    /// scratch buffers. Validates the settings.
+    pub fn build(
+        &mut self,
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        scratch: DepthScratch<'_>,
+    ) -> Result<ShadowStats> {
+        settings.validate()?;
+        let start = Instant::now();
+        let size = settings.map_size;
+        self.filter = settings.filter;
+        let bounds = draw
+            .positions
+            .par_iter()
+            .with_min_len(4096)
+            .fold(|| Aabb::EMPTY, |mut b, p| {
+                b.grow(*p);
+                b
+            })
+            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        // Reuse the previous frame's depth buffers.
+        let mut spare: Vec<Vec<f32>> = Vec::new();
+        for l in self.lights.drain(..) {
+            match l {
+                LightMap::Unshadowed => {}
+                LightMap::Single(m) => spare.push(m.depth),
+                LightMap::Cube { faces, .. } => {
+                    spare.extend(faces.into_iter().flatten().map(|m| m.depth))
+                }
+            }
+        }
+        let mut stats = ShadowStats {
+            map_size: size,
+            ..ShadowStats::default()
+        };
+        let DepthScratch { clip, chunks } = scratch;
+        let mut render = |spec: PassSpec| -> DepthMap {
+            let mut depth = spare.pop().unwrap_or_default();
+            let (near, far) = near_far(&spec.clip_from_world, &spec.view_from_world);
+            let persp = spec.perspective;
+            depth_pass(
+                draw,
+                &spec.clip_from_world,
+                size,
+                size,
+                DepthScratch {
+                    clip: &mut *clip,
+                    chunks: &mut *chunks,
+                },
+                &mut depth,
+                |z| linear_depth(z, persp, near, far),
+            );
+            DepthMap {
+                view_from_world: spec.view_from_world,
+                clip_from_world: spec.clip_from_world,
+                perspective: spec.perspective,
+                size,
+                texel: spec.texel,
+                depth,
+            }
+        };
+        let mut lights = Vec::with_capacity(draw.lights.len());
+        for light in &draw.lights {
+            if bounds.is_empty() {
+                lights.push(LightMap::Unshadowed);
+                continue;
+            }
+            let cube = |position: Vec3, render: &mut dyn FnMut(PassSpec) -> DepthMap| {
+                // A little over 90°: the major-axis face choice stays at
+                // least two texels inside the face, so filter taps do too.
+                let tan_half = 1.0 + 4.0 / size as f32;
+                let faces: [Option<DepthMap>; 6] = std::array::from_fn(|f| {
+                    perspective_pass(position, CUBE_DIRECTIONS[f], tan_half, size, &bounds)
+                        .map(&mut *render)
+                });
+                if faces.iter().all(Option::is_none) {
+                    LightMap::Unshadowed
+                } else {
+                    LightMap::Cube {
+                        position,
+                        faces: Box::new(faces),
+                    }
+                }
+            };
+            let map = match light.kind {
+                LightKind::Directional { direction } => {
+                    if direction == Vec3::ZERO {
+                        LightMap::Unshadowed
+                    } else {
+                        LightMap::Single(render(orthographic_pass(direction, size, &bounds)))
+                    }
+                }
+                LightKind::Point { position } => cube(position, &mut render),
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cone_angle,
+                    ..
+                } => {
+                    if direction == Vec3::ZERO || cone_angle <= 0.0 {
+                        LightMap::Unshadowed
+                    } else if cone_angle > SPOT_CUBE_ANGLE {
+                        cube(position, &mut render)
+                    } else {
+                        // A texel of margin around the cone's edge.
+                        let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
+                        match perspective_pass(position, direction, tan_half, size, &bounds) {
+                            Some(spec) => LightMap::Single(render(spec)),
+                            None => LightMap::Unshadowed,
+                        }
+                    }
+                }
+            };
+            lights.push(map);
+        }
+        self.lights = lights;
+        for l in &self.lights {
+            let passes = match l {
+                LightMap::Unshadowed => 0,
+                LightMap::Single(_) => 1,
+                LightMap::Cube { faces, .. } => faces.iter().flatten().count() as u32,
+            };
+            stats.lights += (passes > 0) as u32;
+            stats.passes += passes;
+        }
+        stats.texels = stats.passes as u64 * size as u64 * size as u64;
+        stats.time = start.elapsed();
+        Ok(stats)
+    }
+
+    /// The shadow term `S_i` in [0, 1] of light `light` at surface point
+    /// `p` with unit normal `n` (facing the light's side: `n·l > 0`) and
+    /// unit direction to the light `l`. 1 for a light without a map.
+    ///
+    /// Bias, in units of the map's texel size `t` at the point: the lookup
+    /// point is moved off the surface by `NORMAL_OFFSET·t` along `n` (so a
+    /// sloped surface does not fall behind its own texels), and the depth
+    /// compared is reduced by `t·(CONSTANT_BIAS + SLOPE_BIAS·tan θ)` (the
+    /// depth a texel spans on a surface at angle θ to the light). The
+    /// filter's footprint widens both with it (PCF reaches 2 texels out).
+    #[inline]
+    pub fn visibility(&self, light: usize, p: Vec3, n: Vec3, l: Vec3) -> f32 {
+        let map = match self.lights.get(light) {
+            None | Some(LightMap::Unshadowed) => return 1.0,
+            Some(LightMap::Single(m)) => m,
+            Some(LightMap::Cube { position, faces }) => {
+                match &faces[cube_face(p - *position)] {
+                    Some(m) => m,
+                    None => return 1.0,
+                }
+            }
+        };
+        let d = -(map.view_from_world.row(2).dot(p.extend(1.0)));
+        if !(d > 0.0) && map.perspective {
+            return 1.0;
+        }
+        let reach = match self.filter {
+            ShadowFilter::None => 1.0,
+            ShadowFilter::Pcf => 2.0,
+        };
+        let t = map.texel_at(d.abs()) * reach;
+        let cos = n.dot(l).clamp(1e-4, 1.0);
+        let tan = ((1.0 - cos * cos).max(0.0).sqrt() / cos).min(MAX_SLOPE);
+        let q = p + n * (NORMAL_OFFSET * t);
+        map.lookup(q, t * (CONSTANT_BIAS + SLOPE_BIAS * tan), self.filter)
+    }
+}
+
+/// Near and far of a GL projection matrix `clip_from_view`, recovered from
+/// `clip_from_world · world_from_view`.
+fn near_far(clip_from_world: &Mat4, view_from_world: &Mat4) -> (f32, f32) {
+    let m = *clip_from_world * view_from_world.inverse();
+    // Perspective: z_c = a·z + b, w_c = −z; ortho: z_c = a·z + b, w = 1.
+    let (a, b) = (m.z_axis.z, m.w_axis.z);
+    if m.z_axis.w != 0.0 {
+        // a = −(f+n)/(f−n), b = −2fn/(f−n): n = b/(a−1), f = b/(a+1).
+        (b / (a - 1.0), b / (a + 1.0))
+    } else {
+        // a = −2/(f−n), b = −(f+n)/(f−n): n = (b+1)/a, f = (b−1)/a.
+        ((b + 1.0) / a, (b - 1.0) / a)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn near_far_round_trip() {
+        let v = Mat4::look_to_rh(Vec3::new(1.0, 2.0, 3.0), Vec3::NEG_Y, Vec3::Z);
+        let (n, f) = near_far(&(Mat4::perspective_rh_gl(1.0, 1.0, 0.5, 40.0) * v), &v);
+        assert!((n - 0.5).abs() < 1e-4 && (f - 40.0).abs() < 1e-2, "{n} {f}");
+        let (n, f) = near_far(
+            &(Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -3.0, 7.0) * v),
+            &v,
+        );
+        assert!((n + 3.0).abs() < 1e-4 && (f - 7.0).abs() < 1e-4, "{n} {f}");
+    }
+
+    #[test]
+    fn linear_depth_inverts_the_projection() {
+        for persp in [true, false] {
+            let (n, f) = (0.5, 40.0);
+            let proj = if persp {
+                Mat4::perspective_rh_gl(1.0, 1.0, n, f)
+            } else {
+                Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, n, f)
+            };
+            for d in [0.5f32, 1.0, 3.0, 17.0, 39.0] {
+                let c = proj * Vec4::new(0.1, 0.1, -d, 1.0);
+                let z = (c.z / c.w + 1.0) * 0.5;
+                let got = linear_depth(z, persp, n, f);
+                assert!((got - d).abs() < 1e-3 * d, "{persp} {d}: {got}");
+            }
+        }
+        assert_eq!(linear_depth(f32::INFINITY, true, 1.0, 2.0), f32::INFINITY);
+    }
+
+    #[test]
+    fn cube_faces_cover_every_direction_by_major_axis() {
+        assert_eq!(cube_face(Vec3::new(2.0, 1.0, -1.0)), 0);
+        assert_eq!(cube_face(Vec3::new(-2.0, 1.0, -1.0)), 1);
+        assert_eq!(cube_face(Vec3::new(0.1, 1.0, -0.5)), 2);
+        assert_eq!(cube_face(Vec3::new(0.1, -1.0, -0.5)), 3);
+        assert_eq!(cube_face(Vec3::new(0.1, 0.2, 0.5)), 4);
+        assert_eq!(cube_face(Vec3::new(0.1, 0.2, -0.5)), 5);
+    }
+
+    #[test]
+    fn settings_validate_the_size() {
+        let s = |n| ShadowSettings {
+            map_size: n,
+            ..ShadowSettings::on()
+        };
+        assert!(s(2048).validate().is_ok());
+        assert!(matches!(s(8).validate(), Err(Error::InvalidParameter(_))));
+        assert!(matches!(s(8192).validate(), Err(Error::Limits(_))));
+        assert_eq!("pcf".parse::<ShadowFilter>(), Ok(ShadowFilter::Pcf));
+        assert_eq!("none".parse::<ShadowFilter>(), Ok(ShadowFilter::None));
+        assert!("soft".parse::<ShadowFilter>().is_err());
+    }
+}
