@@ -521,7 +521,10 @@ impl Shader<'_> {
                     normal: normal(),
                     to_eye: to_eye(self.view, p),
                 };
-                let shadow = |i, l, _| self.shadows.map_or(1.0, |m| m.visibility(i, p, s.normal, l));
+                let shadow = |i, l, _| {
+                    self.shadows
+                        .map_or(1.0, |m| m.visibility(i, p, s.normal, l))
+                };
                 illuminate(material, draw.ambient, &draw.lights, &s, shadow)
             }
             ShadingMode::Gouraud => {

@@ -281,9 +281,7 @@ fn up_for(d: Vec3) -> Vec3 {
 /// False when the box lies wholly outside one plane of `clip_from_world`'s
 /// view volume (conservative: true may still see nothing).
 fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
-    let c = bounds
-        .corners()
-        .map(|p| *clip_from_world * p.extend(1.0));
+    let c = bounds.corners().map(|p| *clip_from_world * p.extend(1.0));
     let out = |f: &dyn Fn(Vec4) -> bool| c.iter().all(|&v| f(v));
     !(out(&|v| v.x < -v.w)
         || out(&|v| v.x > v.w)
@@ -296,7 +294,13 @@ fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
 /// A perspective pass from `eye` along `dir` with half-angle `half`
 /// (tangent `tan_half`), near and far fitted to the bounds; `None` when the
 /// bounds lie behind the eye or outside the frustum.
-fn perspective_pass(eye: Vec3, dir: Vec3, tan_half: f32, size: u32, bounds: &Aabb) -> Option<PassSpec> {
+fn perspective_pass(
+    eye: Vec3,
+    dir: Vec3,
+    tan_half: f32,
+    size: u32,
+    bounds: &Aabb,
+) -> Option<PassSpec> {
     let view = Mat4::look_to_rh(eye, dir, up_for(dir));
     let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
     for c in bounds.corners() {
@@ -439,14 +443,7 @@ pub fn depth_pass(
     out.par_chunks_mut(w * TILE_ROWS as usize)
         .enumerate()
         .for_each_init(TileBuffer::default, |buf, (tile, dst)| {
-            rasterize_tile(
-                chunks,
-                tile,
-                w,
-                map.clip,
-                TriangleAlgorithm::Halfspace,
-                buf,
-            );
+            rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
             for (o, &z) in dst.iter_mut().zip(&buf.depth) {
                 *o = convert(z);
             }
@@ -497,10 +494,13 @@ impl ShadowMaps {
             .positions
             .par_iter()
             .with_min_len(4096)
-            .fold(|| Aabb::EMPTY, |mut b, p| {
-                b.grow(*p);
-                b
-            })
+            .fold(
+                || Aabb::EMPTY,
+                |mut b, p| {
+                    b.grow(*p);
+                    b
+                },
+            )
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
         // Reuse the previous frame's depth buffers.
         let mut spare: Vec<Vec<f32>> = Vec::new();
@@ -627,12 +627,10 @@ impl ShadowMaps {
         let map = match self.lights.get(light) {
             None | Some(LightMap::Unshadowed) => return 1.0,
             Some(LightMap::Single(m)) => m,
-            Some(LightMap::Cube { position, faces }) => {
-                match &faces[cube_face(p - *position)] {
-                    Some(m) => m,
-                    None => return 1.0,
-                }
-            }
+            Some(LightMap::Cube { position, faces }) => match &faces[cube_face(p - *position)] {
+                Some(m) => m,
+                None => return 1.0,
+            },
         };
         let d = -(map.view_from_world.row(2).dot(p.extend(1.0)));
         if !(d > 0.0) && map.perspective {

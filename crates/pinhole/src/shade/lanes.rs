@@ -300,6 +300,19 @@ mod tests {
                 prop_assert!((want - got).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
                     "lane {}: {} vs {}", i, got, want);
             }
+            // With a shadow term per light and lane: the lanes' S_i must
+            // scale the same light as the scalar closure's.
+            let s_of = |li: usize, k: usize| ((li * 3 + k) % 4) as f32 / 3.0;
+            let c8 = illuminate8_shadowed(&m8, Vec3::splat(0.1), &lights,
+                V3x8::from_lanes(&ps), V3x8::from_lanes(&ns), V3x8::from_lanes(&vs),
+                |li, _, _| f32x8::new(std::array::from_fn(|k| s_of(li, k))));
+            for i in 0..8 {
+                let s = SurfacePoint { position: ps[i], normal: ns[i], to_eye: vs[i] };
+                let want = illuminate(&mats[i], Vec3::splat(0.1), &lights, &s, |li, _, _| s_of(li, i));
+                let got = c8.lane(i);
+                prop_assert!((want - got).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
+                    "shadowed lane {}: {} vs {}", i, got, want);
+            }
         }
     }
 }

@@ -1,0 +1,272 @@
+//! Shadow maps against their twin, the ray tracer's shadow rays (ray
+//! casting, `max_depth` 1), on the same scene and camera, for each kind of
+//! light; and the depth bias on lit planes.
+
+use glam::{Mat4, Vec3};
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::geometry::procedural::plane;
+use pinhole::raster::{
+    FrameBuffer, RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings,
+};
+use pinhole::scene::{light_kinds, DrawList, Light, Material, Scene};
+use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+
+const W: u32 = 320;
+const H: u32 = 180;
+
+fn camera() -> Camera {
+    Camera::from_parts(
+        Vec3::new(3.2, 3.6, 5.4),
+        Vec3::new(0.0, 0.3, 0.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        45f32.to_radians(),
+        W as f32 / H as f32,
+        1.0,
+        20.0,
+    )
+    .unwrap()
+}
+
+fn raster(scene: &Scene, cam: &Camera, shadows: Option<ShadowFilter>) -> FrameBuffer {
+    let draw = DrawList::from_scene(scene);
+    let mut fb = FrameBuffer::new(W, H).unwrap();
+    let mut r = Rasterizer::new();
+    if let Some(filter) = shadows {
+        r.set_shadows(ShadowSettings {
+            filter,
+            ..ShadowSettings::on()
+        })
+        .unwrap();
+    }
+    let stats = r
+        .render(
+            &draw,
+            &RasterView::from_camera(cam),
+            &RasterSettings::default(),
+            &mut fb,
+            None,
+        )
+        .unwrap();
+    assert_eq!(
+        stats.shadow.passes > 0,
+        shadows.is_some() && !scene.lights.is_empty()
+    );
+    fb
+}
+
+fn trace(scene: &Scene, cam: &Camera, shadows: bool) -> FrameBuffer {
+    let draw = DrawList::from_scene(scene);
+    let ts = TraceScene::new(scene, &draw, Default::default()).unwrap();
+    let mut fb = FrameBuffer::new(W, H).unwrap();
+    let settings = TraceSettings {
+        max_depth: 1,
+        shadows,
+        ..TraceSettings::default()
+    };
+    Tracer::new(&ts, cam, settings)
+        .unwrap()
+        .render(&mut fb, None);
+    fb
+}
+
+/// Per pixel: 0 the light does not reach it (or no surface), 1 lit,
+/// 2 shadowed; from renders without the light, with it unshadowed and with
+/// it shadowed. Shadowed means less than half the light's term arrives.
+fn classify(ambient: &FrameBuffer, off: &FrameBuffer, on: &FrameBuffer) -> Vec<u8> {
+    (0..ambient.color.len())
+        .map(|i| {
+            if !off.depth[i].is_finite() {
+                return 0;
+            }
+            let a = ambient.color[i].element_sum();
+            let full = off.color[i].element_sum() - a;
+            let got = on.color[i].element_sum() - a;
+            if full < 0.01 {
+                0
+            } else if got < 0.5 * full {
+                2
+            } else {
+                1
+            }
+        })
+        .collect()
+}
+
+/// Compares shadow-map and shadow-ray classification of every pixel the
+/// light reaches in either renderer; returns (agreeing fraction, pixels
+/// compared, disagreeing pixels farther than 2 px from an edge of the ray
+/// tracer's classification).
+fn agreement(light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
+    let cam = camera();
+    let dark = light_kinds::geometry();
+    let mut lit = dark.clone();
+    lit.lights = vec![light];
+    let r = classify(
+        &raster(&dark, &cam, None),
+        &raster(&lit, &cam, None),
+        &raster(&lit, &cam, Some(filter)),
+    );
+    let off = trace(&lit, &cam, false);
+    let t = classify(&trace(&dark, &cam, false), &off, &trace(&lit, &cam, true));
+    let (w, h) = (W as i32, H as i32);
+    // An edge: the ray tracer's class changes (a shadow's edge, the
+    // terminator) or the visible surface does (a silhouette, where an
+    // object's contact shadow begins) within 2 pixels.
+    let near_edge = |x: i32, y: i32| {
+        let i = (y * w + x) as usize;
+        let (c, d) = (t[i], off.depth[i]);
+        (-2..=2).any(|dy| {
+            (-2..=2).any(|dx| {
+                let (u, v) = (x + dx, y + dy);
+                let j = (v * w + u) as usize;
+                u >= 0
+                    && v >= 0
+                    && u < w
+                    && v < h
+                    && (t[j] != c || !((off.depth[j] - d).abs() < 0.02 * d))
+            })
+        })
+    };
+    let (mut compared, mut agree, mut stray) = (0, 0, 0);
+    let (mut shadowed, mut lit_px) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            if r[i] == 0 && t[i] == 0 {
+                continue;
+            }
+            compared += 1;
+            shadowed += (t[i] == 2) as usize;
+            lit_px += (t[i] == 1) as usize;
+            if r[i] == t[i] {
+                agree += 1;
+            } else if !near_edge(x, y) {
+                eprintln!("stray at ({x}, {y}): raster {} trace {}", r[i], t[i]);
+                stray += 1;
+            }
+        }
+    }
+    // The scene must show both: otherwise agreement says nothing.
+    assert!(
+        shadowed > compared / 20 && lit_px > compared / 5,
+        "{shadowed} shadowed, {lit_px} lit of {compared}"
+    );
+    (agree as f64 / compared as f64, compared, stray)
+}
+
+fn check(name: &str, light: Light) {
+    for filter in [ShadowFilter::None, ShadowFilter::Pcf] {
+        let (frac, n, stray) = agreement(light, filter);
+        eprintln!(
+            "{name} {filter}: {:.2} % of {n} pixels agree, {stray} away from edges",
+            frac * 100.0
+        );
+        assert!(frac >= 0.97, "{name} {filter}: {frac}");
+        assert_eq!(
+            stray, 0,
+            "{name} {filter}: disagreements away from shadow edges"
+        );
+    }
+}
+
+#[test]
+fn directional_shadow_map_agrees_with_shadow_rays() {
+    check("directional", light_kinds::sun());
+}
+
+#[test]
+fn spot_shadow_map_agrees_with_shadow_rays() {
+    check("spot", light_kinds::spot());
+}
+
+#[test]
+fn point_cube_map_agrees_with_shadow_rays() {
+    check("point", light_kinds::point());
+}
+
+#[test]
+fn wide_spot_cube_map_agrees_with_shadow_rays() {
+    // A cone wider than 60° half-angle is shadowed through a cube map.
+    let s = light_kinds::spot();
+    let wide = Light::spot(
+        Vec3::new(0.3, 2.4, 1.6),
+        Vec3::new(-0.2, -1.0, -0.5),
+        75f32.to_radians(),
+        1.0,
+        s.color,
+    );
+    check("wide spot", wide);
+}
+
+/// A lit plane facing a light, at angles up to grazing, has no
+/// self-shadowed pixel: with shadows on, every pixel is exactly as with
+/// shadows off.
+#[test]
+fn lit_plane_is_not_self_shadowed() {
+    let mut floor = Scene::default();
+    floor.add(
+        "floor",
+        plane(8.0, 8.0, 8).unwrap(),
+        Mat4::IDENTITY,
+        Material::plastic(Vec3::splat(0.7)),
+    );
+    let cam = camera();
+    let mut lights = Vec::new();
+    for deg in [0.0f32, 30.0, 60.0, 75.0, 85.0] {
+        let a = deg.to_radians();
+        lights.push(Light::directional(
+            Vec3::new(a.sin(), -a.cos(), 0.3 * a.sin()),
+            Vec3::ONE,
+        ));
+    }
+    lights.push(Light::spot(
+        Vec3::new(1.0, 3.0, 1.0),
+        Vec3::new(-0.2, -1.0, -0.1),
+        40f32.to_radians(),
+        1.0,
+        Vec3::ONE,
+    ));
+    lights.push(Light::spot(
+        Vec3::new(-4.0, 0.6, 0.0),
+        Vec3::new(1.0, -0.3, 0.0),
+        50f32.to_radians(),
+        1.0,
+        Vec3::ONE,
+    ));
+    lights.push(Light::point(Vec3::new(0.5, 2.0, -0.5), Vec3::ONE));
+    lights.push(Light::point(Vec3::new(-3.0, 0.3, 2.0), Vec3::ONE));
+    for light in lights {
+        let mut s = floor.clone();
+        s.lights = vec![light];
+        let off = raster(&s, &cam, None);
+        for filter in [ShadowFilter::None, ShadowFilter::Pcf] {
+            let on = raster(&s, &cam, Some(filter));
+            let bad = off
+                .color
+                .iter()
+                .zip(&on.color)
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(bad, 0, "{light:?} {filter}: {bad} self-shadowed pixels");
+        }
+    }
+}
+
+/// Shadows are deterministic: same bytes for any number of threads.
+#[test]
+fn shadowed_render_is_the_same_for_any_thread_count() {
+    let cam = camera();
+    let s = light_kinds::scene();
+    let render = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| raster(&s, &cam, Some(ShadowFilter::Pcf)))
+    };
+    let one = render(1);
+    for n in [2, 3] {
+        assert!(one.color == render(n).color, "{n} threads");
+    }
+}
