@@ -62,6 +62,28 @@ pub enum BenchCommand {
         #[arg(long)]
         with_brute_force: bool,
     },
+    /// Shadow maps: frame time with shadows off and on, per light, against
+    /// a depth-only pass of the camera's view.
+    Shadows {
+        /// The built-in scene.
+        #[arg(long, value_enum, default_value_t = crate::render::BuiltinScene::Default)]
+        scene: crate::render::BuiltinScene,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        size: (u32, u32),
+        /// Shadow map size, texels per side.
+        #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE)]
+        shadow_map_size: u32,
+        /// Shadow map filter: none or pcf.
+        #[arg(long, default_value = "pcf")]
+        shadow_filter: pinhole::raster::ShadowFilter,
+        /// Timed frames per measurement (median; after one warm-up).
+        #[arg(long, default_value_t = 9)]
+        frames: usize,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
 }
 
 /// The two ray sets of the peers' workload.
@@ -152,6 +174,21 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             with_brute_force,
         } => crate::bench_trace::accel_table(*threads, *with_brute_force),
+        BenchCommand::Shadows {
+            scene,
+            size,
+            shadow_map_size,
+            shadow_filter,
+            frames,
+            threads,
+        } => crate::bench_shadow::run(
+            *scene,
+            *size,
+            *shadow_map_size,
+            *shadow_filter,
+            *frames,
+            *threads,
+        ),
     }
 }
 

@@ -2,6 +2,7 @@
 //! reporting around the library. All rendering lives in the `pinhole` crate.
 
 mod bench;
+mod bench_shadow;
 mod bench_trace;
 mod render;
 

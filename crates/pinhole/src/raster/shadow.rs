@@ -16,10 +16,12 @@
 //!   so filter taps at a face's border stay on the face); faces whose
 //!   frustum misses the scene's bounds are not rendered.
 //!
-//! The maps store linear depth along the light's view axis, so the depth
-//! bias is in scene units: a normal offset of the lookup point and a
-//! constant plus slope-scaled bias, each in units of the texel's size at
-//! the point (see [`ShadowMaps::visibility`]).
+//! The maps store the depth pass's window depth as it is (no conversion
+//! pass). The bias is reckoned in scene units: a normal offset of the
+//! lookup point and a constant plus slope-scaled bias, each in units of the
+//! texel's size at the point (see [`ShadowMaps::visibility`]); the biased
+//! point is then projected into the map, so the comparison happens in
+//! window depth, which is monotonic in distance.
 
 use std::fmt;
 use std::str::FromStr;
@@ -158,43 +160,36 @@ pub struct ShadowStats {
     pub time: Duration,
 }
 
-/// One depth map: a light's view and projection and the linear depth of
-/// the nearest surface at each texel.
+/// One depth map: a light's projection and the window depth of the
+/// nearest surface at each texel.
 #[derive(Clone, Debug)]
 struct DepthMap {
-    view_from_world: Mat4,
     clip_from_world: Mat4,
+    /// How clip z and w change per unit of movement towards the light
+    /// along its view axis: `clip_from_world · (−forward, 0)`'s z and w.
+    toward: (f32, f32),
     perspective: bool,
     size: u32,
     /// World size of one texel: at view depth 1 for a perspective map, and
     /// everywhere for an orthographic one.
     texel: f32,
-    /// Linear depth along the view axis, row 0 at the top; +inf where no
-    /// surface is seen.
+    /// Window depth in [0, 1], row 0 at the top; +inf where no surface is
+    /// seen.
     depth: Vec<f32>,
 }
 
 impl DepthMap {
-    /// The world size of a texel at view depth `d`.
+    /// The fraction of light reaching the point whose clip coordinates in
+    /// the map are `c`, with its depth moved `bias` towards the light.
+    /// Points outside the map's frustum are lit: no surface the map saw
+    /// can shadow them.
     #[inline]
-    fn texel_at(&self, d: f32) -> f32 {
-        if self.perspective {
-            self.texel * d
-        } else {
-            self.texel
-        }
-    }
-
-    /// The fraction of light reaching `p` (after any offset), comparing its
-    /// view depth minus `bias` with the map. Points outside the map's
-    /// frustum are lit: no surface the map saw can shadow them.
-    #[inline]
-    fn lookup(&self, p: Vec3, bias: f32, filter: ShadowFilter) -> f32 {
-        let c = self.clip_from_world * p.extend(1.0);
-        if c.w <= 0.0 {
+    fn lookup(&self, c: Vec4, bias: f32, filter: ShadowFilter) -> f32 {
+        let w = c.w + bias * self.toward.1;
+        if c.w <= 0.0 || w <= 0.0 {
             return 1.0;
         }
-        let d = -(self.view_from_world.row(2).dot(p.extend(1.0))) - bias;
+        let z = ((c.z + bias * self.toward.0) / w + 1.0) * 0.5;
         let inv_w = 1.0 / c.w;
         let n = self.size as f32;
         // Window coordinates as the depth pass's viewport map: y down.
@@ -203,34 +198,41 @@ impl DepthMap {
         if !(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n) {
             return 1.0;
         }
-        let size = self.size as i32;
-        let at = |x: i32, y: i32| -> f32 {
-            let (x, y) = (x.clamp(0, size - 1), y.clamp(0, size - 1));
-            // The notes' test: shadowed when the point is farther from the
-            // light than the surface the light sees there.
-            if self.depth[(y * size + x) as usize] < d {
-                0.0
-            } else {
-                1.0
-            }
-        };
+        let size = self.size as usize;
+        // The notes' test: shadowed when the point is farther from the
+        // light than the surface the light sees there.
+        let lit = |d: f32| if d < z { 0.0 } else { 1.0 };
         match filter {
-            ShadowFilter::None => at(fx as i32, fy as i32),
+            ShadowFilter::None => lit(self.depth[fy as usize * size + fx as usize]),
             ShadowFilter::Pcf => {
                 // Three taps per axis one texel apart, each bilinear: the
                 // texel weights along an axis are (1 − a, 1, 1, a) / 3.
                 let (ux, uy) = (fx - 0.5, fy - 0.5);
                 let (x0, y0) = (ux.floor(), uy.floor());
                 let (ax, ay) = (ux - x0, uy - y0);
-                let (x0, y0) = (x0 as i32 - 1, y0 as i32 - 1);
+                let (x0, y0) = (x0 as isize - 1, y0 as isize - 1);
                 let wx = [1.0 - ax, 1.0, 1.0, ax];
                 let wy = [1.0 - ay, 1.0, 1.0, ay];
+                let last = size as isize - 1;
+                let inside = x0 >= 0 && y0 >= 0 && x0 + 3 <= last && y0 + 3 <= last;
                 let mut s = 0.0;
                 for (j, wyj) in wy.iter().enumerate() {
-                    let mut row = 0.0;
-                    for (i, wxi) in wx.iter().enumerate() {
-                        row += wxi * at(x0 + i as i32, y0 + j as i32);
-                    }
+                    let y = (y0 + j as isize).clamp(0, last) as usize;
+                    let row = if inside {
+                        // The common case: four neighbours in one row slice.
+                        let r = &self.depth[y * size + x0 as usize..][..4];
+                        wx[0] * lit(r[0])
+                            + wx[1] * lit(r[1])
+                            + wx[2] * lit(r[2])
+                            + wx[3] * lit(r[3])
+                    } else {
+                        (0..4)
+                            .map(|i| {
+                                let x = (x0 + i as isize).clamp(0, last) as usize;
+                                wx[i] * lit(self.depth[y * size + x])
+                            })
+                            .sum()
+                    };
                     s += wyj * row;
                 }
                 s / 9.0
@@ -312,8 +314,8 @@ fn perspective_pass(
         return None;
     }
     let far = hi * 1.01 + 1e-6;
-    // Linear depth is recovered from window depth, so far/near bounds its
-    // precision: 10³ keeps it near 10⁻⁴ of far (well under a texel).
+    // Window depth resolves distance to about 10⁻⁷·(far/near)·d: a ratio of
+    // at most 10³ keeps that near 10⁻⁴ of far, well under a texel.
     let near = (lo * 0.99).max(far * 1e-3);
     let fovy = 2.0 * tan_half.atan();
     let clip_from_world = Mat4::perspective_rh_gl(fovy, 1.0, near, far) * view;
@@ -403,8 +405,8 @@ pub struct DepthScratch<'a> {
 /// A depth-only pass of `draw` through `clip_from_world` into a
 /// `width`×`height` buffer, with the pipeline's own front end and back end
 /// (no culling, half-space scan conversion, depth test "less"), in parallel
-/// over tiles. `out` receives `convert(window depth)` per pixel, row 0 at
-/// the top, and `convert(+inf)` where nothing is drawn.
+/// over tiles. `out` receives the window depth per pixel, row 0 at the
+/// top, and +inf where nothing is drawn.
 pub fn depth_pass(
     draw: &DrawList,
     clip_from_world: &Mat4,
@@ -412,7 +414,6 @@ pub fn depth_pass(
     height: u32,
     scratch: DepthScratch<'_>,
     out: &mut Vec<f32>,
-    convert: impl Fn(f32) -> f32 + Sync,
 ) {
     let (w, h) = (width as usize, height as usize);
     let map = WindowMap {
@@ -444,24 +445,8 @@ pub fn depth_pass(
         .enumerate()
         .for_each_init(TileBuffer::default, |buf, (tile, dst)| {
             rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
-            for (o, &z) in dst.iter_mut().zip(&buf.depth) {
-                *o = convert(z);
-            }
+            dst.copy_from_slice(&buf.depth[..dst.len()]);
         });
-}
-
-/// The linear view depth of window depth `z` for a map with `near`, `far`.
-#[inline]
-fn linear_depth(z: f32, perspective: bool, near: f32, far: f32) -> f32 {
-    if !z.is_finite() {
-        return f32::INFINITY;
-    }
-    let ndc = 2.0 * z - 1.0;
-    if perspective {
-        2.0 * near * far / ((far + near) - ndc * (far - near))
-    } else {
-        ((far - near) * ndc + far + near) * 0.5
-    }
 }
 
 impl ShadowMaps {
@@ -520,8 +505,6 @@ impl ShadowMaps {
         let DepthScratch { clip, chunks } = scratch;
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
-            let (near, far) = near_far(&spec.clip_from_world, &spec.view_from_world);
-            let persp = spec.perspective;
             depth_pass(
                 draw,
                 &spec.clip_from_world,
@@ -532,11 +515,13 @@ impl ShadowMaps {
                     chunks: &mut *chunks,
                 },
                 &mut depth,
-                |z| linear_depth(z, persp, near, far),
             );
+            // Towards the light along its view axis: +z of the view.
+            let back = spec.view_from_world.inverse().z_axis;
+            let toward = spec.clip_from_world * back;
             DepthMap {
-                view_from_world: spec.view_from_world,
                 clip_from_world: spec.clip_from_world,
+                toward: (toward.z, toward.w),
                 perspective: spec.perspective,
                 size,
                 texel: spec.texel,
@@ -632,71 +617,26 @@ impl ShadowMaps {
                 None => return 1.0,
             },
         };
-        let d = -(map.view_from_world.row(2).dot(p.extend(1.0)));
-        if !(d > 0.0) && map.perspective {
+        let c = map.clip_from_world * p.extend(1.0);
+        if map.perspective && !(c.w > 0.0) {
             return 1.0;
         }
         let reach = match self.filter {
             ShadowFilter::None => 1.0,
             ShadowFilter::Pcf => 2.0,
         };
-        let t = map.texel_at(d.abs()) * reach;
+        // A perspective map's w is the view depth.
+        let t = map.texel * if map.perspective { c.w } else { 1.0 } * reach;
         let cos = n.dot(l).clamp(1e-4, 1.0);
         let tan = ((1.0 - cos * cos).max(0.0).sqrt() / cos).min(MAX_SLOPE);
-        let q = p + n * (NORMAL_OFFSET * t);
+        let q = c + map.clip_from_world * (n * (NORMAL_OFFSET * t)).extend(0.0);
         map.lookup(q, t * (CONSTANT_BIAS + SLOPE_BIAS * tan), self.filter)
-    }
-}
-
-/// Near and far of a GL projection matrix `clip_from_view`, recovered from
-/// `clip_from_world · world_from_view`.
-fn near_far(clip_from_world: &Mat4, view_from_world: &Mat4) -> (f32, f32) {
-    let m = *clip_from_world * view_from_world.inverse();
-    // Perspective: z_c = a·z + b, w_c = −z; ortho: z_c = a·z + b, w = 1.
-    let (a, b) = (m.z_axis.z, m.w_axis.z);
-    if m.z_axis.w != 0.0 {
-        // a = −(f+n)/(f−n), b = −2fn/(f−n): n = b/(a−1), f = b/(a+1).
-        (b / (a - 1.0), b / (a + 1.0))
-    } else {
-        // a = −2/(f−n), b = −(f+n)/(f−n): n = (b+1)/a, f = (b−1)/a.
-        ((b + 1.0) / a, (b - 1.0) / a)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn near_far_round_trip() {
-        let v = Mat4::look_to_rh(Vec3::new(1.0, 2.0, 3.0), Vec3::NEG_Y, Vec3::Z);
-        let (n, f) = near_far(&(Mat4::perspective_rh_gl(1.0, 1.0, 0.5, 40.0) * v), &v);
-        assert!((n - 0.5).abs() < 1e-4 && (f - 40.0).abs() < 1e-2, "{n} {f}");
-        let (n, f) = near_far(
-            &(Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, -3.0, 7.0) * v),
-            &v,
-        );
-        assert!((n + 3.0).abs() < 1e-4 && (f - 7.0).abs() < 1e-4, "{n} {f}");
-    }
-
-    #[test]
-    fn linear_depth_inverts_the_projection() {
-        for persp in [true, false] {
-            let (n, f) = (0.5, 40.0);
-            let proj = if persp {
-                Mat4::perspective_rh_gl(1.0, 1.0, n, f)
-            } else {
-                Mat4::orthographic_rh_gl(-1.0, 1.0, -1.0, 1.0, n, f)
-            };
-            for d in [0.5f32, 1.0, 3.0, 17.0, 39.0] {
-                let c = proj * Vec4::new(0.1, 0.1, -d, 1.0);
-                let z = (c.z / c.w + 1.0) * 0.5;
-                let got = linear_depth(z, persp, n, f);
-                assert!((got - d).abs() < 1e-3 * d, "{persp} {d}: {got}");
-            }
-        }
-        assert_eq!(linear_depth(f32::INFINITY, true, 1.0, 2.0), f32::INFINITY);
-    }
 
     #[test]
     fn cube_faces_cover_every_direction_by_major_axis() {

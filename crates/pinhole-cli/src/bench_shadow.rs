@@ -1,0 +1,165 @@
+//! `pinhole bench shadows`: the cost of shadow maps against the issue's
+//! yardstick, "less than one extra depth-only pass per light". Times, in
+//! one run: the frame with shadows off, with shadows on, each light alone
+//! (off and on), and a depth-only pass of the camera's view at the frame's
+//! size and at the shadow map's size (the pipeline's own front and back
+//! end, as the shadow passes use).
+
+use std::time::Instant;
+
+use glam::Vec3;
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::raster::shadow::{depth_pass, DepthScratch};
+use pinhole::raster::{
+    FrameBuffer, RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings,
+};
+use pinhole::scene::{DrawList, LightKind, Scene};
+use pinhole::{Error, Result};
+
+use crate::bench::round3;
+use crate::render::BuiltinScene;
+
+/// Median of `frames` timed runs of `f` (after one warm-up), milliseconds.
+fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
+    f()?;
+    let mut t = Vec::with_capacity(frames);
+    for _ in 0..frames {
+        let s = Instant::now();
+        f()?;
+        t.push(s.elapsed().as_secs_f64() * 1e3);
+    }
+    t.sort_by(f64::total_cmp);
+    Ok(t[t.len() / 2])
+}
+
+/// Runs the shadow benchmark and prints a table (and one JSON line).
+pub fn run(
+    scene: BuiltinScene,
+    size: (u32, u32),
+    map_size: u32,
+    filter: ShadowFilter,
+    frames: usize,
+    threads: Option<usize>,
+) -> Result<()> {
+    if frames == 0 {
+        return Err(Error::invalid("--frames must be at least 1"));
+    }
+    crate::set_threads(threads)?;
+    let (width, height) = size;
+    pinhole::raster::framebuffer::check_size(width, height)?;
+    let shadows = ShadowSettings {
+        enabled: true,
+        map_size,
+        filter,
+    };
+    shadows.validate()?;
+    let scene: Scene = match scene {
+        BuiltinScene::Default => pinhole::scene::default::scene(),
+        BuiltinScene::Lights => pinhole::scene::light_kinds::scene(),
+    };
+    let (center, radius) = scene.framing_bounds().bounding_sphere();
+    let camera = Camera::frame_sphere(
+        center,
+        radius,
+        Vec3::new(0.55, 0.45, 1.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        40f32.to_radians(),
+        width as f32 / height as f32,
+    )?;
+    let view = RasterView::from_camera(&camera);
+    let settings = RasterSettings::default();
+    let mut fb = FrameBuffer::new(width, height)?;
+    let mut frame = |draw: &DrawList, on: bool| -> Result<f64> {
+        let mut r = Rasterizer::new();
+        r.set_shadows(ShadowSettings {
+            enabled: on,
+            ..shadows
+        })?;
+        median_ms(frames, || {
+            r.render(draw, &view, &settings, &mut fb, None).map(|_| ())
+        })
+    };
+    let draw = DrawList::from_scene(&scene);
+    let off = frame(&draw, false)?;
+    let on = frame(&draw, true)?;
+    // A depth-only pass of the camera's view, at the frame size and at the
+    // shadow map's size (square, the same camera squeezed).
+    let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
+    let mut depth = |w: u32, h: u32| {
+        median_ms(frames, || {
+            depth_pass(
+                &draw,
+                &camera.clip_from_world(),
+                w,
+                h,
+                DepthScratch {
+                    clip: &mut clip,
+                    chunks: &mut chunks,
+                },
+                &mut out,
+            );
+            Ok(())
+        })
+    };
+    let depth_frame = depth(width, height)?;
+    let depth_map = depth(map_size, map_size)?;
+    println!(
+        "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}",
+        draw.triangles.len(),
+        draw.lights.len(),
+        rayon::current_num_threads()
+    );
+    println!("depth-only pass of the camera's view: {depth_frame:.2} ms at {width}x{height}, {depth_map:.2} ms at {map_size}x{map_size}");
+    println!(
+        "all lights: shadows off {off:.2} ms, on {on:.2} ms: {:.2} ms per light = {:.2} depth passes at the frame size, {:.2} at the map size",
+        (on - off) / draw.lights.len().max(1) as f64,
+        (on - off) / draw.lights.len().max(1) as f64 / depth_frame,
+        (on - off) / draw.lights.len().max(1) as f64 / depth_map
+    );
+    println!("| light | passes | off ms | on ms | overhead ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
+    for (i, light) in scene.lights.iter().enumerate() {
+        let mut one = scene.clone();
+        one.lights = vec![*light];
+        let d = DrawList::from_scene(&one);
+        let mut r = Rasterizer::new();
+        r.set_shadows(shadows)?;
+        let mut probe = FrameBuffer::new(width, height)?;
+        let passes = r
+            .render(&d, &view, &settings, &mut probe, None)?
+            .shadow
+            .passes;
+        let (a, b) = (frame(&d, false)?, frame(&d, true)?);
+        let kind = match light.kind {
+            LightKind::Directional { .. } => "directional",
+            LightKind::Point { .. } => "point",
+            LightKind::Spot { .. } => "spot",
+        };
+        let over = b - a;
+        println!(
+            "| {i}: {kind} | {passes} | {a:.2} | {b:.2} | {over:.2} | {:.2} | {:.2} | {:.2} |",
+            over / depth_frame,
+            over / depth_map,
+            over / (passes.max(1) as f64 * depth_map)
+        );
+        rows.push(serde_json::json!({
+            "light": kind, "passes": passes, "off_ms": round3(a), "on_ms": round3(b),
+        }));
+    }
+    let line = serde_json::json!({
+        "work": "shadows",
+        "size": format!("{width}x{height}"),
+        "map_size": map_size,
+        "filter": filter.to_string(),
+        "threads": rayon::current_num_threads(),
+        "off_ms": round3(off),
+        "on_ms": round3(on),
+        "depth_pass_frame_ms": round3(depth_frame),
+        "depth_pass_map_ms": round3(depth_map),
+        "lights": rows,
+    });
+    println!("{line}");
+    Ok(())
+}
