@@ -4,6 +4,11 @@
 //! (off and on), and a depth-only pass of the camera's view at the frame's
 //! size and at the shadow map's size (the pipeline's own front and back
 //! end, as the shadow passes use).
+//!
+//! Times are CPU time summed over the process's threads (Linux
+//! `/proc/self/task/*/schedstat`), not wall time: on a machine shared with
+//! other work, wall time measures the scheduler as much as the renderer.
+//! Where schedstat is missing, wall time is used and the table says so.
 
 use std::time::Instant;
 
@@ -19,14 +24,29 @@ use pinhole::{Error, Result};
 use crate::bench::round3;
 use crate::render::BuiltinScene;
 
-/// Median of `frames` timed runs of `f` (after one warm-up), milliseconds.
+/// CPU time of all the process's threads so far, nanoseconds; `None`
+/// where the kernel does not report it.
+fn cpu_ns() -> Option<u64> {
+    let mut total = 0;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+        total += stat.split_whitespace().next()?.parse::<u64>().ok()?;
+    }
+    Some(total)
+}
+
+/// Median of `frames` timed runs of `f` (after one warm-up), milliseconds
+/// of CPU time (wall time without schedstat).
 fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
     f()?;
     let mut t = Vec::with_capacity(frames);
     for _ in 0..frames {
-        let s = Instant::now();
+        let (s, c) = (Instant::now(), cpu_ns());
         f()?;
-        t.push(s.elapsed().as_secs_f64() * 1e3);
+        t.push(match (c, cpu_ns()) {
+            (Some(a), Some(b)) => (b - a) as f64 * 1e-6,
+            _ => s.elapsed().as_secs_f64() * 1e3,
+        });
     }
     t.sort_by(f64::total_cmp);
     Ok(t[t.len() / 2])
@@ -105,10 +125,11 @@ pub fn run(
     let depth_frame = depth(width, height)?;
     let depth_map = depth(map_size, map_size)?;
     println!(
-        "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}",
+        "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}, {} ms",
         draw.triangles.len(),
         draw.lights.len(),
-        rayon::current_num_threads()
+        rayon::current_num_threads(),
+        if cpu_ns().is_some() { "CPU" } else { "wall" }
     );
     println!("depth-only pass of the camera's view: {depth_frame:.2} ms at {width}x{height}, {depth_map:.2} ms at {map_size}x{map_size}");
     println!(
@@ -154,6 +175,7 @@ pub fn run(
         "map_size": map_size,
         "filter": filter.to_string(),
         "threads": rayon::current_num_threads(),
+        "clock": if cpu_ns().is_some() { "cpu" } else { "wall" },
         "off_ms": round3(off),
         "on_ms": round3(on),
         "depth_pass_frame_ms": round3(depth_frame),

@@ -582,3 +582,85 @@ fn bench_commands_run_a_small_workload() {
     ]);
     assert!(r.contains(r#""rays":"coherent""#), "{r}");
 }
+
+#[test]
+fn shadow_flags_work_and_bad_values_fail() {
+    let d = scratch("shadows");
+    // Shadows on by default in both renderers; off removes them.
+    let on = render_ok(&d, "on", &["--shadow-map-size", "256"]);
+    let off = render_ok(&d, "off", &["--shadows", "off"]);
+    let dark = |img: &image::RgbImage| {
+        img.pixels()
+            .filter(|p| p.0.iter().map(|&c| c as u32).sum::<u32>() < 150)
+            .count()
+    };
+    assert!(
+        dark(&on) > dark(&off),
+        "shadows darken pixels: {} vs {}",
+        dark(&on),
+        dark(&off)
+    );
+    assert_eq!(
+        render_ok(
+            &d,
+            "default",
+            &["--shadows", "on", "--shadow-map-size", "256"]
+        ),
+        on
+    );
+    let t_on = render_ok(&d, "t-on", &["--renderer", "trace", "--max-depth", "1"]);
+    let t_off = render_ok(
+        &d,
+        "t-off",
+        &[
+            "--renderer",
+            "trace",
+            "--max-depth",
+            "1",
+            "--shadows",
+            "off",
+        ],
+    );
+    assert!(dark(&t_on) > dark(&t_off));
+    // The filter changes the edges only; the scene of one light per kind
+    // renders.
+    let none = render_ok(
+        &d,
+        "none",
+        &["--shadow-filter", "none", "--shadow-map-size", "256"],
+    );
+    assert_ne!(none, on);
+    assert!(covered(&render_ok(&d, "lights", &["--scene", "lights"])) > 0);
+    // --stats names the passes.
+    let out = d.join("stats.png");
+    let o = run(&[
+        "render",
+        "--size",
+        "64x48",
+        "--stats",
+        "--shadow-map-size",
+        "128",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("depth passes of 128x128"),
+        "{err}"
+    );
+    let out = d.join("bad.png");
+    let o = out.to_str().unwrap();
+    for (flags, needle) in [
+        (&["--shadows", "maybe"][..], "--shadows"),
+        (&["--shadow-filter", "soft"], "shadow filter"),
+        (&["--shadow-map-size", "8"], "too small"),
+        (&["--shadow-map-size", "100000"], "too large"),
+        (&["--shadow-map-size", "-4"], "--shadow-map-size"),
+        (&["--shadow-map-size", "big"], "--shadow-map-size"),
+        (&["--scene", "nowhere"], "--scene"),
+    ] {
+        let mut args = vec!["render", "--size", "32x24", "-o", o];
+        args.extend_from_slice(flags);
+        assert_fails(&args, &[needle], &out);
+    }
+}

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const CASES: [(&str, &[&str]); 12] = [
+const CASES: [(&str, &[&str]); 15] = [
     ("default.raster.phong", &["--shading", "phong"]),
     ("default.raster.gouraud", &["--shading", "gouraud"]),
     ("default.raster.flat", &["--shading", "flat"]),
@@ -20,6 +20,21 @@ const CASES: [(&str, &[&str]); 12] = [
     ("default.raster.wireframe", &["--wireframe"]),
     ("default.raster.cabinet", &["--projection", "cabinet"]),
     ("default.raster.isometric", &["--projection", "isometric"]),
+    // Shadow maps (on by default): the nearest-texel test, and a scene of
+    // one light per kind, with its ray-cast twin.
+    ("default.raster.shadows-none", &["--shadow-filter", "none"]),
+    ("lights.raster.phong", &["--scene", "lights"]),
+    (
+        "lights.trace.cast",
+        &[
+            "--scene",
+            "lights",
+            "--renderer",
+            "trace",
+            "--max-depth",
+            "1",
+        ],
+    ),
     // Shadows, the mirror and the glass ball: reflection and refraction.
     ("default.trace.phong", &["--renderer", "trace"]),
     (
