@@ -103,7 +103,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "pcf")]
     pub shadow_filter: ShadowFilter,
     /// Rasterizer: shadow map size, texels per side (each cube face too).
-    #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE)]
+    #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE, allow_hyphen_values = true)]
     pub shadow_map_size: u32,
     /// The built-in scene when no model is given: default, or lights (one
     /// light of each kind, for shadows).

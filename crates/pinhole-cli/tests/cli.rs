@@ -589,17 +589,20 @@ fn shadow_flags_work_and_bad_values_fail() {
     // Shadows on by default in both renderers; off removes them.
     let on = render_ok(&d, "on", &["--shadow-map-size", "256"]);
     let off = render_ok(&d, "off", &["--shadows", "off"]);
-    let dark = |img: &image::RgbImage| {
-        img.pixels()
-            .filter(|p| p.0.iter().map(|&c| c as u32).sum::<u32>() < 150)
-            .count()
+    // Shadows only take light away: no pixel brighter, some darker.
+    let darker = |on: &image::RgbImage, off: &image::RgbImage| {
+        let no_brighter = on
+            .pixels()
+            .zip(off.pixels())
+            .all(|(a, b)| a.0.iter().zip(b.0).all(|(x, y)| *x <= y.saturating_add(1)));
+        let sum = |i: &image::RgbImage| {
+            i.pixels()
+                .map(|p| p.0.iter().map(|&c| c as u64).sum::<u64>())
+                .sum::<u64>()
+        };
+        no_brighter && sum(on) < sum(off)
     };
-    assert!(
-        dark(&on) > dark(&off),
-        "shadows darken pixels: {} vs {}",
-        dark(&on),
-        dark(&off)
-    );
+    assert!(darker(&on, &off), "shadows darken the image");
     assert_eq!(
         render_ok(
             &d,
@@ -621,7 +624,7 @@ fn shadow_flags_work_and_bad_values_fail() {
             "off",
         ],
     );
-    assert!(dark(&t_on) > dark(&t_off));
+    assert!(darker(&t_on, &t_off), "shadow rays darken the image");
     // The filter changes the edges only; the scene of one light per kind
     // renders.
     let none = render_ok(
