@@ -106,9 +106,10 @@ pub fn run(
     // A depth-only pass of the camera's view, at the frame size and at the
     // shadow map's size (square, the same camera squeezed).
     let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
+    let mut fragments = 0;
     let mut depth = |w: u32, h: u32| {
         median_ms(frames, || {
-            depth_pass(
+            fragments = depth_pass(
                 &draw,
                 &camera.clip_from_world(),
                 w,
@@ -124,6 +125,7 @@ pub fn run(
     };
     let depth_frame = depth(width, height)?;
     let depth_map = depth(map_size, map_size)?;
+    println!("the camera's depth pass at {map_size}x{map_size} generates {fragments} fragments");
     println!(
         "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}, {} ms",
         draw.triangles.len(),

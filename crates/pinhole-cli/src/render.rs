@@ -412,13 +412,14 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 let sh = stats.shadow;
                 if sh.passes > 0 {
                     eprintln!(
-                        "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB), built in {:.1} ms",
+                        "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
                         sh.lights,
                         sh.passes,
                         sh.map_size,
                         sh.map_size,
                         sh.texels as f64 / 1e6,
                         (sh.texels * 4) as f64 / (1 << 20) as f64,
+                        sh.fragments,
                         sh.time.as_secs_f64() * 1e3
                     );
                 } else {

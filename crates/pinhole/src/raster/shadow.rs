@@ -156,6 +156,9 @@ pub struct ShadowStats {
     pub texels: u64,
     /// Lights with a map (directional, spot) or cube map (point).
     pub lights: u32,
+    /// Fragments the depth passes generated (covered texel centres, every
+    /// layer).
+    pub fragments: u64,
     /// Wall-clock time of building the maps.
     pub time: Duration,
 }
@@ -406,7 +409,7 @@ pub struct DepthScratch<'a> {
 /// `width`×`height` buffer, with the pipeline's own front end and back end
 /// (no culling, half-space scan conversion, depth test "less"), in parallel
 /// over tiles. `out` receives the window depth per pixel, row 0 at the
-/// top, and +inf where nothing is drawn.
+/// top, and +inf where nothing is drawn. Returns the fragments generated.
 pub fn depth_pass(
     draw: &DrawList,
     clip_from_world: &Mat4,
@@ -414,7 +417,7 @@ pub fn depth_pass(
     height: u32,
     scratch: DepthScratch<'_>,
     out: &mut Vec<f32>,
-) {
+) -> u64 {
     let (w, h) = (width as usize, height as usize);
     let map = WindowMap {
         x: 0.0,
@@ -443,10 +446,13 @@ pub fn depth_pass(
     out.resize(w * h, 0.0);
     out.par_chunks_mut(w * TILE_ROWS as usize)
         .enumerate()
-        .for_each_init(TileBuffer::default, |buf, (tile, dst)| {
-            rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
+        .map_init(TileBuffer::default, |buf, (tile, dst)| {
+            let stats =
+                rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
             dst.copy_from_slice(&buf.depth[..dst.len()]);
-        });
+            stats.fragments
+        })
+        .sum()
 }
 
 impl ShadowMaps {
@@ -503,9 +509,10 @@ impl ShadowMaps {
             ..ShadowStats::default()
         };
         let DepthScratch { clip, chunks } = scratch;
+        let mut fragments = 0;
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
-            depth_pass(
+            fragments += depth_pass(
                 draw,
                 &spec.clip_from_world,
                 size,
@@ -583,6 +590,7 @@ impl ShadowMaps {
             lights.push(map);
         }
         self.lights = lights;
+        stats.fragments = fragments;
         for l in &self.lights {
             let passes = match l {
                 LightMap::Unshadowed => 0,
