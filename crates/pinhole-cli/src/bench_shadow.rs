@@ -140,8 +140,8 @@ pub fn run(
         (on - off) / draw.lights.len().max(1) as f64 / depth_frame,
         (on - off) / draw.lights.len().max(1) as f64 / depth_map
     );
-    println!("| light | passes | off ms | on ms | overhead ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| light | passes | fragments | off ms | on ms | overhead ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for (i, light) in scene.lights.iter().enumerate() {
         let mut one = scene.clone();
@@ -150,10 +150,8 @@ pub fn run(
         let mut r = Rasterizer::new();
         r.set_shadows(shadows)?;
         let mut probe = FrameBuffer::new(width, height)?;
-        let passes = r
-            .render(&d, &view, &settings, &mut probe, None)?
-            .shadow
-            .passes;
+        let sh = r.render(&d, &view, &settings, &mut probe, None)?.shadow;
+        let passes = sh.passes;
         let (a, b) = (frame(&d, false)?, frame(&d, true)?);
         let kind = match light.kind {
             LightKind::Directional { .. } => "directional",
@@ -162,13 +160,14 @@ pub fn run(
         };
         let over = b - a;
         println!(
-            "| {i}: {kind} | {passes} | {a:.2} | {b:.2} | {over:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {i}: {kind} | {passes} | {:.2} M | {a:.2} | {b:.2} | {over:.2} | {:.2} | {:.2} | {:.2} |",
+            sh.fragments as f64 / 1e6,
             over / depth_frame,
             over / depth_map,
             over / (passes.max(1) as f64 * depth_map)
         );
         rows.push(serde_json::json!({
-            "light": kind, "passes": passes, "off_ms": round3(a), "on_ms": round3(b),
+            "light": kind, "passes": passes, "fragments": sh.fragments, "off_ms": round3(a), "on_ms": round3(b),
         }));
     }
     let line = serde_json::json!({
