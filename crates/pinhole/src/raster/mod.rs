@@ -7,15 +7,18 @@ pub mod line;
 pub mod line_clip;
 pub mod pipeline;
 pub mod rasterize;
+pub mod scissor;
 pub mod setup;
 pub mod shadow;
 pub mod triangle;
+pub mod vector;
 pub mod wireframe;
 
 pub use framebuffer::FrameBuffer;
 pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use scissor::Scissor;
 pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 
