@@ -119,12 +119,13 @@ fn agreement(light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
         (-2..=2).any(|dy| {
             (-2..=2).any(|dx| {
                 let (u, v) = (x + dx, y + dy);
+                if u < 0 || v < 0 || u >= w || v >= h {
+                    return false;
+                }
                 let j = (v * w + u) as usize;
-                u >= 0
-                    && v >= 0
-                    && u < w
-                    && v < h
-                    && (t[j] != c || !((off.depth[j] - d).abs() < 0.02 * d))
+                // NaN and infinity (background) count as another surface.
+                let same_surface = (off.depth[j] - d).abs() < 0.02 * d;
+                t[j] != c || !same_surface
             })
         })
     };

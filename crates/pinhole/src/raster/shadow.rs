@@ -313,7 +313,7 @@ fn perspective_pass(
         lo = lo.min(d);
         hi = hi.max(d);
     }
-    if !(hi > 0.0) {
+    if hi.is_nan() || hi <= 0.0 {
         return None;
     }
     let far = hi * 1.01 + 1e-6;
@@ -626,7 +626,7 @@ impl ShadowMaps {
             },
         };
         let c = map.clip_from_world * p.extend(1.0);
-        if map.perspective && !(c.w > 0.0) {
+        if map.perspective && (c.w.is_nan() || c.w <= 0.0) {
             return 1.0;
         }
         let reach = match self.filter {
