@@ -6,6 +6,7 @@ mod bench_shadow;
 mod bench_trace;
 mod render;
 mod scanout;
+mod texture;
 
 use std::process::ExitCode;
 
