@@ -51,6 +51,10 @@ pub enum BenchCommand {
         /// Passes over all rays to time (after one warm-up pass).
         #[arg(long, default_value_t = 5)]
         passes: usize,
+        /// One structure, or the two-level one (a per-mesh structure under
+        /// an instance BVH, here over the single instance).
+        #[arg(long, default_value = "one")]
+        levels: pinhole::trace::accel::instance::Levels,
     },
     /// Every acceleration structure on the built-in "teapot in a stadium"
     /// scene: build time, memory, rays per second and work per ray.
@@ -62,12 +66,33 @@ pub enum BenchCommand {
         #[arg(long)]
         with_brute_force: bool,
     },
+    /// View frustum culling on a field of instanced shapes seen from over
+    /// a corner: culled against unculled rendering, end to end (cull +
+    /// draw list + render), after checking the images are identical.
+    Cull {
+        /// Instances per side of the field (n × n).
+        #[arg(long, default_value_t = 50)]
+        grid: usize,
+        /// Image size.
+        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        size: (u32, u32),
+        /// Frames to time of each.
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also time the ray tracer's two-level structure against the
+        /// flat one on the same scene (build, refit, primary rays).
+        #[arg(long)]
+        trace: bool,
+    },
     /// Shadow maps: frame time with shadows off and on, per light, against
     /// a depth-only pass of the camera's view.
     Shadows {
         /// The built-in scene.
-        #[arg(long, value_enum, default_value_t = crate::render::BuiltinScene::Default)]
-        scene: crate::render::BuiltinScene,
+        #[arg(long, value_enum, default_value_t = crate::cull::Builtin::Default)]
+        builtin: crate::cull::Builtin,
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
         size: (u32, u32),
@@ -169,26 +194,34 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             accel,
             passes,
-        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes),
+            levels,
+        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes, *levels),
         BenchCommand::Accel {
             threads,
             with_brute_force,
         } => crate::bench_trace::accel_table(*threads, *with_brute_force),
         BenchCommand::Shadows {
-            scene,
+            builtin,
             size,
             shadow_map_size,
             shadow_filter,
             frames,
             threads,
         } => crate::bench_shadow::run(
-            *scene,
+            *builtin,
             *size,
             *shadow_map_size,
             *shadow_filter,
             *frames,
             *threads,
         ),
+        BenchCommand::Cull {
+            grid,
+            size,
+            frames,
+            threads,
+            trace,
+        } => crate::cull::bench(*grid, *size, *frames, *threads, *trace),
     }
 }
 

@@ -22,7 +22,6 @@ use pinhole::scene::{DrawList, LightKind, Scene};
 use pinhole::{Error, Result};
 
 use crate::bench::round3;
-use crate::render::BuiltinScene;
 
 /// CPU time of all the process's threads so far, nanoseconds; `None`
 /// where the kernel does not report it.
@@ -54,7 +53,7 @@ fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
 
 /// Runs the shadow benchmark and prints a table (and one JSON line).
 pub fn run(
-    scene: BuiltinScene,
+    builtin: crate::cull::Builtin,
     size: (u32, u32),
     map_size: u32,
     filter: ShadowFilter,
@@ -73,10 +72,7 @@ pub fn run(
         filter,
     };
     shadows.validate()?;
-    let scene: Scene = match scene {
-        BuiltinScene::Default => pinhole::scene::default::scene(),
-        BuiltinScene::Lights => pinhole::scene::light_kinds::scene(),
-    };
+    let scene: Scene = crate::cull::builtin_scene(builtin)?;
     let (center, radius) = scene.framing_bounds().bounding_sphere();
     let camera = Camera::frame_sphere(
         center,

@@ -4,6 +4,7 @@
 mod bench;
 mod bench_shadow;
 mod bench_trace;
+mod cull;
 mod render;
 mod scanout;
 mod texture;

@@ -99,6 +99,16 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// Rasterizer: hierarchical view frustum culling of the scene graph.
+    #[arg(long, value_enum, default_value_t = crate::cull::FrustumCulling::On)]
+    pub cull_frustum: crate::cull::FrustumCulling,
+    /// Ray tracer: one structure over all triangles, or per-mesh
+    /// structures under an instance BVH (auto: two when a mesh is instanced).
+    #[arg(long, default_value = "auto")]
+    pub levels: pinhole::trace::accel::instance::Levels,
+    /// A built-in scene instead of a model file (default, field, stadium).
+    #[arg(long, value_enum, conflicts_with_all = ["model", "shape"])]
+    pub builtin: Option<crate::cull::Builtin>,
     /// A diffuse map on every material: checker, grid, or a PNG/JPEG file
     /// (the model's uvs; spheres and planes have their own).
     #[arg(long)]
@@ -130,10 +140,6 @@ pub struct RenderArgs {
     /// Rasterizer: shadow map size, texels per side (each cube face too).
     #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE, allow_hyphen_values = true)]
     pub shadow_map_size: u32,
-    /// The built-in scene when no model is given: default, or lights (one
-    /// light of each kind, for shadows).
-    #[arg(long, value_enum, default_value_t = BuiltinScene::Default)]
-    pub scene: BuiltinScene,
 }
 
 /// The procedural shapes of `--shape`.
@@ -158,15 +164,6 @@ pub enum OnOff {
     On,
     /// Disabled.
     Off,
-}
-
-/// The built-in scenes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BuiltinScene {
-    /// Shapes, a mirror and a glass ball under three lights.
-    Default,
-    /// Shapes under a directional, a spot and a point light.
-    Lights,
 }
 
 /// The two renderers.
@@ -274,10 +271,7 @@ fn build_scene(args: &RenderArgs) -> Result<Scene> {
         return Ok(scene);
     }
     let Some(path) = &args.model else {
-        return Ok(match args.scene {
-            BuiltinScene::Default => pinhole::scene::default::scene(),
-            BuiltinScene::Lights => pinhole::scene::light_kinds::scene(),
-        });
+        return crate::cull::builtin_scene(args.builtin.unwrap_or(crate::cull::Builtin::Default));
     };
     let model = pinhole::scene::load::load(path)?;
     for w in &model.warnings {
@@ -435,7 +429,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
         scene.add_default_lights(center, radius, to_eye, camera.view.v);
     }
-    let draw = DrawList::from_scene(&scene);
+    let draw = match args.renderer {
+        Renderer::Raster => {
+            crate::cull::raster_draw_list(&scene, &camera, args.cull_frustum, args.stats)
+        }
+        Renderer::Trace => DrawList::from_scene(&scene),
+    };
     let settings = RasterSettings {
         shading: args.shading,
         cull: args.cull,
@@ -470,8 +469,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         Renderer::Raster => {
             let mut rasterizer = Rasterizer::new();
             rasterizer.set_shadows(shadows)?;
-            let stats = rasterizer.render(
+            // Shadow casters are the whole scene: frustum culling keeps only
+            // what the camera sees, and casters outside it shadow inside.
+            let all;
+            let casters = if shadows.enabled && args.cull_frustum == crate::cull::FrustumCulling::On
+            {
+                all = DrawList::from_scene(&scene);
+                &all
+            } else {
+                &draw
+            };
+            let stats = rasterizer.render_with_casters(
                 &draw,
+                casters,
                 &RasterView::from_camera(&camera),
                 &settings,
                 &mut fb,
@@ -517,7 +527,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 scissor: args.scissor,
             };
             ts.validate()?;
-            let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            let mut trace_scene = TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
             if args.stats {
                 // Work per primary ray, on every 4th pixel of every 4th row.
                 let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);
@@ -544,6 +554,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     stats.shadow_rays,
                     stats.secondary_rays
                 );
+                if let Some(i) = &a.instances {
+                    eprintln!(
+                        "trace: two levels: {} per-mesh {} structures under an instance BVH over {} instances",
+                        i.meshes, a.kind, i.instances
+                    );
+                }
                 if let Some(q) = &a.per_ray {
                     eprintln!(
                         "trace: per ray {:.1} nodes visited, {:.1} primitives tested",

@@ -633,7 +633,7 @@ fn shadow_flags_work_and_bad_values_fail() {
         &["--shadow-filter", "none", "--shadow-map-size", "256"],
     );
     assert_ne!(none, on);
-    assert!(covered(&render_ok(&d, "lights", &["--scene", "lights"])) > 0);
+    assert!(covered(&render_ok(&d, "lights", &["--builtin", "lights"])) > 0);
     // --stats names the passes.
     let out = d.join("stats.png");
     let o = run(&[
@@ -660,7 +660,7 @@ fn shadow_flags_work_and_bad_values_fail() {
         (&["--shadow-map-size", "100000"], "too large"),
         (&["--shadow-map-size", "-4"], "--shadow-map-size"),
         (&["--shadow-map-size", "big"], "--shadow-map-size"),
-        (&["--scene", "nowhere"], "--scene"),
+        (&["--builtin", "nowhere"], "--builtin"),
     ] {
         let mut args = vec!["render", "--size", "32x24", "-o", o];
         args.extend_from_slice(flags);

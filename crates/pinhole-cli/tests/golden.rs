@@ -23,11 +23,11 @@ const CASES: [(&str, &[&str]); 15] = [
     // Shadow maps (on by default): the nearest-texel test, and a scene of
     // one light per kind, with its ray-cast twin.
     ("default.raster.shadows-none", &["--shadow-filter", "none"]),
-    ("lights.raster.phong", &["--scene", "lights"]),
+    ("lights.raster.phong", &["--builtin", "lights"]),
     (
         "lights.trace.cast",
         &[
-            "--scene",
+            "--builtin",
             "lights",
             "--renderer",
             "trace",

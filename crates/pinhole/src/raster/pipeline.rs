@@ -135,6 +135,22 @@ impl Rasterizer {
         fb: &mut FrameBuffer,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> Result<RenderStats> {
+        self.render_with_casters(draw, draw, view, settings, fb, progress)
+    }
+
+    /// [`render`](Self::render) with the shadow maps drawn from `casters`
+    /// instead of `draw`: a draw list culled to the camera's view has lost
+    /// the casters outside it, whose shadows still fall inside. `casters`
+    /// must hold the same lights as `draw`.
+    pub fn render_with_casters(
+        &mut self,
+        draw: &DrawList,
+        casters: &DrawList,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<RenderStats> {
         let (width, height) = (fb.width as usize, fb.height as usize);
         let tiles = height.div_ceil(TILE_ROWS as usize);
         let vp = settings
@@ -177,7 +193,7 @@ impl Rasterizer {
             && matches!(settings.shading, ShadingMode::Phong | ShadingMode::Flat);
         let shadow_stats = if shadowed {
             self.shadow_maps.build(
-                draw,
+                casters,
                 &self.shadow,
                 DepthScratch {
                     clip: &mut self.clip,

@@ -2,7 +2,7 @@
 //! of each kind (a warm directional sun, a cool spot light, a magenta-ish
 //! point light), so each kind's shadow can be told apart by its colour.
 //!
-//! Consumed by the CLI (`--scene lights`) and the shadow tests, which use
+//! Consumed by the CLI (`--builtin lights`) and the shadow tests, which use
 //! [`geometry`] with one light at a time.
 
 use glam::Vec3;

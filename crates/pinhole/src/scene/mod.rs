@@ -14,8 +14,10 @@
 //! `Arc<Mesh>` in several objects. Analytic spheres and planes are given in
 //! world coordinates and belong to the root.
 
+pub mod cull;
 pub mod default;
 pub mod draw;
+pub mod field;
 pub mod light;
 pub mod light_kinds;
 pub mod load;
