@@ -31,6 +31,9 @@ pub enum Builtin {
     Field,
     /// The teapot in a stadium.
     Stadium,
+    /// Shapes under one light of each kind: directional, spot, point (for
+    /// shadows).
+    Lights,
 }
 
 /// The built-in scene `b`.
@@ -49,6 +52,7 @@ pub fn builtin_scene(b: Builtin) -> Result<Scene> {
             s
         }
         Builtin::Stadium => pinhole::scene::default::teapot_in_stadium(),
+        Builtin::Lights => pinhole::scene::light_kinds::scene(),
     })
 }
 

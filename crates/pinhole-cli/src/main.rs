@@ -3,6 +3,7 @@
 
 mod bench;
 mod bench_bsp;
+mod bench_shadow;
 mod bench_trace;
 mod cull;
 mod render;

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, Scissor, TriangleAlgorithm, Visibility,
+    Rasterizer, Scissor, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility,
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -139,6 +139,16 @@ pub struct RenderArgs {
     /// Also write the image as a CMYK8 TIFF (.tif or .tiff).
     #[arg(long, value_name = "FILE")]
     pub cmyk_tiff: Option<PathBuf>,
+    /// Shadows, both renderers: shadow maps in the rasterizer, shadow rays
+    /// in the ray tracer.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    pub shadows: OnOff,
+    /// Rasterizer: shadow map filter, none or pcf (3×3 percentage-closer).
+    #[arg(long, default_value = "pcf")]
+    pub shadow_filter: ShadowFilter,
+    /// Rasterizer: shadow map size, texels per side (each cube face too).
+    #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE, allow_hyphen_values = true)]
+    pub shadow_map_size: u32,
 }
 
 /// The procedural shapes of `--shape`.
@@ -154,6 +164,15 @@ pub enum Shape {
     Cylinder,
     /// A cone of radius 0.5 and height 1.
     Cone,
+}
+
+/// A switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    /// Enabled.
+    On,
+    /// Disabled.
+    Off,
 }
 
 /// The two renderers.
@@ -396,6 +415,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         s.validate(width, height)?;
     }
     check_vector_and_cmyk(args, vector)?;
+    let shadows = ShadowSettings {
+        enabled: args.shadows == OnOff::On,
+        map_size: args.shadow_map_size,
+        filter: args.shadow_filter,
+    };
+    shadows.validate()?;
     if let Some(depth) = &args.depth_out {
         if !depth
             .extension()
@@ -465,8 +490,21 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     };
     let drawn = match args.renderer {
         Renderer::Raster => {
-            let stats = Rasterizer::new().render(
+            let mut rasterizer = Rasterizer::new();
+            rasterizer.set_shadows(shadows)?;
+            // Shadow casters are the whole scene: frustum culling keeps only
+            // what the camera sees, and casters outside it shadow inside.
+            let all;
+            let casters = if shadows.enabled && args.cull_frustum == crate::cull::FrustumCulling::On
+            {
+                all = DrawList::from_scene(&scene);
+                &all
+            } else {
+                &draw
+            };
+            let stats = rasterizer.render_with_casters(
                 &draw,
+                casters,
                 &RasterView::from_camera(&camera),
                 &settings,
                 &mut fb,
@@ -511,6 +549,22 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                         v.transparent, stats.composited
                     );
                 }
+                let sh = stats.shadow;
+                if sh.passes > 0 {
+                    eprintln!(
+                        "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
+                        sh.lights,
+                        sh.passes,
+                        sh.map_size,
+                        sh.map_size,
+                        sh.texels as f64 / 1e6,
+                        (sh.texels * 4) as f64 / (1 << 20) as f64,
+                        sh.fragments,
+                        sh.time.as_secs_f64() * 1e3
+                    );
+                } else {
+                    eprintln!("shadows: none");
+                }
             }
             format!("{} drawn", stats.setup.binned)
         }
@@ -522,7 +576,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 aperture: args.aperture,
                 focus_distance: args.focus_distance,
                 accel: args.accel,
-                shadows: true,
+                shadows: shadows.enabled,
                 scissor: args.scissor,
             };
             ts.validate()?;

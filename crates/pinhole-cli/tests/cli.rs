@@ -695,3 +695,88 @@ fn transparent_models_composite() {
         .count();
     assert!(differ > 500, "{differ}");
 }
+
+#[test]
+fn shadow_flags_work_and_bad_values_fail() {
+    let d = scratch("shadows");
+    // Shadows on by default in both renderers; off removes them.
+    let on = render_ok(&d, "on", &["--shadow-map-size", "256"]);
+    let off = render_ok(&d, "off", &["--shadows", "off"]);
+    // Shadows only take light away: no pixel brighter, some darker.
+    let darker = |on: &image::RgbImage, off: &image::RgbImage| {
+        let no_brighter = on
+            .pixels()
+            .zip(off.pixels())
+            .all(|(a, b)| a.0.iter().zip(b.0).all(|(x, y)| *x <= y.saturating_add(1)));
+        let sum = |i: &image::RgbImage| {
+            i.pixels()
+                .map(|p| p.0.iter().map(|&c| c as u64).sum::<u64>())
+                .sum::<u64>()
+        };
+        no_brighter && sum(on) < sum(off)
+    };
+    assert!(darker(&on, &off), "shadows darken the image");
+    assert_eq!(
+        render_ok(
+            &d,
+            "default",
+            &["--shadows", "on", "--shadow-map-size", "256"]
+        ),
+        on
+    );
+    let t_on = render_ok(&d, "t-on", &["--renderer", "trace", "--max-depth", "1"]);
+    let t_off = render_ok(
+        &d,
+        "t-off",
+        &[
+            "--renderer",
+            "trace",
+            "--max-depth",
+            "1",
+            "--shadows",
+            "off",
+        ],
+    );
+    assert!(darker(&t_on, &t_off), "shadow rays darken the image");
+    // The filter changes the edges only; the scene of one light per kind
+    // renders.
+    let none = render_ok(
+        &d,
+        "none",
+        &["--shadow-filter", "none", "--shadow-map-size", "256"],
+    );
+    assert_ne!(none, on);
+    assert!(covered(&render_ok(&d, "lights", &["--builtin", "lights"])) > 0);
+    // --stats names the passes.
+    let out = d.join("stats.png");
+    let o = run(&[
+        "render",
+        "--size",
+        "64x48",
+        "--stats",
+        "--shadow-map-size",
+        "128",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("depth passes of 128x128"),
+        "{err}"
+    );
+    let out = d.join("bad.png");
+    let o = out.to_str().unwrap();
+    for (flags, needle) in [
+        (&["--shadows", "maybe"][..], "--shadows"),
+        (&["--shadow-filter", "soft"], "shadow filter"),
+        (&["--shadow-map-size", "8"], "too small"),
+        (&["--shadow-map-size", "100000"], "too large"),
+        (&["--shadow-map-size", "-4"], "--shadow-map-size"),
+        (&["--shadow-map-size", "big"], "--shadow-map-size"),
+        (&["--builtin", "nowhere"], "--builtin"),
+    ] {
+        let mut args = vec!["render", "--size", "32x24", "-o", o];
+        args.extend_from_slice(flags);
+        assert_fails(&args, &[needle], &out);
+    }
+}

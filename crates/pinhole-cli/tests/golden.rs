@@ -20,6 +20,21 @@ const CASES: &[(&str, &[&str])] = &[
     ("default.raster.wireframe", &["--wireframe"]),
     ("default.raster.cabinet", &["--projection", "cabinet"]),
     ("default.raster.isometric", &["--projection", "isometric"]),
+    // Shadow maps (on by default): the nearest-texel test, and a scene of
+    // one light per kind, with its ray-cast twin.
+    ("default.raster.shadows-none", &["--shadow-filter", "none"]),
+    ("lights.raster.phong", &["--builtin", "lights"]),
+    (
+        "lights.trace.cast",
+        &[
+            "--builtin",
+            "lights",
+            "--renderer",
+            "trace",
+            "--max-depth",
+            "1",
+        ],
+    ),
     // Shadows, the mirror and the glass ball: reflection and refraction.
     ("default.trace.phong", &["--renderer", "trace"]),
     (

@@ -9,6 +9,7 @@ pub mod pipeline;
 pub mod rasterize;
 pub mod scissor;
 pub mod setup;
+pub mod shadow;
 pub mod transparency;
 pub mod triangle;
 pub mod vector;
@@ -20,6 +21,7 @@ pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
 pub use scissor::Scissor;
+pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
 

@@ -19,6 +19,7 @@ pub mod default;
 pub mod draw;
 pub mod field;
 pub mod light;
+pub mod light_kinds;
 pub mod load;
 pub mod material;
 pub mod texture;

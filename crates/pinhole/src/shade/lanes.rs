@@ -186,9 +186,26 @@ pub fn illuminate8(
     n: V3x8,
     v: V3x8,
 ) -> V3x8 {
+    illuminate8_shadowed(m, ambient, lights, p, n, v, |_, _, _| f32x8::ONE)
+}
+
+/// [`illuminate8`] with the shadow term: `shadow(i, lit, l)` gives `S_i`
+/// per lane for light `i`, where `lit` masks the lanes the light reaches
+/// (only those need an answer) and `l` holds the unit directions to it.
+/// It is not called for a light that reaches no lane.
+#[inline]
+pub fn illuminate8_shadowed(
+    m: &Materials8,
+    ambient: Vec3,
+    lights: &[Light],
+    p: V3x8,
+    n: V3x8,
+    v: V3x8,
+    mut shadow: impl FnMut(usize, f32x8, V3x8) -> f32x8,
+) -> V3x8 {
     let zero = f32x8::ZERO;
     let mut c = V3x8::splat(ambient).mul(m.ambient).add(m.emissive);
-    for light in lights {
+    for (li, light) in lights.iter().enumerate() {
         // Direction to the light, distance, spot factor.
         let (l, dist, spot) = match light.kind {
             LightKind::Directional { direction } => (
@@ -232,7 +249,7 @@ pub fn illuminate8(
         let denom = a1 + a2 * dist + a3 * dist * dist;
         let finite = dist.simd_le(f32x8::splat(f32::MAX));
         let att = (finite & denom.simd_gt(f32x8::ONE)).select(f32x8::ONE / denom, f32x8::ONE);
-        let f = att * spot;
+        let f = att * spot * shadow(li, lit, l);
         let term = diffuse.add(specular).mul(V3x8::splat(light.color)).scale(f);
         c = c.add(V3x8::select(lit, term, V3x8::splat(Vec3::ZERO)));
     }
@@ -282,6 +299,19 @@ mod tests {
                 let got = c8.lane(i);
                 prop_assert!((want - got).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
                     "lane {}: {} vs {}", i, got, want);
+            }
+            // With a shadow term per light and lane: the lanes' S_i must
+            // scale the same light as the scalar closure's.
+            let s_of = |li: usize, k: usize| ((li * 3 + k) % 4) as f32 / 3.0;
+            let c8 = illuminate8_shadowed(&m8, Vec3::splat(0.1), &lights,
+                V3x8::from_lanes(&ps), V3x8::from_lanes(&ns), V3x8::from_lanes(&vs),
+                |li, _, _| f32x8::new(std::array::from_fn(|k| s_of(li, k))));
+            for i in 0..8 {
+                let s = SurfacePoint { position: ps[i], normal: ns[i], to_eye: vs[i] };
+                let want = illuminate(&mats[i], Vec3::splat(0.1), &lights, &s, |li, _, _| s_of(li, i));
+                let got = c8.lane(i);
+                prop_assert!((want - got).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
+                    "shadowed lane {}: {} vs {}", i, got, want);
             }
         }
     }
