@@ -29,6 +29,19 @@ pub enum Error {
         /// What is wrong, in words a user understands.
         message: String,
     },
+    /// A file was read but its content is malformed at a known line and
+    /// column (scene description files, whose parser tracks both).
+    #[error("{}:{line}:{column}: {message}", file.display())]
+    ParseAt {
+        /// The file being parsed.
+        file: PathBuf,
+        /// The 1-based line.
+        line: usize,
+        /// The 1-based column, in characters.
+        column: usize,
+        /// What is wrong, in words a user understands.
+        message: String,
+    },
     /// A parameter (camera, size, setting) is impossible or out of range.
     #[error("{0}")]
     InvalidParameter(String),

@@ -16,6 +16,7 @@
 
 pub mod default;
 pub mod draw;
+pub mod file;
 pub mod light;
 pub mod load;
 pub mod material;
