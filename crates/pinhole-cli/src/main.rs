@@ -4,10 +4,11 @@
 mod bench;
 mod bench_trace;
 mod render;
+mod scene_cmd;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// A CPU renderer implementing the classic graphics pipeline.
 #[derive(Parser)]
@@ -19,8 +20,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a model (OBJ, PLY, STL) or the built-in scene to a PNG.
+    /// Render a model (OBJ, PLY, STL), a scene file (.toml) or the built-in
+    /// scene to a PNG.
     Render(Box<render::RenderArgs>),
+    /// Print the built-in scene file, or check a scene file.
+    Scene(scene_cmd::SceneArgs),
     /// Measure the renderer on the peers' workloads.
     Bench {
         #[command(subcommand)]
@@ -29,8 +33,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    // The matches too: `render` asks which flags were given, so that a scene
+    // file's settings fill in only the others.
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
@@ -49,7 +58,8 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Render(args) => render::run(&args),
+        Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
+        Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
     };
     match result {

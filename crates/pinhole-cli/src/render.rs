@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use clap::{Args, ValueEnum};
+use clap::{ArgMatches, Args, ValueEnum};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
@@ -21,9 +21,11 @@ use pinhole::{Error, Result};
 /// the right and above, the classic three-quarter view.
 const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
 
-#[derive(Args, Debug)]
+#[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
-    /// The model to render (.obj, .ply, .stl); the built-in scene if absent.
+    /// The model (.obj, .ply, .stl) or scene file (.toml) to render; the
+    /// built-in scene if absent. A scene file's camera and [render] settings
+    /// are the defaults of the flags not given.
     pub model: Option<PathBuf>,
     /// Output PNG.
     #[arg(short, long, default_value = "out.png")]
@@ -288,7 +290,11 @@ fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result
     Ok(())
 }
 
-pub fn run(args: &RenderArgs) -> Result<()> {
+/// Renders as the flags say; `matches` (the render subcommand's) tells
+/// which flags were given, so a scene file fills in the others.
+pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
+    let (args, file_scene) = crate::scene_cmd::with_scene_file(args, matches)?;
+    let args = &args;
     let (width, height) = args.size;
     check_size(width, height)?;
     crate::set_threads(args.threads)?;
@@ -314,7 +320,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         check_output(depth)?;
     }
     let start = Instant::now();
-    let mut scene = build_scene(args)?;
+    let mut scene = match file_scene {
+        Some(scene) => scene,
+        None => build_scene(args)?,
+    };
     let camera = build_camera(args, &scene, width as f32 / height as f32)?;
     if scene.lights.is_empty() {
         let (center, radius) = scene.framing_bounds().bounding_sphere();

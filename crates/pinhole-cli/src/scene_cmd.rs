@@ -1,0 +1,143 @@
+//! Scene files on the command line: `pinhole scene` (print the built-in
+//! scene file, or check one), and the step of `pinhole render` that takes a
+//! scene file's camera and `[render]` settings as the defaults of the flags
+//! the user did not give.
+
+use std::path::{Path, PathBuf};
+
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args};
+use pinhole::camera::ProjectionKind;
+use pinhole::scene::file::{self, RendererKind, SceneFile};
+use pinhole::scene::Scene;
+use pinhole::{Error, Result};
+
+use crate::render::{Projection, RenderArgs, Renderer};
+
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// Print the built-in scene file (docs/SCENE-FORMAT.md describes the format).
+    #[arg(long)]
+    pub print_default: bool,
+    /// A scene file to check: parsed and built, then summarised.
+    pub file: Option<PathBuf>,
+}
+
+pub fn run(args: &SceneArgs) -> Result<()> {
+    match (&args.file, args.print_default) {
+        (None, true) => {
+            print!("{}", file::DEFAULT_SCENE);
+            Ok(())
+        }
+        (Some(path), false) => {
+            let f = file::load(path)?;
+            for w in &f.warnings {
+                eprintln!("warning: {w}");
+            }
+            let s = &f.scene;
+            println!(
+                "{}: {} nodes, {} mesh instances ({} triangles), {} spheres, {} planes, {} lights, {} cameras{}",
+                path.display(),
+                s.nodes.len() - 1,
+                s.objects.len(),
+                s.triangle_count(),
+                s.spheres.len(),
+                s.planes.len(),
+                s.lights.len(),
+                f.cameras.len(),
+                f.camera()
+                    .map(|c| format!(" (active: '{}')", c.name))
+                    .unwrap_or_default()
+            );
+            Ok(())
+        }
+        (Some(_), true) => Err(Error::invalid(
+            "give either --print-default or a scene file to check, not both",
+        )),
+        (None, false) => Err(Error::invalid(
+            "give --print-default or a scene file to check",
+        )),
+    }
+}
+
+/// Whether `path` names a scene file (by its extension, `.toml`).
+pub fn is_scene_file(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+}
+
+/// For the built-in scene or a `.toml` model: the scene file parsed, and
+/// the flags with the file's camera and settings filled in where the user
+/// gave none (`matches` tells which; without matches, every flag counts as
+/// not given). Other models pass through untouched.
+pub fn with_scene_file(
+    args: &RenderArgs,
+    matches: Option<&ArgMatches>,
+) -> Result<(RenderArgs, Option<Scene>)> {
+    let file = match &args.model {
+        None => file::default_scene_file(),
+        Some(path) if is_scene_file(path) => file::load(path)?,
+        Some(_) => return Ok((args.clone(), None)),
+    };
+    for w in &file.warnings {
+        eprintln!("warning: {w}");
+    }
+    let given = |id: &str| {
+        matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
+    };
+    let mut args = args.clone();
+    apply(&mut args, &file, given);
+    Ok((args, Some(file.scene)))
+}
+
+/// Fills the flags `given` says were not given from the file.
+fn apply(args: &mut RenderArgs, file: &SceneFile, given: impl Fn(&str) -> bool) {
+    let s = &file.settings;
+    macro_rules! fill {
+        ($flag:ident, $value:expr) => {
+            if !given(stringify!($flag)) {
+                if let Some(v) = $value {
+                    args.$flag = v;
+                }
+            }
+        };
+    }
+    fill!(size, s.size);
+    fill!(
+        renderer,
+        s.renderer.map(|r| match r {
+            RendererKind::Raster => Renderer::Raster,
+            RendererKind::Trace => Renderer::Trace,
+        })
+    );
+    fill!(accel, s.accel);
+    fill!(shading, s.shading);
+    fill!(cull, s.cull);
+    fill!(wireframe, s.wireframe);
+    fill!(triangle_algorithm, s.triangle_algorithm);
+    fill!(line_algorithm, s.line_algorithm);
+    fill!(samples, s.samples);
+    fill!(max_depth, s.max_depth);
+    fill!(aperture, s.aperture);
+    fill!(focus_distance, s.focus_distance.map(Some));
+    // `shadows` and `visibility` are checked by the parser; their flags
+    // (--shadows, --visibility) are filled here once the CLI has them.
+    if let Some(c) = file.camera() {
+        fill!(eye, c.eye.map(Some));
+        fill!(target, c.target.map(Some));
+        fill!(up, Some(c.up));
+        fill!(fov, Some(c.fov_degrees));
+        fill!(near, c.near.map(Some));
+        fill!(far, c.far.map(Some));
+        fill!(
+            projection,
+            Some(match c.projection {
+                ProjectionKind::Perspective => Projection::Perspective,
+                ProjectionKind::Orthographic => Projection::Orthographic,
+                ProjectionKind::Cavalier => Projection::Cavalier,
+                ProjectionKind::Cabinet => Projection::Cabinet,
+                ProjectionKind::Isometric => Projection::Isometric,
+            })
+        );
+    }
+}
