@@ -82,9 +82,8 @@ pub fn with_scene_file(
     for w in &file.warnings {
         eprintln!("warning: {w}");
     }
-    let given = |id: &str| {
-        matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
-    };
+    let given =
+        |id: &str| matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine));
     let mut args = args.clone();
     apply(&mut args, &file, given);
     Ok((args, Some(file.scene)))

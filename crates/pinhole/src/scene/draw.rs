@@ -62,6 +62,10 @@ impl DrawList {
             // (a zero scale) has none, and its geometry is flat anyway.
             let nm = Mat3::from_mat4(m).inverse().transpose();
             let nm = if nm.is_finite() { nm } else { Mat3::IDENTITY };
+            // A mirroring transform (negative determinant: a reflection, a
+            // negative scale) reverses the winding; swap two corners so
+            // front faces stay counter-clockwise.
+            let mirrored = Mat3::from_mat4(m).determinant() < 0.0;
             let mat_base = d.materials.len() as u32;
             d.materials.extend(o.materials.iter().cloned());
             let mat_count = o.materials.len().max(1) as u32;
@@ -93,6 +97,11 @@ impl DrawList {
                             .entry((v, mat))
                             .or_insert_with(|| push_vertex(&mut d, v, mat))
                     })
+                };
+                let idx = if mirrored {
+                    [idx[0], idx[2], idx[1]]
+                } else {
+                    idx
                 };
                 d.triangles.push(idx);
                 d.triangle_material.push(mat);
