@@ -599,7 +599,7 @@ fn errors_name_the_line_and_column() {
         ),
         (
             "[[node]]\ncube = {}\ntransform = [{ translate = [1, 0, 0] }, { scale = [1, 0, 1] }]\n",
-            (3, 42),
+            (3, 41),
             "singular",
         ),
         // References.
