@@ -1542,5 +1542,19 @@ fn settings(ctx: &Ctx, r: &RawRender) -> Result<Settings> {
 }
 
 #[cfg(test)]
-#[path = "file_tests.rs"]
-mod tests;
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_count_lines_and_characters_from_one() {
+        let text = "ab\né€x\n\ny";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 2), (1, 3));
+        assert_eq!(line_column(text, 3), (2, 1));
+        // 'x' follows two multi-byte characters: byte 3 + 2 + 3.
+        assert_eq!(line_column(text, 8), (2, 3));
+        // Inside a character: its start. Past the end: the end.
+        assert_eq!(line_column(text, 4), (2, 1));
+        assert_eq!(line_column(text, 99), (4, 2));
+    }
+}
