@@ -724,6 +724,12 @@ fn render(f: &SceneFile, w: u32, h: u32) -> FrameBuffer {
 #[test]
 fn the_documented_hierarchy_example_parses_and_renders() {
     let text = doc_example(&doc(), "hierarchy");
+    let copy = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/examples/hierarchy.toml");
+    assert_eq!(
+        std::fs::read_to_string(copy).unwrap(),
+        text,
+        "docs/examples/hierarchy.toml differs from SCENE-FORMAT.md's example"
+    );
     let f = parse(&text).unwrap();
     let s = &f.scene;
     assert_eq!(s.objects.len(), 7);
