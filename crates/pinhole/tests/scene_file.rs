@@ -550,7 +550,7 @@ fn children_compose_after_their_parents_and_instances_share_one_mesh() {
 
 #[test]
 fn errors_name_the_line_and_column() {
-    let cases: [(&str, (usize, usize), &str); 14] = [
+    let cases: [(&str, (usize, usize), &str); 16] = [
         // TOML syntax: an unclosed string.
         ("ambient = 0.1\nbackground = \"dark\n", (2, 19), "string"),
         // An unknown key in [render], listing the allowed ones.
@@ -602,6 +602,12 @@ fn errors_name_the_line_and_column() {
             (3, 41),
             "singular",
         ),
+        (
+            "[[node]]\ncube = { size = nan }\n",
+            (2, 17),
+            "the number NaN is not finite",
+        ),
+        ("[[node]]\ncube = { size = 1e40 }\n", (2, 17), "too large"),
         // References.
         (
             "[[node]]\ncube = {}\nmaterial = \"gold\"\n",

@@ -235,10 +235,13 @@ fn finite<E: de::Error>(x: f64) -> std::result::Result<f32, E> {
     let y = x as f32;
     if y.is_finite() {
         Ok(y)
-    } else {
+    } else if x.is_finite() {
         Err(E::custom(format!(
-            "the number {x} is not finite in single precision"
+            "the number {x:e} is too large (at most {:e})",
+            f32::MAX
         )))
+    } else {
+        Err(E::custom(format!("the number {x} is not finite")))
     }
 }
 
