@@ -5,6 +5,7 @@ mod bench;
 mod bench_trace;
 mod render;
 mod scene_cmd;
+mod scanout;
 
 use std::process::ExitCode;
 
@@ -25,6 +26,9 @@ enum Command {
     Render(Box<render::RenderArgs>),
     /// Print the built-in scene file, or check a scene file.
     Scene(scene_cmd::SceneArgs),
+    /// Send an image down a virtual display cable (VESA/CEA timing) and
+    /// write the signal as a VCD waveform.
+    Scanout(scanout::ScanoutArgs),
     /// Measure the renderer on the peers' workloads.
     Bench {
         #[command(subcommand)]
@@ -61,6 +65,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
+        Command::Scanout(args) => scanout::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

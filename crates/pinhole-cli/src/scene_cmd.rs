@@ -74,6 +74,10 @@ pub fn with_scene_file(
     args: &RenderArgs,
     matches: Option<&ArgMatches>,
 ) -> Result<(RenderArgs, Option<Scene>)> {
+    if args.shape.is_some() {
+        // `--shape` renders one procedural shape, not the built-in scene.
+        return Ok((args.clone(), None));
+    }
     let file = match &args.model {
         None => file::default_scene_file(),
         Some(path) if is_scene_file(path) => file::load(path)?,
