@@ -4,8 +4,9 @@
 mod bench;
 mod bench_trace;
 mod render;
-mod scene_cmd;
 mod scanout;
+mod scene_cmd;
+mod texture;
 
 use std::process::ExitCode;
 

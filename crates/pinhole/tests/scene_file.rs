@@ -94,7 +94,7 @@ fn every_table_of_the_documentation_lists_exactly_the_keys_the_parser_accepts() 
     let doc = doc();
     // A documentation heading, and a file with an unknown key (or, for the
     // transform operations, an unknown operation) in that table.
-    let probes: [(&str, &str); 17] = [
+    let probes: [(&str, &str); 19] = [
         ("Top level", "zzz = 1"),
         (
             "`focus`",
@@ -108,6 +108,11 @@ fn every_table_of_the_documentation_lists_exactly_the_keys_the_parser_accepts() 
             "`texture`",
             "[material.m]\ntexture = { file = \"a.png\", zzz = 1 }",
         ),
+        (
+            "`checker`",
+            "[material.m]\ntexture = { checker = { zzz = 1 } }",
+        ),
+        ("`grid`", "[material.m]\ntexture = { grid = { zzz = 1 } }"),
         ("`[mesh.NAME]`", "[mesh.m]\nzzz = 1"),
         ("`plane`", "[mesh.m]\nplane = { zzz = 1 }"),
         ("`cube`", "[mesh.m]\ncube = { zzz = 1 }"),
@@ -235,6 +240,15 @@ texture = { file = "tex.png", srgb = false, filter = "nearest", min_filter = "bi
 
 [material.plain]
 texture = "tex.png"
+
+[material.checked]
+texture = { checker = { squares = 2, a = [1, 0, 0], b = 0, size = 4 }, filter = "nearest" }
+
+[material.lined]
+texture = { grid = { cells = 2, line = 1, background = [0, 0, 1], size = 8, line_width = 2 } }
+
+[material.default_checker]
+texture = { checker = {} }
 
 [mesh.tri]
 file = "tri.obj"
@@ -800,4 +814,52 @@ fn the_documented_default_scene_is_the_built_in_file() {
     assert_eq!(f.scene.objects.len(), 7);
     assert_eq!(f.scene.spheres.len(), 1);
     assert_eq!(f.scene.lights.len(), 3);
+}
+
+#[test]
+fn procedural_textures_are_the_library_checker_and_grid() {
+    use pinhole::scene::Texture;
+    let f = parse(
+        "[material.c]\ntexture = { checker = { squares = 2, a = [1, 0, 0], b = 0, size = 4 }, filter = \"nearest\" }\n\
+         [material.g]\ntexture = { grid = { cells = 2, line = 1, background = [0, 0, 1], size = 8, line_width = 2 } }\n\
+         [material.d]\ntexture = { checker = {} }\n\
+         [[node]]\ncube = {}\nmaterial = \"c\"\n[[node]]\ncube = {}\nmaterial = \"g\"\n[[node]]\ncube = {}\nmaterial = \"d\"\n",
+    )
+    .unwrap();
+    let map = |o: usize| f.scene.objects[o].materials[0].diffuse_map.clone().unwrap();
+    let same = |got: &Texture, want: &Texture| {
+        assert_eq!((got.width(), got.height()), (want.width(), want.height()));
+        for y in 0..want.height() {
+            for x in 0..want.width() {
+                assert_eq!(got.texel(x, y), want.texel(x, y), "texel {x},{y}");
+            }
+        }
+    };
+    let c = map(0);
+    same(
+        &c.texture,
+        &Texture::checker(2, Vec3::X, Vec3::ZERO, 4).unwrap(),
+    );
+    assert_eq!(c.texture.texel(0, 0), Vec4::new(1.0, 0.0, 0.0, 1.0));
+    assert_eq!(c.texture.texel(2, 0), Vec4::new(0.0, 0.0, 0.0, 1.0));
+    assert_eq!(c.sampler.mag_filter, Filter::Nearest);
+    same(
+        &map(1).texture,
+        &Texture::grid(2, Vec3::ONE, Vec3::Z, 8, 2).unwrap(),
+    );
+    same(
+        &map(2).texture,
+        &Texture::checker(8, Vec3::splat(0.9), Vec3::splat(0.12), 512).unwrap(),
+    );
+    // One image per texture; srgb is for files; the library's checks at the table.
+    let (l, c, m) = error_at("[material.m]\ntexture = { file = \"a.png\", checker = {} }\n");
+    assert_eq!((l, c), (2, 39));
+    assert!(m.contains("'file' and 'checker' are both given"), "{m}");
+    let (_, _, m) = error_at("[material.m]\ntexture = { grid = {}, srgb = false }\n");
+    assert!(m.contains("'srgb' applies to image files only"), "{m}");
+    let (l, c, m) = error_at("[material.m]\ntexture = { checker = { squares = 3, size = 8 } }\n");
+    assert_eq!((l, c), (2, 23));
+    assert!(m.contains("checker"), "{m}");
+    let (_, _, m) = error_at("[material.m]\ntexture = { wrap = \"clamp\" }\n");
+    assert!(m.contains("needs one of 'file', 'checker', 'grid'"), "{m}");
 }

@@ -578,7 +578,9 @@ impl From<WrapName> for Wrap {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTexture {
-    file: Spanned<String>,
+    file: Option<Spanned<String>>,
+    checker: Option<Spanned<CheckerParams>>,
+    grid: Option<Spanned<GridParams>>,
     srgb: Option<bool>,
     filter: Option<FilterName>,
     min_filter: Option<FilterName>,
@@ -586,6 +588,58 @@ struct RawTexture {
     wrap: Option<WrapName>,
     wrap_u: Option<WrapName>,
     wrap_v: Option<WrapName>,
+}
+
+/// `Texture::checker`'s parameters; the defaults are `--texture checker`'s.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CheckerParams {
+    #[serde(default = "eight")]
+    squares: u32,
+    #[serde(default = "light_grey")]
+    a: Triple,
+    #[serde(default = "dark_grey")]
+    b: Triple,
+    #[serde(default = "texels")]
+    size: u32,
+}
+
+/// `Texture::grid`'s parameters; the defaults are `--texture grid`'s.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridParams {
+    #[serde(default = "eight")]
+    cells: u32,
+    #[serde(default = "line_black")]
+    line: Triple,
+    #[serde(default = "paper")]
+    background: Triple,
+    #[serde(default = "texels")]
+    size: u32,
+    #[serde(default = "six")]
+    line_width: u32,
+}
+
+fn eight() -> u32 {
+    8
+}
+fn six() -> u32 {
+    6
+}
+fn texels() -> u32 {
+    512
+}
+fn light_grey() -> Triple {
+    Triple(Vec3::splat(0.9))
+}
+fn dark_grey() -> Triple {
+    Triple(Vec3::splat(0.12))
+}
+fn line_black() -> Triple {
+    Triple(Vec3::splat(0.04))
+}
+fn paper() -> Triple {
+    Triple(Vec3::splat(0.85))
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -785,7 +839,7 @@ struct Builder<'a> {
     materials: HashMap<String, Material>,
     meshes: HashMap<String, Shared>,
     files: HashMap<PathBuf, Shared>,
-    textures: HashMap<PathBuf, Arc<Texture>>,
+    textures: HashMap<(PathBuf, bool), Arc<Texture>>,
     warnings: Vec<String>,
     triangles: usize,
 }
@@ -989,29 +1043,67 @@ impl<'a> Builder<'a> {
     }
 
     fn texture(&mut self, t: &Spanned<TextureSpec>) -> Result<TextureMap> {
+        let ctx = self.ctx;
         let (file, span, table) = match t.get_ref() {
-            TextureSpec::File(f) => (f.as_str(), t.span(), None),
-            TextureSpec::Table(raw) => (raw.file.get_ref().as_str(), raw.file.span(), Some(raw)),
-        };
-        let srgb = table.and_then(|r| r.srgb).unwrap_or(true);
-        let path = self.ctx.path(file);
-        let texture = match self.textures.get(&path) {
-            Some(t) => t.clone(),
-            None => {
-                let what = format!("texture '{file}'");
-                let img = image::open(&path)
-                    .map_err(|e| {
-                        self.ctx
-                            .err(span.clone(), format!("{what} ({}): {e}", path.display()))
-                    })?
-                    .to_rgba8();
-                let texture =
-                    Texture::from_rgba8(file, img.width(), img.height(), img.as_raw(), srgb)
-                        .map_err(|e| self.ctx.wrap(span.clone(), &what, e))?;
-                let texture = Arc::new(texture);
-                self.textures.insert(path, texture.clone());
-                texture
+            TextureSpec::File(f) => (Some(f.as_str()), t.span(), None),
+            TextureSpec::Table(raw) => {
+                let mut kinds: Vec<(&str, Range<usize>)> = Vec::new();
+                if let Some(f) = &raw.file {
+                    kinds.push(("file", f.span()));
+                }
+                if let Some(c) = &raw.checker {
+                    kinds.push(("checker", c.span()));
+                }
+                if let Some(g) = &raw.grid {
+                    kinds.push(("grid", g.span()));
+                }
+                kinds.sort_by_key(|k| k.1.start);
+                match kinds.len() {
+                    0 => {
+                        return Err(ctx.err(
+                            t.span(),
+                            "a texture table needs one of 'file', 'checker', 'grid'",
+                        ))
+                    }
+                    1 => {}
+                    _ => {
+                        return Err(ctx.err(
+                            kinds[1].1.clone(),
+                            format!(
+                                "one image per texture: '{}' and '{}' are both given",
+                                kinds[0].0, kinds[1].0
+                            ),
+                        ))
+                    }
+                }
+                let span = kinds[0].1.clone();
+                (
+                    raw.file.as_ref().map(|f| f.get_ref().as_str()),
+                    span,
+                    Some(raw),
+                )
             }
+        };
+        if file.is_none() && table.is_some_and(|r| r.srgb.is_some()) {
+            return Err(ctx.err(span, "'srgb' applies to image files only"));
+        }
+        let texture = match (file, table) {
+            (Some(file), _) => {
+                let srgb = table.and_then(|r| r.srgb).unwrap_or(true);
+                self.image(file, span, srgb)?
+            }
+            (None, Some(raw)) => {
+                let made = if let Some(c) = &raw.checker {
+                    let p = c.get_ref();
+                    Texture::checker(p.squares, p.a.0, p.b.0, p.size)
+                } else {
+                    let g = raw.grid.as_ref().expect("one kind, checked above");
+                    let p = g.get_ref();
+                    Texture::grid(p.cells, p.line.0, p.background.0, p.size, p.line_width)
+                };
+                Arc::new(made.map_err(|e| ctx.err(span.clone(), e.to_string()))?)
+            }
+            (None, None) => unreachable!("a string texture is a file"),
         };
         let mut map = TextureMap::new(texture);
         if let Some(r) = table {
@@ -1037,6 +1129,26 @@ impl<'a> Builder<'a> {
             }
         }
         Ok(map)
+    }
+
+    /// An image file, decoded once however many materials use it.
+    fn image(&mut self, file: &str, span: Range<usize>, srgb: bool) -> Result<Arc<Texture>> {
+        let path = self.ctx.path(file);
+        if let Some(t) = self.textures.get(&(path.clone(), srgb)) {
+            return Ok(t.clone());
+        }
+        let what = format!("texture '{file}'");
+        let img = image::open(&path)
+            .map_err(|e| {
+                self.ctx
+                    .err(span.clone(), format!("{what} ({}): {e}", path.display()))
+            })?
+            .to_rgba8();
+        let texture = Texture::from_rgba8(file, img.width(), img.height(), img.as_raw(), srgb)
+            .map_err(|e| self.ctx.wrap(span.clone(), &what, e))?;
+        let texture = Arc::new(texture);
+        self.textures.insert((path, srgb), texture.clone());
+        Ok(texture)
     }
 
     fn material_ref(&self, name: Option<&Spanned<String>>) -> Result<Material> {
