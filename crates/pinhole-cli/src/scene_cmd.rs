@@ -66,31 +66,39 @@ pub fn is_scene_file(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
 }
 
-/// For the built-in scene or a `.toml` model: the scene file parsed, and
-/// the flags with the file's camera and settings filled in where the user
-/// gave none (`matches` tells which; without matches, every flag counts as
-/// not given). Other models pass through untouched.
+/// For a `.toml` model: the scene file's scene, and the flags with the
+/// file's camera and settings filled in where the user gave none (`matches`
+/// tells which; without matches, every flag counts as not given). For the
+/// built-in scene, the same with its file's settings, the scene left to
+/// `render` to build. Other models pass through untouched.
 pub fn with_scene_file(
     args: &RenderArgs,
     matches: Option<&ArgMatches>,
 ) -> Result<(RenderArgs, Option<Scene>)> {
-    if args.shape.is_some() {
-        // `--shape` renders one procedural shape, not the built-in scene.
-        return Ok((args.clone(), None));
-    }
     let file = match &args.model {
-        None => file::default_scene_file(),
+        // The built-in scene's settings (render's own selectors, such as
+        // `--shape`, still choose what is built).
+        None => {
+            let mut args = args.clone();
+            apply(&mut args, &file::default_scene_file(), |id| {
+                given(matches, id)
+            });
+            return Ok((args, None));
+        }
         Some(path) if is_scene_file(path) => file::load(path)?,
         Some(_) => return Ok((args.clone(), None)),
     };
     for w in &file.warnings {
         eprintln!("warning: {w}");
     }
-    let given =
-        |id: &str| matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine));
     let mut args = args.clone();
-    apply(&mut args, &file, given);
+    apply(&mut args, &file, |id| given(matches, id));
     Ok((args, Some(file.scene)))
+}
+
+/// Whether the user gave the flag `id` on the command line.
+fn given(matches: Option<&ArgMatches>, id: &str) -> bool {
+    matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
 }
 
 /// Fills the flags `given` says were not given from the file.
