@@ -14,9 +14,11 @@
 //! `Arc<Mesh>` in several objects. Analytic spheres and planes are given in
 //! world coordinates and belong to the root.
 
+pub mod cull;
 pub mod default;
 pub mod draw;
 pub mod file;
+pub mod field;
 pub mod light;
 pub mod load;
 pub mod material;
