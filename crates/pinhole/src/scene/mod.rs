@@ -17,8 +17,8 @@
 pub mod cull;
 pub mod default;
 pub mod draw;
-pub mod file;
 pub mod field;
+pub mod file;
 pub mod light;
 pub mod load;
 pub mod material;
