@@ -131,8 +131,12 @@ fn apply(args: &mut RenderArgs, file: &SceneFile, given: impl Fn(&str) -> bool) 
     fill!(max_depth, s.max_depth);
     fill!(aperture, s.aperture);
     fill!(focus_distance, s.focus_distance.map(Some));
-    // `shadows` and `visibility` are checked by the parser; their flags
-    // (--shadows, --visibility) are filled here once the CLI has them.
+    fill!(
+        visibility,
+        s.visibility.as_deref().and_then(|v| v.parse().ok())
+    );
+    // `shadows` is checked by the parser; its flag (--shadows) is filled
+    // here once the CLI has it.
     if let Some(c) = file.camera() {
         fill!(eye, c.eye.map(Some));
         fill!(target, c.target.map(Some));

@@ -10,7 +10,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const CASES: [(&str, &[&str]); 12] = [
+const CASES: &[(&str, &[&str])] = &[
     ("default.raster.phong", &["--shading", "phong"]),
     ("default.raster.gouraud", &["--shading", "gouraud"]),
     ("default.raster.flat", &["--shading", "flat"]),
@@ -30,7 +30,54 @@ const CASES: [(&str, &[&str]); 12] = [
         "default.trace.depth",
         &["--renderer", "trace", "--shading", "depth"],
     ),
+    // Visible-surface algorithms: BSP and Newell equal the z-buffer image
+    // (default.raster.phong); painter's shows its ordering errors.
+    ("default.raster.painter", &["--visibility", "painter"]),
+    ("default.raster.newell", &["--visibility", "newell"]),
+    ("default.raster.bsp", &["--visibility", "bsp"]),
+    // The notes' cyclic overlap: painter's paints one crossing wrongly,
+    // Newell and BSP split and get all three right.
+    ("cyclic.raster.painter", &CYCLIC_PAINTER),
+    ("cyclic.raster.newell", &CYCLIC_NEWELL),
+    ("cyclic.raster.bsp", &CYCLIC_BSP),
+    // Interpolated transparency: two tinted panes over three bars, sorted
+    // per triangle and in BSP order.
+    (
+        "transparency.raster.phong",
+        &["tests/data/transparency.obj"],
+    ),
+    (
+        "transparency.raster.bsp",
+        &["tests/data/transparency.obj", "--visibility", "bsp"],
+    ),
 ];
+
+const CYCLIC: [&str; 7] = [
+    "tests/data/cyclic.obj",
+    "--eye",
+    "0,0,8",
+    "--target",
+    "0,0,0",
+    "--cull",
+    "none",
+];
+const CYCLIC_PAINTER: [&str; 9] = concat_flags(CYCLIC, "painter");
+const CYCLIC_NEWELL: [&str; 9] = concat_flags(CYCLIC, "newell");
+const CYCLIC_BSP: [&str; 9] = concat_flags(CYCLIC, "bsp");
+
+const fn concat_flags(base: [&'static str; 7], visibility: &'static str) -> [&'static str; 9] {
+    [
+        base[0],
+        base[1],
+        base[2],
+        base[3],
+        base[4],
+        base[5],
+        base[6],
+        "--visibility",
+        visibility,
+    ]
+}
 
 fn golden_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
@@ -42,7 +89,7 @@ fn golden_images() {
     let tmp = std::env::temp_dir().join(format!("pinhole-golden-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let mut failures = Vec::new();
-    for (name, flags) in CASES {
+    for &(name, flags) in CASES {
         let out = tmp.join(format!("{name}.png"));
         let status = Command::new(env!("CARGO_BIN_EXE_pinhole"))
             .args(["render", "--size", "160x90", "-o", out.to_str().unwrap()])
