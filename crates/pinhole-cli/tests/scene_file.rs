@@ -216,3 +216,27 @@ fn malformed_scene_files_give_one_located_error_and_no_image() {
     }
     assert_fails(&["scene"], "--print-default", &out);
 }
+
+#[test]
+fn the_file_visibility_reaches_the_rasterizer_unless_the_flag_says_otherwise() {
+    let d = scratch("vis");
+    let path = d.join("v.toml");
+    std::fs::write(
+        &path,
+        "[[camera]]\neye = [3, 2, 4]\ntarget = [0, 0, 0]\n[render]\nvisibility = \"painter\"\nsize = [64, 48]\n[[node]]\ncube = {}\n",
+    )
+    .unwrap();
+    let out = d.join("v.png");
+    let o = ok(&["render", s(&path), "-o", s(&out), "--stats"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("painter"));
+    let o = ok(&[
+        "render",
+        s(&path),
+        "-o",
+        s(&out),
+        "--stats",
+        "--visibility",
+        "zbuffer",
+    ]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("painter"));
+}
