@@ -8,11 +8,12 @@ mod bench_trace;
 mod cull;
 mod render;
 mod scanout;
+mod scene_cmd;
 mod texture;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// A CPU renderer implementing the classic graphics pipeline.
 #[derive(Parser)]
@@ -24,8 +25,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a model (OBJ, PLY, STL) or the built-in scene to a PNG.
+    /// Render a model (OBJ, PLY, STL), a scene file (.toml) or the built-in
+    /// scene to a PNG.
     Render(Box<render::RenderArgs>),
+    /// Print the built-in scene file, or check a scene file.
+    Scene(scene_cmd::SceneArgs),
     /// Send an image down a virtual display cable (VESA/CEA timing) and
     /// write the signal as a VCD waveform.
     Scanout(scanout::ScanoutArgs),
@@ -37,8 +41,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
+    // The matches too: `render` asks which flags were given, so that a scene
+    // file's settings fill in only the others.
+    let parsed = Cli::command()
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
+    let (cli, matches) = match parsed {
+        Ok(parsed) => parsed,
         Err(e) => {
             use clap::error::ErrorKind;
             if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
@@ -57,7 +66,8 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Render(args) => render::run(&args),
+        Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
+        Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
         Command::Scanout(args) => scanout::run(&args),
     };

@@ -18,6 +18,7 @@ pub mod cull;
 pub mod default;
 pub mod draw;
 pub mod field;
+pub mod file;
 pub mod light;
 pub mod light_kinds;
 pub mod load;
