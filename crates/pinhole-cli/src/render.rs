@@ -17,10 +17,6 @@ use pinhole::shade::ShadingMode;
 use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
 use pinhole::{Error, Result};
 
-/// Where the camera looks from when none is given: in front, a little to
-/// the right and above, the classic three-quarter view.
-const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
-
 #[derive(Args, Debug)]
 pub struct RenderArgs {
     /// The model to render (.obj, .ply, .stl); the built-in scene if absent.
@@ -203,89 +199,16 @@ fn build_scene(args: &RenderArgs) -> Result<Scene> {
 
 /// The camera from the flags, or framed on the scene's bounding sphere.
 fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera> {
-    let fovy = args.fov.to_radians();
-    if !(args.fov > 0.0 && args.fov < 180.0) {
-        return Err(Error::invalid(format!(
-            "--fov {} is outside (0, 180) degrees",
-            args.fov
-        )));
-    }
-    let kind = ProjectionKind::from(args.projection);
-    // A fully explicit camera needs nothing of the scene.
-    if let (Some(eye), Some(target), Some(near), Some(far)) =
-        (args.eye, args.target, args.near, args.far)
-    {
-        check_planes(kind, near, far, "")?;
-        return Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far);
-    }
-    let bounds = scene.framing_bounds();
-    if bounds.is_empty() {
-        return Err(Error::invalid("the scene has no geometry to frame"));
-    }
-    let (center, radius) = bounds.bounding_sphere();
-    if !(center.is_finite() && radius.is_finite()) {
-        return Err(Error::Limits(format!(
-            "the scene is too large to frame in f32 (bounds {} to {}): give --eye, --target, --near and --far",
-            bounds.min, bounds.max
-        )));
-    }
-    let radius = radius.max(1e-6 * center.length().max(1.0));
-    let framed = Camera::frame_sphere(
-        center,
-        radius,
-        DEFAULT_VIEW_DIRECTION,
-        args.up,
-        kind,
-        fovy,
-        aspect,
-    )?;
-    let target = args.target.unwrap_or(center);
-    let eye = args
-        .eye
-        .unwrap_or_else(|| target + (framed.view.eye - center));
-    // Near and far around the whole scene (not only the framed part) as
-    // seen from the camera's final eye (an isometric camera moves it onto
-    // the diagonal), unless given.
-    let placed = Camera::from_parts(eye, target, args.up, kind, fovy, aspect, 1.0, 2.0)?;
-    let view = placed.view;
-    let depths = scene
-        .bounds()
-        .corners()
-        .map(|c| -view.view_from_world().transform_point3(c).z);
-    let (dmin, dmax) = depths
-        .iter()
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
-            (a.min(d), b.max(d))
-        });
-    let margin = 0.01 * (dmax - dmin).max(radius);
-    let far = args.far.unwrap_or(dmax + margin);
-    let near = args.near.unwrap_or(if kind == ProjectionKind::Perspective {
-        (dmin - margin).max(far * 1e-4)
-    } else {
-        dmin - margin
-    });
-    let fitted = match (args.near, args.far) {
-        (Some(_), None) => " (far fitted to the scene)",
-        (None, Some(_)) => " (near fitted to the scene)",
-        _ => "",
+    let spec = pinhole::render::CameraSpec {
+        eye: args.eye,
+        target: args.target,
+        up: args.up,
+        fov_degrees: args.fov,
+        near: args.near,
+        far: args.far,
+        projection: ProjectionKind::from(args.projection),
     };
-    check_planes(kind, near, far, fitted)?;
-    Camera::from_parts(eye, target, args.up, kind, fovy, aspect, near, far)
-}
-
-/// Near must be positive for perspective and closer than far.
-fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result<()> {
-    if near <= 0.0 && kind == ProjectionKind::Perspective {
-        return Err(Error::invalid(format!(
-            "--near {near} must be greater than 0"
-        )));
-    }
-    if near >= far {
-        return Err(Error::invalid(format!(
-            "near plane {near} must be closer than far plane {far}{note}"
-        )));
-    }
-    Ok(())
+    spec.resolve(scene, aspect)
 }
 
 pub fn run(args: &RenderArgs) -> Result<()> {
@@ -316,11 +239,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let mut scene = build_scene(args)?;
     let camera = build_camera(args, &scene, width as f32 / height as f32)?;
-    if scene.lights.is_empty() {
-        let (center, radius) = scene.framing_bounds().bounding_sphere();
-        let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
-        scene.add_default_lights(center, radius, to_eye, camera.view.v);
-    }
+    pinhole::render::light_if_unlit(&mut scene, &camera);
     let draw = DrawList::from_scene(&scene);
     let settings = RasterSettings {
         shading: args.shading,

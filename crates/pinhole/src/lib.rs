@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod math;
 pub mod output;
 pub mod raster;
+pub mod render;
 pub mod scene;
 pub mod shade;
 pub mod trace;

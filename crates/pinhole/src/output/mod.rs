@@ -5,6 +5,8 @@
 //! beside the target and renames it into place, so a failure never leaves a
 //! partial output behind.
 
+pub mod aov;
+
 use std::fs;
 use std::io::Write;
 use std::path::Path;

@@ -94,6 +94,9 @@ pub struct Rasterizer {
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
+    /// When set, each tile also records its visible source triangles here
+    /// (`output::aov`, the auxiliary outputs).
+    pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
 }
 
 impl Rasterizer {
@@ -183,6 +186,9 @@ impl Rasterizer {
                     buf,
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                if let Some(c) = &self.capture {
+                    crate::output::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
+                }
                 if let Some(p) = progress {
                     p(
                         done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,

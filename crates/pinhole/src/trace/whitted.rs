@@ -467,6 +467,12 @@ impl<'a> TraceScene<'a> {
             || self.accel.accel().occluded(&self.prims, ray, t_min, t_max)
     }
 
+    /// The unit shading normal at a hit, turned to the side the ray comes
+    /// from (what `Normals` shading shows).
+    pub(crate) fn shading_normal(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+        self.surface(ray, hit).ns
+    }
+
     /// The surface at a hit: position, shading and geometric normals (both
     /// facing the ray's side), material, and the triangle's source vertices
     /// with their weights when it is a mesh triangle.
@@ -566,6 +572,9 @@ pub struct Tracer<'a> {
     settings: TraceSettings,
     shadow_rays: AtomicUsize,
     secondary_rays: AtomicUsize,
+    /// When set, the first sample's ray and hit of every pixel are recorded
+    /// here (`output::aov`, the auxiliary outputs).
+    pub(crate) capture: Option<std::sync::Mutex<Vec<Option<(Ray, Hit)>>>>,
 }
 
 impl<'a> Tracer<'a> {
@@ -587,6 +596,7 @@ impl<'a> Tracer<'a> {
             settings,
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
+            capture: None,
         })
     }
 
@@ -722,7 +732,7 @@ impl<'a> Tracer<'a> {
             .for_each(|(band, (colors, depths))| {
                 let rows = colors.len() / w;
                 let mut sum = vec![Vec3::ZERO; w * rows];
-                let mut first_t: Vec<Option<(Ray, f32)>> = vec![None; w * rows];
+                let mut first_t: Vec<Option<(Ray, Hit)>> = vec![None; w * rows];
                 let mut rays: Vec<Ray> = Vec::with_capacity(TILE * TILE);
                 let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
                 let mut hits = [None; TILE * TILE];
@@ -757,19 +767,23 @@ impl<'a> Tracer<'a> {
                         let hits = &mut hits[..rays.len()];
                         self.scene.intersect_many(&rays, 0.0, 1.0, hits);
                         for ((ray, hit), &slot) in rays.iter().zip(hits.iter()).zip(&slots) {
-                            let (colour, t) = self.shade_hit(ray, *hit, 1);
+                            let (colour, _) = self.shade_hit(ray, *hit, 1);
                             sum[slot] += colour;
                             if s == 0 {
-                                first_t[slot] = t.map(|t| (*ray, t));
+                                first_t[slot] = hit.map(|h| (*ray, h));
                             }
                         }
                     }
                 }
                 for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
                     *c = sum[k] / n as f32;
-                    *d = first_t[k].map_or(f32::INFINITY, |(ray, t)| {
-                        -view_row.dot(ray.at(t).extend(1.0))
+                    *d = first_t[k].map_or(f32::INFINITY, |(ray, h)| {
+                        -view_row.dot(ray.at(h.t).extend(1.0))
                     });
+                }
+                if let Some(c) = &self.capture {
+                    let mut all = c.lock().unwrap_or_else(|e| e.into_inner());
+                    all[band * TILE * w..][..first_t.len()].copy_from_slice(&first_t);
                 }
                 if let Some(p) = progress {
                     p(

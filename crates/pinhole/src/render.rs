@@ -1,0 +1,274 @@
+//! One render, end to end: a scene and a camera description in, colour,
+//! depth and (on request) the auxiliary outputs out.
+//!
+//! The facade the command line and the Python package share, so both reach
+//! the same library calls: camera framing from a partial description
+//! ([`CameraSpec::resolve`]), default lights for an unlit model
+//! ([`light_if_unlit`]), a model file as a scene ([`load_model_scene`]), and
+//! the choice of renderer ([`render`]).
+
+use std::path::Path;
+use std::str::FromStr;
+
+use glam::Vec3;
+
+use crate::camera::{Camera, ProjectionKind};
+use crate::error::{Error, Result};
+use crate::output::aov::{self, AuxBuffers};
+use crate::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats};
+use crate::scene::{DrawList, Material, Scene};
+use crate::trace::whitted::{TraceScene, TraceSettings, TraceStats, Tracer};
+
+/// Where the camera looks from when no eye is given: in front, a little to
+/// the right and above, the classic three-quarter view.
+pub const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
+
+/// The two renderers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Renderer {
+    /// The rasterization pipeline.
+    #[default]
+    Raster,
+    /// The Whitted ray tracer.
+    Trace,
+}
+
+impl FromStr for Renderer {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "raster" => Ok(Renderer::Raster),
+            "trace" => Ok(Renderer::Trace),
+            _ => Err(format!("unknown renderer '{s}' (expected raster or trace)")),
+        }
+    }
+}
+
+/// A camera as a user describes it: any of eye, target, near and far may
+/// be left to automatic framing of the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraSpec {
+    /// The eye; framed from [`DEFAULT_VIEW_DIRECTION`] when `None`.
+    pub eye: Option<Vec3>,
+    /// The look point; the centre of the scene's framing bounds when `None`.
+    pub target: Option<Vec3>,
+    /// Up in the image.
+    pub up: Vec3,
+    /// Vertical field of view in degrees, as gluPerspective; for parallel
+    /// projections the angle whose view at the target distance is the box.
+    pub fov_degrees: f32,
+    /// Near plane distance; fitted to the scene when `None`.
+    pub near: Option<f32>,
+    /// Far plane distance; fitted to the scene when `None`.
+    pub far: Option<f32>,
+    /// The projection.
+    pub projection: ProjectionKind,
+}
+
+impl Default for CameraSpec {
+    /// Everything framed automatically, perspective, 40° vertical field.
+    fn default() -> Self {
+        CameraSpec {
+            eye: None,
+            target: None,
+            up: Vec3::Y,
+            fov_degrees: 40.0,
+            near: None,
+            far: None,
+            projection: ProjectionKind::Perspective,
+        }
+    }
+}
+
+impl CameraSpec {
+    /// The camera, with what is missing framed on `scene`: the bounding
+    /// sphere of its framing bounds fitted into the view, near and far
+    /// around the whole scene as seen from the final eye (1 % margin).
+    /// Errors name the option at fault (as the command line's flags).
+    pub fn resolve(&self, scene: &Scene, aspect: f32) -> Result<Camera> {
+        let fovy = self.fov_degrees.to_radians();
+        if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
+            return Err(Error::invalid(format!(
+                "--fov {} is outside (0, 180) degrees",
+                self.fov_degrees
+            )));
+        }
+        let kind = self.projection;
+        // A fully explicit camera needs nothing of the scene.
+        if let (Some(eye), Some(target), Some(near), Some(far)) =
+            (self.eye, self.target, self.near, self.far)
+        {
+            check_planes(kind, near, far, "")?;
+            return Camera::from_parts(eye, target, self.up, kind, fovy, aspect, near, far);
+        }
+        let bounds = scene.framing_bounds();
+        if bounds.is_empty() {
+            return Err(Error::invalid("the scene has no geometry to frame"));
+        }
+        let (center, radius) = bounds.bounding_sphere();
+        if !(center.is_finite() && radius.is_finite()) {
+            return Err(Error::Limits(format!(
+                "the scene is too large to frame in f32 (bounds {} to {}): give --eye, --target, --near and --far",
+                bounds.min, bounds.max
+            )));
+        }
+        let radius = radius.max(1e-6 * center.length().max(1.0));
+        let framed = Camera::frame_sphere(
+            center,
+            radius,
+            DEFAULT_VIEW_DIRECTION,
+            self.up,
+            kind,
+            fovy,
+            aspect,
+        )?;
+        let target = self.target.unwrap_or(center);
+        let eye = self
+            .eye
+            .unwrap_or_else(|| target + (framed.view.eye - center));
+        // Near and far around the whole scene (not only the framed part) as
+        // seen from the camera's final eye (an isometric camera moves it onto
+        // the diagonal), unless given.
+        let placed = Camera::from_parts(eye, target, self.up, kind, fovy, aspect, 1.0, 2.0)?;
+        let view = placed.view;
+        let depths = scene
+            .bounds()
+            .corners()
+            .map(|c| -view.view_from_world().transform_point3(c).z);
+        let (dmin, dmax) = depths
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
+                (a.min(d), b.max(d))
+            });
+        let margin = 0.01 * (dmax - dmin).max(radius);
+        let far = self.far.unwrap_or(dmax + margin);
+        let near = self.near.unwrap_or(if kind == ProjectionKind::Perspective {
+            (dmin - margin).max(far * 1e-4)
+        } else {
+            dmin - margin
+        });
+        let fitted = match (self.near, self.far) {
+            (Some(_), None) => " (far fitted to the scene)",
+            (None, Some(_)) => " (near fitted to the scene)",
+            _ => "",
+        };
+        check_planes(kind, near, far, fitted)?;
+        Camera::from_parts(eye, target, self.up, kind, fovy, aspect, near, far)
+    }
+}
+
+/// Near must be positive for perspective and closer than far.
+fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result<()> {
+    if near <= 0.0 && kind == ProjectionKind::Perspective {
+        return Err(Error::invalid(format!(
+            "--near {near} must be greater than 0"
+        )));
+    }
+    if near >= far {
+        return Err(Error::invalid(format!(
+            "near plane {near} must be closer than far plane {far}{note}"
+        )));
+    }
+    Ok(())
+}
+
+/// Gives a scene without lights the two default lights of
+/// [`Scene::add_default_lights`], placed for `camera`.
+pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
+    if scene.lights.is_empty() {
+        let (center, radius) = scene.framing_bounds().bounding_sphere();
+        let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
+        scene.add_default_lights(center, radius, to_eye, camera.view.v);
+    }
+}
+
+/// A model file (`.obj`, `.ply`, `.stl`) as a scene of one object on its
+/// own node, with the file's materials; returns the loader's warnings too.
+pub fn load_model_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
+    let model = crate::scene::load::load(path)?;
+    let mut scene = Scene::default();
+    scene.add(
+        &path.display().to_string(),
+        model.mesh,
+        glam::Mat4::IDENTITY,
+        Material::default(),
+    );
+    scene.objects[0].materials = model.materials;
+    Ok((scene, model.warnings))
+}
+
+/// How to render.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderOptions {
+    /// Which renderer.
+    pub renderer: Renderer,
+    /// The rasterizer's settings (used when `renderer` is `Raster`).
+    pub raster: RasterSettings,
+    /// The ray tracer's settings (used when `renderer` is `Trace`).
+    pub trace: TraceSettings,
+    /// Also produce the auxiliary outputs ([`crate::output::aov`]).
+    pub aux: bool,
+}
+
+/// The counters of whichever renderer ran.
+#[derive(Clone, Debug)]
+pub enum FrameStats {
+    /// The rasterizer's.
+    Raster(RenderStats),
+    /// The ray tracer's.
+    Trace(TraceStats),
+}
+
+/// One rendered frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Colour (linear) and view depth.
+    pub fb: FrameBuffer,
+    /// Instance and triangle ids and normals, when asked for.
+    pub aux: Option<AuxBuffers>,
+    /// What the renderer counted.
+    pub stats: FrameStats,
+}
+
+/// Renders `scene` as `camera` sees it at `width`×`height`. The scene is
+/// drawn as it is (see [`light_if_unlit`] for a model without lights).
+/// `progress` gets (units done, units) from worker threads.
+pub fn render(
+    scene: &Scene,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    options: &RenderOptions,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> Result<Frame> {
+    let mut fb = FrameBuffer::new(width, height)?;
+    let draw = DrawList::from_scene(scene);
+    let (stats, aux) = match options.renderer {
+        Renderer::Raster => {
+            let view = RasterView::from_camera(camera);
+            let mut r = Rasterizer::new();
+            if options.aux {
+                let (s, a) =
+                    aov::render_raster(&mut r, &draw, &view, &options.raster, &mut fb, progress)?;
+                (FrameStats::Raster(s), Some(a))
+            } else {
+                let s = r.render(&draw, &view, &options.raster, &mut fb, progress)?;
+                (FrameStats::Raster(s), None)
+            }
+        }
+        Renderer::Trace => {
+            let ts = options.trace;
+            ts.validate()?;
+            let trace_scene = TraceScene::new(scene, &draw, ts.accel)?;
+            let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
+            if options.aux {
+                let (s, a) =
+                    aov::render_trace(&mut tracer, scene, &trace_scene, &draw, &mut fb, progress);
+                (FrameStats::Trace(s), Some(a))
+            } else {
+                (FrameStats::Trace(tracer.render(&mut fb, progress)), None)
+            }
+        }
+    };
+    Ok(Frame { fb, aux, stats })
+}
