@@ -1,0 +1,127 @@
+"""pinhole: a CPU renderer with numpy outputs.
+
+The classic graphics pipeline of a university course (rasterizer with
+clipping, culling, z-buffer, flat/Gouraud/Phong shading) and a Whitted ray
+tracer, over one scene model, deterministic whatever the thread count, with
+no GPU and no system libraries.
+
+    import pinhole
+    scene = pinhole.Scene.load("bunny.ply")
+    out = pinhole.render(scene, pinhole.Camera.auto(), 640, 480)
+    out["color"]        # (480, 640, 3) uint8, sRGB
+    out["depth"]        # (480, 640) float32, +inf for background
+
+`render` returns a `Render`: a dict of numpy arrays that shows its colour
+image in Jupyter (`_repr_png_`) and can `save(path)` it as a PNG.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Optional, Union
+
+from . import _pinhole
+from ._pinhole import Camera, Material, PinholeError, Scene, encode_png
+
+__all__ = [
+    "Camera",
+    "Material",
+    "OUTPUTS",
+    "PinholeError",
+    "Render",
+    "SETTINGS",
+    "Scene",
+    "encode_png",
+    "render",
+]
+
+#: The names `render` accepts in `outputs`.
+OUTPUTS = tuple(_pinhole.OUTPUTS)
+#: The keyword settings `render` accepts (the command line's flags).
+SETTINGS = tuple(_pinhole.SETTINGS)
+
+
+class Render(dict):
+    """The outputs of one render: a dict from output name to numpy array.
+
+    A plain dict in every way (``out["depth"]``), plus:
+
+    - ``_repr_png_``: Jupyter shows the colour image (when ``"color"`` was
+      rendered);
+    - ``save(path)``: writes the colour image as an sRGB PNG;
+    - ``stats``: the renderer's counters (a dict).
+    """
+
+    stats: dict
+
+    def __init__(self, arrays: dict, stats: Optional[dict] = None) -> None:
+        super().__init__(arrays)
+        self.stats = dict(stats or {})
+
+    def png(self) -> bytes:
+        """The colour image as PNG bytes (linear colour is encoded to sRGB)."""
+        if "color" not in self:
+            raise KeyError("this render has no 'color' output")
+        return encode_png(self["color"])
+
+    def _repr_png_(self) -> Optional[bytes]:
+        return self.png() if "color" in self else None
+
+    def save(self, path: Any) -> None:
+        """Writes the colour image to `path` as a PNG."""
+        data = self.png()
+        with open(path, "wb") as f:
+            f.write(data)
+
+    def __repr__(self) -> str:
+        parts = ", ".join(
+            f"{k}: {v.dtype}{list(v.shape)}" for k, v in self.items()
+        )
+        return f"Render({parts})"
+
+
+def render(
+    scene: Scene,
+    camera: Optional[Camera] = None,
+    width: int = 640,
+    height: int = 480,
+    renderer: str = "raster",
+    outputs: Union[str, Iterable[str], None] = OUTPUTS,
+    linear: bool = False,
+    **settings: Any,
+) -> Render:
+    """Renders `scene` as `camera` sees it at `width`×`height`.
+
+    `renderer` is ``"raster"`` (the pipeline) or ``"trace"`` (the Whitted
+    ray tracer). `camera` None frames the scene automatically, as the
+    command line does without ``--eye``. `outputs` is any of:
+
+    - ``"color"``: H×W×3 uint8 sRGB, or float32 linear RGB with
+      ``linear=True``;
+    - ``"depth"``: H×W float32 view depth (distance from the eye plane along
+      the view axis, in scene units), +inf where nothing is visible;
+    - ``"normal"``: H×W×3 float32 unit world-space normals, turned towards
+      the viewer, 0 for background;
+    - ``"instance_id"``: H×W int32, the index of the visible object: mesh
+      objects in the order added (the id ``add_mesh`` returned), then
+      spheres, then planes; −1 for background;
+    - ``"triangle_id"``: H×W int32, the index of the visible triangle in
+      its mesh's faces (0 for spheres and planes); −1 for background.
+
+    Keyword settings are the command line's flags (``pinhole.SETTINGS``):
+    ``shading`` (flat, gouraud, phong, unlit, normals, depth), ``cull``
+    (back, front, none), ``wireframe``, ``line_algorithm`` (dda, integer,
+    midpoint), ``triangle_algorithm`` (halfspace, scanline), ``viewport``
+    ((x, y, w, h) pixels from the top-left), ``accel`` (none, grid, hgrid,
+    octree, kdtree, bvh), ``max_depth``, ``samples``, ``aperture``,
+    ``focus_distance``, ``shadows``, ``threads`` and ``projection``
+    (overrides the camera's). The result does not depend on ``threads``.
+
+    The GIL is released while rendering. Errors of the library raise
+    `PinholeError` (a ValueError) with the library's message; an unknown
+    setting raises TypeError.
+    """
+    arrays = _pinhole.render(
+        scene, camera, width, height, renderer, outputs, linear, **settings
+    )
+    stats = arrays.pop("_stats", None)
+    return Render(arrays, stats)
