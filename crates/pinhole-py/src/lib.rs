@@ -181,8 +181,8 @@ impl Material {
 
     /// The diffuse colour `k_d O_d`.
     #[getter]
-    fn color(&self) -> [f32; 3] {
-        self.inner.diffuse.to_array()
+    fn color(&self) -> (f32, f32, f32) {
+        self.inner.diffuse.into()
     }
 
     /// The name.
@@ -524,8 +524,8 @@ impl Scene {
 
     /// `I_a`, the ambient light (linear RGB).
     #[getter]
-    fn get_ambient(&self) -> [f32; 3] {
-        self.inner.ambient.to_array()
+    fn get_ambient(&self) -> (f32, f32, f32) {
+        self.inner.ambient.into()
     }
 
     #[setter]
@@ -536,8 +536,8 @@ impl Scene {
 
     /// The colour of pixels nothing covers (linear RGB).
     #[getter]
-    fn get_background(&self) -> [f32; 3] {
-        self.inner.background.to_array()
+    fn get_background(&self) -> (f32, f32, f32) {
+        self.inner.background.into()
     }
 
     #[setter]
@@ -583,9 +583,9 @@ impl Scene {
     }
 
     /// The world-space bounding box ((min x, y, z), (max x, y, z)).
-    fn bounds(&self) -> ([f32; 3], [f32; 3]) {
+    fn bounds(&self) -> ((f32, f32, f32), (f32, f32, f32)) {
         let b = self.inner.bounds();
-        (b.min.to_array(), b.max.to_array())
+        (b.min.into(), b.max.into())
     }
 
     fn __repr__(&self) -> String {
@@ -787,14 +787,14 @@ impl Camera {
 
     /// The eye, or None where framed automatically.
     #[getter]
-    fn eye(&self) -> Option<[f32; 3]> {
-        self.spec.eye.map(|v| v.to_array())
+    fn eye(&self) -> Option<(f32, f32, f32)> {
+        self.spec.eye.map(|v| v.into())
     }
 
     /// The target, or None where framed automatically.
     #[getter]
-    fn target(&self) -> Option<[f32; 3]> {
-        self.spec.target.map(|v| v.to_array())
+    fn target(&self) -> Option<(f32, f32, f32)> {
+        self.spec.target.map(|v| v.into())
     }
 
     /// The vertical field of view in degrees.
