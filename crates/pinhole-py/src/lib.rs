@@ -14,8 +14,7 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec2, Vec3};
 use numpy::{
-    IntoPyArray, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2,
-    PyUntypedArrayMethods,
+    IntoPyArray, PyArrayDescrMethods, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -62,15 +61,19 @@ fn array2<'py, T: numpy::Element>(
 ) -> PyResult<PyReadonlyArray2<'py, T>> {
     let py = obj.py();
     let np = py.import("numpy")?;
-    let arr = np.call_method1("asarray", (obj,)).map_err(|e| {
-        PyTypeError::new_err(format!("{what}: cannot be read as an array ({e})"))
-    })?;
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| PyTypeError::new_err(format!("{what}: cannot be read as an array ({e})")))?;
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
     if !kinds.contains(kind.as_str()) {
         let name: String = arr.getattr("dtype")?.str()?.extract()?;
         return Err(PyTypeError::new_err(format!(
             "{what}: expected {} numbers, got dtype {name}",
-            if kinds.contains('f') { "real" } else { "integer" }
+            if kinds.contains('f') {
+                "real"
+            } else {
+                "integer"
+            }
         )));
     }
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
@@ -248,8 +251,7 @@ impl Scene {
             PyErr::warn(
                 py,
                 &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-                &std::ffi::CString::new(format!("{}: {w}", path.display()))
-                    .unwrap_or_default(),
+                &std::ffi::CString::new(format!("{}: {w}", path.display())).unwrap_or_default(),
                 1,
             )?;
         }
@@ -323,7 +325,11 @@ impl Scene {
         let v: PyReadonlyArray2<f32> = array2(&vertices, "vertices", 3, "fiu", "float32")?;
         let f: PyReadonlyArray2<i64> = array2(&faces, "faces", 3, "iu", "int64")?;
         let mut mesh = Mesh {
-            positions: v.as_slice()?.chunks_exact(3).map(Vec3::from_slice).collect(),
+            positions: v
+                .as_slice()?
+                .chunks_exact(3)
+                .map(Vec3::from_slice)
+                .collect(),
             ..Mesh::default()
         };
         let n = mesh.positions.len();
@@ -346,7 +352,11 @@ impl Scene {
                     a.shape()[0]
                 )));
             }
-            mesh.normals = a.as_slice()?.chunks_exact(3).map(Vec3::from_slice).collect();
+            mesh.normals = a
+                .as_slice()?
+                .chunks_exact(3)
+                .map(Vec3::from_slice)
+                .collect();
             if let Some(i) = mesh.normals.iter().position(|n| !n.is_finite()) {
                 return Err(value_error(format!(
                     "normals: row {i} has a non-finite entry"
@@ -361,7 +371,11 @@ impl Scene {
                     a.shape()[0]
                 )));
             }
-            mesh.uvs = a.as_slice()?.chunks_exact(2).map(Vec2::from_slice).collect();
+            mesh.uvs = a
+                .as_slice()?
+                .chunks_exact(2)
+                .map(Vec2::from_slice)
+                .collect();
         }
         let m = self::transform(transform, "transform")?;
         if let Some(node) = node {
@@ -450,7 +464,9 @@ impl Scene {
                     )));
                 }
                 if !(falloff.is_finite() && falloff >= 0.0) {
-                    return Err(value_error(format!("falloff {falloff} must be zero or positive")));
+                    return Err(value_error(format!(
+                        "falloff {falloff} must be zero or positive"
+                    )));
                 }
                 Light::spot(
                     need(position, "position")?,
@@ -657,7 +673,9 @@ impl Camera {
             View::look_at(e, t, up).map_err(err)?;
         }
         if !(fov > 0.0 && fov < 180.0) {
-            return Err(value_error(format!("fov {fov} is outside (0, 180) degrees")));
+            return Err(value_error(format!(
+                "fov {fov} is outside (0, 180) degrees"
+            )));
         }
         let plane = |v: Option<f64>, what: &str| -> PyResult<Option<f32>> {
             match v {
@@ -687,7 +705,10 @@ impl Camera {
         if !(h.is_finite() && h > 0.0) {
             return Err(value_error(format!("height {h} must be positive")));
         }
-        let d = (0..3).map(|i| (target[i] - eye[i]).powi(2)).sum::<f64>().sqrt();
+        let d = (0..3)
+            .map(|i| (target[i] - eye[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         if d == 0.0 {
             return Err(value_error("eye and target must differ"));
         }
@@ -713,7 +734,15 @@ impl Camera {
         far: Option<f64>,
         projection: &str,
     ) -> PyResult<Camera> {
-        Camera::make(Some(eye), Some(target), up, fov, near, far, projection_kind(projection)?)
+        Camera::make(
+            Some(eye),
+            Some(target),
+            up,
+            fov,
+            near,
+            far,
+            projection_kind(projection)?,
+        )
     }
 
     /// An orthographic camera at `eye` looking at `target`, showing a view
@@ -729,7 +758,15 @@ impl Camera {
         far: Option<f64>,
     ) -> PyResult<Camera> {
         let fov = Camera::fov_for_height(eye, target, height)?;
-        Camera::make(Some(eye), Some(target), up, fov, near, far, ProjectionKind::Orthographic)
+        Camera::make(
+            Some(eye),
+            Some(target),
+            up,
+            fov,
+            near,
+            far,
+            ProjectionKind::Orthographic,
+        )
     }
 
     /// An oblique camera: `kind` "cavalier" (projectors at 45°, depth kept)
@@ -769,7 +806,15 @@ impl Camera {
         far: Option<f64>,
     ) -> PyResult<Camera> {
         let fov = Camera::fov_for_height(eye, target, height)?;
-        Camera::make(Some(eye), Some(target), up, fov, near, far, ProjectionKind::Isometric)
+        Camera::make(
+            Some(eye),
+            Some(target),
+            up,
+            fov,
+            near,
+            far,
+            ProjectionKind::Isometric,
+        )
     }
 
     /// A camera framed on the scene at render time: its bounding sphere seen
@@ -782,7 +827,15 @@ impl Camera {
         up: [f64; 3],
         target: Option<[f64; 3]>,
     ) -> PyResult<Camera> {
-        Camera::make(None, target, up, fov, None, None, projection_kind(projection)?)
+        Camera::make(
+            None,
+            target,
+            up,
+            fov,
+            None,
+            None,
+            projection_kind(projection)?,
+        )
     }
 
     /// The eye, or None where framed automatically.
@@ -825,7 +878,12 @@ impl Camera {
             .resolve(&scene.inner, width as f32 / height as f32)
             .map_err(err)?;
         let rows = |m: Mat4| -> PyResult<Bound<'py, PyAny>> {
-            let v: Vec<f64> = m.transpose().to_cols_array().iter().map(|&x| x as f64).collect();
+            let v: Vec<f64> = m
+                .transpose()
+                .to_cols_array()
+                .iter()
+                .map(|&x| x as f64)
+                .collect();
             Ok(v.into_pyarray(py).reshape([4, 4])?.into_any())
         };
         PyTuple::new(
@@ -860,15 +918,21 @@ fn parse<T: std::str::FromStr<Err = String>>(name: &str, v: &Bound<'_, PyAny>) -
     let s: String = v
         .extract()
         .map_err(|_| value_error(format!("setting {name}: expected a string, got {v}")))?;
-    s.parse().map_err(|e: String| value_error(format!("setting {name}: {e}")))
+    s.parse()
+        .map_err(|e: String| value_error(format!("setting {name}: {e}")))
 }
 
 fn int(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(value_error(format!("setting {name}: expected an integer, got {v}")));
+        return Err(value_error(format!(
+            "setting {name}: expected an integer, got {v}"
+        )));
     }
-    v.extract()
-        .map_err(|_| value_error(format!("setting {name}: expected a non-negative integer, got {v}")))
+    v.extract().map_err(|_| {
+        value_error(format!(
+            "setting {name}: expected a non-negative integer, got {v}"
+        ))
+    })
 }
 
 fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f32> {
@@ -918,7 +982,9 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         "triangle_algorithm" => r.triangle_algorithm = parse(name, v)?,
         "viewport" => {
             let [x, y, w, h]: [f32; 4] = v.extract().map_err(|_| {
-                value_error(format!("setting viewport: expected (x, y, width, height), got {v}"))
+                value_error(format!(
+                    "setting viewport: expected (x, y, width, height), got {v}"
+                ))
             })?;
             r.viewport = Some(pinhole::camera::Viewport::new(x, y, w, h).map_err(err)?);
         }
@@ -938,9 +1004,9 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
             s.threads = Some(n);
         }
         "projection" => {
-            let p: String = v
-                .extract()
-                .map_err(|_| value_error(format!("setting projection: expected a string, got {v}")))?;
+            let p: String = v.extract().map_err(|_| {
+                value_error(format!("setting projection: expected a string, got {v}"))
+            })?;
             s.projection = Some(projection_kind(&p)?);
         }
         _ => {
@@ -992,9 +1058,7 @@ fn render<'py>(
         }
     };
     check_size(width, height).map_err(err)?;
-    let renderer: Renderer = renderer
-        .parse()
-        .map_err(|e: String| value_error(e))?;
+    let renderer: Renderer = renderer.parse().map_err(|e: String| value_error(e))?;
     let wanted: Vec<String> = match outputs {
         None => OUTPUTS.iter().map(|s| s.to_string()).collect(),
         Some(o) if o.is_instance_of::<PyString>() => vec![o.extract()?],
@@ -1129,7 +1193,10 @@ fn encode_png<'py>(py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound
         a.as_slice()?.to_vec()
     } else {
         let a: PyReadonlyArray2<f32> = np
-            .call_method1("ascontiguousarray", (arr.call_method1("reshape", ((h, w * 3),))?, "float32"))?
+            .call_method1(
+                "ascontiguousarray",
+                (arr.call_method1("reshape", ((h, w * 3),))?, "float32"),
+            )?
             .extract()?;
         let enc = pinhole::color::SrgbEncoder::new();
         a.as_slice()?.iter().map(|&c| enc.encode(c)).collect()

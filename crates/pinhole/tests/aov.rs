@@ -84,9 +84,7 @@ fn interior(a: &[i32], b: &[i32]) -> Vec<usize> {
             let i = y * w + x;
             let uniform = |v: &[i32]| {
                 (-1i64..=1).all(|dy| {
-                    (-1i64..=1).all(|dx| {
-                        v[(i as i64 + dy * w as i64 + dx) as usize] == v[i]
-                    })
+                    (-1i64..=1).all(|dx| v[(i as i64 + dy * w as i64 + dx) as usize] == v[i])
                 })
             };
             if uniform(a) && uniform(b) {
@@ -100,7 +98,11 @@ fn interior(a: &[i32], b: &[i32]) -> Vec<usize> {
 fn check_against_depth(f: &Frame) {
     let aux = f.aux.as_ref().unwrap();
     for (i, &d) in f.fb.depth.iter().enumerate() {
-        assert_eq!(d.is_finite(), aux.instance_id[i] >= 0, "pixel {i}: depth {d}");
+        assert_eq!(
+            d.is_finite(),
+            aux.instance_id[i] >= 0,
+            "pixel {i}: depth {d}"
+        );
         assert_eq!(aux.instance_id[i] >= 0, aux.triangle_id[i] >= 0);
         let n = aux.normal[i];
         if d.is_finite() {
@@ -121,7 +123,11 @@ fn raster_and_trace_agree_on_ids_and_normals_away_from_silhouettes() {
     check_against_depth(&t);
     let (ra, ta) = (r.aux.as_ref().unwrap(), t.aux.as_ref().unwrap());
     let inside = interior(&ra.instance_id, &ta.instance_id);
-    assert!(inside.len() > (W * H) as usize / 2, "{} interior", inside.len());
+    assert!(
+        inside.len() > (W * H) as usize / 2,
+        "{} interior",
+        inside.len()
+    );
     for &i in &inside {
         assert_eq!(ra.instance_id[i], ta.instance_id[i], "pixel {i}");
     }
@@ -168,7 +174,8 @@ fn triangle_ids_name_the_visible_face() {
         .collect();
     assert_eq!(front.len(), 2);
     s.add("cube", mesh, Mat4::IDENTITY, Material::default());
-    s.lights.push(Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE));
+    s.lights
+        .push(Light::point(Vec3::new(0.0, 0.0, 5.0), Vec3::ONE));
     let cam = Camera::from_parts(
         Vec3::new(0.0, 0.0, 3.0),
         Vec3::ZERO,
@@ -242,7 +249,10 @@ fn back_faces_report_the_normal_facing_the_viewer() {
             let t = (-b - (b * b - d.dot(d) * c).max(0.0).sqrt()) / d.dot(d);
             let radial = (o + d * t).normalize();
             // Unflipped it would be near −1; tessellation moves it a little.
-            assert!(n.dot(radial) > 0.9, "{renderer:?} pixel {i}: {n} vs {radial}");
+            assert!(
+                n.dot(radial) > 0.9,
+                "{renderer:?} pixel {i}: {n} vs {radial}"
+            );
         }
         assert!(seen > 1000);
     }

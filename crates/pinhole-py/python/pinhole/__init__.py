@@ -53,8 +53,10 @@ class Render(dict):
 
     stats: dict
 
-    def __init__(self, arrays: dict, stats: Optional[dict] = None) -> None:
-        super().__init__(arrays)
+    def __init__(
+        self, arrays: Optional[dict] = None, stats: Optional[dict] = None, **more: Any
+    ) -> None:
+        super().__init__(arrays or {}, **more)
         self.stats = dict(stats or {})
 
     def png(self) -> bytes:

@@ -76,7 +76,10 @@ impl AuxBuffers {
 /// (objects without triangles get the next one's start).
 fn first_triangles(draw: &DrawList) -> Vec<u32> {
     let mut first: Vec<u32> = Vec::new();
-    for (t, &o) in draw.triangle_object[..draw.mesh_triangles].iter().enumerate() {
+    for (t, &o) in draw.triangle_object[..draw.mesh_triangles]
+        .iter()
+        .enumerate()
+    {
         while first.len() <= o as usize {
             first.push(t as u32);
         }
