@@ -61,6 +61,16 @@ def write_ply(path, verts, faces):
         f.write(rows.tobytes())
 
 
+def timed(fn, runs):
+    fn()
+    times = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t) * 1e3)
+    return times
+
+
 def median_ms(fn, runs):
     for _ in range(2):
         fn()
@@ -75,22 +85,13 @@ def median_ms(fn, runs):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=21)
+    ap.add_argument("--runs", type=int, default=35)
+    ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--size", default="640x480")
     args = ap.parse_args()
     width, height = map(int, args.size.split("x"))
     verts, faces = torus()
     cam = pinhole.Camera.look_at((0, 1.6, 3.0), (0, 0, 0), near=0.5, far=10.0)
-
-    with tempfile.TemporaryDirectory() as tmp:
-        ply = os.path.join(tmp, "torus.ply")
-        write_ply(ply, verts, faces)
-        rust = subprocess.run(
-            ["cargo", "bench", "-q", "-p", "pinhole", "--bench", "overhead", "--",
-             ply, str(width), str(height), str(args.runs)],
-            cwd=REPO, check=True, capture_output=True, text=True,
-        )
-        r = json.loads(rust.stdout.strip().splitlines()[-1])
 
     def build():
         s = pinhole.Scene()
@@ -98,24 +99,58 @@ def main():
         return s
 
     scene = build()
+    render = lambda: pinhole.render(scene, cam, width, height, outputs=("color", "depth"))  # noqa: E731
+    with tempfile.TemporaryDirectory() as tmp:
+        ply = os.path.join(tmp, "torus.ply")
+        write_ply(ply, verts, faces)
+        built = subprocess.run(
+            ["cargo", "bench", "-q", "-p", "pinhole", "--bench", "overhead", "--no-run",
+             "--message-format=json"],
+            cwd=REPO, check=True, capture_output=True, text=True,
+        )
+        exe = [json.loads(line)["executable"] for line in built.stdout.splitlines()
+               if '"executable":"' in line and "overhead" in line][-1]
+        # Rounds alternate the two, so a busy machine slows both alike.
+        rust_ms, py_ms, rust = [], [], None
+        per = max(1, args.runs // args.rounds)
+        for _ in range(args.rounds):
+            out = subprocess.run([exe, ply, str(width), str(height), str(per)],
+                                 check=True, capture_output=True, text=True)
+            rust = json.loads(out.stdout.strip().splitlines()[-1])
+            rust_ms += rust["times_ms"]
+            py_ms += timed(render, per)
+        r = {"median_ms": float(np.median(rust_ms)), "min_ms": min(rust_ms), **{
+            k: rust[k] for k in ("triangles", "checksum")}}
+
     assert scene.triangle_count == r["triangles"] == len(faces)
-    out = pinhole.render(scene, cam, width, height, outputs=("color", "depth"))
+    out = render()
     checksum = int(out["color"].astype(np.uint64).sum()) + int(np.isfinite(out["depth"]).sum())
     assert checksum == r["checksum"], (checksum, r["checksum"])  # the same image
 
-    py_render, py_min = median_ms(
-        lambda: pinhole.render(scene, cam, width, height, outputs=("color", "depth")), args.runs)
+    py_render, py_min = float(np.median(py_ms)), min(py_ms)
+    # In one process, per call: the whole pinhole.render against the
+    # library call inside it (stats["library_ms"]: camera, lights, render,
+    # with the GIL released), insensitive to what else the machine runs.
+    ratios, inner = [], []
+    for _ in range(args.runs):
+        t = time.perf_counter()
+        o = render()
+        wall = (time.perf_counter() - t) * 1e3
+        ratios.append(wall / o.stats["library_ms"])
+        inner.append(o.stats["library_ms"])
     py_full, _ = median_ms(lambda: pinhole.render(
         build(), cam, width, height, outputs=("color", "depth")), args.runs)
     py_all, _ = median_ms(lambda: pinhole.render(scene, cam, width, height), args.runs)
 
-    print(f"| what ({len(faces)} triangles, {width}x{height}, median of {args.runs}) | ms |")
-    print("|---|---|")
-    print(f"| Rust: `pinhole::render::render` + sRGB encode (colour, depth) | {r['median_ms']:.2f} |")
-    print(f"| Python: `pinhole.render` (colour, depth) | {py_render:.2f} |")
-    print(f"| Python: `Scene()` + `add_mesh` from numpy + `pinhole.render` | {py_full:.2f} |")
-    print(f"| Python: `pinhole.render`, all five outputs | {py_all:.2f} |")
-    print(f"\nratio Python / Rust (render): {py_render / r['median_ms']:.3f}")
+    print(f"| what ({len(faces)} triangles, {width}x{height}, {len(py_ms)} runs) | median ms | min ms |")
+    print("|---|---|---|")
+    print(f"| Rust: `pinhole::render::render` + sRGB encode (colour, depth) | {r['median_ms']:.2f} | {r['min_ms']:.2f} |")
+    print(f"| Python: `pinhole.render` (colour, depth) | {py_render:.2f} | {py_min:.2f} |")
+    print(f"| Python: `Scene()` + `add_mesh` from numpy + `pinhole.render` | {py_full:.2f} | |")
+    print(f"| Python: `pinhole.render`, all five outputs | {py_all:.2f} | |")
+    print(f"| Python: the library call inside `pinhole.render` | {np.median(inner):.2f} | {min(inner):.2f} |")
+    print(f"\nper call, whole pinhole.render / the library call inside it: median {np.median(ratios):.3f}")
+    print(f"ratio Python / Rust (render): median {py_render / r['median_ms']:.3f}, min {py_min / r['min_ms']:.3f}")
     print(f"ratio Python / Rust (add_mesh + render): {py_full / r['median_ms']:.3f}")
     return 0
 

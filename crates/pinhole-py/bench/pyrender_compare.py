@@ -75,7 +75,7 @@ def main():
     (c0, d0), (c1, d1) = ours(), theirs()
     # pyrender's depth is 0 for background, ours +inf; both are view depth.
     both = np.isfinite(d0) & (d1 > 0)
-    agree = np.abs(d0[both] - d1[both]).max() if both.any() else float("nan")
+    diff = np.abs(d0[both] - d1[both])
     print(f"| renderer ({len(faces)} triangles, {W}x{H}, colour + depth, median of {RUNS}) | ms |")
     print("|---|---|")
     print(f"| pinhole.render (raster) | {a:.2f} |")
@@ -85,7 +85,8 @@ def main():
     print(f"| pyrender {pyrender.__version__} OffscreenRenderer ({name}) | {b:.2f} |")
     print(f"\nratio pyrender / pinhole: {b / a:.2f}")
     print(f"coverage: pinhole {np.isfinite(d0).sum()} px, pyrender {(d1 > 0).sum()} px; "
-          f"max depth difference where both cover: {agree:.4f}")
+          f"depth difference where both cover: median {np.median(diff):.2e}, "
+          f"99th percentile {np.percentile(diff, 99):.2e} (scene units; the rest are silhouettes)")
     renderer.delete()
 
 

@@ -1102,6 +1102,7 @@ fn render<'py>(
     }
     let mut scene = scene.inner.clone();
     let (options, threads) = (s.options, s.threads);
+    let start = std::time::Instant::now();
     let frame = py
         .detach(move || {
             let mut run = move || -> pinhole::Result<_> {
@@ -1119,6 +1120,7 @@ fn render<'py>(
             }
         })
         .map_err(err)?;
+    let library_ms = start.elapsed().as_secs_f64() * 1e3;
     let (h, w) = (height as usize, width as usize);
     let out = PyDict::new(py);
     let fb = frame.fb;
@@ -1169,6 +1171,9 @@ fn render<'py>(
             stats.set_item("secondary_rays", t.secondary_rays)?;
         }
     }
+    // The library call alone (camera, lights, render), for overhead
+    // measurements.
+    stats.set_item("library_ms", library_ms)?;
     out.set_item("_stats", stats)?;
     Ok(out)
 }

@@ -35,7 +35,7 @@ fn main() {
         ..CameraSpec::default()
     };
     let options = RenderOptions::default();
-    let mut times = Vec::new();
+    let mut times: Vec<f64> = Vec::new();
     let mut checksum = 0u64;
     for run in 0..runs + 2 {
         let start = Instant::now();
@@ -53,11 +53,13 @@ fn main() {
             times.push(t);
         }
     }
-    times.sort_by(f64::total_cmp);
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
     println!(
-        "{{\"median_ms\": {:.3}, \"min_ms\": {:.3}, \"runs\": {}, \"triangles\": {}, \"checksum\": {}}}",
-        times[times.len() / 2],
-        times[0],
+        "{{\"median_ms\": {:.3}, \"min_ms\": {:.3}, \"times_ms\": {:?}, \"runs\": {}, \"triangles\": {}, \"checksum\": {}}}",
+        sorted[sorted.len() / 2],
+        sorted[0],
+        times,
         times.len(),
         scene.triangle_count(),
         checksum
