@@ -970,6 +970,7 @@ const SETTINGS: &[&str] = &[
     "shadows",
     "threads",
     "projection",
+    "scissor",
 ];
 
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -1008,6 +1009,20 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
                 value_error(format!("setting projection: expected a string, got {v}"))
             })?;
             s.projection = Some(projection_kind(&p)?);
+        }
+        "scissor" => {
+            let [x, y, width, height]: [u32; 4] = v.extract().map_err(|_| {
+                value_error(format!(
+                    "setting scissor: expected (x, y, width, height) in whole pixels, got {v}"
+                ))
+            })?;
+            let sc = pinhole::raster::Scissor {
+                x,
+                y,
+                width,
+                height,
+            };
+            (r.scissor, t.scissor) = (Some(sc), Some(sc));
         }
         _ => {
             return Err(PyTypeError::new_err(format!(

@@ -397,6 +397,7 @@ def test_every_setting_is_accepted():
         "shadows": False,
         "threads": 1,
         "projection": "orthographic",
+        "scissor": (4, 2, 20, 16),
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
@@ -439,6 +440,21 @@ def test_twin_algorithms_give_identical_outputs():
         out = pinhole.render(s, cam, W, H, renderer="trace", accel=accel)
         for k in pinhole.OUTPUTS:
             np.testing.assert_array_equal(ref[k], out[k], err_msg=f"{accel} {k}")
+
+
+@pytest.mark.parametrize("renderer", RENDERERS)
+def test_scissor_renders_only_inside_and_matches_the_full_image(renderer):
+    s, _ = two_ball_scene()
+    full = pinhole.render(s, front_camera(), W, H, renderer=renderer)
+    cut = pinhole.render(s, front_camera(), W, H, renderer=renderer, scissor=(10, 20, 50, 30))
+    inside = np.zeros((H, W), dtype=bool)
+    inside[20:50, 10:60] = True
+    for k in pinhole.OUTPUTS:
+        np.testing.assert_array_equal(cut[k][inside], full[k][inside], err_msg=k)
+    assert (cut["instance_id"][~inside] == -1).all()
+    assert np.isposinf(cut["depth"][~inside]).all()
+    with pytest.raises(pinhole.PinholeError, match="scissor"):
+        pinhole.render(s, front_camera(), W, H, renderer=renderer, scissor=(90, 0, 20, 10))
 
 
 def test_viewport_leaves_the_rest_as_background():
@@ -566,6 +582,8 @@ def test_bad_settings_raise():
         ({"viewport": "all"}, "expected \\(x, y, width, height\\)"),
         ({"wireframe": "yes"}, "expected True or False"),
         ({"projection": "fisheye"}, "unknown projection"),
+        ({"scissor": (0, 0, -1, 4)}, "whole pixels"),
+        ({"scissor": (0, 0, 0, 4)}, "empty"),
     ]
     for settings, message in cases:
         with pytest.raises(pinhole.PinholeError, match=message):

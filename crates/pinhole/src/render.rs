@@ -259,6 +259,9 @@ pub fn render(
         Renderer::Trace => {
             let ts = options.trace;
             ts.validate()?;
+            if let Some(s) = &ts.scissor {
+                s.validate(width, height)?;
+            }
             let trace_scene = TraceScene::new(scene, &draw, ts.accel)?;
             let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
             if options.aux {

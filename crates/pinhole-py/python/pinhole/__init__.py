@@ -115,8 +115,9 @@ def render(
     midpoint), ``triangle_algorithm`` (halfspace, scanline), ``viewport``
     ((x, y, w, h) pixels from the top-left), ``accel`` (none, grid, hgrid,
     octree, kdtree, bvh), ``max_depth``, ``samples``, ``aperture``,
-    ``focus_distance``, ``shadows``, ``threads`` and ``projection``
-    (overrides the camera's). The result does not depend on ``threads``.
+    ``focus_distance``, ``shadows``, ``threads``, ``projection``
+    (overrides the camera's) and ``scissor`` ((x, y, w, h) pixels: only
+    those are rendered, the rest is background). The result does not depend on ``threads``.
 
     The GIL is released while rendering. Errors of the library raise
     `PinholeError` (a ValueError) with the library's message; an unknown

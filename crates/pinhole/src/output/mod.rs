@@ -6,6 +6,9 @@
 //! partial output behind.
 
 pub mod aov;
+pub mod cmyk;
+pub mod scanout;
+pub mod svg;
 
 use std::fs;
 use std::io::Write;
@@ -24,7 +27,7 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
         .collect()
 }
 
-fn io_error(path: &Path, source: std::io::Error) -> Error {
+pub(crate) fn io_error(path: &Path, source: std::io::Error) -> Error {
     Error::Io {
         path: path.to_path_buf(),
         source,
@@ -32,7 +35,7 @@ fn io_error(path: &Path, source: std::io::Error) -> Error {
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename.
-fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+pub(crate) fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let name = path
         .file_name()
         .ok_or_else(|| Error::invalid(format!("{}: not a file name", path.display())))?;
