@@ -44,6 +44,9 @@ const NONE: u32 = u32::MAX;
 /// The back-facing flag of a visibility entry.
 const BACK: u32 = 1 << 31;
 
+/// The ray tracer's record of every pixel's first-sample ray and hit.
+pub(crate) type HitCapture = Mutex<Vec<Option<(Ray, Hit)>>>;
+
 /// Per-pixel ids and normals of one frame, row-major from the top-left.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuxBuffers {

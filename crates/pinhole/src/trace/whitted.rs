@@ -579,7 +579,7 @@ pub struct Tracer<'a> {
     secondary_rays: AtomicUsize,
     /// When set, the first sample's ray and hit of every pixel are recorded
     /// here (`output::aov`, the auxiliary outputs).
-    pub(crate) capture: Option<std::sync::Mutex<Vec<Option<(Ray, Hit)>>>>,
+    pub(crate) capture: Option<crate::output::aov::HitCapture>,
 }
 
 impl<'a> Tracer<'a> {
