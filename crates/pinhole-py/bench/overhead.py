@@ -130,7 +130,8 @@ def main():
     py_render, py_min = float(np.median(py_ms)), min(py_ms)
     # In one process, per call: the whole pinhole.render against the
     # library call inside it (stats["library_ms"]: camera, lights, render,
-    # with the GIL released), insensitive to what else the machine runs.
+    # sRGB encoding, with the GIL released), insensitive to what else the
+    # machine runs.
     ratios, inner = [], []
     for _ in range(args.runs):
         t = time.perf_counter()

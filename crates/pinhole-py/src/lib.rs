@@ -1117,13 +1117,18 @@ fn render<'py>(
     }
     let mut scene = scene.inner.clone();
     let (options, threads) = (s.options, s.threads);
+    let srgb = !linear && wanted.iter().any(|w| w == "color");
     let start = std::time::Instant::now();
-    let frame = py
+    let (frame, mut srgb_bytes) = py
         .detach(move || {
             let mut run = move || -> pinhole::Result<_> {
                 let camera = spec.resolve(&scene, width as f32 / height as f32)?;
                 pinhole::render::light_if_unlit(&mut scene, &camera);
-                pinhole::render::render(&scene, &camera, width, height, &options, None)
+                let frame =
+                    pinhole::render::render(&scene, &camera, width, height, &options, None)?;
+                // sRGB encoding too runs without the GIL.
+                let bytes = srgb.then(|| pinhole::output::to_srgb8(&frame.fb));
+                Ok((frame, bytes))
             };
             match threads {
                 None => run(),
@@ -1147,7 +1152,9 @@ fn render<'py>(
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "color" => {
-                let v = pinhole::output::to_srgb8(&fb);
+                let v = srgb_bytes
+                    .take()
+                    .unwrap_or_else(|| pinhole::output::to_srgb8(&fb));
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "depth" => out.set_item("depth", fb.depth.clone().into_pyarray(py).reshape([h, w])?)?,
@@ -1186,8 +1193,8 @@ fn render<'py>(
             stats.set_item("secondary_rays", t.secondary_rays)?;
         }
     }
-    // The library call alone (camera, lights, render), for overhead
-    // measurements.
+    // The library call alone (camera, lights, render, sRGB encoding), for
+    // overhead measurements.
     stats.set_item("library_ms", library_ms)?;
     out.set_item("_stats", stats)?;
     Ok(out)
