@@ -28,6 +28,7 @@
 use std::sync::Mutex;
 
 use glam::{DMat3, DVec3, Vec3};
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::raster::pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
@@ -144,49 +145,62 @@ pub fn render_raster(
     let mut aux = AuxBuffers::new(w, h);
     let first = first_triangles(draw);
     let clip = view.clip_from_world;
-    // Neighbouring pixels mostly show the same triangle: its inverse
-    // clip-space matrix is made once per run.
-    let mut cached: Option<(u32, DMat3, [Vec3; 3], bool)> = None;
-    for (i, &entry) in visible.iter().enumerate() {
-        if entry == NONE {
-            continue;
-        }
-        let source = entry & !BACK;
-        let (x, y) = (i % w as usize, i / w as usize);
-        let t = source as usize;
-        let object = draw.triangle_object[t];
-        aux.instance_id[i] = object as i32;
-        aux.triangle_id[i] = if t < draw.mesh_triangles {
-            (source - first[object as usize]) as i32
-        } else {
-            0
-        };
-        let (inv, normals, back) = match &cached {
-            Some((s, inv, n, b)) if *s == entry => (*inv, *n, *b),
-            _ => {
-                let tri = draw.triangles[t];
-                // Columns (x, y, w) of the corners in clip space: a point
-                // with weights b maps to M·b, and its NDC is (M·b).xy / (M·b).z.
-                let c = tri.map(|v| clip * draw.positions[v as usize].extend(1.0));
-                let m = DMat3::from_cols(
-                    DVec3::new(c[0].x as f64, c[0].y as f64, c[0].w as f64),
-                    DVec3::new(c[1].x as f64, c[1].y as f64, c[1].w as f64),
-                    DVec3::new(c[2].x as f64, c[2].y as f64, c[2].w as f64),
-                );
-                let n = tri.map(|v| draw.normals[v as usize]);
-                let v = (m.inverse(), n, entry & BACK != 0);
-                cached = Some((entry, v.0, v.1, v.2));
-                v
+    let wu = w as usize;
+    // In parallel over rows; each pixel's result depends on its entry alone
+    // (the cache below only saves work), so threads do not change it.
+    aux.instance_id
+        .par_chunks_mut(wu)
+        .zip(aux.triangle_id.par_chunks_mut(wu))
+        .zip(aux.normal.par_chunks_mut(wu))
+        .zip(visible.par_chunks(wu))
+        .enumerate()
+        .for_each(|(y, (((ids, tris), normals_out), row))| {
+            // Neighbouring pixels mostly show the same triangle: its inverse
+            // clip-space matrix is made once per run.
+            let mut cached: Option<(u32, DMat3, [Vec3; 3], bool)> = None;
+            for (x, &entry) in row.iter().enumerate() {
+                if entry == NONE {
+                    continue;
+                }
+                let source = entry & !BACK;
+                let t = source as usize;
+                let object = draw.triangle_object[t];
+                ids[x] = object as i32;
+                tris[x] = if t < draw.mesh_triangles {
+                    (source - first[object as usize]) as i32
+                } else {
+                    0
+                };
+                let (inv, normals, back) = match &cached {
+                    Some((s, inv, n, b)) if *s == entry => (*inv, *n, *b),
+                    _ => {
+                        let tri = draw.triangles[t];
+                        // Columns (x, y, w) of the corners in clip space: a
+                        // point with weights b maps to M·b, and its NDC is
+                        // (M·b).xy / (M·b).z.
+                        let c = tri.map(|v| clip * draw.positions[v as usize].extend(1.0));
+                        let m = DMat3::from_cols(
+                            DVec3::new(c[0].x as f64, c[0].y as f64, c[0].w as f64),
+                            DVec3::new(c[1].x as f64, c[1].y as f64, c[1].w as f64),
+                            DVec3::new(c[2].x as f64, c[2].y as f64, c[2].w as f64),
+                        );
+                        let n = tri.map(|v| draw.normals[v as usize]);
+                        let v = (m.inverse(), n, entry & BACK != 0);
+                        cached = Some((entry, v.0, v.1, v.2));
+                        v
+                    }
+                };
+                // The pixel centre in NDC, the inverse of the front end's
+                // window map.
+                let ndc_x = ((x as f64 + 0.5 - vp.x as f64) / vp.width as f64) * 2.0 - 1.0;
+                let ndc_y = 1.0 - ((y as f64 + 0.5 - vp.y as f64) / vp.height as f64) * 2.0;
+                let q = inv * DVec3::new(ndc_x, ndc_y, 1.0);
+                let b = (q / (q.x + q.y + q.z)).as_vec3();
+                let n =
+                    (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z).normalize_or(Vec3::Z);
+                normals_out[x] = if back { -n } else { n };
             }
-        };
-        // The pixel centre in NDC, the inverse of the front end's window map.
-        let ndc_x = ((x as f64 + 0.5 - vp.x as f64) / vp.width as f64) * 2.0 - 1.0;
-        let ndc_y = 1.0 - ((y as f64 + 0.5 - vp.y as f64) / vp.height as f64) * 2.0;
-        let q = inv * DVec3::new(ndc_x, ndc_y, 1.0);
-        let b = (q / (q.x + q.y + q.z)).as_vec3();
-        let n = (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z).normalize_or(Vec3::Z);
-        aux.normal[i] = if back { -n } else { n };
-    }
+        });
     Ok((stats, aux))
 }
 
@@ -213,22 +227,30 @@ pub fn render_trace(
     let first = first_triangles(draw);
     let (objects, spheres) = (scene.objects.len(), scene.spheres.len());
     let mesh = draw.mesh_triangles;
-    for (i, entry) in hits.iter().enumerate() {
-        let Some((ray, hit)) = entry else {
-            continue;
-        };
-        let p = hit.primitive as usize;
-        let (instance, triangle) = if p < mesh {
-            let o = draw.triangle_object[p];
-            (o as usize, p as u32 - first[o as usize])
-        } else if p < mesh + spheres {
-            (objects + (p - mesh), 0)
-        } else {
-            (objects + spheres + (p - mesh - spheres), 0)
-        };
-        aux.instance_id[i] = instance as i32;
-        aux.triangle_id[i] = triangle as i32;
-        aux.normal[i] = trace_scene.shading_normal(ray, hit);
-    }
+    let wu = w as usize;
+    aux.instance_id
+        .par_chunks_mut(wu)
+        .zip(aux.triangle_id.par_chunks_mut(wu))
+        .zip(aux.normal.par_chunks_mut(wu))
+        .zip(hits.par_chunks(wu))
+        .for_each(|(((ids, tris), normals), row)| {
+            for (x, entry) in row.iter().enumerate() {
+                let Some((ray, hit)) = entry else {
+                    continue;
+                };
+                let p = hit.primitive as usize;
+                let (instance, triangle) = if p < mesh {
+                    let o = draw.triangle_object[p];
+                    (o as usize, p as u32 - first[o as usize])
+                } else if p < mesh + spheres {
+                    (objects + (p - mesh), 0)
+                } else {
+                    (objects + spheres + (p - mesh - spheres), 0)
+                };
+                ids[x] = instance as i32;
+                tris[x] = triangle as i32;
+                normals[x] = trace_scene.shading_normal(ray, hit);
+            }
+        });
     (stats, aux)
 }
