@@ -51,6 +51,10 @@ pub enum BenchCommand {
         /// Passes over all rays to time (after one warm-up pass).
         #[arg(long, default_value_t = 5)]
         passes: usize,
+        /// One structure, or the two-level one (a per-mesh structure under
+        /// an instance BVH, here over the single instance).
+        #[arg(long, default_value = "one")]
+        levels: pinhole::trace::accel::instance::Levels,
     },
     /// Every acceleration structure on the built-in "teapot in a stadium"
     /// scene: build time, memory, rays per second and work per ray.
@@ -61,6 +65,41 @@ pub enum BenchCommand {
         /// Include brute force (slow: every ray tests every triangle).
         #[arg(long)]
         with_brute_force: bool,
+    },
+    /// View frustum culling on a field of instanced shapes seen from over
+    /// a corner: culled against unculled rendering, end to end (cull +
+    /// draw list + render), after checking the images are identical.
+    Cull {
+        /// Instances per side of the field (n × n).
+        #[arg(long, default_value_t = 50)]
+        grid: usize,
+        /// Image size.
+        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        size: (u32, u32),
+        /// Frames to time of each.
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also time the ray tracer's two-level structure against the
+        /// flat one on the same scene (build, refit, primary rays).
+        #[arg(long)]
+        trace: bool,
+    },
+    /// BSP redraw cost at three scene sizes: one tree per scene, then the
+    /// back-to-front traversal (and a whole frame) from several eyes.
+    Bsp {
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Viewpoints to time per size.
+        #[arg(long, default_value_t = 16)]
+        frames: usize,
+        /// Cubes (12 triangles each) of the smallest scene; the others have
+        /// 4× and 16× as many.
+        #[arg(long, default_value_t = 1000)]
+        cubes: usize,
     },
 }
 
@@ -147,11 +186,24 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             accel,
             passes,
-        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes),
+            levels,
+        } => crate::bench_trace::run(workload, *rays, *threads, *accel, *passes, *levels),
         BenchCommand::Accel {
             threads,
             with_brute_force,
         } => crate::bench_trace::accel_table(*threads, *with_brute_force),
+        BenchCommand::Cull {
+            grid,
+            size,
+            frames,
+            threads,
+            trace,
+        } => crate::cull::bench(*grid, *size, *frames, *threads, *trace),
+        BenchCommand::Bsp {
+            threads,
+            frames,
+            cubes,
+        } => crate::bench_bsp::run(*threads, *frames, *cubes),
     }
 }
 

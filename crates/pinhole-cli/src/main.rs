@@ -2,9 +2,12 @@
 //! reporting around the library. All rendering lives in the `pinhole` crate.
 
 mod bench;
+mod bench_bsp;
 mod bench_trace;
+mod cull;
 mod render;
 mod scanout;
+mod texture;
 
 use std::process::ExitCode;
 

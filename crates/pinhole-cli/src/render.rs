@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
     framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, Scissor, TriangleAlgorithm,
+    Rasterizer, Scissor, TriangleAlgorithm, Visibility,
 };
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -67,6 +67,10 @@ pub struct RenderArgs {
     /// Triangle algorithm: halfspace, scanline.
     #[arg(long, default_value = "halfspace")]
     pub triangle_algorithm: TriangleAlgorithm,
+    /// Visible-surface algorithm of the rasterizer: zbuffer, painter,
+    /// newell (list priority with splitting), bsp.
+    #[arg(long, default_value = "zbuffer")]
+    pub visibility: Visibility,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -95,6 +99,26 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// Rasterizer: hierarchical view frustum culling of the scene graph.
+    #[arg(long, value_enum, default_value_t = crate::cull::FrustumCulling::On)]
+    pub cull_frustum: crate::cull::FrustumCulling,
+    /// Ray tracer: one structure over all triangles, or per-mesh
+    /// structures under an instance BVH (auto: two when a mesh is instanced).
+    #[arg(long, default_value = "auto")]
+    pub levels: pinhole::trace::accel::instance::Levels,
+    /// A built-in scene instead of a model file (default, field, stadium).
+    #[arg(long, value_enum, conflicts_with_all = ["model", "shape"])]
+    pub builtin: Option<crate::cull::Builtin>,
+    /// A diffuse map on every material: checker, grid, or a PNG/JPEG file
+    /// (the model's uvs; spheres and planes have their own).
+    #[arg(long)]
+    pub texture: Option<String>,
+    /// How every texture is filtered (default: trilinear, bilinear when magnified).
+    #[arg(long, value_enum)]
+    pub texture_filter: Option<crate::texture::TextureFilter>,
+    /// How every texture wraps outside [0, 1] (default: repeat).
+    #[arg(long, value_enum)]
+    pub texture_wrap: Option<crate::texture::TextureWrap>,
     /// Restrict rendering to the pixel rectangle x,y,w,h (top-left origin);
     /// the projection is unchanged, pixels outside keep the background.
     #[arg(long, allow_hyphen_values = true)]
@@ -228,7 +252,7 @@ fn build_scene(args: &RenderArgs) -> Result<Scene> {
         return Ok(scene);
     }
     let Some(path) = &args.model else {
-        return Ok(pinhole::scene::default::scene());
+        return crate::cull::builtin_scene(args.builtin.unwrap_or(crate::cull::Builtin::Default));
     };
     let model = pinhole::scene::load::load(path)?;
     for w in &model.warnings {
@@ -295,9 +319,20 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let start = Instant::now();
     let mut scene = build_scene(args)?;
+    crate::texture::apply(
+        &mut scene,
+        args.texture.as_deref(),
+        args.texture_filter,
+        args.texture_wrap,
+    )?;
     let camera = build_camera(args, &scene, width as f32 / height as f32)?;
     pinhole::render::light_if_unlit(&mut scene, &camera);
-    let draw = DrawList::from_scene(&scene);
+    let draw = match args.renderer {
+        Renderer::Raster => {
+            crate::cull::raster_draw_list(&scene, &camera, args.cull_frustum, args.stats)
+        }
+        Renderer::Trace => DrawList::from_scene(&scene),
+    };
     let settings = RasterSettings {
         shading: args.shading,
         cull: args.cull,
@@ -305,6 +340,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         wireframe: args.wireframe,
         line_algorithm: args.line_algorithm,
         viewport: None,
+        visibility: args.visibility,
         scissor: args.scissor,
     };
     if vector {
@@ -346,6 +382,36 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
                     stats.raster.fragments, stats.raster.depth_passed, stats.shaded
                 );
+                let v = stats.visibility;
+                match args.visibility {
+                    Visibility::ZBuffer => {}
+                    Visibility::Painter => eprintln!(
+                        "visibility: painter: {} polygons sorted back to front",
+                        v.polygons
+                    ),
+                    Visibility::Newell => eprintln!(
+                        "visibility: newell: {} polygons, {} swaps, {} splits, {} pieces drawn{}",
+                        v.polygons,
+                        v.swaps,
+                        v.splits,
+                        v.pieces,
+                        if v.unresolved > 0 {
+                            format!(", {} unresolved", v.unresolved)
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    Visibility::Bsp => eprintln!(
+                        "visibility: bsp: {} polygons, {} splits, tree of {} nodes holding {} polygons; {} back faces skipped, {} pieces drawn",
+                        v.polygons, v.splits, v.nodes, v.tree_polygons, v.back_faces, v.pieces
+                    ),
+                }
+                if v.transparent > 0 {
+                    eprintln!(
+                        "transparency: {} transparent pieces, {} fragments composited",
+                        v.transparent, stats.composited
+                    );
+                }
             }
             format!("{} drawn", stats.setup.binned)
         }
@@ -361,7 +427,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                 scissor: args.scissor,
             };
             ts.validate()?;
-            let mut trace_scene = TraceScene::new(&scene, &draw, args.accel)?;
+            let mut trace_scene = TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
             if args.stats {
                 // Work per primary ray, on every 4th pixel of every 4th row.
                 let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);
@@ -388,6 +454,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
                     stats.shadow_rays,
                     stats.secondary_rays
                 );
+                if let Some(i) = &a.instances {
+                    eprintln!(
+                        "trace: two levels: {} per-mesh {} structures under an instance BVH over {} instances",
+                        i.meshes, a.kind, i.instances
+                    );
+                }
                 if let Some(q) = &a.per_ray {
                     eprintln!(
                         "trace: per ray {:.1} nodes visited, {:.1} primitives tested",

@@ -971,6 +971,7 @@ const SETTINGS: &[&str] = &[
     "threads",
     "projection",
     "scissor",
+    "visibility",
 ];
 
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -978,6 +979,7 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
     match name {
         "shading" => (r.shading, t.shading) = (parse(name, v)?, parse(name, v)?),
         "cull" => r.cull = parse(name, v)?,
+        "visibility" => r.visibility = parse(name, v)?,
         "wireframe" => r.wireframe = flag(name, v)?,
         "line_algorithm" => r.line_algorithm = parse(name, v)?,
         "triangle_algorithm" => r.triangle_algorithm = parse(name, v)?,

@@ -398,6 +398,7 @@ def test_every_setting_is_accepted():
         "threads": 1,
         "projection": "orthographic",
         "scissor": (4, 2, 20, 16),
+        "visibility": "painter",
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():

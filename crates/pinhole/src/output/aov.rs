@@ -130,6 +130,13 @@ pub fn render_raster(
             "instance_id, triangle_id and normal outputs of a wireframe rendering".into(),
         ));
     }
+    if settings.visibility != crate::raster::visibility::Visibility::ZBuffer {
+        // The list-priority algorithms draw without the visibility buffer.
+        return Err(Error::Unsupported(format!(
+            "instance_id, triangle_id and normal outputs with visibility {:?} (use the z-buffer)",
+            settings.visibility
+        )));
+    }
     let (w, h) = (fb.width, fb.height);
     rasterizer.capture = Some(Mutex::new(vec![NONE; w as usize * h as usize]));
     let stats = rasterizer.render(draw, view, settings, fb, progress);

@@ -9,18 +9,19 @@
 
 use std::ops::{Add, Sub};
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::framebuffer::MAX_DIMENSION;
-use super::rasterize::{fragment, rasterize_tile, FragmentId, RasterStats, TileBuffer};
+use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
+use super::visibility::{self, BspScene, Visibility, VisibilityStats};
 use super::{CullMode, FrameBuffer, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
-use crate::scene::DrawList;
+use crate::scene::{DrawList, UvFootprint};
 use crate::shade::lanes::{illuminate8, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
@@ -70,6 +71,8 @@ pub struct RasterSettings {
     /// here); the whole image when `None`. Pixels outside it keep the
     /// background.
     pub viewport: Option<Viewport>,
+    /// The visible-surface algorithm (`raster::visibility`).
+    pub visibility: Visibility,
     /// The scissor rectangle: only pixels inside it are rasterized (the
     /// rest keep the background); the whole image when `None`.
     pub scissor: Option<super::scissor::Scissor>,
@@ -88,6 +91,10 @@ pub struct RenderStats {
     pub raster: RasterStats,
     /// Pixels shaded (visible pixels).
     pub shaded: u64,
+    /// Counters of the visible-surface ordering and transparency.
+    pub visibility: VisibilityStats,
+    /// Transparent fragments composited.
+    pub composited: u64,
 }
 
 /// A rasterizer that keeps its buffers between frames.
@@ -100,6 +107,7 @@ pub struct Rasterizer {
     /// When set, each tile also records its visible source triangles here
     /// (`output::aov`, the auxiliary outputs).
     pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
+    transparent_chunks: Vec<Chunk>,
 }
 
 impl Rasterizer {
@@ -115,6 +123,33 @@ impl Rasterizer {
     pub fn render(
         &mut self,
         draw: &DrawList,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<RenderStats> {
+        self.render_with(draw, None, view, settings, fb, progress)
+    }
+
+    /// [`Rasterizer::render`] with BSP trees built beforehand (once per
+    /// scene, by [`BspScene::build`]), used when `settings.visibility` is
+    /// `Bsp`: a redraw from a new viewpoint then costs one traversal.
+    pub fn render_bsp(
+        &mut self,
+        draw: &DrawList,
+        bsp: &BspScene,
+        view: &RasterView,
+        settings: &RasterSettings,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<RenderStats> {
+        self.render_with(draw, Some(bsp), view, settings, fb, progress)
+    }
+
+    fn render_with(
+        &mut self,
+        draw: &DrawList,
+        bsp: Option<&BspScene>,
         view: &RasterView,
         settings: &RasterSettings,
         fb: &mut FrameBuffer,
@@ -161,13 +196,36 @@ impl Rasterizer {
                 draw, view, settings, &self.clip, &map, fb,
             ));
         }
+        // Visible-surface ordering and transparency: when either is in play,
+        // the opaque pass draws a list of pieces and the transparent pieces
+        // are composited after it (raster::visibility, raster::transparency).
+        let passes = visibility::plan(
+            draw,
+            view,
+            settings.visibility,
+            settings.cull,
+            settings.shading,
+            &map,
+            &self.clip,
+            bsp,
+        )?;
+        let opaque = passes.opaque.as_ref();
         let setup_stats = setup(
-            &draw.triangles,
+            opaque.map_or(&draw.triangles[..], |p| &p.triangles),
             &self.clip,
             &map,
             settings.cull,
             &mut self.chunks,
         );
+        if let Some(t) = &passes.transparent {
+            setup(
+                &t.triangles,
+                &self.clip,
+                &map,
+                settings.cull,
+                &mut self.transparent_chunks,
+            );
+        }
         if settings.shading == ShadingMode::Gouraud {
             self.light_vertices(draw, view, settings.cull != CullMode::Back);
         }
@@ -176,40 +234,64 @@ impl Rasterizer {
             view,
             mode: settings.shading,
             chunks: &self.chunks,
+            sources: opaque.map(|p| &p.order.sources[..]),
             vertex_color: &self.vertex_color,
             vertex_color_back: &self.vertex_color_back,
         };
+        let composer = passes.transparent.as_ref().map(|t| {
+            (
+                t,
+                Shader {
+                    chunks: &self.transparent_chunks,
+                    sources: Some(&t.order.sources[..]),
+                    ..shader
+                },
+            )
+        });
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
-        let (raster, shaded) = fb
+        let (raster, shaded, composited) = fb
             .color
             .par_chunks_mut(band)
             .zip(fb.depth.par_chunks_mut(band))
             .enumerate()
             .map_init(TileBuffer::default, |buf, (tile, (color, depth))| {
-                let rs = rasterize_tile(
+                let rs = rasterize_tile_with(
                     &self.chunks,
                     tile,
                     width,
                     map.clip,
                     settings.triangle_algorithm,
+                    passes.test,
+                    opaque.map(|p| &p.filter),
                     buf,
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
                 if let Some(c) = &self.capture {
                     crate::output::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
                 }
+                let composited = composer.as_ref().map_or(0, |(t, s)| {
+                    s.composite_tile(
+                        t,
+                        tile,
+                        width,
+                        map.clip,
+                        settings.triangle_algorithm,
+                        buf,
+                        color,
+                    )
+                });
                 if let Some(p) = progress {
                     p(
                         done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                         tiles,
                     );
                 }
-                (rs, shaded)
+                (rs, shaded, composited)
             })
             .reduce(
-                || (RasterStats::default(), 0),
-                |a, b| (a.0 + b.0, a.1 + b.1),
+                || (RasterStats::default(), 0, 0),
+                |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
             );
         if settings.shading == ShadingMode::Depth {
             depth_to_grey(fb);
@@ -218,6 +300,8 @@ impl Rasterizer {
             setup: setup_stats,
             raster,
             shaded,
+            visibility: passes.stats,
+            composited,
         })
     }
 
@@ -288,16 +372,61 @@ pub fn depth_to_grey(fb: &mut FrameBuffer) {
 }
 
 /// The fragment stage: shades the visible pixel of each tile position.
+#[derive(Clone, Copy)]
 struct Shader<'a> {
     draw: &'a DrawList,
     view: &'a RasterView,
     mode: ShadingMode,
     chunks: &'a [Chunk],
+    /// When setup ran on a list of pieces: the source triangle of each
+    /// (setup's `source` is then the piece's index).
+    sources: Option<&'a [u32]>,
     vertex_color: &'a [Vec3],
     vertex_color_back: &'a [Vec3],
 }
 
 impl Shader<'_> {
+    /// The transparent pass of one tile: composites `pass`'s fragments in
+    /// front of the opaque depth over the tile's shaded colours.
+    #[allow(clippy::too_many_arguments)]
+    fn composite_tile(
+        &self,
+        pass: &visibility::ListPass,
+        tile: usize,
+        width: usize,
+        clip: PixelRect,
+        algorithm: TriangleAlgorithm,
+        buf: &TileBuffer,
+        color: &mut [Vec3],
+    ) -> u64 {
+        let mut cached: Option<(FragmentId, Interpolant)> = None;
+        super::transparency::composite_tile(
+            self.chunks,
+            &pass.filter,
+            tile,
+            width,
+            clip,
+            algorithm,
+            &buf.depth,
+            color,
+            |id, x, y| {
+                let it = match &cached {
+                    Some((cid, it)) if *cid == id => it,
+                    _ => &cached.insert((id, self.interpolant(id))).1,
+                };
+                let b = it.at(x, y);
+                let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
+                let material = &self.draw.materials[it.material as usize];
+                let uv = it.textured.then(|| it.uv_footprint(x, y));
+                let texel_alpha = uv.as_ref().map_or(1.0, |at| material.diffuse_texel(at).w);
+                (
+                    self.shade(it, b, p, uv),
+                    visibility::fragment_alpha(material, texel_alpha),
+                )
+            },
+        )
+    }
+
     fn shade_tile(
         &self,
         tile: usize,
@@ -332,9 +461,10 @@ impl Shader<'_> {
                     Some((cid, it)) if *cid == id => it,
                     _ => &cached.insert((id, self.interpolant(id))).1,
                 };
-                if self.mode == ShadingMode::Phong {
+                if self.mode == ShadingMode::Phong && !it.textured {
                     // Phong shading goes eight pixels at a time, the
-                    // divide and the interpolation included.
+                    // divide and the interpolation included (textured
+                    // materials take the scalar path below).
                     batch.push(x, it.weights(x, y0 + r), it);
                     if batch.len == 8 {
                         self.flush(&mut batch, colors, depths);
@@ -345,7 +475,8 @@ impl Shader<'_> {
                 let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
                 // View depth: the distance from the eye plane along the view axis.
                 depths[x] = -view_row.dot(p.extend(1.0));
-                colors[x] = self.shade(it, b, p);
+                let uv = it.textured.then(|| it.uv_footprint(x, y0 + r));
+                colors[x] = self.shade(it, b, p, uv);
             }
             self.flush(&mut batch, colors, depths);
         }
@@ -421,6 +552,10 @@ impl Shader<'_> {
     }
 
     /// The per-triangle part of fragment shading for setup triangle `id`.
+    /// Always inlined: built in place in its caller's cache, the large
+    /// value is not copied (two callers made the compiler stop inlining it,
+    /// and the copies cost 15 % of an opaque frame).
+    #[inline(always)]
     fn interpolant(&self, id: FragmentId) -> Interpolant {
         let chunk = &self.chunks[(id >> 16) as usize];
         let t = &chunk.triangles[(id & 0xffff) as usize];
@@ -450,7 +585,8 @@ impl Shader<'_> {
                 glam::Mat3::from_cols(c[0], c[1], c[2])
             }
         };
-        let tri = self.draw.triangles[t.source as usize];
+        let source = self.sources.map_or(t.source, |s| s[t.source as usize]) as usize;
+        let tri = self.draw.triangles[source];
         Interpolant {
             origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
             k: m * k,
@@ -462,16 +598,49 @@ impl Shader<'_> {
                 let s = if t.back_facing { -1.0 } else { 1.0 };
                 tri.map(|v| self.draw.normals[v as usize] * s)
             },
-            material: self.draw.triangle_material[t.source as usize],
+            material: self.draw.triangle_material[source],
+            uv: tri.map(|v| self.draw.uvs[v as usize]),
+            textured: self.draw.materials[self.draw.triangle_material[source] as usize]
+                .has_textures(),
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
         }
     }
 
     #[inline]
-    fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3) -> Vec3 {
+    fn shade(&self, it: &Interpolant, b: Vec3, p: Vec3, uv: Option<UvFootprint>) -> Vec3 {
         let draw = self.draw;
         let material = &draw.materials[it.material as usize];
+        let c = self.shade_material(it, b, p, material, uv.as_ref());
+        match (uv, self.mode) {
+            // Gouraud and flat colours are lit without the texture and
+            // modulated by it per pixel (OpenGL's GL_MODULATE); Phong and
+            // unlit read the textured coefficients themselves.
+            (Some(at), ShadingMode::Gouraud | ShadingMode::Flat) => {
+                c * material.diffuse_texel(&at).truncate()
+            }
+            _ => c,
+        }
+    }
+
+    #[inline]
+    fn shade_material(
+        &self,
+        it: &Interpolant,
+        b: Vec3,
+        p: Vec3,
+        material: &crate::scene::Material,
+        uv: Option<&UvFootprint>,
+    ) -> Vec3 {
+        let draw = self.draw;
+        let textured;
+        let material = match uv {
+            Some(at) if matches!(self.mode, ShadingMode::Phong | ShadingMode::Unlit) => {
+                textured = material.textured(at);
+                &textured
+            }
+            _ => material,
+        };
         let normal = || self.normal_at(it, b);
         match self.mode {
             ShadingMode::Phong => {
@@ -557,6 +726,10 @@ struct Interpolant {
     p: [Vec3; 3],
     n: [Vec3; 3],
     material: u32,
+    /// The source vertices' texture coordinates, and whether the material
+    /// has a map to look them up in.
+    uv: [Vec2; 3],
+    textured: bool,
     back_facing: bool,
     /// Flat shading's colour, computed on first use.
     flat: std::cell::OnceCell<Vec3>,
@@ -569,6 +742,24 @@ impl Interpolant {
     fn at(&self, x: usize, y: usize) -> Vec3 {
         let q = self.weights(x, y);
         q / q.element_sum()
+    }
+
+    /// Perspective-correct texture coordinates at the centre of pixel
+    /// (x, y) and their exact derivatives along x and y: with `N = Σ q_i
+    /// uv_i` and `D = Σ q_i` both linear in the window, `uv = N / D` and
+    /// `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
+    #[inline]
+    fn uv_footprint(&self, x: usize, y: usize) -> UvFootprint {
+        let q = self.weights(x, y);
+        let d = q.element_sum();
+        let mix = |w: Vec3| self.uv[0] * w.x + self.uv[1] * w.y + self.uv[2] * w.z;
+        let uv = mix(q) / d;
+        let grad = |g: Vec3| (mix(g) - uv * g.element_sum()) / d;
+        UvFootprint {
+            uv,
+            duv_dx: grad(self.dx),
+            duv_dy: grad(self.dy),
+        }
     }
 
     /// The weights before the divide, `q` (their sum is the divisor).

@@ -14,8 +14,10 @@
 //! `Arc<Mesh>` in several objects. Analytic spheres and planes are given in
 //! world coordinates and belong to the root.
 
+pub mod cull;
 pub mod default;
 pub mod draw;
+pub mod field;
 pub mod light;
 pub mod load;
 pub mod material;
@@ -30,7 +32,7 @@ pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material};
-pub use texture::{Filter, Sampler, Texture, TextureMap, Wrap};
+pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};
 
 /// The index of a node in [`Scene::nodes`].
 pub type NodeId = usize;
