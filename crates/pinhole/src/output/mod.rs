@@ -5,6 +5,7 @@
 //! beside the target and renames it into place, so a failure never leaves a
 //! partial output behind.
 
+pub mod aov;
 pub mod cmyk;
 pub mod scanout;
 pub mod svg;

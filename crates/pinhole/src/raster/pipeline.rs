@@ -107,6 +107,9 @@ pub struct Rasterizer {
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
+    /// When set, each tile also records its visible source triangles here
+    /// (`output::aov`, the auxiliary outputs).
+    pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
     transparent_chunks: Vec<Chunk>,
     shadow: ShadowSettings,
     shadow_maps: ShadowMaps,
@@ -318,6 +321,9 @@ impl Rasterizer {
                     buf,
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                if let Some(c) = &self.capture {
+                    crate::output::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
+                }
                 let composited = composer.as_ref().map_or(0, |(t, s)| {
                     s.composite_tile(
                         t,
