@@ -135,8 +135,14 @@ fn apply(args: &mut RenderArgs, file: &SceneFile, given: impl Fn(&str) -> bool) 
         visibility,
         s.visibility.as_deref().and_then(|v| v.parse().ok())
     );
-    // `shadows` is checked by the parser; its flag (--shadows) is filled
-    // here once the CLI has it.
+    fill!(
+        shadows,
+        s.shadows.map(|on| if on {
+            crate::render::OnOff::On
+        } else {
+            crate::render::OnOff::Off
+        })
+    );
     if let Some(c) = file.camera() {
         fill!(eye, c.eye.map(Some));
         fill!(target, c.target.map(Some));

@@ -240,3 +240,24 @@ fn the_file_visibility_reaches_the_rasterizer_unless_the_flag_says_otherwise() {
     ]);
     assert!(!String::from_utf8_lossy(&o.stderr).contains("painter"));
 }
+
+#[test]
+fn the_file_shadows_switch_reaches_the_rasterizer_unless_the_flag_says_otherwise() {
+    let d = scratch("shadows");
+    let path = d.join("s.toml");
+    std::fs::write(
+        &path,
+        "[[camera]]\neye = [3, 2, 4]\ntarget = [0, 0, 0]\n[render]\nshadows = \"off\"\nsize = [64, 48]\n[[light]]\ntype = \"point\"\nposition = [2, 4, 3]\n[[node]]\ncube = {}\n",
+    )
+    .unwrap();
+    let out = d.join("s.png");
+    let stats = |extra: &[&str]| {
+        let mut args = vec!["render", s(&path), "-o", s(&out), "--stats"];
+        args.extend_from_slice(extra);
+        String::from_utf8_lossy(&ok(&args).stderr).into_owned()
+    };
+    let off = stats(&[]);
+    assert!(off.contains("shadows: none"), "{off}");
+    let on = stats(&["--shadows", "on", "--shadow-map-size", "64"]);
+    assert!(on.contains("depth passes of 64x64"), "{on}");
+}
