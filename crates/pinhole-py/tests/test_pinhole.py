@@ -651,6 +651,30 @@ def test_load_a_shared_model():
         assert out["triangle_id"].max() < s.triangle_count
 
 
+@pytest.mark.parametrize(
+    "relative",
+    [
+        "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+        "scenes/dabrovic-sponza/sponza.obj",
+        "gltf/OrientationTest/glTF/OrientationTest.gltf",
+    ],
+)
+def test_real_scenes_render_to_arrays_that_line_up(relative):
+    path = ASSETS / relative
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    s = pinhole.Scene.load(path)
+    out = pinhole.render(s, None, 96, 64)
+    assert out["color"].shape == (64, 96, 3) and out["color"].dtype == np.uint8
+    finite = np.isfinite(out["depth"])
+    assert finite.sum() > 100
+    ids = out["instance_id"]
+    np.testing.assert_array_equal(finite, ids >= 0)
+    assert ids.max() < s.object_count
+    normal = out["normal"][finite]
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-3)
+
+
 def test_trimesh_input():
     trimesh = pytest.importorskip("trimesh", reason="trimesh is not installed")
     mesh = trimesh.creation.icosphere(subdivisions=2, radius=0.8)
