@@ -4,7 +4,7 @@
 //! consumed by the scene, which places them in the world, and by the
 //! renderers through the flattened draw list.
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use super::bounds::Aabb;
 use crate::error::{Error, Result};
@@ -26,6 +26,11 @@ pub struct Mesh {
     /// Per-triangle index into the owning object's materials, or empty for
     /// material 0 everywhere.
     pub material_ids: Vec<u32>,
+    /// Tangents for normal mapping, one per position, or empty: `xyz` the
+    /// unit direction of increasing `u`, perpendicular to the normal, `w =
+    /// ±1` the bitangent's sign, `B = w · (N × T)` (see
+    /// `geometry::tangent`).
+    pub tangents: Vec<Vec4>,
 }
 
 impl Mesh {
@@ -82,6 +87,22 @@ impl Mesh {
                 self.uvs.len()
             )));
         }
+        if !self.tangents.is_empty() && self.tangents.len() != n {
+            return Err(Error::invalid(format!(
+                "{what}: {} tangents for {n} vertices",
+                self.tangents.len()
+            )));
+        }
+        if let Some(i) = self
+            .tangents
+            .iter()
+            .position(|t| !t.is_finite() || t.truncate().length_squared() == 0.0)
+        {
+            return Err(Error::invalid(format!(
+                "{what}: tangent {i} {:?} is zero or not finite",
+                self.tangents[i]
+            )));
+        }
         if !self.material_ids.is_empty() && self.material_ids.len() != self.triangles.len() {
             return Err(Error::invalid(format!(
                 "{what}: {} material ids for {} triangles",
@@ -106,6 +127,19 @@ impl Mesh {
                 *v = v.normalize();
             }
         }
+        // Tangents: perpendicular to the (final) normals, unit, w = ±1.
+        for (t, &n) in self.tangents.iter_mut().zip(&self.normals) {
+            let w = if t.w < 0.0 { -1.0 } else { 1.0 };
+            let x = t.truncate();
+            *t = super::tangent::orthonormal(n, x, n.cross(x) * w);
+        }
         Ok(())
+    }
+
+    /// Fills `tangents` from the normals and texture coordinates
+    /// ([`super::tangent::generate`]); call after the normals are final.
+    pub fn compute_tangents(&mut self) {
+        self.tangents =
+            super::tangent::generate(&self.positions, &self.normals, &self.uvs, &self.triangles);
     }
 }

@@ -1,8 +1,10 @@
-//! Geometry in object coordinates: meshes, procedural shapes, bounds.
+//! Geometry in object coordinates: meshes, procedural shapes, bounds,
+//! tangent frames.
 
 pub mod bounds;
 pub mod mesh;
 pub mod procedural;
+pub mod tangent;
 
 pub use bounds::Aabb;
 pub use mesh::Mesh;

@@ -675,6 +675,13 @@ impl Shader<'_> {
             },
             material: self.draw.triangle_material[source],
             uv: tri.map(|v| self.draw.uvs[v as usize]),
+            // Tangents only where a normal map will read them.
+            t: match self.draw.materials[self.draw.triangle_material[source] as usize].normal_map {
+                Some(_) if !self.draw.tangents.is_empty() => {
+                    tri.map(|v| self.draw.tangents[v as usize])
+                }
+                _ => [Vec4::ZERO; 3],
+            },
             textured: self.draw.materials[self.draw.triangle_material[source] as usize]
                 .has_textures(),
             back_facing: t.back_facing,
@@ -708,6 +715,18 @@ impl Shader<'_> {
         uv: Option<&UvFootprint>,
     ) -> Vec3 {
         let draw = self.draw;
+        let normal = || self.normal_at(it, b);
+        // Normal mapping (Phong): the equation lights the perturbed normal;
+        // the shadow lookup's bias keeps the interpolated one.
+        let mapped = |n: Vec3| match uv {
+            Some(at) if material.normal_map.is_some() => {
+                // Perspective-correct like the normal: the same weights.
+                let t = it.t[0] * b.x + it.t[1] * b.y + it.t[2] * b.z;
+                let s = if it.back_facing { -1.0 } else { 1.0 };
+                material.mapped_normal(at, n * s, t) * s
+            }
+            _ => n,
+        };
         let textured;
         let material = match uv {
             Some(at) if matches!(self.mode, ShadingMode::Phong | ShadingMode::Unlit) => {
@@ -716,18 +735,15 @@ impl Shader<'_> {
             }
             _ => material,
         };
-        let normal = || self.normal_at(it, b);
         match self.mode {
             ShadingMode::Phong => {
+                let n = normal();
                 let s = SurfacePoint {
                     position: p,
-                    normal: normal(),
+                    normal: mapped(n),
                     to_eye: to_eye(self.view, p),
                 };
-                let shadow = |i, l, _| {
-                    self.shadows
-                        .map_or(1.0, |m| m.visibility(i, p, s.normal, l))
-                };
+                let shadow = |i, l, _| self.shadows.map_or(1.0, |m| m.visibility(i, p, n, l));
                 illuminate(material, draw.ambient, &draw.lights, &s, shadow)
             }
             ShadingMode::Gouraud => {
@@ -824,6 +840,9 @@ struct Interpolant {
     /// The source vertices' texture coordinates, and whether the material
     /// has a map to look them up in.
     uv: [Vec2; 3],
+    /// The source vertices' world tangents (zero without a normal map),
+    /// front side: not turned with `n` for a back face.
+    t: [Vec4; 3],
     textured: bool,
     back_facing: bool,
     /// Flat shading's colour, computed on first use.

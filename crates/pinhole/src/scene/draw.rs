@@ -11,7 +11,7 @@
 
 use std::collections::HashMap;
 
-use glam::{Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use super::{Light, Material, Scene};
 
@@ -24,6 +24,14 @@ pub struct DrawList {
     pub normals: Vec<Vec3>,
     /// Texture coordinates, one per position (zero where a mesh had none).
     pub uvs: Vec<Vec2>,
+    /// World tangents for normal mapping (`geometry::tangent`), one per
+    /// position when some object's mesh has tangents (zero where a mesh had
+    /// none), else empty. Tangents are directions on the surface: they go
+    /// through the linear part of `world_from_object` (not the normals'
+    /// inverse transpose), renormalised, and a mirroring transform negates
+    /// `w`, since the normal and tangent turn with it but the bitangent
+    /// `w·(N × T)` would not.
+    pub tangents: Vec<Vec4>,
     /// The material of each vertex (index into `materials`).
     pub vertex_material: Vec<u32>,
     /// Triangles, counter-clockwise from the front.
@@ -68,6 +76,9 @@ impl DrawList {
             background: scene.background,
             ..DrawList::default()
         };
+        let with_tangents = objects
+            .iter()
+            .any(|&oi| !scene.objects[oi].mesh.tangents.is_empty());
         for &oi in objects {
             let o = &scene.objects[oi];
             let mesh = &*o.mesh;
@@ -80,6 +91,8 @@ impl DrawList {
             // negative scale) reverses the winding; swap two corners so
             // front faces stay counter-clockwise.
             let mirrored = Mat3::from_mat4(m).determinant() < 0.0;
+            let linear = Mat3::from_mat4(m);
+            let w_sign = if mirrored { -1.0 } else { 1.0 };
             let mat_base = d.materials.len() as u32;
             d.materials.extend(o.materials.iter().cloned());
             let mat_count = o.materials.len().max(1) as u32;
@@ -92,6 +105,14 @@ impl DrawList {
                 d.normals
                     .push((nm * mesh.normals[vi]).try_normalize().unwrap_or(Vec3::Z));
                 d.uvs.push(mesh.uvs.get(vi).copied().unwrap_or(Vec2::ZERO));
+                if with_tangents {
+                    let t = mesh.tangents.get(vi).map_or(Vec4::ZERO, |t| {
+                        (linear * t.truncate())
+                            .try_normalize()
+                            .map_or(Vec4::ZERO, |x| x.extend(t.w * w_sign))
+                    });
+                    d.tangents.push(t);
+                }
                 d.vertex_material.push(mat);
                 d.positions.len() as u32 - 1
             };
@@ -124,6 +145,9 @@ impl DrawList {
         }
         d.mesh_triangles = d.triangles.len();
         d.tessellate_analytic(scene, spheres);
+        if with_tangents {
+            d.tangents.resize(d.positions.len(), Vec4::ZERO);
+        }
         if d.materials.is_empty() {
             d.materials.push(Material::default());
         }

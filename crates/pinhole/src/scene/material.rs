@@ -52,6 +52,13 @@ pub struct Material {
     pub diffuse_map: Option<TextureMap>,
     /// A texture whose colour multiplies `emissive` (glTF `emissiveTexture`).
     pub emissive_map: Option<TextureMap>,
+    /// A tangent-space normal map (glTF `normalTexture`), sampled linear:
+    /// the shading normal is `normalize(T x + B y + N z)` with `(x, y, z)`
+    /// the decoded texel, `x` and `y` times `normal_scale` (see
+    /// `scene::normal_map`). Used only where the mesh has tangents.
+    pub normal_map: Option<TextureMap>,
+    /// The normal map's `scale` (glTF `normalTexture.scale`, default 1).
+    pub normal_scale: f32,
     /// How alpha is used.
     pub alpha_mode: AlphaMode,
     /// Whether back faces are drawn and lit (with the normal flipped) even
@@ -82,6 +89,8 @@ impl Material {
             ior: 1.0,
             diffuse_map: None,
             emissive_map: None,
+            normal_map: None,
+            normal_scale: 1.0,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
         }

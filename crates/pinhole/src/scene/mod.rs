@@ -23,6 +23,7 @@ pub mod light;
 pub mod light_kinds;
 pub mod load;
 pub mod material;
+pub mod normal_map;
 pub mod texture;
 
 use std::sync::Arc;

@@ -517,9 +517,9 @@ pub struct UvFootprint {
 }
 
 impl super::Material {
-    /// Whether the material has a diffuse or emissive map.
+    /// Whether the material has a diffuse, emissive or normal map.
     pub fn has_textures(&self) -> bool {
-        self.diffuse_map.is_some() || self.emissive_map.is_some()
+        self.diffuse_map.is_some() || self.emissive_map.is_some() || self.normal_map.is_some()
     }
 
     /// The diffuse map's colour at the point (white without a map).
@@ -540,6 +540,7 @@ impl super::Material {
             name: String::new(),
             diffuse_map: None,
             emissive_map: None,
+            normal_map: None,
             ..*self
         };
         if let Some(map) = &self.diffuse_map {

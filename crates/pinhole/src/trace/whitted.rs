@@ -812,8 +812,22 @@ impl<'a> Tracer<'a> {
             };
             illuminate(m, draw.ambient, &draw.lights, &sp, shadow)
         };
+        // Normal mapping: the equation lights the perturbed normal; shadow
+        // rays, facing and secondary rays keep the geometric and
+        // interpolated ones.
+        let mapped = match (&uv, s.corners) {
+            (Some(at), Some((tri, w)))
+                if s.material.normal_map.is_some() && !draw.tangents.is_empty() =>
+            {
+                let t = tri.map(|v| draw.tangents[v as usize]);
+                let t = t[0] * w.x + t[1] * w.y + t[2] * w.z;
+                let side = if s.entering { 1.0 } else { -1.0 };
+                s.material.mapped_normal(at, s.ns * side, t) * side
+            }
+            _ => s.ns,
+        };
         let local = match self.settings.shading {
-            ShadingMode::Phong => lit(s.ns),
+            ShadingMode::Phong => lit(mapped),
             ShadingMode::Flat => lit(s.ng),
             ShadingMode::Gouraud => match s.corners {
                 // The equation at the three vertices (unshadowed, as the

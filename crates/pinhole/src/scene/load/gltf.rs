@@ -29,7 +29,7 @@ use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 use base64::Engine as _;
-use glam::{Affine2, Mat2, Mat4, Quat, Vec2, Vec3};
+use glam::{Affine2, Mat2, Mat4, Quat, Vec2, Vec3, Vec4};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 
@@ -720,6 +720,11 @@ impl Loader {
         let mut slots: HashMap<Option<usize>, u32> = HashMap::new();
         let mut any_uvs = false;
         let mut uv_missing = false;
+        // Per vertex: whether its tangent came from the file; and whether
+        // the mesh needs tangents at all (a file gives them, or a material
+        // has a normal map).
+        let mut tangent_given: Vec<bool> = Vec::new();
+        let mut want_tangents = false;
         for prim in mesh.primitives() {
             let what = format!("{label} primitive {}", prim.index());
             let mode = prim.mode();
@@ -751,6 +756,12 @@ impl Loader {
                 None => None,
             }
             .map(|a| self.read_floats(&a, 2))
+            .transpose()?;
+            let tangents = match prim.get(&gltf::Semantic::Tangents) {
+                Some(a) => Some(self.check_count(&what, "TANGENT", &a, n)?),
+                None => None,
+            }
+            .map(|a| self.read_floats(&a, 4))
             .transpose()?;
             let indices = match prim.indices() {
                 Some(a) => {
@@ -796,6 +807,12 @@ impl Loader {
                     Vec2::new(s, 1.0 - t) // glTF's v runs down the image
                 })
             };
+            let tangent = |i: u32| {
+                tangents.as_ref().map_or(Vec4::ZERO, |t| {
+                    Vec4::from_slice(&t[4 * i as usize..4 * i as usize + 4])
+                })
+            };
+            want_tangents |= tangents.is_some() || materials[slot as usize].normal_map.is_some();
             any_uvs |= uvs.is_some();
             uv_missing |= uvs.is_none();
             let base = out.positions.len();
@@ -813,6 +830,8 @@ impl Loader {
                         out.normals
                             .push(Vec3::from_slice(&nrm[3 * i as usize..3 * i as usize + 3]));
                         out.uvs.push(uv(i).unwrap_or(Vec2::ZERO));
+                        out.tangents.push(tangent(i));
+                        tangent_given.push(tangents.is_some());
                     }
                     let b = base as u32;
                     out.triangles.extend(tris.iter().map(|t| t.map(|i| i + b)));
@@ -828,6 +847,8 @@ impl Loader {
                             out.positions.push(p(i));
                             out.normals.push(fnrm);
                             out.uvs.push(uv(i).unwrap_or(Vec2::ZERO));
+                            out.tangents.push(tangent(i));
+                            tangent_given.push(tangents.is_some());
                         }
                         out.triangles.push([v0, v0 + 1, v0 + 2]);
                     }
@@ -835,13 +856,6 @@ impl Loader {
             }
             out.material_ids
                 .extend(std::iter::repeat(slot).take(tris.len()));
-            if prim.get(&gltf::Semantic::Tangents).is_some() {
-                // Read to check it, then dropped: pinhole's Mesh has no
-                // tangents and no normal mapping uses them.
-                let t = prim.get(&gltf::Semantic::Tangents).expect("checked");
-                self.check_count(&what, "TANGENT", &t, n)?;
-                self.read_floats(&t, 4)?;
-            }
         }
         if out.triangles.is_empty() {
             self.meshes.insert(mesh.index(), None);
@@ -858,14 +872,27 @@ impl Loader {
             out.material_ids.clear();
         }
         let what = format!("{}: {label}", self.path.display());
-        out.validate(&what).map_err(|e| match e {
+        let given = std::mem::take(&mut out.tangents);
+        let invalid = |e: Error| match e {
             Error::InvalidParameter(m) => self.parse(
                 m.strip_prefix(&format!("{}: ", self.path.display()))
                     .unwrap_or(&m)
                     .to_string(),
             ),
             other => other,
-        })?;
+        };
+        out.validate(&what).map_err(invalid)?;
+        if want_tangents {
+            // The file's TANGENT where given (and usable), else generated
+            // from the final normals and the uvs (`geometry::tangent`).
+            out.compute_tangents();
+            for ((t, g), from_file) in out.tangents.iter_mut().zip(given).zip(tangent_given) {
+                if from_file && g.is_finite() && g.truncate().length_squared() > 0.0 {
+                    *t = g;
+                }
+            }
+            out.validate(&what).map_err(invalid)?;
+        }
         let entry = Some((Arc::new(out), materials));
         self.meshes.insert(mesh.index(), entry.clone());
         Ok(entry)
@@ -924,8 +951,21 @@ impl Loader {
             None => None,
         };
         let strength = mat.emissive_strength().unwrap_or(1.0);
-        if mat.normal_texture().is_some() || mat.occlusion_texture().is_some() {
-            self.warn("normal and occlusion textures are not used (no normal mapping)".into());
+        // The normal map is data, not colour: decoded linear.
+        let (normal_map, normal_scale) = match mat.normal_texture() {
+            Some(nt) => {
+                let map = self.normal_texture_map(&name, &nt);
+                (map, nt.scale())
+            }
+            None => (None, 1.0),
+        };
+        if !normal_scale.is_finite() {
+            return Err(self.parse(format!(
+                "material {index}: normalTexture.scale is not finite"
+            )));
+        }
+        if mat.occlusion_texture().is_some() {
+            self.warn("occlusion textures are not used".into());
         }
         let m = Material {
             name,
@@ -940,6 +980,8 @@ impl Loader {
             ior: 1.0,
             diffuse_map,
             emissive_map,
+            normal_map,
+            normal_scale,
             alpha_mode: match mat.alpha_mode() {
                 gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
                 gltf::material::AlphaMode::Mask => {
@@ -977,6 +1019,59 @@ impl Loader {
             .as_ref()
             .and_then(|t| t.tex_coord())
             .unwrap_or(info.tex_coord());
+        let transform = transform
+            .map(|t| texture_transform(t.offset(), t.rotation(), t.scale()))
+            .unwrap_or(Affine2::IDENTITY);
+        self.map_of(material, tex, set, transform, srgb)
+    }
+
+    /// A material's normalTexture as a map, decoded linear. The crate
+    /// offers no KHR_texture_transform accessor for it, so the extension's
+    /// JSON is read here (offset, rotation, scale, texCoord, as for the
+    /// other textures).
+    fn normal_texture_map(
+        &mut self,
+        material: &str,
+        nt: &gltf::material::NormalTexture,
+    ) -> Option<TextureMap> {
+        let ext = nt.extension_value("KHR_texture_transform");
+        let num = |key: &str, i: usize, default: f32| {
+            ext.and_then(|e| e.get(key))
+                .and_then(|v| if i == usize::MAX { Some(v) } else { v.get(i) })
+                .and_then(|v| v.as_f64())
+                .map_or(default, |v| v as f32)
+        };
+        let transform = match ext {
+            Some(_) => texture_transform(
+                [num("offset", 0, 0.0), num("offset", 1, 0.0)],
+                num("rotation", usize::MAX, 0.0),
+                [num("scale", 0, 1.0), num("scale", 1, 1.0)],
+            ),
+            None => Affine2::IDENTITY,
+        };
+        if !transform.is_finite() {
+            self.warn(format!(
+                "material '{material}': the normal map's KHR_texture_transform is not finite; ignored"
+            ));
+            return None;
+        }
+        let set = ext
+            .and_then(|e| e.get("texCoord"))
+            .and_then(|v| v.as_u64())
+            .map_or(nt.tex_coord(), |v| v.min(u32::MAX as u64) as u32);
+        self.map_of(material, nt.texture(), set, transform, false)
+    }
+
+    /// A texture use of `tex` through uv set `set` (only 0 is read) and
+    /// `transform` (already in pinhole's uv convention).
+    fn map_of(
+        &mut self,
+        material: &str,
+        tex: gltf::Texture,
+        set: u32,
+        transform: Affine2,
+        srgb: bool,
+    ) -> Option<TextureMap> {
         if set != 0 {
             self.warn(format!(
                 "material '{material}': a texture uses TEXCOORD_{set}; pinhole reads TEXCOORD_0 only"
@@ -1005,9 +1100,6 @@ impl Loader {
             wrap_u: wrap(s.wrap_s()),
             wrap_v: wrap(s.wrap_t()),
         };
-        let transform = transform
-            .map(|t| texture_transform(t.offset(), t.rotation(), t.scale()))
-            .unwrap_or(Affine2::IDENTITY);
         Some(TextureMap {
             texture,
             sampler,
@@ -1326,17 +1418,17 @@ pub struct Coefficients {
 /// for the environment, is reflected by metals too.
 pub fn metallic_roughness(base: Vec3, metallic: f32, roughness: f32) -> Coefficients {
     let diffuse = base * (1.0 - metallic);
-    let specular = Vec3::splat(0.04).lerp(base, metallic);
+    let f0 = Vec3::splat(0.04).lerp(base, metallic);
     let alpha = roughness * roughness;
     let shininess = if alpha > 0.0 {
-        (2.0 / (alpha * alpha) - 2.0).clamp(MIN_SHININESS, MAX_SHININESS)
+        ((2.0 / (alpha * alpha) - 2.0) / 4.0).clamp(MIN_SHININESS, MAX_SHININESS)
     } else {
         MAX_SHININESS
     };
     Coefficients {
-        ambient: (diffuse + specular).min(Vec3::ONE),
+        ambient: (diffuse + f0).min(Vec3::ONE),
         diffuse,
-        specular,
+        specular: f0 * ((shininess + 2.0) / 2.0),
         shininess,
     }
 }
