@@ -125,6 +125,10 @@ pub struct RenderArgs {
     /// How every texture wraps outside [0, 1] (default: repeat).
     #[arg(long, value_enum)]
     pub texture_wrap: Option<crate::texture::TextureWrap>,
+    /// Normal maps (glTF normalTexture): on, or off to shade with the
+    /// interpolated normals.
+    #[arg(long, value_enum, default_value_t = OnOff::On)]
+    pub normal_maps: OnOff,
     /// Restrict rendering to the pixel rectangle x,y,w,h (top-left origin);
     /// the projection is unchanged, pixels outside keep the background.
     #[arg(long, allow_hyphen_values = true)]
@@ -372,6 +376,9 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         args.texture_filter,
         args.texture_wrap,
     )?;
+    if args.normal_maps == OnOff::Off {
+        pinhole::scene::normal_map::strip_normal_maps(&mut scene);
+    }
     let aspect = width as f32 / height as f32;
     let camera = match args.camera_index {
         Some(i) => file_camera(&cameras, i, aspect)?,

@@ -951,6 +951,8 @@ struct Settings {
     options: RenderOptions,
     threads: Option<usize>,
     projection: Option<ProjectionKind>,
+    /// False: materials' normal maps are ignored (`--normal-maps off`).
+    normal_maps: bool,
 }
 
 /// The settings `render` accepts, one line each: the command line's flags
@@ -972,6 +974,7 @@ const SETTINGS: &[&str] = &[
     "projection",
     "scissor",
     "visibility",
+    "normal_maps",
 ];
 
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -997,6 +1000,7 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         "aperture" => t.aperture = real(name, v)?,
         "focus_distance" => t.focus_distance = Some(real(name, v)?),
         "shadows" => t.shadows = flag(name, v)?,
+        "normal_maps" => s.normal_maps = flag(name, v)?,
         "threads" => {
             let n = int(name, v)? as usize;
             if n == 0 || n > MAX_THREADS {
@@ -1104,6 +1108,7 @@ fn render<'py>(
         },
         threads: None,
         projection: None,
+        normal_maps: true,
     };
     if let Some(d) = settings {
         for (k, v) in d.iter() {
@@ -1118,6 +1123,9 @@ fn render<'py>(
         spec.projection = p;
     }
     let mut scene = scene.inner.clone();
+    if !s.normal_maps {
+        pinhole::scene::normal_map::strip_normal_maps(&mut scene);
+    }
     let (options, threads) = (s.options, s.threads);
     let srgb = !linear && wanted.iter().any(|w| w == "color");
     let start = std::time::Instant::now();

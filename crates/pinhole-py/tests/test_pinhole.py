@@ -399,6 +399,7 @@ def test_every_setting_is_accepted():
         "projection": "orthographic",
         "scissor": (4, 2, 20, 16),
         "visibility": "painter",
+        "normal_maps": False,
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
@@ -673,6 +674,22 @@ def test_real_scenes_render_to_arrays_that_line_up(relative):
     assert ids.max() < s.object_count
     normal = out["normal"][finite]
     np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-3)
+
+
+def test_normal_maps_change_the_helmet_and_can_be_turned_off():
+    path = ASSETS / "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    s = pinhole.Scene.load(path)
+    cam = pinhole.Camera.look_at((2.6, 0.9, 4.6), (0, 0, 0), (0, 1, 0), fov=35)
+    for renderer in RENDERERS:
+        on = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"))
+        off = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"),
+                             normal_maps=False)
+        # Same geometry, different shading normals.
+        np.testing.assert_array_equal(on["depth"], off["depth"])
+        changed = np.abs(on["color"].astype(int) - off["color"].astype(int)).max(axis=2) > 8
+        assert changed.sum() > 0.1 * np.isfinite(on["depth"]).sum(), renderer
 
 
 def test_trimesh_input():

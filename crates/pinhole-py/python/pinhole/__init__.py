@@ -116,8 +116,9 @@ def render(
     ((x, y, w, h) pixels from the top-left), ``accel`` (none, grid, hgrid,
     octree, kdtree, bvh), ``max_depth``, ``samples``, ``aperture``,
     ``focus_distance``, ``shadows``, ``threads``, ``projection``
-    (overrides the camera's) and ``scissor`` ((x, y, w, h) pixels: only
-    those are rendered, the rest is background). The result does not depend on ``threads``.
+    (overrides the camera's), ``scissor`` ((x, y, w, h) pixels: only
+    those are rendered, the rest is background) and ``normal_maps``
+    (False: materials' normal maps are ignored). The result does not depend on ``threads``.
 
     The GIL is released while rendering. Errors of the library raise
     `PinholeError` (a ValueError) with the library's message; an unknown
