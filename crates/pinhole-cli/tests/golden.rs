@@ -115,7 +115,7 @@ fn golden_images() {
 /// glTF sample models from `../shared/assets/gltf` (each skipped, saying
 /// so, when its file is absent): the model's file under that folder, the
 /// flags.
-const GLTF_CASES: [(&str, &str, &[&str]); 6] = [
+const GLTF_CASES: [(&str, &str, &[&str]); 7] = [
     // Arrows rotated by quaternions and matrices point at their targets.
     (
         "gltf.orientation",
@@ -162,6 +162,14 @@ const GLTF_CASES: [(&str, &str, &[&str]); 6] = [
             "--fov",
             "35",
         ],
+    ),
+    // Normal maps against real geometry: in each pair the right cell is a
+    // flat quad whose generated tangents and normal map must light its
+    // bump from the same side as the left cell's geometric one.
+    (
+        "gltf.normal-tangent",
+        "NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+        &["--size", "240x240", "--eye", "0,0,3.3", "--target", "0,0,0"],
     ),
 ];
 

@@ -300,6 +300,7 @@ fn raster_and_trace_agree_on_a_normal_mapped_square() {
             }
         }
     }
+    println!("{covered} covered, {changed} changed by the map, {close} within 2/255");
     assert!(covered > 2000, "{covered}");
     // The map matters (the dome's slopes differ from the flat square) ...
     assert!(changed * 10 > covered, "{changed} of {covered} changed");

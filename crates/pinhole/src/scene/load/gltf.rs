@@ -16,8 +16,7 @@
 //!   `F0 = mix(0.04, base, m)`, `n = (2/α² − 2)/4` with `α = roughness²`
 //!   (the Phong exponent on `R·V` of the Blinn–Phong lobe matching
 //!   Beckmann's), clamped to [`MIN_SHININESS`, `MAX_SHININESS`];
-//!   `k_s = F0·(2n + 1)/4` (the microfacet lobe's peak, `F0/(4α²)`);
-//!   `k_a = min(k_d + F0, 1)`.
+//!   `k_s = F0`; `k_a = min(k_d + F0, 1)`.
 //!   A metallicRoughness texture contributes its mean metallic and roughness
 //!   (the notes' model has no per-texel `k_s` or `n`);
 //! - texture coordinates flipped to pinhole's GL convention, `v' = 1 − v`,
@@ -1419,10 +1418,11 @@ pub struct Coefficients {
 /// distribution of width α (Walter et al. 2007), and the notes' Phong
 /// lobe is on `R·V`, whose angle is twice the half-vector's, so
 /// `(R·V)^n ≈ (N·H)^(4n)`; clamped to [`MIN_SHININESS`, `MAX_SHININESS`].
-/// `k_s = F0·(2n + 1)/4`, which is `F0/(4α²)` unclamped: the peak of the
-/// microfacet lobe `F·D/(4 N·L N·V)` at normal incidence in the notes'
-/// units (where `k_d` is π times the Lambert BRDF), so the highlight
-/// carries the light a rough metal reflects instead of a fixed fraction.
+/// `k_s = F0`: the lobe's peak is the Fresnel reflectance, as the notes'
+/// `k_s` is a fraction reflected (the microfacet lobe's own peak,
+/// `F0/(4α²)` in the notes' units, was tried: without tone mapping it
+/// clips every highlight of a rough metal to white under the default
+/// lights; see docs/ARCHITECTURE.md, glTF).
 /// The ambient colour is `k_d + F0` (clamped to 1), so that ambient light,
 /// standing in for the environment, is reflected by metals too.
 pub fn metallic_roughness(base: Vec3, metallic: f32, roughness: f32) -> Coefficients {
@@ -1437,7 +1437,7 @@ pub fn metallic_roughness(base: Vec3, metallic: f32, roughness: f32) -> Coeffici
     Coefficients {
         ambient: (diffuse + f0).min(Vec3::ONE),
         diffuse,
-        specular: f0 * ((2.0 * shininess + 1.0) / 4.0),
+        specular: f0,
         shininess,
     }
 }
@@ -1526,22 +1526,15 @@ mod tests {
         let base = Vec3::new(0.8, 0.4, 0.2);
         let dielectric = metallic_roughness(base, 0.0, 1.0);
         assert_eq!(dielectric.diffuse, base);
-        // n clamped to 1: k_s = 0.04·3/4.
-        assert!(
-            (dielectric.specular - Vec3::splat(0.03))
-                .abs()
-                .max_element()
-                < 1e-7
-        );
+        assert_eq!(dielectric.specular, Vec3::splat(0.04));
         assert_eq!(dielectric.ambient, base + 0.04);
         assert_eq!(dielectric.shininess, MIN_SHININESS);
         let metal = metallic_roughness(base, 1.0, 0.5);
         assert_eq!(metal.diffuse, Vec3::ZERO);
         assert_eq!(metal.ambient, base);
-        // α = 0.25: Blinn–Phong's 2/0.0625 − 2 = 30 on N·H is 7.5 on R·V,
-        // and the peak F0/(4α²) = 4 F0.
+        // α = 0.25: Blinn–Phong's 2/0.0625 − 2 = 30 on N·H is 7.5 on R·V.
         assert!((metal.shininess - 7.5).abs() < 1e-4);
-        assert!((metal.specular - base * 4.0).abs().max_element() < 1e-5);
+        assert_eq!(metal.specular, base);
         // The R·V lobe equals the N·H lobe it stands for near the peak: a
         // half-vector θ off the normal puts R 2θ off V.
         for r in [0.3f32, 0.5, 0.7] {
