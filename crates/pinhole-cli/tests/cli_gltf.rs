@@ -275,3 +275,34 @@ fn sample_models_render() {
         );
     }
 }
+
+#[test]
+fn normal_maps_flag_turns_the_helmets_maps_off() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
+    let path = dir.join("DamagedHelmet/glTF-Binary/DamagedHelmet.glb");
+    if !path.is_file() {
+        println!("skipped: {} is absent", path.display());
+        return;
+    }
+    let d = scratch("normal-maps");
+    let p = path.to_str().unwrap();
+    let (on, _) = render_ok(&d, "on", &[p]);
+    let (default, _) = render_ok(&d, "default", &[p, "--normal-maps", "on"]);
+    let (off, _) = render_ok(&d, "off", &[p, "--normal-maps", "off"]);
+    assert_eq!(on, default, "normal maps are on by default");
+    // Same silhouette, different shading.
+    assert_eq!(mask(&on), mask(&off));
+    let changed = on
+        .pixels()
+        .zip(off.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
+        .count();
+    let covered = mask(&on).iter().filter(|&&m| m).count();
+    assert!(changed * 10 > covered, "{changed} of {covered} pixels changed");
+    let out = d.join("bad.png");
+    assert_fails(
+        &["render", p, "--normal-maps", "maybe", "-o", out.to_str().unwrap()],
+        &["--normal-maps", "maybe"],
+        &out,
+    );
+}
