@@ -292,16 +292,28 @@ fn normal_maps_flag_turns_the_helmets_maps_off() {
     assert_eq!(on, default, "normal maps are on by default");
     // Same silhouette, different shading.
     assert_eq!(mask(&on), mask(&off));
-    let changed = on
+    let diff: Vec<u8> = on
         .pixels()
         .zip(off.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 8))
-        .count();
+        .map(|(a, b)| (0..3).map(|k| a.0[k].abs_diff(b.0[k])).max().unwrap())
+        .collect();
+    let changed = diff.iter().filter(|&&d| d > 0).count();
     let covered = mask(&on).iter().filter(|&&m| m).count();
-    assert!(changed * 10 > covered, "{changed} of {covered} pixels changed");
+    assert!(
+        changed * 10 > covered * 4,
+        "{changed} of {covered} pixels changed"
+    );
+    assert!(diff.iter().any(|&d| d > 16), "{:?}", diff.iter().max());
     let out = d.join("bad.png");
     assert_fails(
-        &["render", p, "--normal-maps", "maybe", "-o", out.to_str().unwrap()],
+        &[
+            "render",
+            p,
+            "--normal-maps",
+            "maybe",
+            "-o",
+            out.to_str().unwrap(),
+        ],
         &["--normal-maps", "maybe"],
         &out,
     );

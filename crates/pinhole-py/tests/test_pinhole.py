@@ -686,10 +686,12 @@ def test_normal_maps_change_the_helmet_and_can_be_turned_off():
         on = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"))
         off = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"),
                              normal_maps=False)
-        # Same geometry, different shading normals.
+        # Same geometry, different shading normals: most pixels change a
+        # little (the map's fine relief), some a lot (dents in highlights).
         np.testing.assert_array_equal(on["depth"], off["depth"])
-        changed = np.abs(on["color"].astype(int) - off["color"].astype(int)).max(axis=2) > 8
-        assert changed.sum() > 0.1 * np.isfinite(on["depth"]).sum(), renderer
+        diff = np.abs(on["color"].astype(int) - off["color"].astype(int)).max(axis=2)
+        assert (diff > 0).sum() > 0.4 * np.isfinite(on["depth"]).sum(), renderer
+        assert diff.max() > 16, renderer
 
 
 def test_trimesh_input():
