@@ -36,24 +36,14 @@ pub enum Builtin {
     Lights,
 }
 
-/// The built-in scene `b`.
+/// The built-in scene `b` (`pinhole::scene::builtin`).
 pub fn builtin_scene(b: Builtin) -> Result<Scene> {
-    Ok(match b {
-        Builtin::Default => pinhole::scene::default::scene(),
-        Builtin::Field => {
-            let mut s = pinhole::scene::field::instanced_field(50, 5)?;
-            // Frame a corner: the camera stands over the field, most of it
-            // behind or beside the view.
-            let corner = 4.0 * pinhole::scene::field::SPACING;
-            s.focus = Some(pinhole::geometry::Aabb {
-                min: glam::Vec3::new(-1.5, 0.0, -1.5),
-                max: glam::Vec3::new(corner, 2.5, corner),
-            });
-            s
-        }
-        Builtin::Stadium => pinhole::scene::default::teapot_in_stadium(),
-        Builtin::Lights => pinhole::scene::light_kinds::scene(),
-    })
+    let name = b
+        .to_possible_value()
+        .expect("every built-in has a name")
+        .get_name()
+        .to_owned();
+    pinhole::scene::builtin::builtin(&name)
 }
 
 /// The rasterizer's draw list: the visible objects only when culling is
@@ -64,17 +54,13 @@ pub fn raster_draw_list(
     culling: FrustumCulling,
     stats: bool,
 ) -> DrawList {
-    if culling == FrustumCulling::Off {
-        return DrawList::from_scene(scene);
-    }
     let start = Instant::now();
-    let bounds = SceneBounds::new(scene);
-    let visible = FrustumCuller::new().cull(scene, &bounds, &camera.clip_from_world());
-    let draw = visible.draw_list(scene);
-    if stats {
+    let (draw, counts) =
+        pinhole::render::raster_draw_list(scene, camera, culling == FrustumCulling::On);
+    if let (true, Some(c)) = (stats, counts) {
         eprintln!(
             "{} ({:.1} ms with the bounds and the draw list)",
-            describe(&visible.stats),
+            describe(&c),
             start.elapsed().as_secs_f64() * 1e3
         );
     }

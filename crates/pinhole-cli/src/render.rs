@@ -259,14 +259,12 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 /// and cameras; prints the loader's warnings.
 fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
     if let Some(shape) = args.shape {
-        use pinhole::geometry::procedural as p;
-        let mesh = match shape {
-            Shape::Cube => p::cube(1.0)?,
-            Shape::Sphere => p::uv_sphere(0.5, 64, 32)?,
-            Shape::Torus => p::torus(0.5, 0.2, 64, 32)?,
-            Shape::Cylinder => p::cylinder(0.5, 1.0, 64)?,
-            Shape::Cone => p::cone(0.5, 1.0, 64)?,
-        };
+        let name = shape
+            .to_possible_value()
+            .expect("every shape has a name")
+            .get_name()
+            .to_owned();
+        let mesh = pinhole::geometry::procedural::named_shape(&name)?;
         let mut scene = Scene::default();
         let colour = Vec3::new(0.85, 0.45, 0.2);
         scene.add(
@@ -287,21 +285,6 @@ fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
         eprintln!("warning: {}: {w}", path.display());
     }
     Ok((loaded.scene, loaded.cameras))
-}
-
-/// The file's camera `index`, refitted to the image's aspect.
-fn file_camera(cameras: &[(String, Camera)], index: usize, aspect: f32) -> Result<Camera> {
-    let Some((_, camera)) = cameras.get(index) else {
-        return Err(Error::invalid(match cameras.len() {
-            0 => format!("--camera-index {index}: the model has no cameras"),
-            n => format!(
-                "--camera-index {index}: the model has {n} camera{} (0..={})",
-                if n == 1 { "" } else { "s" },
-                n - 1
-            ),
-        }));
-    };
-    pinhole::scene::load::gltf::fit_aspect(camera, aspect)
 }
 
 /// The camera from the flags, or framed on the scene's bounding sphere.
@@ -374,7 +357,7 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
     )?;
     let aspect = width as f32 / height as f32;
     let camera = match args.camera_index {
-        Some(i) => file_camera(&cameras, i, aspect)?,
+        Some(i) => pinhole::render::file_camera(&cameras, i, aspect, "--camera-index")?,
         None => build_camera(args, &scene, aspect)?,
     };
     pinhole::render::light_if_unlit(&mut scene, &camera);

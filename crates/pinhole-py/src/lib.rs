@@ -217,6 +217,8 @@ impl Material {
 #[derive(Clone)]
 struct Scene {
     inner: RsScene,
+    /// The file's cameras (glTF), by name, for `Camera.from_scene`.
+    cameras: Vec<(String, pinhole::camera::Camera)>,
 }
 
 fn check_node(scene: &RsScene, node: usize, what: &str) -> PyResult<()> {
@@ -237,6 +239,7 @@ impl Scene {
     fn new() -> Self {
         Scene {
             inner: RsScene::default(),
+            cameras: Vec::new(),
         }
     }
 
@@ -244,8 +247,8 @@ impl Scene {
     /// Loader warnings are issued as Python `UserWarning`s.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let (scene, warnings) = py
-            .detach(|| pinhole::render::load_model_scene(&path))
+        let (scene, cameras, warnings) = py
+            .detach(|| pinhole::render::load_model_scene_with_cameras(&path))
             .map_err(err)?;
         for w in warnings {
             PyErr::warn(
@@ -255,15 +258,53 @@ impl Scene {
                 1,
             )?;
         }
-        Ok(Scene { inner: scene })
+        Ok(Scene {
+            inner: scene,
+            cameras,
+        })
     }
 
-    /// The built-in scene of `pinhole render` without a model.
+    /// A built-in scene of `pinhole render --builtin NAME`: `default`
+    /// (shapes on a floor, what `pinhole render` draws without a model),
+    /// `field` (2,500 instanced shapes, the culling demo), `stadium` (the
+    /// teapot in a stadium) or `lights` (one light of each kind).
     #[staticmethod]
-    fn builtin() -> Self {
-        Scene {
-            inner: pinhole::scene::default::scene(),
-        }
+    #[pyo3(signature = (name="default"))]
+    fn builtin(name: &str) -> PyResult<Self> {
+        Ok(Scene {
+            inner: pinhole::scene::builtin::builtin(name).map_err(err)?,
+            cameras: Vec::new(),
+        })
+    }
+
+    /// Adds one of `pinhole render --shape`'s procedural shapes (`cube` of
+    /// edge 1, `sphere` of radius 0.5, `torus` of radii 0.5 and 0.2,
+    /// `cylinder` and `cone` of radius 0.5 and height 1) under `node`;
+    /// returns the new object's instance index.
+    #[pyo3(signature = (shape, node=0, material=None, name=None))]
+    fn add_shape(
+        &mut self,
+        shape: &str,
+        node: usize,
+        material: Option<Material>,
+        name: Option<String>,
+    ) -> PyResult<usize> {
+        check_node(&self.inner, node, "node")?;
+        let mesh = pinhole::geometry::procedural::named_shape(shape).map_err(err)?;
+        let material = material.map_or_else(
+            || pinhole::scene::Material::plastic(Vec3::new(0.85, 0.45, 0.2)),
+            |m| m.inner,
+        );
+        let name = name.unwrap_or_else(|| shape.to_string());
+        Ok(self
+            .inner
+            .add_instance(node, &name, std::sync::Arc::new(mesh), vec![material]))
+    }
+
+    /// The names of the cameras the loaded file holds (glTF), in the order
+    /// `Camera.from_scene` numbers them.
+    fn camera_names(&self) -> Vec<String> {
+        self.cameras.iter().map(|(n, _)| n.clone()).collect()
     }
 
     /// Adds a node under `parent` with the 4×4 transform `parent_from_node`
@@ -652,6 +693,9 @@ fn projection_name(kind: ProjectionKind) -> &'static str {
 #[derive(Clone, Copy)]
 struct Camera {
     spec: CameraSpec,
+    /// A file's camera (`Camera.from_scene`): used as it is, refitted to the
+    /// image's aspect; `spec` is then unused.
+    fixed: Option<pinhole::camera::Camera>,
 }
 
 impl Camera {
@@ -684,6 +728,7 @@ impl Camera {
             }
         };
         Ok(Camera {
+            fixed: None,
             spec: CameraSpec {
                 eye,
                 target,
@@ -694,6 +739,31 @@ impl Camera {
                 projection,
             },
         })
+    }
+
+    /// The camera for `scene` at `width`×`height`, with `projection` (a
+    /// render setting) replacing the described one.
+    fn resolve(
+        &self,
+        scene: &RsScene,
+        width: u32,
+        height: u32,
+        projection: Option<ProjectionKind>,
+    ) -> pinhole::Result<pinhole::camera::Camera> {
+        let aspect = width as f32 / height as f32;
+        if let Some(c) = &self.fixed {
+            if projection.is_some() {
+                return Err(pinhole::Error::invalid(
+                    "setting projection: a file's camera keeps its own projection",
+                ));
+            }
+            return pinhole::render::file_camera(&[(String::new(), *c)], 0, aspect, "camera");
+        }
+        let mut spec = self.spec;
+        if let Some(p) = projection {
+            spec.projection = p;
+        }
+        spec.resolve(scene, aspect)
     }
 
     /// The vertical field of view whose view at the target distance is
@@ -718,6 +788,21 @@ impl Camera {
 
 #[pymethods]
 impl Camera {
+    /// Camera `index` of the file `scene` was loaded from (a glTF camera;
+    /// `scene.camera_names()` lists them), as `pinhole render
+    /// --camera-index` uses it: its pose and projection, refitted to the
+    /// image's aspect when rendering.
+    #[staticmethod]
+    #[pyo3(signature = (scene, index=0))]
+    fn from_scene(scene: &Scene, index: usize) -> PyResult<Camera> {
+        // Checked now, so a bad index fails here, not at render time.
+        pinhole::render::file_camera(&scene.cameras, index, 1.0, "camera index").map_err(err)?;
+        Ok(Camera {
+            spec: CameraSpec::default(),
+            fixed: Some(scene.cameras[index].1),
+        })
+    }
+
     /// A camera at `eye` looking at `target` with `up` up; `fov` is the
     /// vertical field of view in degrees (as gluPerspective); `near` and
     /// `far` default to planes fitted to the scene. `projection` is
@@ -841,25 +926,45 @@ impl Camera {
     /// The eye, or None where framed automatically.
     #[getter]
     fn eye(&self) -> Option<(f32, f32, f32)> {
+        if let Some(c) = &self.fixed {
+            return Some(c.view.eye.into());
+        }
         self.spec.eye.map(|v| v.into())
     }
 
     /// The target, or None where framed automatically.
     #[getter]
     fn target(&self) -> Option<(f32, f32, f32)> {
+        if let Some(c) = &self.fixed {
+            // One unit ahead: a file's camera has a direction, not a target.
+            return Some((c.view.eye - c.view.n).into());
+        }
         self.spec.target.map(|v| v.into())
     }
 
     /// The vertical field of view in degrees.
     #[getter]
     fn fov(&self) -> f32 {
+        if let Some(pinhole::camera::Camera {
+            projection: pinhole::camera::Projection::Perspective { fovy, .. },
+            ..
+        }) = &self.fixed
+        {
+            return fovy.to_degrees();
+        }
         self.spec.fov_degrees
     }
 
     /// The projection's name.
     #[getter]
     fn projection(&self) -> &'static str {
-        projection_name(self.spec.projection)
+        use pinhole::camera::Projection as P;
+        match self.fixed.map(|c| c.projection) {
+            Some(P::Perspective { .. } | P::Frustum { .. }) => "perspective",
+            Some(P::Orthographic { .. }) => "orthographic",
+            Some(P::Oblique { .. }) => "oblique",
+            None => projection_name(self.spec.projection),
+        }
     }
 
     /// The 4×4 matrices (view_from_world, clip_from_view) this camera has
@@ -874,8 +979,7 @@ impl Camera {
     ) -> PyResult<Bound<'py, PyTuple>> {
         check_size(width, height).map_err(err)?;
         let cam = self
-            .spec
-            .resolve(&scene.inner, width as f32 / height as f32)
+            .resolve(&scene.inner, width, height, None)
             .map_err(err)?;
         let rows = |m: Mat4| -> PyResult<Bound<'py, PyAny>> {
             let v: Vec<f64> = m
@@ -896,6 +1000,13 @@ impl Camera {
     }
 
     fn __repr__(&self) -> String {
+        if let Some(c) = &self.fixed {
+            return format!(
+                "Camera(from the file: eye={:?}, looking along {:?})",
+                c.view.eye.to_array(),
+                (-c.view.n).to_array()
+            );
+        }
         let s = &self.spec;
         let v = |v: Option<Vec3>| v.map_or("auto".to_string(), |v| format!("{:?}", v.to_array()));
         format!(
@@ -951,6 +1062,7 @@ struct Settings {
     options: RenderOptions,
     threads: Option<usize>,
     projection: Option<ProjectionKind>,
+    textures: pinhole::scene::retexture::TextureOverride,
 }
 
 /// The settings `render` accepts, one line each: the command line's flags
@@ -972,6 +1084,13 @@ const SETTINGS: &[&str] = &[
     "projection",
     "scissor",
     "visibility",
+    "shadow_filter",
+    "shadow_map_size",
+    "cull_frustum",
+    "levels",
+    "texture",
+    "texture_filter",
+    "texture_wrap",
 ];
 
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -996,7 +1115,34 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         "samples" => t.samples = int(name, v)?,
         "aperture" => t.aperture = real(name, v)?,
         "focus_distance" => t.focus_distance = Some(real(name, v)?),
-        "shadows" => t.shadows = flag(name, v)?,
+        "shadows" => (s.options.shadows.enabled, t.shadows) = (flag(name, v)?, flag(name, v)?),
+        "shadow_filter" => s.options.shadows.filter = parse(name, v)?,
+        "shadow_map_size" => {
+            s.options.shadows.map_size = int(name, v)?;
+            s.options
+                .shadows
+                .validate()
+                .map_err(|e| value_error(format!("setting {name}: {e}")))?;
+        }
+        "cull_frustum" => s.options.cull_frustum = flag(name, v)?,
+        "levels" => s.options.levels = parse(name, v)?,
+        "texture" => {
+            let t: String = v.extract().map_err(|_| {
+                value_error(format!(
+                    "setting texture: expected checker, grid or an image path, got {v}"
+                ))
+            })?;
+            s.textures.texture = Some(t);
+        }
+        "texture_filter" => s.textures.filter = Some(parse(name, v)?),
+        "texture_wrap" => {
+            let w: String = v.extract().map_err(|_| {
+                value_error(format!("setting texture_wrap: expected a string, got {v}"))
+            })?;
+            let w = pinhole::scene::retexture::parse_wrap(&w)
+                .map_err(|e| value_error(format!("setting {name}: {e}")))?;
+            s.textures.wrap = Some(w);
+        }
         "threads" => {
             let n = int(name, v)? as usize;
             if n == 0 || n > MAX_THREADS {
@@ -1104,6 +1250,7 @@ fn render<'py>(
         },
         threads: None,
         projection: None,
+        textures: Default::default(),
     };
     if let Some(d) = settings {
         for (k, v) in d.iter() {
@@ -1113,24 +1260,30 @@ fn render<'py>(
     s.options.aux = wanted
         .iter()
         .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
-    let mut spec = camera.map_or(CameraSpec::default(), |c| c.spec);
-    if let Some(p) = s.projection {
-        spec.projection = p;
-    }
+    let camera = camera.unwrap_or(Camera {
+        spec: CameraSpec::default(),
+        fixed: None,
+    });
+    let projection = s.projection;
     let mut scene = scene.inner.clone();
-    let (options, threads) = (s.options, s.threads);
+    let (options, threads, textures) = (s.options, s.threads, s.textures);
     let srgb = !linear && wanted.iter().any(|w| w == "color");
     let start = std::time::Instant::now();
-    let (frame, mut srgb_bytes) = py
+    let (frame, mut srgb_bytes, warnings) = py
         .detach(move || {
             let mut run = move || -> pinhole::Result<_> {
-                let camera = spec.resolve(&scene, width as f32 / height as f32)?;
+                let camera = camera.resolve(&scene, width, height, projection)?;
+                let warnings = if textures != Default::default() {
+                    pinhole::scene::retexture::apply(&mut scene, &textures)?
+                } else {
+                    Vec::new()
+                };
                 pinhole::render::light_if_unlit(&mut scene, &camera);
                 let frame =
                     pinhole::render::render(&scene, &camera, width, height, &options, None)?;
                 // sRGB encoding too runs without the GIL.
                 let bytes = srgb.then(|| pinhole::output::to_srgb8(&frame.fb));
-                Ok((frame, bytes))
+                Ok((frame, bytes, warnings))
             };
             match threads {
                 None => run(),
@@ -1143,6 +1296,14 @@ fn render<'py>(
         })
         .map_err(err)?;
     let library_ms = start.elapsed().as_secs_f64() * 1e3;
+    for w in warnings {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &std::ffi::CString::new(format!("setting texture: {w}")).unwrap_or_default(),
+            1,
+        )?;
+    }
     let (h, w) = (height as usize, width as usize);
     let out = PyDict::new(py);
     let fb = frame.fb;
@@ -1186,6 +1347,8 @@ fn render<'py>(
             stats.set_item("clipped", r.setup.clipped)?;
             stats.set_item("drawn", r.setup.binned)?;
             stats.set_item("pixels_shaded", r.shaded)?;
+            stats.set_item("shadow_passes", r.shadow.passes)?;
+            stats.set_item("shadow_ms", r.shadow.time.as_secs_f64() * 1e3)?;
         }
         FrameStats::Trace(t) => {
             stats.set_item("accel", t.accel.kind.name())?;
@@ -1194,6 +1357,13 @@ fn render<'py>(
             stats.set_item("shadow_rays", t.shadow_rays)?;
             stats.set_item("secondary_rays", t.secondary_rays)?;
         }
+    }
+    if let Some(c) = &frame.cull {
+        stats.set_item("nodes_tested", c.nodes_tested)?;
+        stats.set_item("nodes_outside", c.nodes_outside)?;
+        stats.set_item("nodes_inside", c.nodes_inside)?;
+        stats.set_item("objects_culled", c.objects_culled)?;
+        stats.set_item("triangles_culled", c.triangles_culled)?;
     }
     // The library call alone (camera, lights, render, sRGB encoding), for
     // overhead measurements.
@@ -1206,6 +1376,17 @@ fn render<'py>(
 /// (encoded to sRGB as `render` does).
 #[pyfunction]
 fn encode_png<'py>(py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyBytes>> {
+    let (bytes, wu, hu) = rgb8_image(py, image)?;
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image_rgb(&bytes, wu, hu)
+        .map_err(|e| value_error(format!("PNG encoding failed: {e}")))?;
+    Ok(PyBytes::new(py, &png))
+}
+
+/// The sRGB bytes of an H×W×3 image (uint8 sRGB, or float linear RGB
+/// encoded as `render` does), with its width and height.
+fn rgb8_image(py: Python<'_>, image: &Bound<'_, PyAny>) -> PyResult<(Vec<u8>, u32, u32)> {
     let np = py.import("numpy")?;
     let arr = np.call_method1("asarray", (image,))?;
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
@@ -1234,11 +1415,166 @@ fn encode_png<'py>(py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound
         u32::try_from(w).map_err(|_| value_error("image too wide"))?,
         u32::try_from(h).map_err(|_| value_error("image too tall"))?,
     );
-    let mut png = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut png)
-        .write_image_rgb(&bytes, wu, hu)
-        .map_err(|e| value_error(format!("PNG encoding failed: {e}")))?;
-    Ok(PyBytes::new(py, &png))
+    Ok((bytes, wu, hu))
+}
+
+/// The CMYK inks of an H×W×3 image (uint8 sRGB, or float linear RGB) as
+/// an H×W×4 uint8 array, C, M, Y, K per pixel, 0 = no ink, 255 = full:
+/// `K = min(C, M, Y)` with under-colour removal, as `pinhole render
+/// --cmyk-tiff` stores them.
+#[pyfunction]
+fn cmyk<'py>(py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let (rgb, w, h) = rgb8_image(py, image)?;
+    let inks = pinhole::color::cmyk::cmyk8_from_rgb8(&rgb);
+    Ok(inks
+        .into_pyarray(py)
+        .reshape([h as usize, w as usize, 4])?
+        .into_any())
+}
+
+/// Writes an H×W×3 image as an uncompressed CMYK8 TIFF (`pinhole render
+/// --cmyk-tiff`).
+#[pyfunction]
+fn write_cmyk_tiff(py: Python<'_>, path: PathBuf, image: &Bound<'_, PyAny>) -> PyResult<()> {
+    let (rgb, w, h) = rgb8_image(py, image)?;
+    py.detach(|| pinhole::output::cmyk::write_cmyk_tiff_rgb8(&rgb, w, h, &path))
+        .map_err(err)
+}
+
+/// Writes an H×W×3 image's four separations, `PREFIX.c.png` … `PREFIX.k.png`
+/// (grey plates, ink dark), as `pinhole render --cmyk-separations`; returns
+/// the paths.
+#[pyfunction]
+fn write_cmyk_separations(
+    py: Python<'_>,
+    prefix: PathBuf,
+    image: &Bound<'_, PyAny>,
+) -> PyResult<Vec<PathBuf>> {
+    let (rgb, w, h) = rgb8_image(py, image)?;
+    let paths = py
+        .detach(|| pinhole::output::cmyk::write_separations_rgb8(&rgb, w, h, &prefix))
+        .map_err(err)?;
+    Ok(paths.to_vec())
+}
+
+/// The raster scan-out of an H×W×3 image under a video `mode` (`640x480@60`,
+/// `800x600@60`, `1280x720@60`, `1920x1080@60` or `custom:…` as `pinhole
+/// scanout --mode`; the image must have the mode's active size) for
+/// `frames` frames: a dict of equal-length numpy arrays, one entry per
+/// pixel-clock tick: `tick` (uint64), `x`, `y` (uint32, positions in the
+/// total line and frame), `rgb` (N×3 uint8, black while blank), `hsync`,
+/// `vsync`, `blank` (bool; sync levels on the wire, polarity applied).
+#[pyfunction]
+#[pyo3(signature = (image, mode="640x480@60", frames=1))]
+fn scanout<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    mode: &str,
+    frames: u32,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (rgb, w, h) = rgb8_image(py, image)?;
+    let mode: pinhole::output::scanout::VideoMode =
+        mode.parse().map_err(|e: String| value_error(e))?;
+    let scan = pinhole::output::scanout::ScanOut::new(mode, w, h, &rgb, frames).map_err(err)?;
+    let n = scan.len();
+    let (mut tick, mut x, mut y) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let (mut colour, mut hs, mut vs, mut bl) = (
+        Vec::with_capacity(3 * n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for smp in scan {
+        tick.push(smp.tick);
+        x.push(smp.x);
+        y.push(smp.y);
+        colour.extend_from_slice(&smp.rgb);
+        hs.push(smp.hsync);
+        vs.push(smp.vsync);
+        bl.push(smp.blank);
+    }
+    let out = PyDict::new(py);
+    out.set_item("tick", tick.into_pyarray(py))?;
+    out.set_item("x", x.into_pyarray(py))?;
+    out.set_item("y", y.into_pyarray(py))?;
+    out.set_item("rgb", colour.into_pyarray(py).reshape([n, 3])?)?;
+    out.set_item("hsync", hs.into_pyarray(py))?;
+    out.set_item("vsync", vs.into_pyarray(py))?;
+    out.set_item("blank", bl.into_pyarray(py))?;
+    Ok(out)
+}
+
+/// Writes the scan-out of an H×W×3 image (see `scanout`) as a VCD waveform
+/// that GTKWave opens (`pinhole scanout`).
+#[pyfunction]
+#[pyo3(signature = (path, image, mode="640x480@60", frames=1))]
+fn write_vcd(
+    py: Python<'_>,
+    path: PathBuf,
+    image: &Bound<'_, PyAny>,
+    mode: &str,
+    frames: u32,
+) -> PyResult<()> {
+    let (rgb, w, h) = rgb8_image(py, image)?;
+    let mode: pinhole::output::scanout::VideoMode =
+        mode.parse().map_err(|e: String| value_error(e))?;
+    let scan = pinhole::output::scanout::ScanOut::new(mode, w, h, &rgb, frames).map_err(err)?;
+    py.detach(|| pinhole::output::scanout::write_vcd_file(scan, &path))
+        .map_err(err)
+}
+
+/// The scene's clipped wireframe as SVG text, as `pinhole render -o
+/// x.svg` writes it: back faces culled (setting `cull`), shared edges
+/// once. Settings as `render` (those of the rasterizer's geometry apply).
+#[pyfunction]
+#[pyo3(signature = (scene, camera=None, width=640, height=480, **settings))]
+fn render_svg(
+    py: Python<'_>,
+    scene: &Scene,
+    camera: Option<Camera>,
+    width: u32,
+    height: u32,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    check_size(width, height).map_err(err)?;
+    let mut s = Settings {
+        options: RenderOptions::default(),
+        threads: None,
+        projection: None,
+        textures: Default::default(),
+    };
+    if let Some(d) = settings {
+        for (k, v) in d.iter() {
+            apply_setting(&mut s, &k.extract::<String>()?, &v)?;
+        }
+    }
+    let camera = camera.unwrap_or(Camera {
+        spec: CameraSpec::default(),
+        fixed: None,
+    });
+    let scene = &scene.inner;
+    py.detach(|| -> pinhole::Result<String> {
+        let cam = camera.resolve(scene, width, height, s.projection)?;
+        let (draw, _) = pinhole::render::raster_draw_list(scene, &cam, s.options.cull_frustum);
+        let segments = pinhole::raster::vector::wireframe_segments(
+            &draw,
+            &cam.clip_from_world(),
+            &s.options.raster,
+            width,
+            height,
+        )?;
+        Ok(pinhole::raster::vector::svg(
+            &segments,
+            width,
+            height,
+            draw.background,
+        ))
+    })
+    .map_err(err)
 }
 
 /// PNG encoding through the `image` crate's encoder.
@@ -1261,6 +1597,17 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Material>()?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(encode_png, m)?)?;
+    m.add_function(wrap_pyfunction!(cmyk, m)?)?;
+    m.add_function(wrap_pyfunction!(write_cmyk_tiff, m)?)?;
+    m.add_function(wrap_pyfunction!(write_cmyk_separations, m)?)?;
+    m.add_function(wrap_pyfunction!(scanout, m)?)?;
+    m.add_function(wrap_pyfunction!(write_vcd, m)?)?;
+    m.add_function(wrap_pyfunction!(render_svg, m)?)?;
+    m.add("BUILTIN_SCENES", pinhole::scene::builtin::NAMES.to_vec())?;
+    m.add(
+        "SHAPES",
+        pinhole::geometry::procedural::SHAPE_NAMES.to_vec(),
+    )?;
     m.add("PinholeError", m.py().get_type::<PinholeError>())?;
     m.add("SETTINGS", SETTINGS.to_vec())?;
     m.add("OUTPUTS", OUTPUTS.to_vec())?;

@@ -399,6 +399,13 @@ def test_every_setting_is_accepted():
         "projection": "orthographic",
         "scissor": (4, 2, 20, 16),
         "visibility": "painter",
+        "shadow_filter": "none",
+        "shadow_map_size": 64,
+        "cull_frustum": True,
+        "levels": "two",
+        "texture": "grid",
+        "texture_filter": "bilinear",
+        "texture_wrap": "clamp",
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():

@@ -15,8 +15,12 @@ use glam::Vec3;
 use crate::camera::{Camera, ProjectionKind};
 use crate::error::{Error, Result};
 use crate::output::aov::{self, AuxBuffers};
-use crate::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats};
+use crate::raster::{
+    FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings,
+};
+use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
+use crate::trace::accel::instance::Levels;
 use crate::trace::whitted::{TraceScene, TraceSettings, TraceStats, Tracer};
 
 /// Where the camera looks from when no eye is given: in front, a little to
@@ -188,27 +192,88 @@ pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
 /// file (`.toml`: its scene; its cameras and settings are the CLI's
 /// business).
 pub fn load_model_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
+    let (scene, _, warnings) = load_model_scene_with_cameras(path)?;
+    Ok((scene, warnings))
+}
+
+/// [`load_model_scene`] with the file's named cameras (glTF; none for the
+/// other formats), in world coordinates, for a camera index.
+pub fn load_model_scene_with_cameras(path: &Path) -> Result<(Scene, NamedCameras, Vec<String>)> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     if ext.as_deref() == Some("toml") {
-        return Ok((crate::scene::file::load(path)?.scene, Vec::new()));
+        return Ok((
+            crate::scene::file::load(path)?.scene,
+            Vec::new(),
+            Vec::new(),
+        ));
     }
     let loaded = crate::scene::load::load_scene(path)?;
-    Ok((loaded.scene, loaded.warnings))
+    Ok((loaded.scene, loaded.cameras, loaded.warnings))
 }
 
-/// How to render.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// A file's cameras: (name, camera) pairs.
+pub type NamedCameras = Vec<(String, Camera)>;
+
+/// Camera `index` of a file's `cameras`, refitted to an image of `aspect`
+/// (width over height); an index out of range is an error, starting with
+/// `what` (how the caller names the index), that says how many cameras
+/// there are.
+pub fn file_camera(
+    cameras: &[(String, Camera)],
+    index: usize,
+    aspect: f32,
+    what: &str,
+) -> Result<Camera> {
+    let Some((_, camera)) = cameras.get(index) else {
+        return Err(Error::invalid(match cameras.len() {
+            0 => format!("{what} {index}: the model has no cameras"),
+            n => format!(
+                "{what} {index}: the model has {n} camera{} (0..={})",
+                if n == 1 { "" } else { "s" },
+                n - 1
+            ),
+        }));
+    };
+    crate::scene::load::gltf::fit_aspect(camera, aspect)
+}
+
+/// How to render. The default is the command line's: shadows on in both
+/// renderers, frustum culling off, acceleration levels chosen by the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
     /// Which renderer.
     pub renderer: Renderer,
     /// The rasterizer's settings (used when `renderer` is `Raster`).
     pub raster: RasterSettings,
+    /// The rasterizer's shadow maps (used when `renderer` is `Raster`; the
+    /// ray tracer's shadow rays are `trace.shadows`).
+    pub shadows: ShadowSettings,
+    /// The rasterizer draws only the objects whose bounding volumes meet
+    /// the view volume (hierarchical culling over the scene graph).
+    pub cull_frustum: bool,
+    /// The ray tracer's structure: one level, or per-mesh structures under
+    /// an instance BVH.
+    pub levels: Levels,
     /// The ray tracer's settings (used when `renderer` is `Trace`).
     pub trace: TraceSettings,
     /// Also produce the auxiliary outputs ([`crate::output::aov`]).
     pub aux: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            renderer: Renderer::default(),
+            raster: RasterSettings::default(),
+            shadows: ShadowSettings::on(),
+            cull_frustum: false,
+            levels: Levels::default(),
+            trace: TraceSettings::default(),
+            aux: false,
+        }
+    }
 }
 
 /// The counters of whichever renderer ran.
@@ -229,6 +294,8 @@ pub struct Frame {
     pub aux: Option<AuxBuffers>,
     /// What the renderer counted.
     pub stats: FrameStats,
+    /// What frustum culling counted, when it ran.
+    pub cull: Option<CullStats>,
 }
 
 /// Renders `scene` as `camera` sees it at `width`×`height`. The scene is
@@ -243,17 +310,31 @@ pub fn render(
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Frame> {
     let mut fb = FrameBuffer::new(width, height)?;
-    let draw = DrawList::from_scene(scene);
+    let mut cull = None;
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
+            let (draw, stats) = raster_draw_list(scene, camera, options.cull_frustum);
+            cull = stats;
+            // Shadow casters are the whole scene: culling keeps what the
+            // camera sees, and casters outside it shadow inside.
+            let all;
+            let casters = if options.shadows.enabled && options.cull_frustum {
+                all = DrawList::from_scene(scene);
+                &all
+            } else {
+                &draw
+            };
             let view = RasterView::from_camera(camera);
             let mut r = Rasterizer::new();
+            r.set_shadows(options.shadows)?;
+            let settings = &options.raster;
             if options.aux {
                 let (s, a) =
-                    aov::render_raster(&mut r, &draw, &view, &options.raster, &mut fb, progress)?;
+                    aov::render_raster(&mut r, &draw, casters, &view, settings, &mut fb, progress)?;
                 (FrameStats::Raster(s), Some(a))
             } else {
-                let s = r.render(&draw, &view, &options.raster, &mut fb, progress)?;
+                let s =
+                    r.render_with_casters(&draw, casters, &view, settings, &mut fb, progress)?;
                 (FrameStats::Raster(s), None)
             }
         }
@@ -263,7 +344,8 @@ pub fn render(
             if let Some(s) = &ts.scissor {
                 s.validate(width, height)?;
             }
-            let trace_scene = TraceScene::new(scene, &draw, ts.accel)?;
+            let draw = DrawList::from_scene(scene);
+            let trace_scene = TraceScene::with_levels(scene, &draw, ts.accel, options.levels)?;
             let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
             if options.aux {
                 let (s, a) =
@@ -274,5 +356,26 @@ pub fn render(
             }
         }
     };
-    Ok(Frame { fb, aux, stats })
+    Ok(Frame {
+        fb,
+        aux,
+        stats,
+        cull,
+    })
+}
+
+/// The rasterizer's draw list: with `cull_frustum`, only the objects whose
+/// bounding volumes meet `camera`'s view volume, and the culler's counts;
+/// else every object.
+pub fn raster_draw_list(
+    scene: &Scene,
+    camera: &Camera,
+    cull_frustum: bool,
+) -> (DrawList, Option<CullStats>) {
+    if !cull_frustum {
+        return (DrawList::from_scene(scene), None);
+    }
+    let bounds = SceneBounds::new(scene);
+    let visible = FrustumCuller::new().cull(scene, &bounds, &camera.clip_from_world());
+    (visible.draw_list(scene), Some(visible.stats))
 }

@@ -20,19 +20,44 @@ from __future__ import annotations
 from typing import Any, Iterable, Optional, Union
 
 from . import _pinhole
-from ._pinhole import Camera, Material, PinholeError, Scene, encode_png
+from ._pinhole import (
+    Camera,
+    Material,
+    PinholeError,
+    Scene,
+    cmyk,
+    encode_png,
+    render_svg,
+    scanout,
+    write_cmyk_separations,
+    write_cmyk_tiff,
+    write_vcd,
+)
 
 __all__ = [
+    "BUILTIN_SCENES",
     "Camera",
     "Material",
     "OUTPUTS",
     "PinholeError",
     "Render",
     "SETTINGS",
+    "SHAPES",
     "Scene",
+    "cmyk",
     "encode_png",
     "render",
+    "render_svg",
+    "scanout",
+    "write_cmyk_separations",
+    "write_cmyk_tiff",
+    "write_vcd",
 ]
+
+#: The names `Scene.builtin` accepts.
+BUILTIN_SCENES = tuple(_pinhole.BUILTIN_SCENES)
+#: The names `Scene.add_shape` accepts.
+SHAPES = tuple(_pinhole.SHAPES)
 
 #: The names `render` accepts in `outputs`.
 OUTPUTS = tuple(_pinhole.OUTPUTS)

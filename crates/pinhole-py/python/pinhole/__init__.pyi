@@ -10,6 +10,8 @@ Vec3 = Sequence[float]
 
 OUTPUTS: Tuple[str, ...]
 SETTINGS: Tuple[str, ...]
+BUILTIN_SCENES: Tuple[str, ...]
+SHAPES: Tuple[str, ...]
 
 class PinholeError(ValueError):
     """An error of the pinhole library, with the library's message."""
@@ -41,7 +43,15 @@ class Scene:
     @staticmethod
     def load(path: Union[str, "os.PathLike[str]"]) -> "Scene": ...
     @staticmethod
-    def builtin() -> "Scene": ...
+    def builtin(name: str = "default") -> "Scene": ...
+    def add_shape(
+        self,
+        shape: str,
+        node: int = 0,
+        material: Optional[Material] = None,
+        name: Optional[str] = None,
+    ) -> int: ...
+    def camera_names(self) -> list[str]: ...
     def add_node(
         self, parent: int = 0, transform: Optional[ArrayLike] = None, name: str = "node"
     ) -> int: ...
@@ -88,6 +98,8 @@ class Scene:
     def bounds(self) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]: ...
 
 class Camera:
+    @staticmethod
+    def from_scene(scene: Scene, index: int = 0) -> "Camera": ...
     @staticmethod
     def look_at(
         eye: Vec3,
@@ -167,3 +179,22 @@ def render(
 ) -> Render: ...
 
 import os
+def cmyk(image: ArrayLike) -> npt.NDArray[np.uint8]: ...
+def write_cmyk_tiff(path: Union[str, "os.PathLike[str]"], image: ArrayLike) -> None: ...
+def write_cmyk_separations(
+    prefix: Union[str, "os.PathLike[str]"], image: ArrayLike
+) -> list[str]: ...
+def scanout(image: ArrayLike, mode: str = "640x480@60", frames: int = 1) -> dict: ...
+def write_vcd(
+    path: Union[str, "os.PathLike[str]"],
+    image: ArrayLike,
+    mode: str = "640x480@60",
+    frames: int = 1,
+) -> None: ...
+def render_svg(
+    scene: Scene,
+    camera: Optional[Camera] = None,
+    width: int = 640,
+    height: int = 480,
+    **settings: Any,
+) -> str: ...

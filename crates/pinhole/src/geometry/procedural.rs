@@ -352,3 +352,24 @@ fn finish(what: &str, mut mesh: Mesh) -> Result<Mesh> {
     mesh.validate(what)?;
     Ok(mesh)
 }
+
+/// The names [`named_shape`] knows, as `pinhole render --shape` lists them.
+pub const SHAPE_NAMES: [&str; 5] = ["cube", "sphere", "torus", "cylinder", "cone"];
+
+/// A shape by name, at the size `pinhole render --shape` draws it: `cube`
+/// of edge 1, `sphere` of radius 0.5, `torus` of radii 0.5 and 0.2,
+/// `cylinder` and `cone` of radius 0.5 and height 1, all centred on the
+/// origin.
+pub fn named_shape(name: &str) -> Result<Mesh> {
+    match name {
+        "cube" => cube(1.0),
+        "sphere" => uv_sphere(0.5, 64, 32),
+        "torus" => torus(0.5, 0.2, 64, 32),
+        "cylinder" => cylinder(0.5, 1.0, 64),
+        "cone" => cone(0.5, 1.0, 64),
+        _ => Err(Error::invalid(format!(
+            "unknown shape '{name}' (expected one of {})",
+            SHAPE_NAMES.join(", ")
+        ))),
+    }
+}

@@ -114,12 +114,14 @@ pub(crate) fn capture_tile(
     }
 }
 
-/// Rasterizes as [`Rasterizer::render`] does and returns the auxiliary
-/// outputs as well. Errors as `render`, and for wireframe rendering, which
+/// Rasterizes as [`Rasterizer::render_with_casters`] does (shadow maps
+/// drawn from `casters`; pass `draw` again when nothing is culled) and
+/// returns the auxiliary outputs as well. Errors as `render`, and for wireframe rendering, which
 /// has lines, not surfaces.
 pub fn render_raster(
     rasterizer: &mut Rasterizer,
     draw: &DrawList,
+    casters: &DrawList,
     view: &RasterView,
     settings: &RasterSettings,
     fb: &mut FrameBuffer,
@@ -139,7 +141,7 @@ pub fn render_raster(
     }
     let (w, h) = (fb.width, fb.height);
     rasterizer.capture = Some(Mutex::new(vec![NONE; w as usize * h as usize]));
-    let stats = rasterizer.render(draw, view, settings, fb, progress);
+    let stats = rasterizer.render_with_casters(draw, casters, view, settings, fb, progress);
     let visible = rasterizer
         .capture
         .take()

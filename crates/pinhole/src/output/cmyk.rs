@@ -28,22 +28,38 @@ pub fn separation_paths(prefix: &Path) -> [PathBuf; 4] {
 /// One plate per ink, as grey 8-bit images in which ink is dark: byte
 /// `255 − ink` (a film positive of the plate), row-major.
 pub fn separations(fb: &FrameBuffer) -> [Vec<u8>; 4] {
-    let cmyk = cmyk8_from_rgb8(&to_srgb8(fb));
+    separations_rgb8(&to_srgb8(fb))
+}
+
+/// [`separations`] of 8-bit sRGB bytes (R, G, B per pixel).
+pub fn separations_rgb8(rgb: &[u8]) -> [Vec<u8>; 4] {
+    let cmyk = cmyk8_from_rgb8(rgb);
     std::array::from_fn(|i| cmyk.chunks_exact(4).map(|p| 255 - p[i]).collect())
 }
 
 /// Writes the four separations of `fb` to [`separation_paths`]`(prefix)`;
 /// returns the paths. On failure none of the four is left behind.
 pub fn write_separations(fb: &FrameBuffer, prefix: &Path) -> Result<[PathBuf; 4]> {
+    write_separations_rgb8(&to_srgb8(fb), fb.width, fb.height, prefix)
+}
+
+/// [`write_separations`] of a `width`×`height` image of 8-bit sRGB bytes.
+pub fn write_separations_rgb8(
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+    prefix: &Path,
+) -> Result<[PathBuf; 4]> {
+    check_len(rgb, width, height)?;
     let paths = separation_paths(prefix);
-    let plates = separations(fb);
+    let plates = separations_rgb8(rgb);
     for (k, (path, plate)) in paths.iter().zip(&plates).enumerate() {
         let written = write_atomically(path, |tmp| {
             image::save_buffer_with_format(
                 tmp,
                 plate,
-                fb.width,
-                fb.height,
+                width,
+                height,
                 image::ColorType::L8,
                 image::ImageFormat::Png,
             )
@@ -65,7 +81,13 @@ pub fn write_separations(fb: &FrameBuffer, prefix: &Path) -> Result<[PathBuf; 4]
 /// Writes `fb` as an uncompressed CMYK8 TIFF (PhotometricInterpretation
 /// "separated", ink 0 = none, 255 = full).
 pub fn write_cmyk_tiff(fb: &FrameBuffer, path: &Path) -> Result<()> {
-    let cmyk = cmyk8_from_rgb8(&to_srgb8(fb));
+    write_cmyk_tiff_rgb8(&to_srgb8(fb), fb.width, fb.height, path)
+}
+
+/// [`write_cmyk_tiff`] of a `width`×`height` image of 8-bit sRGB bytes.
+pub fn write_cmyk_tiff_rgb8(rgb: &[u8], width: u32, height: u32, path: &Path) -> Result<()> {
+    check_len(rgb, width, height)?;
+    let cmyk = cmyk8_from_rgb8(rgb);
     write_atomically(path, |tmp| {
         let file = fs::File::create(tmp).map_err(|e| io_error(path, e))?;
         let mut w = std::io::BufWriter::new(file);
@@ -75,10 +97,22 @@ pub fn write_cmyk_tiff(fb: &FrameBuffer, path: &Path) -> Result<()> {
         };
         tiff::encoder::TiffEncoder::new(&mut w)
             .map_err(tiff_err)?
-            .write_image::<tiff::encoder::colortype::CMYK8>(fb.width, fb.height, &cmyk)
+            .write_image::<tiff::encoder::colortype::CMYK8>(width, height, &cmyk)
             .map_err(tiff_err)?;
         std::io::Write::flush(&mut w).map_err(|e| io_error(path, e))
     })
+}
+
+/// An image of `width`×`height` RGB bytes must hold exactly that many.
+fn check_len(rgb: &[u8], width: u32, height: u32) -> Result<()> {
+    let want = width as usize * height as usize * 3;
+    if rgb.len() != want || width == 0 || height == 0 {
+        return Err(Error::invalid(format!(
+            "a {width}x{height} RGB image needs {want} bytes, got {}",
+            rgb.len()
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@
 //! `Arc<Mesh>` in several objects. Analytic spheres and planes are given in
 //! world coordinates and belong to the root.
 
+pub mod builtin;
 pub mod cull;
 pub mod default;
 pub mod draw;
@@ -23,6 +24,7 @@ pub mod light;
 pub mod light_kinds;
 pub mod load;
 pub mod material;
+pub mod retexture;
 pub mod texture;
 
 use std::sync::Arc;
