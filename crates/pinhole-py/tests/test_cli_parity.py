@@ -218,3 +218,14 @@ def test_scanout_equals_the_cli_vcd(tmp_path):
     assert (~s["hsync"][:800]).sum() == 96  # negative polarity: low for 96 ticks
     on = (s["x"] == 350) & (s["y"] == 150)
     assert tuple(s["rgb"][on][0]) == (255, 128, 0)
+
+
+@needs_cli
+def test_normal_maps_off(tmp_path):
+    path = ASSETS / "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    scene = pinhole.Scene.load(path)
+    on = same(tmp_path, [str(path)], scene)
+    off = same(tmp_path, [str(path), "--normal-maps", "off"], scene, normal_maps=False)
+    assert not np.array_equal(on["color"], off["color"])

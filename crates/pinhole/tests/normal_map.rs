@@ -357,3 +357,88 @@ fn gltf_normal_textures_and_tangents() {
         "{agree} of {total}"
     );
 }
+
+/// Runs of indices where `on` holds, as half-open ranges.
+fn runs(on: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, b) in on.chain([false]).enumerate() {
+        match (b, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push(s..i);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn normal_tangent_test_bumps_are_lit_from_the_side_of_their_geometric_twins() {
+    let path = assets().join("NormalTangentTest/glTF-Binary/NormalTangentTest.glb");
+    if !path.is_file() {
+        println!("skipped: {} is absent", path.display());
+        return;
+    }
+    let mut scene = pinhole::scene::load::gltf::load(&path).unwrap().scene;
+    let cam = Camera::from_parts(
+        Vec3::new(0.0, 0.0, 3.3),
+        Vec3::ZERO,
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        40f32.to_radians(),
+        1.0,
+        0.5,
+        10.0,
+    )
+    .unwrap();
+    pinhole::render::light_if_unlit(&mut scene, &cam);
+    let n = 480usize;
+    for (name, fb) in [
+        ("raster", raster(&scene, &cam, n as u32, n as u32)),
+        ("trace", trace(&scene, &cam, n as u32, n as u32)),
+    ] {
+        // The cells, found in the image: runs of rows and columns showing
+        // the model (the background is exact).
+        let bg = fb.color[0];
+        let hit = |x: usize, y: usize| fb.color[y * n + x] != bg;
+        let rows = runs((0..n).map(|y| (0..n).any(|x| hit(x, y))));
+        // Five rows of pairs (then the "Front" label, under the middle).
+        assert!(rows.len() >= 5, "{name}: rows {rows:?}");
+        let cols = runs((0..n).map(|x| rows[0].clone().any(|y| hit(x, y))));
+        assert_eq!(cols.len(), 6, "{name}: columns {cols:?}");
+        let luma = |x: usize, y: usize| fb.color[y * n + x].dot(Vec3::new(0.2126, 0.7152, 0.0722));
+        // Where the light comes from in a cell: the brightness-weighted
+        // offset from the cell's centre.
+        let lit_side = |xs: &std::ops::Range<usize>, ys: &std::ops::Range<usize>| {
+            let mean = ys
+                .clone()
+                .flat_map(|y| xs.clone().map(move |x| (x, y)))
+                .map(|(x, y)| luma(x, y))
+                .sum::<f32>()
+                / (xs.len() * ys.len()) as f32;
+            let c = Vec2::new(
+                (xs.start + xs.end) as f32 / 2.0,
+                (ys.start + ys.end) as f32 / 2.0,
+            );
+            let mut g = Vec2::ZERO;
+            for y in ys.clone() {
+                for x in xs.clone() {
+                    g += (luma(x, y) - mean) * (Vec2::new(x as f32 + 0.5, y as f32 + 0.5) - c);
+                }
+            }
+            g.normalize()
+        };
+        for ys in &rows[..5] {
+            for pair in cols.chunks(2) {
+                let (geometry, mapped) = (lit_side(&pair[0], ys), lit_side(&pair[1], ys));
+                assert!(
+                    geometry.dot(mapped) > 0.8,
+                    "{name}: rows {ys:?}, cells {pair:?}: geometry lit towards {geometry}, normal map towards {mapped}"
+                );
+            }
+        }
+    }
+}
