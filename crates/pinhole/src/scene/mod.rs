@@ -25,9 +25,10 @@ pub mod load;
 pub mod material;
 pub mod texture;
 
+use std::ops::Range;
 use std::sync::Arc;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3};
 
 use crate::geometry::{Aabb, Mesh};
 pub use draw::DrawList;
@@ -117,6 +118,36 @@ impl Plane {
     pub fn coefficients(&self) -> glam::Vec4 {
         self.normal.extend(-self.normal.dot(self.point))
     }
+}
+
+/// What [`Scene::graft`] added, as ids and index ranges in the receiving
+/// scene.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Grafted {
+    /// `nodes[i]` is the id of the grafted scene's node `i` (its root is
+    /// `parent` itself when the root's transform is the identity, else a
+    /// new child of `parent`).
+    pub nodes: Vec<NodeId>,
+    /// The grafted objects, in their order.
+    pub objects: Range<usize>,
+    /// The grafted analytic spheres.
+    pub spheres: Range<usize>,
+    /// The grafted planes.
+    pub planes: Range<usize>,
+    /// The grafted lights.
+    pub lights: Range<usize>,
+}
+
+/// The scale factor of a similarity's linear part (`None` when it is not
+/// one: unequal scales or a shear, to 1e-4 relative).
+fn uniform_scale(m: Mat3) -> Option<f32> {
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    let s = a.length();
+    let tol = 1e-4 * s * s;
+    let same =
+        (b.length_squared() - s * s).abs() <= tol && (c.length_squared() - s * s).abs() <= tol;
+    let orthogonal = a.dot(b).abs() <= tol && b.dot(c).abs() <= tol && a.dot(c).abs() <= tol;
+    (s > 0.0 && s.is_finite() && same && orthogonal).then_some(s)
 }
 
 /// Everything a renderer draws.
@@ -254,6 +285,157 @@ impl Scene {
         }
     }
 
+    /// Moves `other` into this scene below `parent` (a scene within a
+    /// scene: a glTF file instanced by a scene file's node).
+    ///
+    /// Every node of `other` becomes a node here, keeping its local
+    /// transform and its children; `other`'s root is `parent` itself when
+    /// its transform is the identity (so its objects hang on `parent`), else
+    /// a new child of `parent`. Objects move with their materials and
+    /// textures; meshes stay the same shared `Arc`s, so grafting one loaded
+    /// scene twice (clones of it) shares its meshes. World transforms below
+    /// `parent` are computed here.
+    ///
+    /// What `other` holds in world coordinates (its lights, analytic spheres
+    /// and planes) is moved by `parent`'s world transform `W`: positions as
+    /// points, directions as vectors (renormalised), plane normals by the
+    /// inverse transpose. A light's intensity, attenuation and cone angle
+    /// are kept (a scaled instance's lights reach as far as the model's
+    /// own). `other`'s ambient, background and focus are not used.
+    ///
+    /// # Errors
+    /// `InvalidParameter` (and this scene unchanged) when `other` has
+    /// spheres and `W` is not a similarity (a sphere would become an
+    /// ellipsoid), or when `W` is singular.
+    ///
+    /// # Panics
+    /// If `parent` is not a node of this scene (a programming error).
+    pub fn graft(&mut self, other: Scene, parent: NodeId) -> crate::Result<Grafted> {
+        assert!(parent < self.nodes.len(), "graft: no node {parent}");
+        let world = self.world_from_node(parent);
+        let linear = Mat3::from_mat4(world);
+        let det = linear.determinant();
+        if !(det.is_finite() && det != 0.0) {
+            return Err(crate::Error::invalid(format!(
+                "cannot graft a scene under node '{}': its world transform is singular",
+                self.nodes[parent].name
+            )));
+        }
+        let sphere_scale = match (other.spheres.is_empty(), uniform_scale(linear)) {
+            (true, _) => 1.0,
+            (false, Some(s)) => s,
+            (false, None) => {
+                return Err(crate::Error::invalid(format!(
+                    "cannot graft a scene with analytic spheres under node '{}': its world transform is not a similarity (it would make them ellipsoids)",
+                    self.nodes[parent].name
+                )))
+            }
+        };
+        let normal_matrix = linear.inverse().transpose();
+        let Scene {
+            nodes,
+            objects,
+            spheres,
+            planes,
+            lights,
+            ..
+        } = other;
+        // Ids first (a child may come before its parent in `other`'s
+        // arena), then the nodes, linked through them.
+        let root_here = nodes[Self::ROOT].local == Mat4::IDENTITY;
+        let base = self.nodes.len();
+        let mut ids = Vec::with_capacity(nodes.len());
+        let mut next = base;
+        for i in 0..nodes.len() {
+            if i == Self::ROOT && root_here {
+                ids.push(parent);
+            } else {
+                ids.push(next);
+                next += 1;
+            }
+        }
+        let first_object = self.objects.len();
+        let mut tops = Vec::new();
+        for (i, node) in nodes.into_iter().enumerate() {
+            let children: Vec<NodeId> = node.children.iter().map(|&c| ids[c]).collect();
+            let objects: Vec<usize> = node.objects.iter().map(|&o| first_object + o).collect();
+            if i == Self::ROOT && root_here {
+                self.nodes[parent].children.extend(&children);
+                self.nodes[parent].objects.extend(&objects);
+                tops.extend(children);
+                continue;
+            }
+            let up = match node.parent {
+                Some(p) => ids[p],
+                None => {
+                    self.nodes[parent].children.push(ids[i]);
+                    tops.push(ids[i]);
+                    parent
+                }
+            };
+            self.nodes.push(Node {
+                name: node.name,
+                parent: Some(up),
+                children,
+                local: node.local,
+                objects,
+            });
+        }
+        for mut o in objects {
+            o.node = ids[o.node];
+            o.world_from_object = world;
+            self.objects.push(o);
+        }
+        // Objects on `parent` itself (from a root mapped onto it) already
+        // have `world`; the rest follow from their nodes.
+        for top in tops {
+            self.propagate(top, world);
+        }
+        let first_sphere = self.spheres.len();
+        self.spheres.extend(spheres.into_iter().map(|mut s| {
+            s.center = world.transform_point3(s.center);
+            s.radius *= sphere_scale;
+            s
+        }));
+        let first_plane = self.planes.len();
+        self.planes.extend(planes.into_iter().map(|mut p| {
+            p.point = world.transform_point3(p.point);
+            p.normal = (normal_matrix * p.normal).normalize_or(p.normal);
+            p
+        }));
+        let first_light = self.lights.len();
+        let dir = |d: Vec3| (linear * d).normalize_or(d);
+        self.lights.extend(lights.into_iter().map(|mut l| {
+            l.kind = match l.kind {
+                LightKind::Point { position } => LightKind::Point {
+                    position: world.transform_point3(position),
+                },
+                LightKind::Directional { direction } => LightKind::Directional {
+                    direction: dir(direction),
+                },
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cone_angle,
+                    falloff,
+                } => LightKind::Spot {
+                    position: world.transform_point3(position),
+                    direction: dir(direction),
+                    cone_angle,
+                    falloff,
+                },
+            };
+            l
+        }));
+        Ok(Grafted {
+            nodes: ids,
+            objects: first_object..self.objects.len(),
+            spheres: first_sphere..self.spheres.len(),
+            planes: first_plane..self.planes.len(),
+            lights: first_light..self.lights.len(),
+        })
+    }
+
     /// The world-space box around every object and sphere (infinite
     /// planes have none).
     pub fn bounds(&self) -> Aabb {
@@ -339,5 +521,124 @@ mod tests {
         assert_eq!(s.nodes[hand].parent, Some(arm));
         assert_eq!(s.nodes[Scene::ROOT].children, vec![arm]);
         assert_eq!(s.objects[a].materials.len(), 1);
+    }
+
+    /// A small scene with a hierarchy, a light, a sphere and a plane.
+    fn model() -> Scene {
+        let mut m = Scene::default();
+        let mesh = Arc::new(cube(1.0).unwrap());
+        let body = m.add_node(Scene::ROOT, "body", Mat4::from_translation(Vec3::Y));
+        let wheel = m.add_node(body, "wheel", Mat4::from_rotation_z(0.5));
+        m.add_instance(body, "body", mesh.clone(), vec![Material::plastic(Vec3::X)]);
+        m.add_instance(wheel, "wheel", mesh, Vec::new());
+        m.lights
+            .push(Light::point(Vec3::new(0.0, 2.0, 0.0), Vec3::ONE));
+        m.lights
+            .push(Light::directional(Vec3::new(0.0, -1.0, 0.0), Vec3::ONE));
+        m.planes.push(Plane {
+            name: "ground".into(),
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+            material: Material::default(),
+        });
+        m
+    }
+
+    #[test]
+    fn graft_keeps_the_hierarchy_shares_meshes_and_moves_world_things() {
+        let model = model();
+        let mut s = Scene::default();
+        let w = Mat4::from_translation(Vec3::new(5.0, 0.0, 0.0)) * Mat4::from_rotation_y(1.0);
+        let a = s.add_node(Scene::ROOT, "a", w);
+        let b = s.add_node(Scene::ROOT, "b", Mat4::from_scale(Vec3::new(1.0, 2.0, 3.0)));
+        let ga = s.graft(model.clone(), a).unwrap();
+        let gb = s.graft(model.clone(), b).unwrap();
+        // The identity root maps onto the parent; the rest are new nodes.
+        assert_eq!(ga.nodes, vec![a, 3, 4]);
+        assert_eq!(gb.nodes, vec![b, 5, 6]);
+        assert_eq!(s.nodes[a].children, vec![3]);
+        assert_eq!(s.nodes[3].children, vec![4]);
+        assert_eq!(s.nodes[4].parent, Some(3));
+        assert_eq!(s.nodes[4].local, model.nodes[2].local);
+        assert_eq!((ga.objects.clone(), gb.objects.clone()), (0..2, 2..4));
+        assert_eq!(s.nodes[3].objects, vec![0]);
+        assert_eq!(s.nodes[6].objects, vec![3]);
+        assert_eq!(s.objects[3].node, 6);
+        // World transforms: the parent's times the model's own.
+        for (g, parent) in [(&ga, w), (&gb, s.world_from_node(b))] {
+            for (i, o) in g.objects.clone().enumerate() {
+                let own = model.objects[i].world_from_object;
+                assert!(s.objects[o]
+                    .world_from_object
+                    .abs_diff_eq(parent * own, 1e-6));
+                assert_eq!(
+                    s.objects[o].world_from_object,
+                    s.world_from_node(s.objects[o].node)
+                );
+            }
+        }
+        // Meshes are shared, materials carried.
+        assert!(Arc::ptr_eq(&s.objects[0].mesh, &s.objects[2].mesh));
+        assert!(Arc::ptr_eq(&s.objects[0].mesh, &model.objects[0].mesh));
+        assert_eq!(s.objects[2].materials[0].diffuse, Vec3::X);
+        // Lights and planes in world coordinates moved by the parent.
+        assert_eq!(ga.lights, 0..2);
+        let LightKind::Point { position } = s.lights[0].kind else {
+            panic!("a point light")
+        };
+        assert!(position.abs_diff_eq(w.transform_point3(Vec3::new(0.0, 2.0, 0.0)), 1e-6));
+        let LightKind::Directional { direction } = s.lights[3].kind else {
+            panic!("a directional light")
+        };
+        assert!(direction.abs_diff_eq(-Vec3::Y, 1e-6));
+        // A plane's normal goes through the inverse transpose: y = 0 under
+        // a scale stays y = 0, facing +y.
+        assert!(s.planes[1].normal.abs_diff_eq(Vec3::Y, 1e-6));
+        // Later edits propagate through the grafted nodes.
+        s.set_local(a, Mat4::IDENTITY);
+        assert!(s.objects[1]
+            .world_from_object
+            .abs_diff_eq(model.objects[1].world_from_object, 1e-6));
+    }
+
+    #[test]
+    fn graft_refuses_spheres_under_a_non_uniform_scale_and_leaves_the_scene_alone() {
+        let mut model = model();
+        model.spheres.push(Sphere {
+            name: "ball".into(),
+            center: Vec3::X,
+            radius: 1.0,
+            material: Material::default(),
+        });
+        let mut s = Scene::default();
+        let squash = s.add_node(
+            Scene::ROOT,
+            "squash",
+            Mat4::from_scale(Vec3::new(1.0, 2.0, 1.0)),
+        );
+        let e = s.graft(model.clone(), squash).unwrap_err().to_string();
+        assert!(e.contains("similarity") && e.contains("squash"), "{e}");
+        assert_eq!((s.nodes.len(), s.objects.len(), s.lights.len()), (2, 0, 0));
+        // Under a similarity the sphere scales with it.
+        let grow = s.add_node(Scene::ROOT, "grow", Mat4::from_scale(Vec3::splat(2.0)));
+        let g = s.graft(model, grow).unwrap();
+        let ball = &s.spheres[g.spheres.start];
+        assert_eq!((ball.center, ball.radius), (Vec3::new(2.0, 0.0, 0.0), 2.0));
+    }
+
+    #[test]
+    fn graft_keeps_a_transformed_root_as_a_node() {
+        let mut model = model();
+        model.set_local(Scene::ROOT, Mat4::from_translation(Vec3::Z));
+        let mut s = Scene::default();
+        let g = s.graft(model.clone(), Scene::ROOT).unwrap();
+        assert_eq!(g.nodes[0], 1);
+        assert_eq!(s.nodes[1].parent, Some(Scene::ROOT));
+        assert_eq!(s.nodes[1].local, Mat4::from_translation(Vec3::Z));
+        for (i, o) in g.objects.enumerate() {
+            assert!(s.objects[o]
+                .world_from_object
+                .abs_diff_eq(model.objects[i].world_from_object, 1e-6));
+        }
     }
 }

@@ -216,6 +216,9 @@ struct Loader {
     folder: PathBuf,
     buffers: Vec<Vec<u8>>,
     warnings: Vec<String>,
+    /// Warnings from `&self` methods (URIs found ignoring letter case),
+    /// moved into `warnings` at the end.
+    path_warnings: std::cell::RefCell<Vec<String>>,
     textures: HashMap<(usize, bool), Option<Arc<Texture>>>,
     metal_rough: HashMap<usize, Option<(f32, f32)>>,
     materials: HashMap<Option<usize>, Material>,
@@ -234,6 +237,7 @@ impl Loader {
             folder,
             buffers: Vec::new(),
             warnings: Vec::new(),
+            path_warnings: Default::default(),
             textures: HashMap::new(),
             metal_rough: HashMap::new(),
             materials: HashMap::new(),
@@ -314,7 +318,8 @@ impl Loader {
 
     /// Resolves a URI relative to the model's folder, refusing absolute
     /// paths, other schemes and `..`, and (after following links) anything
-    /// that lands outside the folder.
+    /// that lands outside the folder. A file not found as written is looked
+    /// up ignoring letter case (`paths::find`, with a warning).
     fn resolve(&self, what: &str, uri: &str) -> Result<PathBuf> {
         let escapes = || {
             self.parse(format!(
@@ -335,7 +340,15 @@ impl Loader {
         {
             return Err(escapes());
         }
-        let full = self.folder.join(relative);
+        let mut full = self.folder.join(relative);
+        // Written on a case-insensitive file system? Take the one match.
+        let found = super::paths::find(&full);
+        if let Some(w) = found.warning(&format!("{what}: uri '{uri}'")) {
+            self.path_warnings.borrow_mut().push(w);
+        }
+        if let super::paths::Found::Case(p) = found {
+            full = p;
+        }
         // Links inside the folder may still point out of it.
         if let (Ok(real), Ok(base)) = (full.canonicalize(), self.folder.canonicalize()) {
             if !real.starts_with(&base) {
@@ -665,6 +678,9 @@ impl Loader {
                 Ok((label, c))
             })
             .collect::<Result<Vec<_>>>()?;
+        for w in self.path_warnings.take() {
+            self.warn(w);
+        }
         Ok(GltfScene {
             scene,
             cameras,

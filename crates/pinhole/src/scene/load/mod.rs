@@ -29,6 +29,7 @@
 
 pub mod gltf;
 pub mod obj;
+pub mod paths;
 pub mod ply;
 pub mod stl;
 

@@ -433,7 +433,9 @@ pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
 /// `map_Kd` file that does not exist) in `warnings`.
 ///
 /// `map_Kd [options] file`: the image (PNG or JPEG, sRGB) relative to the
-/// MTL file's folder, shared by every material naming the same file. Of
+/// MTL file's folder, shared by every material naming the same file; a
+/// name that does not exist as written is looked up ignoring letter case
+/// ([`super::paths::find`], with a warning). Of
 /// the options, `-s u v` (scale) and `-o u v` (offset) become the map's
 /// transform `uv' = s · uv + o`, and `-clamp on` clamp wrapping; the
 /// others (`-blendu`, `-bm`, `-mm`, `-t`, …) are read and ignored. A file
@@ -517,7 +519,7 @@ pub fn parse_mtl_with_warnings(
                 }
                 let texture = match textures.get(&full) {
                     Some(t) => Some(t.clone()),
-                    None => match Texture::load(&full) {
+                    None => match Texture::load(&case_resolved(path, line_no, &full, warnings)) {
                         Ok(t) => {
                             let t = std::sync::Arc::new(t);
                             textures.insert(full.clone(), t.clone());
@@ -566,6 +568,21 @@ pub fn parse_mtl_with_warnings(
         }
     }
     Ok(out.into_iter().map(|p| p.m).collect())
+}
+
+/// `full`, or when it does not exist the one file that matches it ignoring
+/// letter case (MTL files written on Windows name `VRATA_KO.JPG` for
+/// `vrata_ko.JPG`), saying so in `warnings`; two such files are refused
+/// with a warning naming both (and `full` is returned, to be not found).
+fn case_resolved(mtl: &Path, line_no: usize, full: &Path, warnings: &mut Vec<String>) -> PathBuf {
+    let found = super::paths::find(full);
+    let what = format!("{}:{line_no}: texture {}", mtl.display(), full.display());
+    if let Some(w) = found.warning(&what) {
+        if !warnings.contains(&w) {
+            warnings.push(w);
+        }
+    }
+    found.path().unwrap_or(full).to_path_buf()
 }
 
 /// The options and file name of a `map_…` statement: the file and a map
