@@ -482,13 +482,15 @@ impl From<ProjectionName> for ProjectionKind {
 #[serde(deny_unknown_fields)]
 struct RawCamera {
     name: Option<Spanned<String>>,
+    from: Option<Spanned<String>>,
+    index: Option<Spanned<usize>>,
     eye: Option<Spanned<V3>>,
-    target: Option<V3>,
+    target: Option<Spanned<V3>>,
     up: Option<Spanned<V3>>,
     fov: Option<Spanned<Num>>,
     near: Option<Spanned<Num>>,
     far: Option<Spanned<Num>>,
-    projection: Option<ProjectionName>,
+    projection: Option<Spanned<ProjectionName>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -750,6 +752,7 @@ struct RawNode {
     cylinder: Option<Spanned<RoundShape>>,
     cone: Option<Spanned<RoundShape>>,
     torus: Option<Spanned<TorusShape>>,
+    lights: Option<Spanned<bool>>,
     #[serde(default)]
     children: Vec<RawNode>,
 }
@@ -833,12 +836,29 @@ struct RawPlane {
 /// A mesh with the materials it came with (a model file's, or one default).
 type Shared = (Arc<Mesh>, Vec<Material>);
 
+/// What a geometry key gives: one mesh, or a glTF file's whole scene (its
+/// node graph, lights and cameras), loaded once and grafted under every
+/// node that instances it.
+#[derive(Clone)]
+enum Geometry {
+    Mesh(Shared),
+    Model(Arc<crate::scene::load::LoadedScene>),
+}
+
+/// A node that instances a glTF file: where its cameras come from.
+struct ModelNode {
+    name: String,
+    node: NodeId,
+    model: Arc<crate::scene::load::LoadedScene>,
+}
+
 struct Builder<'a> {
     ctx: &'a Ctx<'a>,
     scene: Scene,
     materials: HashMap<String, Material>,
-    meshes: HashMap<String, Shared>,
-    files: HashMap<PathBuf, Shared>,
+    meshes: HashMap<String, Geometry>,
+    files: HashMap<PathBuf, Geometry>,
+    models: Vec<ModelNode>,
     textures: HashMap<(PathBuf, bool), Arc<Texture>>,
     warnings: Vec<String>,
     triangles: usize,
@@ -870,6 +890,7 @@ impl<'a> Builder<'a> {
             materials: HashMap::new(),
             meshes: HashMap::new(),
             files: HashMap::new(),
+            models: Vec::new(),
             textures: HashMap::new(),
             warnings: Vec::new(),
             triangles: 0,
@@ -954,7 +975,10 @@ impl<'a> Builder<'a> {
             .camera
             .iter()
             .enumerate()
-            .map(|(i, c)| camera(ctx, i, c))
+            .map(|(i, c)| match &c.from {
+                Some(from) => self.model_camera(c, from),
+                None => camera(ctx, i, c),
+            })
             .collect::<Result<Vec<_>>>()?;
         let active_camera = match &raw.active_camera {
             None => (!cameras.is_empty()).then_some(0),
@@ -1170,11 +1194,11 @@ impl<'a> Builder<'a> {
     }
 
     /// The mesh of the one geometry key of `m`, or `None` when it has none.
-    fn geometry(&mut self, m: &RawMesh) -> Result<Option<Shared>> {
+    fn geometry(&mut self, m: &RawMesh) -> Result<Option<Geometry>> {
         let ctx = self.ctx;
-        let shape = |span: Range<usize>, what: &str, r: Result<Mesh>| -> Result<Shared> {
+        let shape = |span: Range<usize>, what: &str, r: Result<Mesh>| -> Result<Geometry> {
             let mesh = r.map_err(|e| ctx.err(span, format!("{what}: {e}")))?;
-            Ok((Arc::new(mesh), vec![Material::default()]))
+            Ok(Geometry::Mesh((Arc::new(mesh), vec![Material::default()])))
         };
         let shared = if let Some(f) = &m.file {
             self.file(f)?
@@ -1221,25 +1245,54 @@ impl<'a> Builder<'a> {
         Ok(Some(shared))
     }
 
-    fn file(&mut self, f: &Spanned<String>) -> Result<Shared> {
+    /// A model file, loaded once however many nodes use it: a one-mesh
+    /// format (OBJ, PLY, STL) as a mesh, a glTF file as a scene.
+    fn file(&mut self, f: &Spanned<String>) -> Result<Geometry> {
         let path = self.ctx.path(f.get_ref());
         if let Some(s) = self.files.get(&path) {
             return Ok(s.clone());
         }
         let what = format!("mesh file '{}'", f.get_ref());
-        let model = crate::scene::load::load(&path).map_err(|e| match e {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if !ext
+            .as_deref()
+            .is_some_and(|e| crate::scene::load::SCENE_EXTENSIONS.contains(&e))
+        {
+            let format = match &ext {
+                Some(e) => format!("the model format '.{e}' is not supported"),
+                None => "no extension tells the model format".to_string(),
+            };
+            return Err(self.ctx.err(
+                f.span(),
+                format!(
+                    "{what}: {format} (supported: {})",
+                    crate::scene::load::SCENE_EXTENSIONS.join(", ")
+                ),
+            ));
+        }
+        let failed = |e: Error| match e {
             Error::Io { path, source } => self.ctx.err(
                 f.span(),
                 format!("{what}: cannot read {}: {source}", path.display()),
             ),
             other => self.ctx.wrap(f.span(), &what, other),
-        })?;
-        for w in model.warnings {
+        };
+        let (geometry, warnings) = if matches!(ext.as_deref(), Some("gltf" | "glb")) {
+            let mut loaded = crate::scene::load::load_scene(&path).map_err(failed)?;
+            let warnings = std::mem::take(&mut loaded.warnings);
+            (Geometry::Model(Arc::new(loaded)), warnings)
+        } else {
+            let model = crate::scene::load::load(&path).map_err(failed)?;
+            let shared = (Arc::new(model.mesh), model.materials);
+            (Geometry::Mesh(shared), model.warnings)
+        };
+        for w in warnings {
             self.warnings.push(format!("{}: {w}", path.display()));
         }
-        let shared = (Arc::new(model.mesh), model.materials);
-        self.files.insert(path, shared.clone());
-        Ok(shared)
+        self.files.insert(path, geometry.clone());
+        Ok(geometry)
     }
 
     fn node(&mut self, raw: &RawNode, parent: NodeId) -> Result<()> {
@@ -1262,7 +1315,7 @@ impl<'a> Builder<'a> {
         if keys.len() > 1 {
             return Err(two_geometries(ctx, &keys));
         }
-        let geometry: Option<(Shared, Range<usize>)> = if let Some(name) = &raw.mesh {
+        let geometry: Option<(Geometry, Range<usize>)> = if let Some(name) = &raw.mesh {
             let shared = self.meshes.get(name.get_ref()).cloned().ok_or_else(|| {
                 let mut known: Vec<_> = self.meshes.keys().map(String::as_str).collect();
                 known.sort();
@@ -1284,13 +1337,25 @@ impl<'a> Builder<'a> {
             Some((key, _)) => (*key).to_string(),
             None => "node".to_string(),
         });
-        let id = self.scene.add_node(parent, &name, local);
-        if let Some(((mesh, mut materials), span)) = geometry {
-            if let Some(m) = &raw.material {
-                let m = self.material_ref(Some(m))?;
-                materials = vec![m; materials.len()];
+        if let Some(l) = &raw.lights {
+            if !matches!(geometry, Some((Geometry::Model(_), _))) {
+                return Err(ctx.err(
+                    l.span(),
+                    "'lights' applies to a node whose geometry is a glTF file (.gltf, .glb)",
+                ));
             }
-            self.triangles += mesh.triangle_count();
+        }
+        let id = self.scene.add_node(parent, &name, local);
+        if let Some((geometry, span)) = geometry {
+            let material = match &raw.material {
+                Some(m) => Some(self.material_ref(Some(m))?),
+                None => None,
+            };
+            let triangles = match &geometry {
+                Geometry::Mesh((mesh, _)) => mesh.triangle_count(),
+                Geometry::Model(m) => m.scene.triangle_count(),
+            };
+            self.triangles += triangles;
             if self.triangles > MAX_TRIANGLES {
                 return Err(ctx.err(
                     span,
@@ -1300,7 +1365,33 @@ impl<'a> Builder<'a> {
                     ),
                 ));
             }
-            self.scene.add_instance(id, &name, mesh, materials);
+            match geometry {
+                Geometry::Mesh((mesh, mut materials)) => {
+                    if let Some(m) = material {
+                        materials = vec![m; materials.len()];
+                    }
+                    self.scene.add_instance(id, &name, mesh, materials);
+                }
+                Geometry::Model(model) => {
+                    let mut scene = model.scene.clone();
+                    if let Some(m) = material {
+                        for o in &mut scene.objects {
+                            o.materials = vec![m.clone(); o.materials.len()];
+                        }
+                    }
+                    if raw.lights.as_ref().is_some_and(|l| !*l.get_ref()) {
+                        scene.lights.clear();
+                    }
+                    self.scene
+                        .graft(scene, id)
+                        .map_err(|e| ctx.wrap(span, "glTF file", e))?;
+                    self.models.push(ModelNode {
+                        name: name.clone(),
+                        node: id,
+                        model,
+                    });
+                }
+            }
         } else if let Some(m) = &raw.material {
             return Err(ctx.err(
                 m.span(),
@@ -1311,6 +1402,83 @@ impl<'a> Builder<'a> {
             self.node(child, id)?;
         }
         Ok(())
+    }
+
+    /// A `[[camera]]` with `from`: camera `index` of the glTF file that the
+    /// node named `from` instances, placed by that node's world transform.
+    fn model_camera(&self, c: &RawCamera, from: &Spanned<String>) -> Result<CameraSpec> {
+        let ctx = self.ctx;
+        let own: [(&str, Option<Range<usize>>); 7] = [
+            ("eye", c.eye.as_ref().map(Spanned::span)),
+            ("target", c.target.as_ref().map(Spanned::span)),
+            ("up", c.up.as_ref().map(Spanned::span)),
+            ("fov", c.fov.as_ref().map(Spanned::span)),
+            ("near", c.near.as_ref().map(Spanned::span)),
+            ("far", c.far.as_ref().map(Spanned::span)),
+            ("projection", c.projection.as_ref().map(Spanned::span)),
+        ];
+        if let Some((key, Some(span))) = own.into_iter().find(|k| k.1.is_some()) {
+            return Err(ctx.err(
+                span,
+                format!("a camera taken from a model ('from') has no '{key}': the model's camera sets it"),
+            ));
+        }
+        let named: Vec<&ModelNode> = self
+            .models
+            .iter()
+            .filter(|m| &m.name == from.get_ref())
+            .collect();
+        let m = match named.as_slice() {
+            [m] => *m,
+            [] => {
+                let mut known: Vec<&str> = self.models.iter().map(|m| m.name.as_str()).collect();
+                known.sort();
+                known.dedup();
+                return Err(ctx.err(
+                    from.span(),
+                    format!(
+                        "no node named '{}' instances a glTF file (such nodes: {})",
+                        from.get_ref(),
+                        list(known.into_iter())
+                    ),
+                ));
+            }
+            more => {
+                return Err(ctx.err(
+                    from.span(),
+                    format!(
+                        "{} nodes named '{}' instance a glTF file: give them different names",
+                        more.len(),
+                        from.get_ref()
+                    ),
+                ))
+            }
+        };
+        let (index, span) = match &c.index {
+            Some(n) => (*n.get_ref(), n.span()),
+            None => (0, from.span()),
+        };
+        let cameras = &m.model.cameras;
+        let Some((label, cam)) = cameras.get(index) else {
+            let have = match cameras.len() {
+                0 => "has no cameras".to_string(),
+                1 => "has 1 camera (index 0)".to_string(),
+                n => format!("has {n} cameras (index 0 to {})", n - 1),
+            };
+            return Err(ctx.err(
+                span,
+                format!(
+                    "camera index {index}: the glTF file of node '{}' {have}",
+                    m.name
+                ),
+            ));
+        };
+        let name = c
+            .name
+            .as_ref()
+            .map_or_else(|| label.clone(), |n| n.get_ref().clone());
+        let world = self.scene.world_from_node(m.node);
+        placed_camera(name, cam, world).map_err(|e| ctx.wrap(from.span(), "camera", e))
     }
 
     fn light(&self, l: &Spanned<RawLight>) -> Result<Light> {
@@ -1527,8 +1695,69 @@ fn op_matrix(ctx: &Ctx, op: &Spanned<Op>) -> Result<Mat4> {
     })
 }
 
+/// A camera of a model (in the model's coordinates) as a [`CameraSpec`]
+/// placed by `world`: the eye as a point, the look and up directions as
+/// vectors; near, far and an orthographic camera's height scale with the
+/// transform along the look and up directions (exact for a similarity).
+/// The vertical field of view (or height) is kept and the image's aspect
+/// used, as `--camera-index` does (`gltf::fit_aspect`).
+fn placed_camera(name: String, cam: &crate::camera::Camera, world: Mat4) -> Result<CameraSpec> {
+    use crate::camera::Projection;
+    let v = &cam.view;
+    let eye = world.transform_point3(v.eye);
+    let forward = world.transform_vector3(-v.n);
+    let up = world.transform_vector3(v.v);
+    let along = forward.length();
+    let (Some(dir), true) = (forward.try_normalize(), up.length() > 0.0) else {
+        return Err(Error::invalid(
+            "the node's transform flattens the camera's view",
+        ));
+    };
+    let (projection, fov, distance, near, far) = match cam.projection {
+        Projection::Perspective {
+            fovy, near, far, ..
+        } => (
+            ProjectionKind::Perspective,
+            fovy.to_degrees(),
+            1.0,
+            near,
+            far,
+        ),
+        Projection::Orthographic {
+            bottom,
+            top,
+            near,
+            far,
+            ..
+        } => {
+            // The height at the target distance is the box's when the
+            // target is half the height away and the field 90°.
+            let half = 0.5 * (top - bottom) * up.length();
+            (ProjectionKind::Orthographic, 90.0, half, near, far)
+        }
+        _ => {
+            return Err(Error::Unsupported(
+                "only perspective and orthographic model cameras".into(),
+            ))
+        }
+    };
+    Ok(CameraSpec {
+        name,
+        eye: Some(eye),
+        target: Some(eye + dir * distance),
+        up,
+        fov_degrees: fov,
+        near: Some(near * along),
+        far: Some(far * along),
+        projection,
+    })
+}
+
 fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<CameraSpec> {
-    let projection: ProjectionKind = c.projection.map_or(ProjectionKind::Perspective, Into::into);
+    let projection: ProjectionKind = c
+        .projection
+        .as_ref()
+        .map_or(ProjectionKind::Perspective, |p| (*p.get_ref()).into());
     let fov = match &c.fov {
         Some(f) => {
             let deg = f.get_ref().0;
@@ -1563,7 +1792,10 @@ fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<CameraSpec> {
         return Err(ctx.err(span, "camera up vector must not be the zero vector"));
     }
     let eye = c.eye.as_ref().map(|e| e.get_ref().0);
-    let target = c.target.map(|t| t.0);
+    let target = c.target.as_ref().map(|t| t.get_ref().0);
+    if let Some(i) = &c.index {
+        return Err(ctx.err(i.span(), "'index' picks a model's camera: it needs 'from'"));
+    }
     if let (Some(e), Some(t), Some(span)) = (eye, target, c.eye.as_ref().map(Spanned::span)) {
         View::look_at(e, t, up).map_err(|err| ctx.wrap(span, "camera", err))?;
     }
