@@ -185,6 +185,25 @@ fn gltf_golden_images() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// A scene file instancing a glTF sample model twice
+/// (`docs/examples/ducks.toml`, which names `../shared/assets/gltf/Duck`);
+/// skipped, saying so, when the model is absent.
+#[test]
+fn scene_file_gltf_golden_image() {
+    let bless = std::env::var_os("PINHOLE_BLESS").is_some();
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let model = here.join("../../../shared/assets/gltf/Duck/glTF/Duck.gltf");
+    if !model.is_file() {
+        println!("skipped scene.ducks: {} is absent", model.display());
+        return;
+    }
+    let scene = here.join("../../docs/examples/ducks.toml");
+    let tmp = std::env::temp_dir().join(format!("pinhole-golden-ducks-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let failure = check("scene.ducks", &[scene.to_str().unwrap()], bless, &tmp);
+    assert!(failure.is_none(), "{failure:?}");
+}
+
 /// Renders `pinhole render ARGS` into `tmp` and compares it with the
 /// golden `name` (or blesses it); returns a failure message.
 fn check(name: &str, args: &[&str], bless: bool, tmp: &std::path::Path) -> Option<String> {

@@ -571,3 +571,38 @@ fn sponza_finds_every_texture_its_mtl_names() {
         .collect();
     assert_eq!(textured.len(), named, "{named} map_Kd statements");
 }
+
+#[test]
+fn the_documented_ducks_example_is_the_example_file_and_builds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let doc = std::fs::read_to_string(root.join("docs/SCENE-FORMAT.md")).unwrap();
+    let marker = "<!-- example: ducks -->";
+    let after = doc.split_once(marker).expect("the ducks example").1;
+    let text = after
+        .split_once("```toml\n")
+        .unwrap()
+        .1
+        .split_once("```")
+        .unwrap()
+        .0;
+    let path = root.join("docs/examples/ducks.toml");
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        text,
+        "docs/examples/ducks.toml differs from SCENE-FORMAT.md's example"
+    );
+    if duck().is_none() {
+        return;
+    }
+    let f = file::load(&path).unwrap();
+    let duck_objects = gltf::load(&duck().unwrap()).unwrap().scene.objects.len();
+    assert_eq!(f.scene.objects.len(), 1 + 2 * duck_objects);
+    assert_eq!(f.camera().unwrap().name, "front");
+    // The Duck's own camera, moved with the left duck, looks at it.
+    let own = &f.cameras[1];
+    let left = f.scene.objects[1].world_from_object;
+    let centre = left.transform_point3(f.scene.objects[1].mesh.bounds().center());
+    let look = (own.target.unwrap() - own.eye.unwrap()).normalize();
+    let to_duck = (centre - own.eye.unwrap()).normalize();
+    assert!(look.dot(to_duck) > 0.97, "{look} vs {to_duck}");
+}
