@@ -637,6 +637,75 @@ def test_load_errors_name_the_file(tmp_path):
         pinhole.Scene.load(bad)
 
 
+def lamp_gltf():
+    """A glTF of one unit quad (two triangles in z = 0, facing +z) with a
+    point light in front of it, its buffer a base64 data URI."""
+    import base64
+    import json
+
+    positions = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], np.float32)
+    indices = np.array([0, 1, 2, 0, 2, 3], np.uint16)
+    blob = positions.tobytes() + indices.tobytes()
+    uri = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    return json.dumps({
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 5}]}},
+        "buffers": [{"uri": uri, "byteLength": len(blob)}],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": 48},
+            {"buffer": 0, "byteOffset": 48, "byteLength": 12},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "nodes": [
+            {"mesh": 0},
+            {"translation": [0.5, 0.5, 2], "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        ],
+        "scenes": [{"nodes": [0, 1]}],
+    })
+
+
+def test_load_a_scene_file_with_a_gltf_inside(tmp_path):
+    (tmp_path / "lamp.gltf").write_text(lamp_gltf())
+    (tmp_path / "two.toml").write_text(
+        """
+[[node]]
+name = "left"
+file = "lamp.gltf"
+transform = [{ translate = [-1.5, -0.5, 0] }]
+
+[[node]]
+name = "right"
+file = "lamp.gltf"
+lights = false
+transform = [{ translate = [0.5, -0.5, 0] }]
+"""
+    )
+    s = pinhole.Scene.load(tmp_path / "two.toml")
+    # Both instances, their glTF node graphs grafted; one keeps its light.
+    assert (s.object_count, s.triangle_count, s.light_count) == (2, 4, 1)
+    (lo, hi) = s.bounds()
+    np.testing.assert_allclose(lo, (-1.5, -0.5, 0), atol=1e-6)
+    np.testing.assert_allclose(hi, (1.5, 0.5, 0), atol=1e-6)
+    out = pinhole.render(s, front_camera(), W, H)
+    ids = out["instance_id"]
+    np.testing.assert_array_equal(np.isfinite(out["depth"]), ids >= 0)
+    # The left quad on the left of the image, the right one on the right.
+    cols = np.nonzero(ids == 0)[1]
+    assert cols.size > 100 and cols.max() < W // 2
+    cols = np.nonzero(ids == 1)[1]
+    assert cols.size > 100 and cols.min() >= W // 2
+    # A glTF error inside the scene file names the scene file's line.
+    (tmp_path / "bad.toml").write_text('[[node]]\nfile = "nope.gltf"\n')
+    with pytest.raises(pinhole.PinholeError, match=r"bad.toml:2:8: mesh file 'nope.gltf'"):
+        pinhole.Scene.load(tmp_path / "bad.toml")
+
+
 def test_load_a_shared_model():
     bunny = ASSETS / "stanford" / "bunny" / "reconstruction" / "bun_zipper_res2.ply"
     if not bunny.exists():
