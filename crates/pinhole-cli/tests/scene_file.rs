@@ -261,3 +261,23 @@ fn the_file_shadows_switch_reaches_the_rasterizer_unless_the_flag_says_otherwise
     let on = stats(&["--shadows", "on", "--shadow-map-size", "64"]);
     assert!(on.contains("depth passes of 64x64"), "{on}");
 }
+
+#[test]
+fn gltf_files_in_scene_files_fail_with_one_located_line_and_no_image() {
+    let (d, path) = scene_dir("gltf-bad");
+    let out = d.join("out.png");
+    std::fs::write(d.join("bad.glb"), b"glTF\x02\x00\x00\x00truncated").unwrap();
+    let cases = [
+        ("gone.gltf", ":27:8: mesh file 'gone.gltf': cannot read"),
+        (
+            "tri.fbx",
+            ":27:8: mesh file 'tri.fbx': the model format '.fbx' is not supported (supported: obj, ply, stl, gltf, glb)",
+        ),
+        ("bad.glb", ":27:8: mesh file 'bad.glb': "),
+    ];
+    for (file, needle) in cases {
+        std::fs::write(&path, SCENE.replace("tri.obj", file)).unwrap();
+        let want = format!("error: {}{needle}", path.display());
+        assert_fails(&["render", s(&path), "-o", s(&out)], &want, &out);
+    }
+}
