@@ -177,10 +177,22 @@ fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result
 }
 
 /// Gives a scene without lights the two default lights of
-/// [`Scene::add_default_lights`], placed for `camera`.
+/// [`Scene::add_default_lights`], placed for `camera`. A camera inside the
+/// scene's bounds (in a room, an atrium) gets a headlight at the eye
+/// instead: lights outside would be shut out by the model's walls, and with
+/// shadows on everything would be dark; a headlight's shadows fall behind
+/// what casts them, out of sight.
 pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
     if scene.lights.is_empty() {
-        let (center, radius) = scene.framing_bounds().bounding_sphere();
+        let bounds = scene.framing_bounds();
+        let eye = camera.view.eye;
+        if !bounds.is_empty() && eye.cmpge(bounds.min).all() && eye.cmple(bounds.max).all() {
+            scene
+                .lights
+                .push(crate::scene::Light::point(eye, Vec3::new(1.0, 0.96, 0.9)));
+            return;
+        }
+        let (center, radius) = bounds.bounding_sphere();
         let to_eye = (camera.view.eye - center).normalize_or(Vec3::Z);
         scene.add_default_lights(center, radius, to_eye, camera.view.v);
     }
@@ -378,4 +390,64 @@ pub fn raster_draw_list(
     let bounds = SceneBounds::new(scene);
     let visible = FrustumCuller::new().cull(scene, &bounds, &camera.clip_from_world());
     (visible.draw_list(scene), Some(visible.stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Material;
+    use glam::Mat4;
+
+    /// A closed room: a cube of edge 10 turned inside out (its faces point
+    /// inwards), and no lights.
+    fn room() -> Scene {
+        let mut mesh = crate::geometry::procedural::cube(10.0).unwrap();
+        for t in &mut mesh.triangles {
+            t.swap(1, 2);
+        }
+        for n in &mut mesh.normals {
+            *n = -*n;
+        }
+        let mut scene = Scene::default();
+        scene.add(
+            "room",
+            mesh,
+            Mat4::IDENTITY,
+            Material::plastic(Vec3::splat(0.8)),
+        );
+        scene
+    }
+
+    #[test]
+    fn a_camera_inside_an_unlit_model_gets_a_headlight_and_sees_lit_walls() {
+        for renderer in [Renderer::Raster, Renderer::Trace] {
+            let mut scene = room();
+            let spec = CameraSpec {
+                eye: Some(Vec3::new(1.0, 0.5, 2.0)),
+                target: Some(Vec3::new(0.0, 0.0, -5.0)),
+                ..CameraSpec::default()
+            };
+            let camera = spec.resolve(&scene, 1.0).unwrap();
+            light_if_unlit(&mut scene, &camera);
+            assert_eq!(scene.lights.len(), 1);
+            let options = RenderOptions {
+                renderer,
+                ..RenderOptions::default()
+            };
+            assert!(options.shadows.enabled && options.trace.shadows);
+            let frame = render(&scene, &camera, 32, 32, &options, None).unwrap();
+            let centre = frame.fb.color[16 * 32 + 16];
+            // The far wall faces the eye: Lambert with n·l near 1, far
+            // above the ambient term alone.
+            assert!(centre.x > 0.3, "{renderer:?}: the wall is dark: {centre:?}");
+        }
+    }
+
+    #[test]
+    fn a_camera_outside_gets_the_two_studio_lights() {
+        let mut scene = room();
+        let camera = CameraSpec::default().resolve(&scene, 1.0).unwrap();
+        light_if_unlit(&mut scene, &camera);
+        assert_eq!(scene.lights.len(), 2);
+    }
 }
