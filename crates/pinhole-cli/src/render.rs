@@ -476,6 +476,7 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
                         v.transparent, stats.composited
                     );
                 }
+                print_primitive_stats(&stats.primitives);
                 let sh = stats.shadow;
                 if sh.passes > 0 {
                     eprintln!(
@@ -519,7 +520,8 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
                 trace_scene.measure_queries(&sample, 1.0);
             }
             let trace_scene = trace_scene;
-            let tracer = Tracer::new(&trace_scene, &camera, ts)?;
+            let tracer =
+                Tracer::new(&trace_scene, &camera, ts)?.with_line_algorithm(args.line_algorithm);
             let stats = tracer.render(&mut fb, Some(&progress));
             bar.finish_and_clear();
             if args.stats {
@@ -546,6 +548,7 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
                         q.0, q.1
                     );
                 }
+                print_primitive_stats(&stats.primitives);
             }
             format!("traced with {}", args.accel)
         }
@@ -573,6 +576,16 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// `--stats`' line for points and lines (none when the scene has neither).
+fn print_primitive_stats(p: &pinhole::raster::primitives::PrimitiveStats) {
+    if p.lines + p.points > 0 {
+        eprintln!(
+            "points and lines: {} lines ({} drawn, the rest clipped away), {} points ({} drawn); {} fragments, {} passed the depth test",
+            p.lines, p.lines_drawn, p.points, p.points_drawn, p.fragments, p.depth_passed
+        );
+    }
 }
 
 /// The vector output's and the CMYK outputs' flags, checked before any work.

@@ -264,7 +264,8 @@ pub fn render(
                 s.validate(width, height)?;
             }
             let trace_scene = TraceScene::new(scene, &draw, ts.accel)?;
-            let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
+            let mut tracer = Tracer::new(&trace_scene, camera, ts)?
+                .with_line_algorithm(options.raster.line_algorithm);
             if options.aux {
                 let (s, a) =
                     aov::render_trace(&mut tracer, scene, &trace_scene, &draw, &mut fb, progress);

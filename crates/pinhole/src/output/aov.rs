@@ -20,6 +20,12 @@
 //! - `normal` is the unit shading normal (interpolated vertex normals,
 //!   world space) turned to the side the surface is seen from, as `normals`
 //!   shading shows it; zero for background.
+//! - Points and lines (`scene::primitives`, drawn over the triangles by
+//!   both renderers): `instance_id` is `objects + spheres + planes + k` for
+//!   set `k` of `Scene::primitives`; `triangle_id` is the index of the
+//!   segment (LINE_STRIP segment `i` joins vertices `i` and `i + 1`, a
+//!   loop's closing segment is last) or point within its set; `normal` is
+//!   zero (a line has none).
 //!
 //! Both take the pixel centre of the first sample: for the ray tracer with
 //! several samples or a lens, that sample's ray, the one its depth comes
@@ -32,6 +38,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::raster::pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+use crate::raster::primitives::PRIMITIVE_ID;
 use crate::raster::rasterize::fragment;
 use crate::raster::setup::{Chunk, TILE_ROWS};
 use crate::raster::FrameBuffer;
@@ -169,6 +176,11 @@ pub fn render_raster(
                 if entry == NONE {
                     continue;
                 }
+                if entry & (BACK | PRIMITIVE_ID) == PRIMITIVE_ID {
+                    // A point or line: ids from its set; no normal.
+                    (ids[x], tris[x]) = draw.primitives.resolve(entry & !PRIMITIVE_ID);
+                    continue;
+                }
                 let source = entry & !BACK;
                 let t = source as usize;
                 let object = draw.triangle_object[t];
@@ -224,7 +236,13 @@ pub fn render_trace(
 ) -> (TraceStats, AuxBuffers) {
     let (w, h) = (fb.width, fb.height);
     tracer.capture = Some(Mutex::new(vec![None; w as usize * h as usize]));
+    tracer.primitive_capture = Some(Mutex::new(vec![NONE; w as usize * h as usize]));
     let stats = tracer.render(fb, progress);
+    let primitives = tracer
+        .primitive_capture
+        .take()
+        .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
+        .unwrap_or_default();
     let hits: Vec<Option<(Ray, Hit)>> = tracer
         .capture
         .take()
@@ -259,5 +277,13 @@ pub fn render_trace(
                 normals[x] = trace_scene.shading_normal(ray, hit);
             }
         });
+    // Points and lines drawn over the traced image: their ids, no normal.
+    for (i, &entry) in primitives.iter().enumerate() {
+        if entry != NONE {
+            (aux.instance_id[i], aux.triangle_id[i]) =
+                draw.primitives.resolve(entry & !PRIMITIVE_ID);
+            aux.normal[i] = Vec3::ZERO;
+        }
+    }
     (stats, aux)
 }

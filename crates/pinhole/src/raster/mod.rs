@@ -6,6 +6,7 @@ pub mod framebuffer;
 pub mod line;
 pub mod line_clip;
 pub mod pipeline;
+pub mod primitives;
 pub mod rasterize;
 pub mod scissor;
 pub mod setup;

@@ -98,6 +98,8 @@ pub struct RenderStats {
     pub composited: u64,
     /// Shadow-map passes of the frame (zero with shadows off).
     pub shadow: ShadowStats,
+    /// The points-and-lines pass (`raster::primitives`).
+    pub primitives: super::primitives::PrimitiveStats,
 }
 
 /// A rasterizer that keeps its buffers between frames.
@@ -245,9 +247,9 @@ impl Rasterizer {
         };
         transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
         if settings.wireframe {
-            return Ok(super::wireframe::draw(
-                draw, view, settings, &self.clip, &map, fb,
-            ));
+            let mut stats = super::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
+            stats.primitives = self.draw_primitives(draw, view, settings, &map, fb);
+            return Ok(stats);
         }
         // Visible-surface ordering and transparency: when either is in play,
         // the opaque pass draws a list of pieces and the transparent pieces
@@ -347,6 +349,7 @@ impl Rasterizer {
                 || (RasterStats::default(), 0, 0),
                 |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
             );
+        let primitives = self.draw_primitives(draw, view, settings, &map, fb);
         if settings.shading == ShadingMode::Depth {
             depth_to_grey(fb);
         }
@@ -357,7 +360,34 @@ impl Rasterizer {
             visibility: passes.stats,
             composited,
             shadow: shadow_stats,
+            primitives,
         })
+    }
+
+    /// Draws the points and lines over the finished triangles, recording
+    /// the pixels they win in the capture buffer when there is one.
+    fn draw_primitives(
+        &self,
+        draw: &DrawList,
+        view: &RasterView,
+        settings: &RasterSettings,
+        map: &WindowMap,
+        fb: &mut FrameBuffer,
+    ) -> super::primitives::PrimitiveStats {
+        let window = super::primitives::Window::from_map(map);
+        let mut ids = self
+            .capture
+            .as_ref()
+            .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
+        let ids = ids.as_mut().map(|g| g.as_mut_slice());
+        super::primitives::draw(
+            &draw.primitives,
+            view,
+            settings.line_algorithm,
+            &window,
+            fb,
+            ids,
+        )
     }
 
     /// Gouraud shading's per-vertex pass: the illumination equation at every

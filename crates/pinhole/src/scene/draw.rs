@@ -44,6 +44,8 @@ pub struct DrawList {
     /// the rasterizer's stand-ins for analytic spheres and planes, which
     /// the ray tracer intersects exactly instead.
     pub mesh_triangles: usize,
+    /// Points and lines, flattened (all of them: they are not culled).
+    pub primitives: super::primitives::PrimitiveList,
 }
 
 impl DrawList {
@@ -127,6 +129,7 @@ impl DrawList {
         if d.materials.is_empty() {
             d.materials.push(Material::default());
         }
+        d.primitives = super::primitives::PrimitiveList::from_scene(scene);
         d
     }
 

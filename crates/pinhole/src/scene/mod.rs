@@ -23,6 +23,7 @@ pub mod light;
 pub mod light_kinds;
 pub mod load;
 pub mod material;
+pub mod primitives;
 pub mod texture;
 
 use std::sync::Arc;
@@ -34,6 +35,7 @@ pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material};
+pub use primitives::{PrimitiveKind, PrimitiveMesh, Primitives};
 pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};
 
 /// The index of a node in [`Scene::nodes`].
@@ -139,6 +141,8 @@ pub struct Scene {
     /// The region automatic framing should fit, when not the whole scene
     /// (the default scene frames its shapes, not its large floor).
     pub focus: Option<Aabb>,
+    /// Sets of points and line segments, each on a node (`scene::primitives`).
+    pub primitives: Vec<Primitives>,
 }
 
 impl Default for Scene {
@@ -152,6 +156,7 @@ impl Default for Scene {
             ambient: Vec3::splat(0.1),
             background: Vec3::new(0.02, 0.02, 0.025),
             focus: None,
+            primitives: Vec::new(),
         }
     }
 }
@@ -252,12 +257,13 @@ impl Scene {
             }
             stack.extend(self.nodes[n].children.iter().map(|&c| (c, world)));
         }
+        self.update_primitive_transforms();
     }
 
-    /// The world-space box around every object and sphere (infinite
-    /// planes have none).
+    /// The world-space box around every object, sphere, point and line
+    /// (infinite planes have none).
     pub fn bounds(&self) -> Aabb {
-        let meshes = self.objects.iter().fold(Aabb::EMPTY, |b, o| {
+        let meshes = self.objects.iter().fold(self.primitive_bounds(), |b, o| {
             b.union(&o.mesh.bounds().transformed(&o.world_from_object))
         });
         self.spheres.iter().fold(meshes, |b, s| {

@@ -277,6 +277,9 @@ pub struct TraceStats {
     pub shadow_rays: u64,
     /// Reflection and refraction rays cast.
     pub secondary_rays: u64,
+    /// Points and lines composited over the traced image (no ray hits
+    /// them: `raster::primitives` draws them against the traced depth).
+    pub primitives: crate::raster::primitives::PrimitiveStats,
 }
 
 /// The built structure, kept by type: packets traverse the BVH directly,
@@ -716,6 +719,11 @@ pub struct Tracer<'a> {
     /// When set, the first sample's ray and hit of every pixel are recorded
     /// here (`output::aov`, the auxiliary outputs).
     pub(crate) capture: Option<crate::output::aov::HitCapture>,
+    /// The line algorithm for compositing points and lines.
+    line_algorithm: crate::raster::LineAlgorithm,
+    /// When set, the pixels points and lines win are recorded here
+    /// (`raster::primitives`' id numbering, `u32::MAX` elsewhere).
+    pub(crate) primitive_capture: Option<std::sync::Mutex<Vec<u32>>>,
 }
 
 impl<'a> Tracer<'a> {
@@ -739,7 +747,16 @@ impl<'a> Tracer<'a> {
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
             capture: None,
+            line_algorithm: crate::raster::LineAlgorithm::default(),
+            primitive_capture: None,
         })
+    }
+
+    /// Sets the line algorithm that scan-converts the scene's lines (they
+    /// are composited over the traced image); midpoint unless set.
+    pub fn with_line_algorithm(mut self, algorithm: crate::raster::LineAlgorithm) -> Self {
+        self.line_algorithm = algorithm;
+        self
     }
 
     /// The colour seen along `ray` in `(t_min, t_max]` at recursion `depth`
@@ -1012,10 +1029,29 @@ impl<'a> Tracer<'a> {
                     );
                 }
             });
+        // Points and lines have no area: no ray hits them. They are drawn
+        // over the traced image against its depth, as the rasterizer does.
+        let primitives = {
+            let window = crate::raster::primitives::Window::full(fb.width, fb.height, scissor);
+            let view = crate::raster::RasterView::from_camera(self.camera);
+            let mut ids = self
+                .primitive_capture
+                .as_ref()
+                .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
+            crate::raster::primitives::draw(
+                &self.scene.draw.primitives,
+                &view,
+                self.line_algorithm,
+                &window,
+                fb,
+                ids.as_mut().map(|g| g.as_mut_slice()),
+            )
+        };
         if self.settings.shading == ShadingMode::Depth {
             crate::raster::pipeline::depth_to_grey(fb);
         }
         TraceStats {
+            primitives,
             accel: self.scene.report.clone(),
             primary_rays: scissor.map_or((w * h) as u64, |s| {
                 let cw = (s.x as u64 + s.width as u64)

@@ -37,9 +37,11 @@ use super::MAX_TRIANGLES;
 use crate::camera::{Camera, Projection, View};
 use crate::error::{Error, Result};
 use crate::geometry::Mesh;
+use crate::scene::primitives::strip_segments;
 use crate::scene::{
     AlphaMode, Filter, Light, Material, NodeId, Sampler, Scene, Texture, TextureMap, Wrap,
 };
+use crate::scene::{PrimitiveKind, PrimitiveMesh};
 
 /// Extensions this loader implements; a file may require them.
 pub const SUPPORTED_EXTENSIONS: [&str; 4] = [
@@ -70,7 +72,7 @@ pub struct GltfScene {
     /// aspect ratio (1 when it gives none; see [`fit_aspect`]).
     pub cameras: Vec<(String, Camera)>,
     /// What the loader overlooked (an optional extension, a missing
-    /// texture, a points primitive), one sentence each, each once.
+    /// texture, a skin), one sentence each, each once.
     pub warnings: Vec<String>,
 }
 
@@ -220,7 +222,13 @@ struct Loader {
     metal_rough: HashMap<usize, Option<(f32, f32)>>,
     materials: HashMap<Option<usize>, Material>,
     meshes: HashMap<usize, Option<SharedMesh>>,
+    /// The POINTS and LINES* primitives of each mesh, read with its
+    /// triangles: geometry, base colour and emissive colour.
+    primitive_sets: HashMap<usize, Vec<PrimitiveSet>>,
 }
+
+/// A points or lines primitive as loaded: its geometry and unlit colours.
+type PrimitiveSet = (Arc<PrimitiveMesh>, Vec3, Vec3);
 
 impl Loader {
     fn new(path: &Path) -> Result<Loader> {
@@ -238,6 +246,7 @@ impl Loader {
             metal_rough: HashMap::new(),
             materials: HashMap::new(),
             meshes: HashMap::new(),
+            primitive_sets: HashMap::new(),
         })
     }
 
@@ -606,6 +615,7 @@ impl Loader {
         let mut cameras = Vec::new();
         let mut visited = vec![false; doc.nodes().len()];
         let mut triangles = 0usize;
+        let mut primitives = 0usize;
         let mut stack: Vec<(gltf::Node, NodeId)> =
             roots.into_iter().rev().map(|n| (n, Scene::ROOT)).collect();
         while let Some((node, parent)) = stack.pop() {
@@ -633,6 +643,22 @@ impl Loader {
                     let label = mesh.name().map(str::to_string).unwrap_or(name.clone());
                     scene.add_instance(id, &label, m, materials);
                 }
+                let label = mesh.name().map(str::to_string).unwrap_or(name.clone());
+                for (m, color, emissive) in self
+                    .primitive_sets
+                    .get(&mesh.index())
+                    .cloned()
+                    .unwrap_or_default()
+                {
+                    primitives = primitives.saturating_add(m.count());
+                    if primitives > MAX_TRIANGLES {
+                        return Err(Error::Limits(format!(
+                            "{}: the scene's {primitives}+ points and segments (counting instances) exceed the limit of {MAX_TRIANGLES}",
+                            self.path.display()
+                        )));
+                    }
+                    scene.add_primitives(id, &label, m, color, emissive);
+                }
             }
             if node.skin().is_some() {
                 self.warn(
@@ -651,8 +677,8 @@ impl Loader {
             let children: Vec<gltf::Node> = node.children().collect();
             stack.extend(children.into_iter().rev().map(|c| (c, id)));
         }
-        if scene.objects.is_empty() {
-            return Err(self.parse("no triangles in the file's scene"));
+        if scene.objects.is_empty() && scene.primitives.is_empty() {
+            return Err(self.parse("no triangles, lines or points in the file's scene"));
         }
         if doc.animations().next().is_some() {
             self.warn("animations are not supported: the scene is shown at rest".into());
@@ -727,9 +753,8 @@ impl Loader {
                 mode,
                 Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
             ) {
-                self.warn(format!(
-                    "{what}: mode {mode:?} is skipped: pinhole's scene carries triangles only"
-                ));
+                // Drawn by the point and line rasterizers (scene::primitives).
+                self.points_or_lines(mesh.index(), &prim, &what)?;
                 continue;
             }
             if prim.morph_targets().next().is_some() {
@@ -869,6 +894,109 @@ impl Loader {
         let entry = Some((Arc::new(out), materials));
         self.meshes.insert(mesh.index(), entry.clone());
         Ok(entry)
+    }
+
+    /// Reads a POINTS, LINES, LINE_LOOP or LINE_STRIP primitive of mesh
+    /// `mesh` into `primitive_sets`: positions, COLOR_0 where present,
+    /// indices checked as for triangles; strips and loops expanded into
+    /// segments. The colour is the material's base colour factor and its
+    /// emissive factor (unlit; textures are not used).
+    fn points_or_lines(&mut self, mesh: usize, prim: &gltf::Primitive, what: &str) -> Result<()> {
+        let mode = prim.mode();
+        let pos = prim
+            .get(&gltf::Semantic::Positions)
+            .ok_or_else(|| self.parse(format!("{what}: no POSITION attribute")))?;
+        let n = pos.count();
+        if n > MAX_TRIANGLES {
+            return Err(Error::Limits(format!(
+                "{}: {what}: {n} vertices exceed the limit of {MAX_TRIANGLES}",
+                self.path.display()
+            )));
+        }
+        let positions: Vec<Vec3> = self
+            .read_floats(&pos, 3)?
+            .chunks_exact(3)
+            .map(Vec3::from_slice)
+            .collect();
+        let colors: Vec<Vec3> = match prim.get(&gltf::Semantic::Colors(0)) {
+            Some(a) => {
+                let a = self.check_count(what, "COLOR_0", &a, n)?;
+                self.read_floats(&a, 3)?
+                    .chunks_exact(3)
+                    .map(Vec3::from_slice)
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let indices = match prim.indices() {
+            Some(a) => {
+                let ix = self.read_indices(&a)?;
+                if let Some(&bad) = ix.iter().find(|&&i| i as usize >= n) {
+                    return Err(self.parse(format!(
+                        "{what}: index {bad} out of range: the primitive has {n} vertices"
+                    )));
+                }
+                ix
+            }
+            None => (0..n as u32).collect(),
+        };
+        let (kind, indices) = match mode {
+            Mode::Points => (PrimitiveKind::Points, indices),
+            Mode::Lines => {
+                let whole = indices.len() & !1;
+                (PrimitiveKind::Lines, indices[..whole].to_vec())
+            }
+            Mode::LineStrip => (PrimitiveKind::Lines, strip_segments(&indices, false)),
+            _ => (PrimitiveKind::Lines, strip_segments(&indices, true)),
+        };
+        if indices.is_empty() {
+            return Ok(());
+        }
+        let material = prim.material();
+        let (color, emissive) = match material.index() {
+            // glTF's default material: white.
+            None => (Vec3::ONE, Vec3::ZERO),
+            Some(_) => {
+                let [r, g, b, _] = material.pbr_metallic_roughness().base_color_factor();
+                let strength = material.emissive_strength().unwrap_or(1.0);
+                if material
+                    .pbr_metallic_roughness()
+                    .base_color_texture()
+                    .is_some()
+                    || material.emissive_texture().is_some()
+                {
+                    self.warn(format!(
+                        "{what}: points and lines use their material's colour factors, not its textures"
+                    ));
+                }
+                (
+                    Vec3::new(r, g, b),
+                    Vec3::from_array(material.emissive_factor()) * strength,
+                )
+            }
+        };
+        let set = PrimitiveMesh {
+            kind,
+            positions,
+            colors,
+            indices,
+        };
+        let name = format!("{}: {what}", self.path.display());
+        set.validate(&name).map_err(|e| match e {
+            Error::InvalidParameter(m) => self.parse(
+                m.strip_prefix(&format!("{name}: "))
+                    .map_or(m.clone(), |rest| format!("{what}: {rest}")),
+            ),
+            other => other,
+        })?;
+        if !(color.is_finite() && emissive.is_finite()) {
+            return Err(self.parse(format!("{what}: a non-finite material factor")));
+        }
+        self.primitive_sets
+            .entry(mesh)
+            .or_default()
+            .push((Arc::new(set), color, emissive));
+        Ok(())
     }
 
     fn check_count<'d>(
