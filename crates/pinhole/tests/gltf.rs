@@ -638,8 +638,8 @@ fn strips_fans_and_unindexed_primitives() {
     let m = load_doc(doc, &bin).unwrap().scene.objects[0].mesh.clone();
     assert_eq!(m.triangle_count(), 2);
     assert!(m.normals.iter().all(|n| (*n - Vec3::Z).length() < 1e-6));
-    // Points and lines are skipped with a warning; a file of nothing else
-    // has no triangles.
+    // Lines load beside the triangles as a primitive set (drawn by the
+    // line rasterizer: tests/primitives.rs); a file of lines alone loads.
     let (mut doc, bin) = document(&fan, None, Some(&[0, 1, 2, 3, 0, 2]), 4);
     let mut lines = doc["meshes"][0]["primitives"][0].clone();
     lines["mode"] = json!(1);
@@ -649,19 +649,22 @@ fn strips_fans_and_unindexed_primitives() {
         .push(lines);
     let g = load_doc(doc.clone(), &bin).unwrap();
     assert_eq!(g.scene.triangle_count(), 2);
-    assert!(
-        g.warnings
-            .iter()
-            .any(|w| w.contains("Lines") && w.contains("skipped")),
-        "{:?}",
-        g.warnings
-    );
+    assert_eq!(g.scene.line_count(), 3);
+    assert!(g.warnings.is_empty(), "{:?}", g.warnings);
     doc["meshes"][0]["primitives"]
         .as_array_mut()
         .unwrap()
         .remove(0);
+    let g = load_doc(doc.clone(), &bin).unwrap();
+    assert!(g.scene.objects.is_empty());
+    assert_eq!(g.scene.line_count(), 3);
+    // With no primitive left there is nothing to draw.
+    doc["meshes"][0]["primitives"]
+        .as_array_mut()
+        .unwrap()
+        .clear();
     let e = load_doc(doc, &bin).unwrap_err().to_string();
-    assert!(e.contains("no triangles"), "{e}");
+    assert!(e.contains("no triangles, lines or points"), "{e}");
 }
 
 #[test]
