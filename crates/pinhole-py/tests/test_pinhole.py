@@ -627,6 +627,29 @@ def test_load_an_obj_file(tmp_path):
     assert set(np.unique(out["triangle_id"])) == {-1, 0, 1}
 
 
+@pytest.mark.parametrize("renderer", RENDERERS)
+def test_gltf_points_and_lines_render_with_their_ids(renderer):
+    # One mesh (floor and cube) and five sets of points and lines
+    # (docs/ARCHITECTURE.md, "Points and lines"): instance ids 1..5.
+    s = pinhole.Scene.load(REPO / "crates/pinhole-cli/tests/data/lines.gltf")
+    cam = pinhole.Camera.look_at((2.2, 2.0, 3.4), (0, 0.5, 0), fov=40, near=0.5, far=20)
+    out = pinhole.render(s, cam, 240, 180, renderer=renderer)
+    ids, depth, color = out["instance_id"], out["depth"], out["color"]
+    assert set(np.unique(ids)) == {-1, 0, 1, 2, 3, 4, 5}
+    lines = ids >= 1
+    assert np.isfinite(depth[lines]).all()
+    assert (out["normal"][lines] == 0).all()
+    # The box's edges (set 1, unlit base colour (1, 0.85, 0.2)) in sRGB.
+    box = color[ids == 1]
+    assert len(box) > 100
+    linear = np.array([1.0, 0.85, 0.2])
+    srgb = np.round(255 * (1.055 * linear ** (1 / 2.4) - 0.055)).astype(np.uint8)
+    assert (box == srgb).all()
+    # The segment ids of the box run over its 12 edges; LINE_STRIP's 160.
+    assert set(np.unique(out["triangle_id"][ids == 1])) <= set(range(12))
+    assert out["triangle_id"][ids == 2].max() < 160
+
+
 def test_load_errors_name_the_file(tmp_path):
     missing = tmp_path / "nope.obj"
     with pytest.raises(pinhole.PinholeError, match="nope.obj"):
