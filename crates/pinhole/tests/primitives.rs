@@ -51,8 +51,8 @@ impl<'a> Prim<'a> {
     }
 }
 
-/// Base colour of material 0 (emissive 0.1 red is added).
-const ORANGE: Vec3 = Vec3::new(0.8, 0.4, 0.0);
+/// The colour of material 0 as drawn: base colour (0.8, 0.4, 0) plus
+/// emissive (0.1, 0, 0).
 const ORANGE_DRAWN: Vec3 = Vec3::new(0.9, 0.4, 0.0);
 
 /// A glTF document with one mesh of `prims` on one node (translated by

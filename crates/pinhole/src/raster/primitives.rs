@@ -85,7 +85,7 @@ impl Window {
     }
 
     /// Clip space → window (x, y), y down.
-    fn to_window(&self, c: Vec4) -> Vec2 {
+    fn window_point(&self, c: Vec4) -> Vec2 {
         let [x, y, w, h] = self.viewport;
         Vec2::new(
             x + (c.x / c.w + 1.0) * 0.5 * w,
@@ -149,7 +149,7 @@ pub fn draw(
         };
         stats.lines_drawn += 1;
         let (a, b) = (ca + (cb - ca) * t0, ca + (cb - ca) * t1);
-        let (wa, wb) = (window.to_window(a), window.to_window(b));
+        let (wa, wb) = (window.window_point(a), window.window_point(b));
         let (ka, kb) = (list.colors[i], list.colors[j]);
         let (x0, y0) = point(wa.x, wa.y);
         let (x1, y1) = point(wb.x, wb.y);
@@ -180,7 +180,7 @@ pub fn draw(
             continue;
         }
         stats.points_drawn += 1;
-        let q = window.to_window(c);
+        let q = window.window_point(c);
         let (x, y) = point(q.x, q.y);
         write(
             x,
