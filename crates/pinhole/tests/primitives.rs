@@ -178,6 +178,7 @@ fn options(renderer: Renderer, algorithm: LineAlgorithm) -> RenderOptions {
             ..TraceSettings::default()
         },
         aux: true,
+        ..RenderOptions::default()
     }
 }
 
