@@ -1,7 +1,8 @@
 //! glTF 2.0 (`.gltf` with external or data-URI buffers, `.glb`) into a
 //! whole [`Scene`]: the node hierarchy, meshes (instanced when reused),
-//! materials mapped onto the notes' illumination model, textures, cameras
-//! and KHR_lights_punctual lights.
+//! POINTS and LINE* primitives as `scene::primitives` sets, materials
+//! mapped onto the notes' illumination model, textures, cameras and
+//! KHR_lights_punctual lights.
 //!
 //! Produced from files on disk; consumed by [`super::load_scene`], the CLI
 //! and the Python bindings. The `gltf` crate parses and validates the JSON
