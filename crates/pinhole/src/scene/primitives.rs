@@ -318,6 +318,35 @@ mod tests {
     }
 
     #[test]
+    fn grafted_primitives_move_with_their_nodes() {
+        let mut model = Scene::default();
+        let n = model.add_node(Scene::ROOT, "n", Mat4::from_translation(Vec3::Y));
+        let mesh = Arc::new(PrimitiveMesh {
+            kind: PrimitiveKind::Points,
+            positions: vec![Vec3::X],
+            colors: Vec::new(),
+            indices: vec![0],
+        });
+        model.add_primitives(Scene::ROOT, "on root", mesh.clone(), Vec3::ONE, Vec3::ZERO);
+        model.add_primitives(n, "on n", mesh, Vec3::ONE, Vec3::ZERO);
+        let mut s = Scene::default();
+        let at = s.add_node(Scene::ROOT, "at", Mat4::from_translation(Vec3::Z * 5.0));
+        s.graft(model.clone(), at).unwrap();
+        s.graft(model, at).unwrap();
+        let d = PrimitiveList::from_scene(&s);
+        assert_eq!(d.positions.len(), 4);
+        assert_eq!(d.positions[0], Vec3::new(1.0, 0.0, 5.0));
+        assert_eq!(d.positions[1], Vec3::new(1.0, 1.0, 5.0));
+        assert_eq!(d.positions[3], Vec3::new(1.0, 1.0, 5.0));
+        assert!(s.primitives.iter().all(|p| p.node < s.nodes.len()));
+        s.set_local(at, Mat4::IDENTITY);
+        assert_eq!(
+            PrimitiveList::from_scene(&s).positions[3],
+            Vec3::new(1.0, 1.0, 0.0)
+        );
+    }
+
+    #[test]
     fn validation_catches_bad_indices_and_odd_segments() {
         let mut m = PrimitiveMesh {
             kind: PrimitiveKind::Lines,
