@@ -358,7 +358,8 @@ pub fn render(
             }
             let draw = DrawList::from_scene(scene);
             let trace_scene = TraceScene::with_levels(scene, &draw, ts.accel, options.levels)?;
-            let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
+            let mut tracer = Tracer::new(&trace_scene, camera, ts)?
+                .with_line_algorithm(options.raster.line_algorithm);
             if options.aux {
                 let (s, a) =
                     aov::render_trace(&mut tracer, scene, &trace_scene, &draw, &mut fb, progress);

@@ -25,6 +25,7 @@ pub mod light_kinds;
 pub mod load;
 pub mod material;
 pub mod normal_map;
+pub mod primitives;
 pub mod retexture;
 pub mod texture;
 
@@ -38,6 +39,7 @@ pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material};
+pub use primitives::{PrimitiveKind, PrimitiveMesh, Primitives};
 pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};
 
 /// The index of a node in [`Scene::nodes`].
@@ -173,6 +175,8 @@ pub struct Scene {
     /// The region automatic framing should fit, when not the whole scene
     /// (the default scene frames its shapes, not its large floor).
     pub focus: Option<Aabb>,
+    /// Sets of points and line segments, each on a node (`scene::primitives`).
+    pub primitives: Vec<Primitives>,
 }
 
 impl Default for Scene {
@@ -186,6 +190,7 @@ impl Default for Scene {
             ambient: Vec3::splat(0.1),
             background: Vec3::new(0.02, 0.02, 0.025),
             focus: None,
+            primitives: Vec::new(),
         }
     }
 }
@@ -286,6 +291,7 @@ impl Scene {
             }
             stack.extend(self.nodes[n].children.iter().map(|&c| (c, world)));
         }
+        self.update_primitive_transforms();
     }
 
     /// Moves `other` into this scene below `parent` (a scene within a
@@ -341,6 +347,7 @@ impl Scene {
             spheres,
             planes,
             lights,
+            primitives,
             ..
         } = other;
         // Ids first (a child may come before its parent in `other`'s
@@ -388,6 +395,13 @@ impl Scene {
             o.node = ids[o.node];
             o.world_from_object = world;
             self.objects.push(o);
+        }
+        // Points and lines move with their nodes (their transforms are
+        // recomputed by `propagate` below, or here for those on `parent`).
+        for mut p in primitives {
+            p.node = ids[p.node];
+            p.world_from_object = self.world_from_node(p.node);
+            self.primitives.push(p);
         }
         // Objects on `parent` itself (from a root mapped onto it) already
         // have `world`; the rest follow from their nodes.
@@ -439,10 +453,10 @@ impl Scene {
         })
     }
 
-    /// The world-space box around every object and sphere (infinite
-    /// planes have none).
+    /// The world-space box around every object, sphere, point and line
+    /// (infinite planes have none).
     pub fn bounds(&self) -> Aabb {
-        let meshes = self.objects.iter().fold(Aabb::EMPTY, |b, o| {
+        let meshes = self.objects.iter().fold(self.primitive_bounds(), |b, o| {
             b.union(&o.mesh.bounds().transformed(&o.world_from_object))
         });
         self.spheres.iter().fold(meshes, |b, s| {
