@@ -178,7 +178,7 @@ fn check_planes(kind: ProjectionKind, near: f32, far: f32, note: &str) -> Result
 
 /// Gives a scene without lights the two default lights of
 /// [`Scene::add_default_lights`], placed for `camera`. A camera inside the
-/// scene's bounds (in a room, an atrium) gets a headlight at the eye
+/// scene's bounds, well within them (in a room, an atrium), gets a headlight at the eye
 /// instead: lights outside would be shut out by the model's walls, and with
 /// shadows on everything would be dark; a headlight's shadows fall behind
 /// what casts them, out of sight.
@@ -186,7 +186,14 @@ pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
     if scene.lights.is_empty() {
         let bounds = scene.framing_bounds();
         let eye = camera.view.eye;
-        if !bounds.is_empty() && eye.cmpge(bounds.min).all() && eye.cmple(bounds.max).all() {
+        // Inside with a margin of a twentieth of the box on every side: a
+        // camera just over a floor, level with the top of the scene, stands
+        // outside it.
+        let margin = (bounds.max - bounds.min) * 0.05;
+        let inside = !bounds.is_empty()
+            && eye.cmpgt(bounds.min + margin).all()
+            && eye.cmplt(bounds.max - margin).all();
+        if inside {
             scene
                 .lights
                 .push(crate::scene::Light::point(eye, Vec3::new(1.0, 0.96, 0.9)));
