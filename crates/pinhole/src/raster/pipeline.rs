@@ -604,16 +604,17 @@ impl Shader<'_> {
                 wide::f32x8::ONE
             }),
             Some(maps) => {
-                // S_i per lit lane, from the maps (a gather: lane by lane).
+                // S_i per lit lane, from the maps in eight lanes (only the
+                // texel fetches go lane by lane); unused lanes are masked.
+                let used = wide::f32x8::new(std::array::from_fn(|k| {
+                    if k < n {
+                        f32::from_bits(u32::MAX)
+                    } else {
+                        0.0
+                    }
+                }));
                 let shadow = |i: usize, lit: wide::f32x8, l: V3x8| {
-                    let lit = lit.to_bitmask();
-                    wide::f32x8::new(std::array::from_fn(|k| {
-                        if k < n && lit & (1 << k) != 0 {
-                            maps.visibility(i, p.lane(k), nrm.lane(k), l.lane(k))
-                        } else {
-                            1.0
-                        }
-                    }))
+                    maps.visibility8(i, p, nrm, l, lit & used)
                 };
                 illuminate8_shadowed(&m, draw.ambient, &draw.lights, p, nrm, v, shadow)
             }

@@ -29,6 +29,7 @@ use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use wide::f32x8;
 
 use super::rasterize::{rasterize_tile, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
@@ -37,6 +38,7 @@ use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
 use crate::scene::{DrawList, LightKind};
+use crate::shade::lanes::V3x8;
 
 /// The default shadow map size, texels per side (each cube face too).
 pub const DEFAULT_MAP_SIZE: u32 = 2048;
@@ -241,6 +243,141 @@ impl DepthMap {
                 s / 9.0
             }
         }
+    }
+}
+
+/// `m · (v, w)` in eight lanes, with the same operations in the same order
+/// as glam's `Mat4 * Vec4` (`((c0·x + c1·y) + c2·z) + c3·w`), so each lane
+/// is bit-identical to the scalar product.
+#[inline]
+fn transform8(m: &Mat4, v: V3x8, w: f32) -> [f32x8; 4] {
+    let c = m.to_cols_array_2d();
+    std::array::from_fn(|r| {
+        f32x8::splat(c[0][r]) * v.x
+            + f32x8::splat(c[1][r]) * v.y
+            + f32x8::splat(c[2][r]) * v.z
+            + f32x8::splat(c[3][r] * w)
+    })
+}
+
+impl DepthMap {
+    /// [`ShadowMaps::visibility`] for one map in eight lanes: the lanes of
+    /// bitmask `active` get the scalar path's answer bit for bit, the
+    /// others 1. The transform, bias, projection and filter weights are
+    /// SIMD; only the texel fetches go lane by lane.
+    #[inline]
+    fn visibility8(&self, filter: ShadowFilter, p: V3x8, n: V3x8, l: V3x8, active: u32) -> f32x8 {
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let [cx, cy, cz, cw] = transform8(&self.clip_from_world, p, 1.0);
+        let reach = match filter {
+            ShadowFilter::None => 1.0,
+            ShadowFilter::Pcf => 2.0,
+        };
+        // As the scalar: t = texel · (w or 1) · reach.
+        let t = if self.perspective {
+            f32x8::splat(self.texel) * cw * f32x8::splat(reach)
+        } else {
+            f32x8::splat(self.texel * 1.0 * reach)
+        };
+        let cos = n.dot(l).max(f32x8::splat(1e-4)).min(one);
+        let tan = ((one - cos * cos).max(zero).sqrt() / cos).min(f32x8::splat(MAX_SLOPE));
+        let [ox, oy, oz, ow] = transform8(
+            &self.clip_from_world,
+            n.scale(f32x8::splat(NORMAL_OFFSET) * t),
+            0.0,
+        );
+        let (qx, qy, qz, qw) = (cx + ox, cy + oy, cz + oz, cw + ow);
+        let bias = t * (f32x8::splat(CONSTANT_BIAS) + f32x8::splat(SLOPE_BIAS) * tan);
+        // DepthMap::lookup, lane-wise.
+        let w = qw + bias * f32x8::splat(self.toward.1);
+        let z = ((qz + bias * f32x8::splat(self.toward.0)) / w + one) * f32x8::splat(0.5);
+        let inv_w = one / qw;
+        let size = self.size as f32;
+        let nn = f32x8::splat(size);
+        let half = f32x8::splat(0.5);
+        let fx = (qx * inv_w + one) * half * nn;
+        let fy = (one - qy * inv_w) * half * nn;
+        let mut ok = qw.simd_gt(zero)
+            & w.simd_gt(zero)
+            & fx.simd_ge(zero)
+            & fx.simd_lt(nn)
+            & fy.simd_ge(zero)
+            & fy.simd_lt(nn);
+        if self.perspective {
+            ok = ok & cw.simd_gt(zero);
+        }
+        let lanes = ok.to_bitmask() & active;
+        if lanes == 0 {
+            return one;
+        }
+        let size = self.size as usize;
+        let depth = &self.depth[..];
+        let lit = match filter {
+            ShadowFilter::None => {
+                let (fx, fy) = (fx.to_array(), fy.to_array());
+                let d: [f32; 8] = std::array::from_fn(|k| {
+                    if lanes & (1 << k) != 0 {
+                        depth[fy[k] as usize * size + fx[k] as usize]
+                    } else {
+                        f32::INFINITY
+                    }
+                });
+                f32x8::new(d).simd_lt(z).select(zero, one)
+            }
+            ShadowFilter::Pcf => {
+                // Three taps per axis one texel apart, each bilinear: a
+                // 4×4-texel tent with separable weights (1 − a, 1, 1, a),
+                // one comparison per texel.
+                let (ux, uy) = (fx - half, fy - half);
+                let (x0, y0) = (ux.floor(), uy.floor());
+                let (ax, ay) = (ux - x0, uy - y0);
+                let (x0, y0) = (x0.to_array(), y0.to_array());
+                let last = size as isize - 1;
+                // Texel depths, [row·4 + column][lane]; +inf (lit) in idle lanes.
+                let mut g = [[f32::INFINITY; 8]; 16];
+                let mut bits = lanes;
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let (bx, by) = (x0[k] as isize - 1, y0[k] as isize - 1);
+                    let inside_x = bx >= 0 && bx + 3 <= last;
+                    for j in 0..4 {
+                        let y = (by + j as isize).clamp(0, last) as usize;
+                        if inside_x {
+                            let r = &depth[y * size + bx as usize..][..4];
+                            for i in 0..4 {
+                                g[j * 4 + i][k] = r[i];
+                            }
+                        } else {
+                            for i in 0..4 {
+                                let x = (bx + i as isize).clamp(0, last) as usize;
+                                g[j * 4 + i][k] = depth[y * size + x];
+                            }
+                        }
+                    }
+                }
+                let lit = |d: &[f32; 8]| f32x8::new(*d).simd_lt(z).select(zero, one);
+                let wx = [one - ax, one, one, ax];
+                let wy = [one - ay, one, one, ay];
+                let mut s = zero;
+                for j in 0..4 {
+                    let row = wx[0] * lit(&g[j * 4])
+                        + wx[1] * lit(&g[j * 4 + 1])
+                        + wx[2] * lit(&g[j * 4 + 2])
+                        + wx[3] * lit(&g[j * 4 + 3]);
+                    s += wy[j] * row;
+                }
+                s / f32x8::splat(9.0)
+            }
+        };
+        let mask = f32x8::new(std::array::from_fn(|k| {
+            if lanes & (1 << k) != 0 {
+                f32::from_bits(u32::MAX)
+            } else {
+                0.0
+            }
+        }));
+        mask.select(lit, one)
     }
 }
 
@@ -640,11 +777,195 @@ impl ShadowMaps {
         let q = c + map.clip_from_world * (n * (NORMAL_OFFSET * t)).extend(0.0);
         map.lookup(q, t * (CONSTANT_BIAS + SLOPE_BIAS * tan), self.filter)
     }
+
+    /// [`visibility`](Self::visibility) at eight points at once: `S_i` of
+    /// light `light` in each lane of `lit` (a lane mask, as
+    /// `shade::lanes::illuminate8_shadowed` passes it), 1 in the other
+    /// lanes. Each lit lane equals the scalar `visibility` of that lane's
+    /// `p`, `n`, `l` bit for bit (same operations in the same order). A
+    /// cube map's lanes are grouped by the face they fall on.
+    #[inline]
+    pub fn visibility8(&self, light: usize, p: V3x8, n: V3x8, l: V3x8, lit: f32x8) -> f32x8 {
+        let mut active = lit.to_bitmask() & 0xff;
+        if active == 0 {
+            return f32x8::ONE;
+        }
+        match self.lights.get(light) {
+            None | Some(LightMap::Unshadowed) => f32x8::ONE,
+            Some(LightMap::Single(m)) => m.visibility8(self.filter, p, n, l, active),
+            Some(LightMap::Cube { position, faces }) => {
+                let d = p - V3x8::splat(*position);
+                let face: [usize; 8] = std::array::from_fn(|k| cube_face(d.lane(k)));
+                let mut out = [1.0f32; 8];
+                while active != 0 {
+                    let f = face[active.trailing_zeros() as usize];
+                    let group = (0..8)
+                        .filter(|&k| active & (1 << k) != 0 && face[k] == f)
+                        .fold(0u32, |g, k| g | (1 << k));
+                    active &= !group;
+                    if let Some(m) = &faces[f] {
+                        let s = m.visibility8(self.filter, p, n, l, group).to_array();
+                        for (k, o) in out.iter_mut().enumerate() {
+                            if group & (1 << k) != 0 {
+                                *o = s[k];
+                            }
+                        }
+                    }
+                }
+                f32x8::new(out)
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A small deterministic generator (xorshift), for the twin test.
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
+    /// The twin: the eight-lane lookup equals the scalar one bit for bit,
+    /// for every kind of map (orthographic, perspective, cube map of a
+    /// point light and of a wide spot), both filters and two map sizes, on
+    /// points on the scene's surfaces (where shadow edges are) and in the
+    /// air around it, with random lane masks.
+    #[test]
+    fn eight_lane_visibility_is_the_scalar_visibility() {
+        use crate::scene::{light_kinds, Light};
+        let mut scene = light_kinds::scene();
+        scene.lights.push(Light::spot(
+            Vec3::new(-1.5, 2.5, 1.5),
+            Vec3::new(0.5, -1.0, -0.4),
+            70f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ));
+        let draw = DrawList::from_scene(&scene);
+        let bounds = draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
+            b.grow(*p);
+            b
+        });
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for filter in [ShadowFilter::Pcf, ShadowFilter::None] {
+            for map_size in [64, 512] {
+                let mut maps = ShadowMaps::new();
+                let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+                let settings = ShadowSettings {
+                    enabled: true,
+                    map_size,
+                    filter,
+                };
+                let stats = maps
+                    .build(
+                        &draw,
+                        &settings,
+                        DepthScratch {
+                            clip: &mut clip,
+                            chunks: &mut chunks,
+                        },
+                    )
+                    .unwrap();
+                assert_eq!(stats.lights, 4);
+                assert!(matches!(maps.lights[3], LightMap::Cube { .. }));
+                // Counts of lit, shadowed and partly lit answers.
+                let mut seen = [0usize; 3];
+                for _ in 0..4000 {
+                    let li = (rng.f() * draw.lights.len() as f32) as usize % draw.lights.len();
+                    let mut ps = [Vec3::ZERO; 8];
+                    let mut ns = [Vec3::ZERO; 8];
+                    let mut ls = [Vec3::ZERO; 8];
+                    for k in 0..8 {
+                        ps[k] = if rng.f() < 0.8 {
+                            let t = draw.triangles[(rng.f() * draw.triangles.len() as f32)
+                                as usize
+                                % draw.triangles.len()];
+                            let (a, b) = (rng.f(), rng.f());
+                            let (a, b) = if a + b > 1.0 {
+                                (1.0 - a, 1.0 - b)
+                            } else {
+                                (a, b)
+                            };
+                            let v = t.map(|i| draw.positions[i as usize]);
+                            ns[k] = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or(Vec3::Y);
+                            v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * b
+                        } else {
+                            ns[k] = Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5)
+                                .normalize_or(Vec3::Y);
+                            bounds.min
+                                + (bounds.max - bounds.min)
+                                    * Vec3::new(rng.f(), rng.f(), rng.f())
+                                    * 1.2
+                                - (bounds.max - bounds.min) * 0.1
+                        };
+                        ls[k] = match draw.lights[li].kind {
+                            LightKind::Directional { direction } => -direction.normalize(),
+                            LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                                (position - ps[k]).normalize_or(Vec3::Y)
+                            }
+                        };
+                        if ns[k].dot(ls[k]) < 0.0 {
+                            ns[k] = -ns[k];
+                        }
+                    }
+                    let (p8, n8, l8) = (
+                        V3x8::from_lanes(&ps),
+                        V3x8::from_lanes(&ns),
+                        V3x8::from_lanes(&ls),
+                    );
+                    let lit = f32x8::new(std::array::from_fn(|k| {
+                        if ns[k].dot(ls[k]) > 0.0 && rng.f() < 0.9 {
+                            f32::from_bits(u32::MAX)
+                        } else {
+                            0.0
+                        }
+                    }));
+                    let got = maps.visibility8(li, p8, n8, l8, lit).to_array();
+                    let mask = lit.to_bitmask();
+                    for k in 0..8 {
+                        if mask & (1 << k) == 0 {
+                            assert_eq!(got[k], 1.0, "an unlit lane must answer 1");
+                            continue;
+                        }
+                        let want = maps.visibility(li, ps[k], ns[k], ls[k]);
+                        assert_eq!(
+                            got[k].to_bits(),
+                            want.to_bits(),
+                            "light {li} {filter} {map_size}: lane {k} at {} n {}: {} vs scalar {}",
+                            ps[k],
+                            ns[k],
+                            got[k],
+                            want
+                        );
+                        seen[if want == 1.0 {
+                            0
+                        } else if want == 0.0 {
+                            1
+                        } else {
+                            2
+                        }] += 1;
+                    }
+                }
+                // Not vacuous: both lit and shadowed points, and with PCF
+                // points on the penumbra.
+                assert!(
+                    seen[0] > 1000 && seen[1] > 1000,
+                    "{filter} {map_size}: {seen:?}"
+                );
+                if filter == ShadowFilter::Pcf {
+                    assert!(seen[2] > 50, "{map_size}: {seen:?}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn cube_faces_cover_every_direction_by_major_axis() {
