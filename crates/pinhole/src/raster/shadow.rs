@@ -29,11 +29,10 @@ use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
-use wide::f32x8;
+use wide::{f32x8, i32x8};
 
-use super::rasterize::{rasterize_tile, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
-use super::triangle::{PixelRect, TriangleAlgorithm};
+use super::triangle::{halfspace, PixelRect};
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
@@ -260,6 +259,14 @@ fn transform8(m: &Mat4, v: V3x8, w: f32) -> [f32x8; 4] {
     })
 }
 
+/// `floor` lane by lane, exact for |x| < 2²³ (the PCF coordinates, which
+/// lie inside the map): truncation, one less where that rounded up.
+#[inline]
+fn floor8(x: f32x8) -> f32x8 {
+    let t = x.trunc_int().round_float();
+    t - (t.simd_gt(x) & f32x8::ONE)
+}
+
 impl DepthMap {
     /// [`ShadowMaps::visibility`] for one map in eight lanes: the lanes of
     /// bitmask `active` get the scalar path's answer bit for bit, the
@@ -329,43 +336,52 @@ impl DepthMap {
                 // 4×4-texel tent with separable weights (1 − a, 1, 1, a),
                 // one comparison per texel.
                 let (ux, uy) = (fx - half, fy - half);
-                let (x0, y0) = (ux.floor(), uy.floor());
+                let (x0, y0) = (floor8(ux), floor8(uy));
                 let (ax, ay) = (ux - x0, uy - y0);
-                let (x0, y0) = (x0.to_array(), y0.to_array());
+                let (x0, y0, zs) = (x0.to_array(), y0.to_array(), z.to_array());
                 let last = size as isize - 1;
-                // Texel depths, [row·4 + column][lane]; +inf (lit) in idle lanes.
-                let mut g = [[f32::INFINITY; 8]; 16];
+                // One comparison per texel of each lane's 4×4 footprint:
+                // bit 4·row + column set where the texel is nearer the
+                // light than the point (shadowed). Idle lanes stay lit.
+                let mut shadowed = [0i32; 8];
                 let mut bits = lanes;
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
                     let (bx, by) = (x0[k] as isize - 1, y0[k] as isize - 1);
-                    let inside_x = bx >= 0 && bx + 3 <= last;
-                    for j in 0..4 {
-                        let y = (by + j as isize).clamp(0, last) as usize;
-                        if inside_x {
+                    let zk = zs[k];
+                    let mut m = 0i32;
+                    if bx >= 0 && bx + 3 <= last {
+                        for j in 0..4 {
+                            let y = (by + j as isize).clamp(0, last) as usize;
                             let r = &depth[y * size + bx as usize..][..4];
-                            for i in 0..4 {
-                                g[j * 4 + i][k] = r[i];
+                            for (i, &d) in r.iter().enumerate() {
+                                m |= ((d < zk) as i32) << (j * 4 + i);
                             }
-                        } else {
+                        }
+                    } else {
+                        for j in 0..4 {
+                            let y = (by + j as isize).clamp(0, last) as usize;
                             for i in 0..4 {
                                 let x = (bx + i as isize).clamp(0, last) as usize;
-                                g[j * 4 + i][k] = depth[y * size + x];
+                                m |= ((depth[y * size + x] < zk) as i32) << (j * 4 + i);
                             }
                         }
                     }
+                    shadowed[k] = m;
                 }
-                let lit = |d: &[f32; 8]| f32x8::new(*d).simd_lt(z).select(zero, one);
+                let shadowed = i32x8::new(shadowed);
+                // 1 where the texel's bit is clear, else 0 (exactly).
+                let lit = |bit: usize| one - ((shadowed >> bit as i32) & i32x8::ONE).round_float();
                 let wx = [one - ax, one, one, ax];
                 let wy = [one - ay, one, one, ay];
                 let mut s = zero;
-                for j in 0..4 {
-                    let row = wx[0] * lit(&g[j * 4])
-                        + wx[1] * lit(&g[j * 4 + 1])
-                        + wx[2] * lit(&g[j * 4 + 2])
-                        + wx[3] * lit(&g[j * 4 + 3]);
-                    s += wy[j] * row;
+                for (j, wyj) in wy.iter().enumerate() {
+                    let row = wx[0] * lit(j * 4)
+                        + wx[1] * lit(j * 4 + 1)
+                        + wx[2] * lit(j * 4 + 2)
+                        + wx[3] * lit(j * 4 + 3);
+                    s += *wyj * row;
                 }
                 s / f32x8::splat(9.0)
             }
@@ -581,15 +597,52 @@ pub fn depth_pass(
     );
     let chunks: &[Chunk] = scratch.chunks;
     out.resize(w * h, 0.0);
+    // Straight into the map, tile by tile: no visibility buffer, no ids,
+    // no copy.
     out.par_chunks_mut(w * TILE_ROWS as usize)
         .enumerate()
-        .map_init(TileBuffer::default, |buf, (tile, dst)| {
-            let stats =
-                rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
-            dst.copy_from_slice(&buf.depth[..dst.len()]);
-            stats.fragments
-        })
+        .map(|(tile, dst)| depth_tile(chunks, tile, w, map.clip, dst))
         .sum()
+}
+
+/// The back end of a depth-only pass: `rasterize::rasterize_tile` with
+/// half-space scan conversion and the depth test "less", keeping only the
+/// depth, written into `dst` (the tile's rows of the map). Returns the
+/// fragments generated.
+fn depth_tile(
+    chunks: &[Chunk],
+    tile: usize,
+    width: usize,
+    clip: PixelRect,
+    dst: &mut [f32],
+) -> u64 {
+    dst.fill(f32::INFINITY);
+    let y0 = tile as i32 * TILE_ROWS;
+    let rect = PixelRect {
+        x0: clip.x0,
+        x1: clip.x1,
+        y0: y0.max(clip.y0),
+        y1: (y0 + TILE_ROWS).min(clip.y1),
+    };
+    if rect.y0 >= rect.y1 {
+        return 0;
+    }
+    let mut fragments = 0;
+    for chunk in chunks {
+        let Some(bin) = chunk.bins.get(tile) else {
+            continue;
+        };
+        for &k in bin {
+            halfspace(&chunk.triangles[k as usize].fixed, rect, |x, y, z| {
+                fragments += 1;
+                let d = &mut dst[(y - y0) as usize * width + x as usize];
+                if z < *d {
+                    *d = z;
+                }
+            });
+        }
+    }
+    fragments
 }
 
 impl ShadowMaps {
@@ -965,6 +1018,69 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The lean depth pass writes what the pipeline's own back end
+    /// (`rasterize_tile`, visibility buffer and copy) would, bit for bit,
+    /// and counts the same fragments; at a size that is not a multiple of
+    /// the tile height.
+    #[test]
+    fn depth_pass_matches_the_pipelines_back_end() {
+        use super::super::rasterize::{rasterize_tile, TileBuffer};
+        use super::super::triangle::TriangleAlgorithm;
+        let draw = DrawList::from_scene(&crate::scene::light_kinds::scene());
+        let m = orthographic_pass(
+            Vec3::new(0.8, -0.7, -0.35),
+            200,
+            &draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
+                b.grow(*p);
+                b
+            }),
+        )
+        .clip_from_world;
+        let (w, h) = (203u32, 197u32);
+        let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
+        let fragments = depth_pass(
+            &draw,
+            &m,
+            w,
+            h,
+            DepthScratch {
+                clip: &mut clip,
+                chunks: &mut chunks,
+            },
+            &mut out,
+        );
+        let rect = PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: w as i32,
+            y1: h as i32,
+        };
+        let mut want = Vec::new();
+        let mut count = 0;
+        let mut buf = TileBuffer::default();
+        for tile in 0..(h as usize).div_ceil(TILE_ROWS as usize) {
+            count += rasterize_tile(
+                &chunks,
+                tile,
+                w as usize,
+                rect,
+                TriangleAlgorithm::Halfspace,
+                &mut buf,
+            )
+            .fragments;
+            let rows = (h as usize - tile * TILE_ROWS as usize).min(TILE_ROWS as usize);
+            want.extend_from_slice(&buf.depth[..rows * w as usize]);
+        }
+        assert_eq!(fragments, count);
+        assert!(fragments > 10_000);
+        assert_eq!(out.len(), want.len());
+        assert!(out
+            .iter()
+            .zip(&want)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(out.iter().any(|d| d.is_finite()) && out.iter().any(|d| d.is_infinite()));
     }
 
     #[test]
