@@ -232,9 +232,10 @@ impl Rasterizer {
             && !settings.wireframe
             && matches!(settings.shading, ShadingMode::Phong | ShadingMode::Flat);
         let shadow_stats = if shadowed {
-            self.shadow_maps.build(
+            self.shadow_maps.build_for_view(
                 casters,
                 &self.shadow,
+                Some(&view.clip_from_world),
                 DepthScratch {
                     clip: &mut self.clip,
                     chunks: &mut self.chunks,

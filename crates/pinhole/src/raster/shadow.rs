@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
-use wide::{f32x8, i32x8};
+use wide::{f32x4, f32x8, i32x8};
 
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, PixelRect};
@@ -352,12 +352,14 @@ impl DepthMap {
                     let zk = zs[k];
                     let mut m = 0i32;
                     if bx >= 0 && bx + 3 <= last {
+                        // Four texels of a row in one compare.
+                        let zk4 = f32x4::splat(zk);
                         for j in 0..4 {
                             let y = (by + j as isize).clamp(0, last) as usize;
-                            let r = &depth[y * size + bx as usize..][..4];
-                            for (i, &d) in r.iter().enumerate() {
-                                m |= ((d < zk) as i32) << (j * 4 + i);
-                            }
+                            let r: [f32; 4] = depth[y * size + bx as usize..][..4]
+                                .try_into()
+                                .expect("four texels");
+                            m |= (f32x4::new(r).simd_lt(zk4).to_bitmask() as i32) << (j * 4);
                         }
                     } else {
                         for j in 0..4 {
@@ -436,10 +438,17 @@ fn up_for(d: Vec3) -> Vec3 {
     }
 }
 
-/// False when the box lies wholly outside one plane of `clip_from_world`'s
-/// view volume (conservative: true may still see nothing).
-fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
-    let c = bounds.corners().map(|p| *clip_from_world * p.extend(1.0));
+/// False when the points (a convex solid's corners) lie wholly outside one
+/// plane of `clip_from_world`'s view volume (conservative: true may still
+/// see nothing).
+fn sees(clip_from_world: &Mat4, points: &[Vec3]) -> bool {
+    if points.is_empty() {
+        return false;
+    }
+    let c: Vec<Vec4> = points
+        .iter()
+        .map(|p| *clip_from_world * p.extend(1.0))
+        .collect();
     let out = |f: &dyn Fn(Vec4) -> bool| c.iter().all(|&v| f(v));
     !(out(&|v| v.x < -v.w)
         || out(&|v| v.x > v.w)
@@ -447,6 +456,94 @@ fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
         || out(&|v| v.y > v.w)
         || out(&|v| v.z < -v.w)
         || out(&|v| v.z > v.w))
+}
+
+/// Clips segment `a`–`b` to the half-spaces `plane · (p, 1) ≥ 0`
+/// (Cyrus–Beck); `None` when nothing of it is inside.
+fn clip_segment(a: Vec3, b: Vec3, planes: &[Vec4; 6]) -> Option<(Vec3, Vec3)> {
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for pl in planes {
+        let (da, db) = (pl.dot(a.extend(1.0)), pl.dot(b.extend(1.0)));
+        if da < 0.0 && db < 0.0 {
+            return None;
+        }
+        if da < 0.0 {
+            t0 = t0.max(da / (da - db));
+        } else if db < 0.0 {
+            t1 = t1.min(da / (da - db));
+        }
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((a.lerp(b, t0), a.lerp(b, t1)))
+}
+
+/// The twelve edges of a box-like solid whose corners are numbered by the
+/// bits x = 1, y = 2, z = 4 (as [`Aabb::corners`]).
+fn box_edges() -> impl Iterator<Item = (usize, usize)> {
+    (0..8usize).flat_map(|i| {
+        [1usize, 2, 4]
+            .into_iter()
+            .filter(move |b| i & b == 0)
+            .map(move |b| (i, i | b))
+    })
+}
+
+/// The region whose points can be shaded in a frame: the camera's view
+/// volume (`clip_from_world`, OpenGL clip conventions) intersected with the
+/// scene's bounds, as the vertices of that convex solid (every edge of
+/// each solid clipped to the other: the clipped ends are the corners of
+/// each inside the other and the crossings of edges with faces). Empty
+/// when the view sees none of the bounds; the bounds' corners when the
+/// view's matrix cannot be inverted.
+pub fn receiver_region(clip_from_world: &Mat4, bounds: &Aabb) -> Vec<Vec3> {
+    if bounds.is_empty() {
+        return Vec::new();
+    }
+    let inv = clip_from_world.inverse();
+    let frustum: [Vec3; 8] = std::array::from_fn(|i| {
+        let c = Vec4::new(
+            if i & 1 == 0 { -1.0 } else { 1.0 },
+            if i & 2 == 0 { -1.0 } else { 1.0 },
+            if i & 4 == 0 { -1.0 } else { 1.0 },
+            1.0,
+        );
+        let p = inv * c;
+        p.truncate() / p.w
+    });
+    if !frustum.iter().all(|p| p.is_finite()) {
+        return bounds.corners().to_vec();
+    }
+    let r = [0, 1, 2, 3].map(|i| clip_from_world.row(i));
+    let view_planes = [
+        r[3] + r[0],
+        r[3] - r[0],
+        r[3] + r[1],
+        r[3] - r[1],
+        r[3] + r[2],
+        r[3] - r[2],
+    ];
+    let (lo, hi) = (bounds.min, bounds.max);
+    let box_planes = [
+        Vec4::new(1.0, 0.0, 0.0, -lo.x),
+        Vec4::new(-1.0, 0.0, 0.0, hi.x),
+        Vec4::new(0.0, 1.0, 0.0, -lo.y),
+        Vec4::new(0.0, -1.0, 0.0, hi.y),
+        Vec4::new(0.0, 0.0, 1.0, -lo.z),
+        Vec4::new(0.0, 0.0, -1.0, hi.z),
+    ];
+    let corners = bounds.corners();
+    let mut points = Vec::new();
+    for (i, j) in box_edges() {
+        if let Some((a, b)) = clip_segment(frustum[i], frustum[j], &box_planes) {
+            points.extend([a, b]);
+        }
+        if let Some((a, b)) = clip_segment(corners[i], corners[j], &view_planes) {
+            points.extend([a, b]);
+        }
+    }
+    points
 }
 
 /// A perspective pass from `eye` along `dir` with half-angle `half`
@@ -458,14 +555,20 @@ fn perspective_pass(
     tan_half: f32,
     size: u32,
     bounds: &Aabb,
+    receivers: &[Vec3],
 ) -> Option<PassSpec> {
     let view = Mat4::look_to_rh(eye, dir, up_for(dir));
-    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-    for c in bounds.corners() {
-        let d = -view.transform_point3(c).z;
-        lo = lo.min(d);
-        hi = hi.max(d);
-    }
+    // Near from every caster (the whole scene), far from the receivers: a
+    // caster beyond every receiver shadows none of them.
+    let lo = bounds
+        .corners()
+        .iter()
+        .map(|&c| -view.transform_point3(c).z)
+        .fold(f32::INFINITY, f32::min);
+    let hi = receivers
+        .iter()
+        .map(|&c| -view.transform_point3(c).z)
+        .fold(f32::NEG_INFINITY, f32::max);
     if hi.is_nan() || hi <= 0.0 {
         return None;
     }
@@ -475,7 +578,7 @@ fn perspective_pass(
     let near = (lo * 0.99).max(far * 1e-3);
     let fovy = 2.0 * tan_half.atan();
     let clip_from_world = Mat4::perspective_rh_gl(fovy, 1.0, near, far) * view;
-    if !sees(&clip_from_world, bounds) {
+    if !sees(&clip_from_world, receivers) {
         return None;
     }
     Some(PassSpec {
@@ -487,34 +590,45 @@ fn perspective_pass(
 }
 
 /// An orthographic pass along `dir`, its square window fitted around the
-/// bounds' projection and its depth range around the bounds.
-fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb) -> PassSpec {
-    let view = Mat4::look_to_rh(bounds.center(), dir, up_for(dir));
-    let mut lo = Vec3::splat(f32::INFINITY);
-    let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for c in bounds.corners() {
-        let v = view.transform_point3(c);
-        lo = lo.min(v);
-        hi = hi.max(v);
+/// receivers' projection and its depth range from the receivers' far side
+/// to the bounds' side nearest the light (every caster that can shadow a
+/// receiver lies between). `None` without receivers.
+fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb, receivers: &[Vec3]) -> Option<PassSpec> {
+    if receivers.is_empty() {
+        return None;
     }
+    let view = Mat4::look_to_rh(bounds.center(), dir, up_for(dir));
+    let extent = |points: &mut dyn Iterator<Item = Vec3>| {
+        points.fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), c| {
+                let v = view.transform_point3(c);
+                (lo.min(v), hi.max(v))
+            },
+        )
+    };
+    let (lo, hi) = extent(&mut receivers.iter().copied());
+    let (blo, bhi) = extent(&mut bounds.corners().into_iter());
     let ext = hi - lo;
-    let side = ext.x.max(ext.y).max(1e-6) * 1.01;
+    // A 1 % margin plus four texels, so the biased lookups and the filter's
+    // taps of a receiver at the rim stay inside.
+    let side = ext.x.max(ext.y).max(1e-6) * 1.01 * (1.0 + 8.0 / size as f32);
     let (mx, my) = ((lo.x + hi.x) * 0.5, (lo.y + hi.y) * 0.5);
-    let margin = 0.01 * ext.max_element().max(1e-6);
+    let margin = 0.01 * (bhi - blo).max_element().max(1e-6);
     let clip_from_world = Mat4::orthographic_rh_gl(
         mx - side * 0.5,
         mx + side * 0.5,
         my - side * 0.5,
         my + side * 0.5,
-        -hi.z - margin,
+        -bhi.z - margin,
         -lo.z + margin,
     ) * view;
-    PassSpec {
+    Some(PassSpec {
         view_from_world: view,
         clip_from_world,
         perspective: false,
         texel: side / size as f32,
-    }
+    })
 }
 
 /// The six cube faces' directions, in [`LightMap::Cube`] order.
@@ -667,6 +781,22 @@ impl ShadowMaps {
         settings: &ShadowSettings,
         scratch: DepthScratch<'_>,
     ) -> Result<ShadowStats> {
+        self.build_for_view(draw, settings, None, scratch)
+    }
+
+    /// [`build`](Self::build) for the frame of a camera whose clip matrix
+    /// is `view` (OpenGL conventions): the maps are fitted to what it can
+    /// see (see [`receiver_region`]): a directional map's window to the
+    /// visible part of the scene's bounds, a perspective map's far plane to
+    /// it, and cube faces that see none of it are skipped. Casters are the
+    /// whole of `draw`. `None` fits to the whole scene, as `build`.
+    pub fn build_for_view(
+        &mut self,
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        view: Option<&Mat4>,
+        scratch: DepthScratch<'_>,
+    ) -> Result<ShadowStats> {
         settings.validate()?;
         let start = Instant::now();
         let size = settings.map_size;
@@ -683,6 +813,11 @@ impl ShadowMaps {
                 },
             )
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        let receivers = match view {
+            Some(m) => receiver_region(m, &bounds),
+            None if bounds.is_empty() => Vec::new(),
+            None => bounds.corners().to_vec(),
+        };
         // Reuse the previous frame's depth buffers.
         let mut spare: Vec<Vec<f32>> = Vec::new();
         for l in self.lights.drain(..) {
@@ -736,8 +871,15 @@ impl ShadowMaps {
                 // least two texels inside the face, so filter taps do too.
                 let tan_half = 1.0 + 4.0 / size as f32;
                 let faces: [Option<DepthMap>; 6] = std::array::from_fn(|f| {
-                    perspective_pass(position, CUBE_DIRECTIONS[f], tan_half, size, &bounds)
-                        .map(&mut *render)
+                    perspective_pass(
+                        position,
+                        CUBE_DIRECTIONS[f],
+                        tan_half,
+                        size,
+                        &bounds,
+                        &receivers,
+                    )
+                    .map(&mut *render)
                 });
                 if faces.iter().all(Option::is_none) {
                     LightMap::Unshadowed
@@ -753,7 +895,10 @@ impl ShadowMaps {
                     if direction == Vec3::ZERO {
                         LightMap::Unshadowed
                     } else {
-                        LightMap::Single(render(orthographic_pass(direction, size, &bounds)))
+                        match orthographic_pass(direction, size, &bounds, &receivers) {
+                            Some(spec) => LightMap::Single(render(spec)),
+                            None => LightMap::Unshadowed,
+                        }
                     }
                 }
                 LightKind::Point { position } => cube(position, &mut render),
@@ -770,7 +915,9 @@ impl ShadowMaps {
                     } else {
                         // A texel of margin around the cone's edge.
                         let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
-                        match perspective_pass(position, direction, tan_half, size, &bounds) {
+                        match perspective_pass(
+                            position, direction, tan_half, size, &bounds, &receivers,
+                        ) {
                             Some(spec) => LightMap::Single(render(spec)),
                             None => LightMap::Unshadowed,
                         }
@@ -1029,15 +1176,13 @@ mod tests {
         use super::super::rasterize::{rasterize_tile, TileBuffer};
         use super::super::triangle::TriangleAlgorithm;
         let draw = DrawList::from_scene(&crate::scene::light_kinds::scene());
-        let m = orthographic_pass(
-            Vec3::new(0.8, -0.7, -0.35),
-            200,
-            &draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
-                b.grow(*p);
-                b
-            }),
-        )
-        .clip_from_world;
+        let b = draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
+            b.grow(*p);
+            b
+        });
+        let m = orthographic_pass(Vec3::new(0.8, -0.7, -0.35), 200, &b, &b.corners())
+            .expect("receivers")
+            .clip_from_world;
         let (w, h) = (203u32, 197u32);
         let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
         let fragments = depth_pass(
@@ -1081,6 +1226,62 @@ mod tests {
             .zip(&want)
             .all(|(a, b)| a.to_bits() == b.to_bits()));
         assert!(out.iter().any(|d| d.is_finite()) && out.iter().any(|d| d.is_infinite()));
+    }
+
+    /// The receiver region against brute force: random points inside both
+    /// the view volume and the box lie within the region's extent in every
+    /// direction tried (its support function bounds theirs), and every
+    /// vertex of the region lies in both; perspective and orthographic
+    /// views, from inside and outside the box, and a view that misses it.
+    #[test]
+    fn receiver_region_is_the_view_volume_within_the_bounds() {
+        let bounds = Aabb {
+            min: Vec3::new(-4.0, -0.5, -3.0),
+            max: Vec3::new(5.0, 2.0, 6.0),
+        };
+        let views = [
+            Mat4::perspective_rh_gl(0.8, 1.6, 0.5, 30.0)
+                * Mat4::look_at_rh(Vec3::new(0.0, 1.0, 9.0), Vec3::ZERO, Vec3::Y),
+            Mat4::perspective_rh_gl(1.2, 1.0, 0.1, 4.0)
+                * Mat4::look_at_rh(Vec3::new(1.0, 0.5, 1.0), Vec3::new(3.0, 0.0, 2.0), Vec3::Y),
+            Mat4::orthographic_rh_gl(-2.0, 2.0, -1.0, 1.0, 0.0, 50.0)
+                * Mat4::look_at_rh(Vec3::new(10.0, 5.0, 10.0), Vec3::ZERO, Vec3::Y),
+        ];
+        let mut rng = Rng(12345);
+        for (vi, m) in views.iter().enumerate() {
+            let region = receiver_region(m, &bounds);
+            assert!(region.len() >= 4, "view {vi}");
+            for p in &region {
+                let c = *m * p.extend(1.0);
+                let e = 1e-3 * c.w.abs().max(1.0);
+                assert!(c.x.abs() <= c.w + e && c.y.abs() <= c.w + e && c.z.abs() <= c.w + e);
+                assert!(p.cmpge(bounds.min - 1e-3).all() && p.cmple(bounds.max + 1e-3).all());
+            }
+            let dirs: Vec<Vec3> = (0..64)
+                .map(|_| Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5).normalize())
+                .collect();
+            let support = |d: Vec3| region.iter().map(|p| p.dot(d)).fold(f32::MIN, f32::max);
+            let mut inside = 0;
+            for _ in 0..20000 {
+                let p =
+                    bounds.min + (bounds.max - bounds.min) * Vec3::new(rng.f(), rng.f(), rng.f());
+                let c = *m * p.extend(1.0);
+                if c.x.abs() <= c.w && c.y.abs() <= c.w && c.z.abs() <= c.w {
+                    inside += 1;
+                    for &d in &dirs {
+                        assert!(p.dot(d) <= support(d) + 1e-3, "view {vi}: {p} outside");
+                    }
+                }
+            }
+            assert!(inside > 20, "view {vi}: {inside}");
+        }
+        let away = Mat4::perspective_rh_gl(0.5, 1.0, 0.1, 10.0)
+            * Mat4::look_at_rh(
+                Vec3::new(0.0, 0.0, 20.0),
+                Vec3::new(0.0, 0.0, 40.0),
+                Vec3::Y,
+            );
+        assert!(receiver_region(&away, &bounds).is_empty());
     }
 
     #[test]
