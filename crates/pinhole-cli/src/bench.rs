@@ -110,9 +110,9 @@ pub enum BenchCommand {
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
         size: (u32, u32),
-        /// Shadow map size, texels per side.
-        #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE)]
-        shadow_map_size: u32,
+        /// Shadow map size, texels per side, or auto (the frame's longer side).
+        #[arg(long, default_value = "auto")]
+        shadow_map_size: pinhole::raster::shadow::MapSize,
         /// Shadow map filter: none or pcf.
         #[arg(long, default_value = "pcf")]
         shadow_filter: pinhole::raster::ShadowFilter,

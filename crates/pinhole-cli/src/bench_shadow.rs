@@ -55,7 +55,7 @@ fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
 pub fn run(
     builtin: crate::cull::Builtin,
     size: (u32, u32),
-    map_size: u32,
+    map_size: pinhole::raster::shadow::MapSize,
     filter: ShadowFilter,
     frames: usize,
     threads: Option<usize>,
@@ -66,6 +66,7 @@ pub fn run(
     crate::set_threads(threads)?;
     let (width, height) = size;
     pinhole::raster::framebuffer::check_size(width, height)?;
+    let map_size = map_size.resolve(width, height);
     let shadows = ShadowSettings {
         enabled: true,
         map_size,

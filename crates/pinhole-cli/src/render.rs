@@ -143,9 +143,10 @@ pub struct RenderArgs {
     /// Rasterizer: shadow map filter, none or pcf (3×3 percentage-closer).
     #[arg(long, default_value = "pcf")]
     pub shadow_filter: ShadowFilter,
-    /// Rasterizer: shadow map size, texels per side (each cube face too).
-    #[arg(long, default_value_t = pinhole::raster::shadow::DEFAULT_MAP_SIZE, allow_hyphen_values = true)]
-    pub shadow_map_size: u32,
+    /// Rasterizer: shadow map size, texels per side (each cube face too),
+    /// or auto: the frame's longer side.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub shadow_map_size: pinhole::raster::shadow::MapSize,
 }
 
 /// The procedural shapes of `--shape`.
@@ -345,7 +346,7 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
     check_vector_and_cmyk(args, vector)?;
     let shadows = ShadowSettings {
         enabled: args.shadows == OnOff::On,
-        map_size: args.shadow_map_size,
+        map_size: args.shadow_map_size.resolve(width, height),
         filter: args.shadow_filter,
     };
     shadows.validate()?;

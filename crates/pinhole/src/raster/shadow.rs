@@ -61,6 +61,61 @@ const SLOPE_BIAS: f32 = 1.0;
 /// The largest `tan θ` the slope bias follows (θ ≈ 76°).
 const MAX_SLOPE: f32 = 4.0;
 
+/// The map size [`MapSize::Auto`] picks for a `width`×`height` frame: the
+/// frame's longer side (rounded up to a multiple of 64, within
+/// [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`]), so a map fitted to the view has
+/// about one texel per pixel or more (1280 for 1280×720: 1.8 texels per
+/// pixel overall; fewer where the view sees the ground at a slant).
+pub fn auto_map_size(width: u32, height: u32) -> u32 {
+    width
+        .max(height)
+        .div_ceil(64)
+        .saturating_mul(64)
+        .clamp(MIN_MAP_SIZE, MAX_MAP_SIZE)
+}
+
+/// A shadow map size as given on the command line: `auto` (from the frame
+/// size, [`auto_map_size`]) or texels per side.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MapSize {
+    /// [`auto_map_size`] of the frame.
+    #[default]
+    Auto,
+    /// This many texels per side.
+    Texels(u32),
+}
+
+impl MapSize {
+    /// Texels per side for a `width`×`height` frame.
+    pub fn resolve(self, width: u32, height: u32) -> u32 {
+        match self {
+            MapSize::Auto => auto_map_size(width, height),
+            MapSize::Texels(n) => n,
+        }
+    }
+}
+
+impl fmt::Display for MapSize {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MapSize::Auto => f.write_str("auto"),
+            MapSize::Texels(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+impl FromStr for MapSize {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        if s == "auto" {
+            return Ok(MapSize::Auto);
+        }
+        s.parse::<u32>()
+            .map(MapSize::Texels)
+            .map_err(|_| format!("expected auto or a whole number of texels, got '{s}'"))
+    }
+}
+
 /// How the shadow map is sampled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ShadowFilter {
@@ -1306,5 +1361,13 @@ mod tests {
         assert_eq!("pcf".parse::<ShadowFilter>(), Ok(ShadowFilter::Pcf));
         assert_eq!("none".parse::<ShadowFilter>(), Ok(ShadowFilter::None));
         assert!("soft".parse::<ShadowFilter>().is_err());
+        assert_eq!("auto".parse::<MapSize>(), Ok(MapSize::Auto));
+        assert_eq!("300".parse::<MapSize>(), Ok(MapSize::Texels(300)));
+        assert!("-4".parse::<MapSize>().is_err() && "big".parse::<MapSize>().is_err());
+        assert_eq!(MapSize::Auto.resolve(1280, 720), 1280);
+        assert_eq!(MapSize::Auto.resolve(1000, 1001), 1024);
+        assert_eq!(MapSize::Auto.resolve(4, 3), MIN_MAP_SIZE);
+        assert_eq!(MapSize::Auto.resolve(20000, 100), MAX_MAP_SIZE);
+        assert_eq!(MapSize::Texels(300).resolve(1280, 720), 300);
     }
 }
