@@ -61,17 +61,24 @@ const SLOPE_BIAS: f32 = 1.0;
 /// The largest `tan θ` the slope bias follows (θ ≈ 76°).
 const MAX_SLOPE: f32 = 4.0;
 
+/// The smallest map [`MapSize::Auto`] picks, whatever the frame: the bias
+/// is reckoned in texels, and with coarser texels it outgrows the gaps
+/// between nearby surfaces (a 256² map loses the contact shadows of
+/// AlphaBlendModeTest's panels on the wall behind them; 1024² keeps them).
+pub const AUTO_MIN_MAP_SIZE: u32 = 1024;
+
 /// The map size [`MapSize::Auto`] picks for a `width`×`height` frame: the
-/// frame's longer side (rounded up to a multiple of 64, within
-/// [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`]), so a map fitted to the view has
-/// about one texel per pixel or more (1280 for 1280×720: 1.8 texels per
-/// pixel overall; fewer where the view sees the ground at a slant).
+/// frame's longer side rounded up to a multiple of 64, at least
+/// [`AUTO_MIN_MAP_SIZE`] and at most [`MAX_MAP_SIZE`]. A map fitted to the
+/// view then has about one texel per pixel or more (1280 for 1280×720: 1.8
+/// texels per pixel overall; fewer where the view sees the ground at a
+/// slant).
 pub fn auto_map_size(width: u32, height: u32) -> u32 {
     width
         .max(height)
         .div_ceil(64)
         .saturating_mul(64)
-        .clamp(MIN_MAP_SIZE, MAX_MAP_SIZE)
+        .clamp(AUTO_MIN_MAP_SIZE, MAX_MAP_SIZE)
 }
 
 /// A shadow map size as given on the command line: `auto` (from the frame
@@ -1365,8 +1372,8 @@ mod tests {
         assert_eq!("300".parse::<MapSize>(), Ok(MapSize::Texels(300)));
         assert!("-4".parse::<MapSize>().is_err() && "big".parse::<MapSize>().is_err());
         assert_eq!(MapSize::Auto.resolve(1280, 720), 1280);
-        assert_eq!(MapSize::Auto.resolve(1000, 1001), 1024);
-        assert_eq!(MapSize::Auto.resolve(4, 3), MIN_MAP_SIZE);
+        assert_eq!(MapSize::Auto.resolve(1100, 1001), 1152);
+        assert_eq!(MapSize::Auto.resolve(240, 135), AUTO_MIN_MAP_SIZE);
         assert_eq!(MapSize::Auto.resolve(20000, 100), MAX_MAP_SIZE);
         assert_eq!(MapSize::Texels(300).resolve(1280, 720), 300);
     }
