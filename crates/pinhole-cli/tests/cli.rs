@@ -764,6 +764,28 @@ fn shadow_flags_work_and_bad_values_fail() {
         o.status.success() && err.contains("depth passes of 128x128"),
         "{err}"
     );
+    // The default size is auto: the frame's longer side, at least 1024.
+    for (size, flags, want) in [
+        ("64x48", &[][..], "depth passes of 1024x1024"),
+        (
+            "1500x40",
+            &["--shadow-map-size", "auto"][..],
+            "depth passes of 1536x1536",
+        ),
+    ] {
+        let mut args = vec![
+            "render",
+            "--size",
+            size,
+            "--stats",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(flags);
+        let o = run(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success() && err.contains(want), "{size}: {err}");
+    }
     let out = d.join("bad.png");
     let o = out.to_str().unwrap();
     for (flags, needle) in [
