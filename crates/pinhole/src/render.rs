@@ -267,7 +267,11 @@ impl Default for RenderOptions {
         RenderOptions {
             renderer: Renderer::default(),
             raster: RasterSettings::default(),
-            shadows: ShadowSettings::on(),
+            // The command line's `--shadow-map-size auto`.
+            shadows: ShadowSettings {
+                map_size: crate::raster::shadow::AUTO_MAP_SIZE,
+                ..ShadowSettings::on()
+            },
             cull_frustum: false,
             levels: Levels::default(),
             trace: TraceSettings::default(),

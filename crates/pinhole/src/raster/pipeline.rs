@@ -234,7 +234,7 @@ impl Rasterizer {
         let shadow_stats = if shadowed {
             self.shadow_maps.build_for_view(
                 casters,
-                &self.shadow,
+                &self.shadow.resolved(fb.width, fb.height),
                 Some(&view.clip_from_world),
                 DepthScratch {
                     clip: &mut self.clip,

@@ -61,6 +61,11 @@ const SLOPE_BIAS: f32 = 1.0;
 /// The largest `tan θ` the slope bias follows (θ ≈ 76°).
 const MAX_SLOPE: f32 = 4.0;
 
+/// The [`ShadowSettings::map_size`] that means "auto": the rasterizer
+/// takes [`auto_map_size`] of the frame it draws (what the command line's
+/// `--shadow-map-size auto` and `pinhole::render`'s default do).
+pub const AUTO_MAP_SIZE: u32 = 0;
+
 /// The smallest map [`MapSize::Auto`] picks, whatever the frame: the bias
 /// is reckoned in texels, and with coarser texels it outgrows the gaps
 /// between nearby surfaces (a 256² map loses the contact shadows of
@@ -165,7 +170,8 @@ pub struct ShadowSettings {
     /// (a `Rasterizer` draws without shadows unless asked); the CLI turns
     /// it on by default for both renderers.
     pub enabled: bool,
-    /// Texels per side of each map (each cube face too).
+    /// Texels per side of each map (each cube face too), or
+    /// [`AUTO_MAP_SIZE`] for [`auto_map_size`] of the frame.
     pub map_size: u32,
     /// How the maps are sampled.
     pub filter: ShadowFilter,
@@ -190,8 +196,25 @@ impl ShadowSettings {
         }
     }
 
-    /// Rejects a map size outside [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`].
+    /// These settings with [`AUTO_MAP_SIZE`] replaced by
+    /// [`auto_map_size`] of a `width`×`height` frame.
+    pub fn resolved(&self, width: u32, height: u32) -> ShadowSettings {
+        ShadowSettings {
+            map_size: if self.map_size == AUTO_MAP_SIZE {
+                auto_map_size(width, height)
+            } else {
+                self.map_size
+            },
+            ..*self
+        }
+    }
+
+    /// Rejects a map size outside [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`]
+    /// (other than [`AUTO_MAP_SIZE`]).
     pub fn validate(&self) -> Result<()> {
+        if self.map_size == AUTO_MAP_SIZE {
+            return Ok(());
+        }
         if self.map_size < MIN_MAP_SIZE {
             return Err(Error::invalid(format!(
                 "shadow map size {} is too small: at least {MIN_MAP_SIZE}",
@@ -860,6 +883,11 @@ impl ShadowMaps {
         scratch: DepthScratch<'_>,
     ) -> Result<ShadowStats> {
         settings.validate()?;
+        if settings.map_size == AUTO_MAP_SIZE {
+            return Err(Error::invalid(
+                "shadow map size auto must be resolved for a frame first (ShadowSettings::resolved)",
+            ));
+        }
         let start = Instant::now();
         let size = settings.map_size;
         self.filter = settings.filter;
@@ -1364,6 +1392,9 @@ mod tests {
         };
         assert!(s(2048).validate().is_ok());
         assert!(matches!(s(8).validate(), Err(Error::InvalidParameter(_))));
+        assert!(s(AUTO_MAP_SIZE).validate().is_ok());
+        assert_eq!(s(AUTO_MAP_SIZE).resolved(1280, 720).map_size, 1280);
+        assert_eq!(s(300).resolved(1280, 720).map_size, 300);
         assert!(matches!(s(8192).validate(), Err(Error::Limits(_))));
         assert_eq!("pcf".parse::<ShadowFilter>(), Ok(ShadowFilter::Pcf));
         assert_eq!("none".parse::<ShadowFilter>(), Ok(ShadowFilter::None));
