@@ -396,7 +396,7 @@ impl DepthMap {
             & fy.simd_ge(zero)
             & fy.simd_lt(nn);
         if self.perspective {
-            ok = ok & cw.simd_gt(zero);
+            ok &= cw.simd_gt(zero);
         }
         let lanes = ok.to_bitmask() & active;
         if lanes == 0 {
