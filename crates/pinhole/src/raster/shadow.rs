@@ -908,6 +908,18 @@ impl ShadowMaps {
             None if bounds.is_empty() => Vec::new(),
             None => bounds.corners().to_vec(),
         };
+        // The receivers' bounding sphere (centre of their box).
+        let sphere = {
+            let b = receivers.iter().fold(Aabb::EMPTY, |mut b, p| {
+                b.grow(*p);
+                b
+            });
+            let c = b.center();
+            (
+                c,
+                receivers.iter().map(|p| p.distance(c)).fold(0.0, f32::max),
+            )
+        };
         // Reuse the previous frame's depth buffers.
         let mut spare: Vec<Vec<f32>> = Vec::new();
         for l in self.lights.drain(..) {
@@ -956,7 +968,28 @@ impl ShadowMaps {
                 lights.push(LightMap::Unshadowed);
                 continue;
             }
+            // A light outside the receivers' bounding sphere that sees it
+            // within SPOT_CUBE_ANGLE: one perspective map aimed at the
+            // receivers instead of a cube map (every caster that can
+            // shadow them lies in that cone, and its texels are spent on
+            // what the camera sees).
+            let aimed = |position: Vec3| -> Option<(Vec3, f32)> {
+                let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
+                if !(d > sphere.1 * 1.05) {
+                    return None;
+                }
+                let half = (sphere.1 / d).asin();
+                (half <= SPOT_CUBE_ANGLE).then(|| (to / d, half.tan() * (1.0 + 4.0 / size as f32)))
+            };
             let cube = |position: Vec3, render: &mut dyn FnMut(PassSpec) -> DepthMap| {
+                if let Some((dir, tan_half)) = aimed(position) {
+                    return match perspective_pass(
+                        position, dir, tan_half, size, &bounds, &receivers,
+                    ) {
+                        Some(spec) => LightMap::Single(render(spec)),
+                        None => LightMap::Unshadowed,
+                    };
+                }
                 // A little over 90°: the major-axis face choice stays at
                 // least two texels inside the face, so filter taps do too.
                 let tan_half = 1.0 + 4.0 / size as f32;
