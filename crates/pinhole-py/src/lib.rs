@@ -1063,6 +1063,8 @@ struct Settings {
     threads: Option<usize>,
     projection: Option<ProjectionKind>,
     textures: pinhole::scene::retexture::TextureOverride,
+    /// False: materials' normal maps are ignored (`--normal-maps off`).
+    normal_maps: bool,
 }
 
 /// The settings `render` accepts, one line each: the command line's flags
@@ -1091,6 +1093,7 @@ const SETTINGS: &[&str] = &[
     "texture",
     "texture_filter",
     "texture_wrap",
+    "normal_maps",
 ];
 
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -1143,6 +1146,7 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
                 .map_err(|e| value_error(format!("setting {name}: {e}")))?;
             s.textures.wrap = Some(w);
         }
+        "normal_maps" => s.normal_maps = flag(name, v)?,
         "threads" => {
             let n = int(name, v)? as usize;
             if n == 0 || n > MAX_THREADS {
@@ -1251,6 +1255,7 @@ fn render<'py>(
         threads: None,
         projection: None,
         textures: Default::default(),
+        normal_maps: true,
     };
     if let Some(d) = settings {
         for (k, v) in d.iter() {
@@ -1266,6 +1271,9 @@ fn render<'py>(
     });
     let projection = s.projection;
     let mut scene = scene.inner.clone();
+    if !s.normal_maps {
+        pinhole::scene::normal_map::strip_normal_maps(&mut scene);
+    }
     let (options, threads, textures) = (s.options, s.threads, s.textures);
     let srgb = !linear && wanted.iter().any(|w| w == "color");
     let start = std::time::Instant::now();
@@ -1546,6 +1554,7 @@ fn render_svg(
         threads: None,
         projection: None,
         textures: Default::default(),
+        normal_maps: true,
     };
     if let Some(d) = settings {
         for (k, v) in d.iter() {

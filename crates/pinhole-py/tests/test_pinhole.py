@@ -406,6 +406,7 @@ def test_every_setting_is_accepted():
         "texture": "grid",
         "texture_filter": "bilinear",
         "texture_wrap": "clamp",
+        "normal_maps": False,
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
@@ -749,6 +750,24 @@ def test_real_scenes_render_to_arrays_that_line_up(relative):
     assert ids.max() < s.object_count
     normal = out["normal"][finite]
     np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-3)
+
+
+def test_normal_maps_change_the_helmet_and_can_be_turned_off():
+    path = ASSETS / "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    s = pinhole.Scene.load(path)
+    cam = pinhole.Camera.look_at((2.6, 0.9, 4.6), (0, 0, 0), (0, 1, 0), fov=35)
+    for renderer in RENDERERS:
+        on = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"))
+        off = pinhole.render(s, cam, 64, 64, renderer=renderer, outputs=("color", "depth"),
+                             normal_maps=False)
+        # Same geometry, different shading normals: most pixels change a
+        # little (the map's fine relief), some a lot (dents in highlights).
+        np.testing.assert_array_equal(on["depth"], off["depth"])
+        diff = np.abs(on["color"].astype(int) - off["color"].astype(int)).max(axis=2)
+        assert (diff > 0).sum() > 0.4 * np.isfinite(on["depth"]).sum(), renderer
+        assert diff.max() > 16, renderer
 
 
 def test_trimesh_input():

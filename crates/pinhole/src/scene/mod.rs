@@ -24,6 +24,7 @@ pub mod light;
 pub mod light_kinds;
 pub mod load;
 pub mod material;
+pub mod normal_map;
 pub mod retexture;
 pub mod texture;
 

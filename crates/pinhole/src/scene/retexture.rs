@@ -96,7 +96,7 @@ pub fn apply(scene: &mut Scene, o: &TextureOverride) -> Result<Vec<String>> {
         if let Some(t) = &texture {
             m.diffuse_map = Some(TextureMap::new(t.clone()));
         }
-        for map in [&mut m.diffuse_map, &mut m.emissive_map]
+        for map in [&mut m.diffuse_map, &mut m.emissive_map, &mut m.normal_map]
             .into_iter()
             .flatten()
         {
