@@ -975,7 +975,7 @@ impl ShadowMaps {
             // what the camera sees).
             let aimed = |position: Vec3| -> Option<(Vec3, f32)> {
                 let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
-                if !(d > sphere.1 * 1.05) {
+                if d.is_nan() || d <= sphere.1 * 1.05 {
                     return None;
                 }
                 let half = (sphere.1 / d).asin();
