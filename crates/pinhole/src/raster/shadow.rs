@@ -29,14 +29,15 @@ use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
+use wide::{f32x4, f32x8, i32x8};
 
-use super::rasterize::{rasterize_tile, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
-use super::triangle::{PixelRect, TriangleAlgorithm};
+use super::triangle::{halfspace, PixelRect};
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
 use crate::scene::{DrawList, LightKind};
+use crate::shade::lanes::V3x8;
 
 /// The default shadow map size, texels per side (each cube face too).
 pub const DEFAULT_MAP_SIZE: u32 = 2048;
@@ -59,6 +60,73 @@ const CONSTANT_BIAS: f32 = 1.0;
 const SLOPE_BIAS: f32 = 1.0;
 /// The largest `tan θ` the slope bias follows (θ ≈ 76°).
 const MAX_SLOPE: f32 = 4.0;
+
+/// The [`ShadowSettings::map_size`] that means "auto": the rasterizer
+/// takes [`auto_map_size`] of the frame it draws (what the command line's
+/// `--shadow-map-size auto` and `pinhole::render`'s default do).
+pub const AUTO_MAP_SIZE: u32 = 0;
+
+/// The smallest map [`MapSize::Auto`] picks, whatever the frame: the bias
+/// is reckoned in texels, and with coarser texels it outgrows the gaps
+/// between nearby surfaces (a 256² map loses the contact shadows of
+/// AlphaBlendModeTest's panels on the wall behind them; 1024² keeps them).
+pub const AUTO_MIN_MAP_SIZE: u32 = 1024;
+
+/// The map size [`MapSize::Auto`] picks for a `width`×`height` frame: the
+/// frame's longer side rounded up to a multiple of 64, at least
+/// [`AUTO_MIN_MAP_SIZE`] and at most [`MAX_MAP_SIZE`]. A map fitted to the
+/// view then has about one texel per pixel or more (1280 for 1280×720: 1.8
+/// texels per pixel overall; fewer where the view sees the ground at a
+/// slant).
+pub fn auto_map_size(width: u32, height: u32) -> u32 {
+    width
+        .max(height)
+        .div_ceil(64)
+        .saturating_mul(64)
+        .clamp(AUTO_MIN_MAP_SIZE, MAX_MAP_SIZE)
+}
+
+/// A shadow map size as given on the command line: `auto` (from the frame
+/// size, [`auto_map_size`]) or texels per side.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MapSize {
+    /// [`auto_map_size`] of the frame.
+    #[default]
+    Auto,
+    /// This many texels per side.
+    Texels(u32),
+}
+
+impl MapSize {
+    /// Texels per side for a `width`×`height` frame.
+    pub fn resolve(self, width: u32, height: u32) -> u32 {
+        match self {
+            MapSize::Auto => auto_map_size(width, height),
+            MapSize::Texels(n) => n,
+        }
+    }
+}
+
+impl fmt::Display for MapSize {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MapSize::Auto => f.write_str("auto"),
+            MapSize::Texels(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+impl FromStr for MapSize {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        if s == "auto" {
+            return Ok(MapSize::Auto);
+        }
+        s.parse::<u32>()
+            .map(MapSize::Texels)
+            .map_err(|_| format!("expected auto or a whole number of texels, got '{s}'"))
+    }
+}
 
 /// How the shadow map is sampled.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -102,7 +170,8 @@ pub struct ShadowSettings {
     /// (a `Rasterizer` draws without shadows unless asked); the CLI turns
     /// it on by default for both renderers.
     pub enabled: bool,
-    /// Texels per side of each map (each cube face too).
+    /// Texels per side of each map (each cube face too), or
+    /// [`AUTO_MAP_SIZE`] for [`auto_map_size`] of the frame.
     pub map_size: u32,
     /// How the maps are sampled.
     pub filter: ShadowFilter,
@@ -127,8 +196,25 @@ impl ShadowSettings {
         }
     }
 
-    /// Rejects a map size outside [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`].
+    /// These settings with [`AUTO_MAP_SIZE`] replaced by
+    /// [`auto_map_size`] of a `width`×`height` frame.
+    pub fn resolved(&self, width: u32, height: u32) -> ShadowSettings {
+        ShadowSettings {
+            map_size: if self.map_size == AUTO_MAP_SIZE {
+                auto_map_size(width, height)
+            } else {
+                self.map_size
+            },
+            ..*self
+        }
+    }
+
+    /// Rejects a map size outside [`MIN_MAP_SIZE`]..=[`MAX_MAP_SIZE`]
+    /// (other than [`AUTO_MAP_SIZE`]).
     pub fn validate(&self) -> Result<()> {
+        if self.map_size == AUTO_MAP_SIZE {
+            return Ok(());
+        }
         if self.map_size < MIN_MAP_SIZE {
             return Err(Error::invalid(format!(
                 "shadow map size {} is too small: at least {MIN_MAP_SIZE}",
@@ -244,6 +330,160 @@ impl DepthMap {
     }
 }
 
+/// `m · (v, w)` in eight lanes, with the same operations in the same order
+/// as glam's `Mat4 * Vec4` (`((c0·x + c1·y) + c2·z) + c3·w`), so each lane
+/// is bit-identical to the scalar product.
+#[inline]
+fn transform8(m: &Mat4, v: V3x8, w: f32) -> [f32x8; 4] {
+    let c = m.to_cols_array_2d();
+    std::array::from_fn(|r| {
+        f32x8::splat(c[0][r]) * v.x
+            + f32x8::splat(c[1][r]) * v.y
+            + f32x8::splat(c[2][r]) * v.z
+            + f32x8::splat(c[3][r] * w)
+    })
+}
+
+/// `floor` lane by lane, exact for |x| < 2²³ (the PCF coordinates, which
+/// lie inside the map): truncation, one less where that rounded up.
+#[inline]
+fn floor8(x: f32x8) -> f32x8 {
+    let t = x.trunc_int().round_float();
+    t - (t.simd_gt(x) & f32x8::ONE)
+}
+
+impl DepthMap {
+    /// [`ShadowMaps::visibility`] for one map in eight lanes: the lanes of
+    /// bitmask `active` get the scalar path's answer bit for bit, the
+    /// others 1. The transform, bias, projection and filter weights are
+    /// SIMD; only the texel fetches go lane by lane.
+    #[inline]
+    fn visibility8(&self, filter: ShadowFilter, p: V3x8, n: V3x8, l: V3x8, active: u32) -> f32x8 {
+        let (zero, one) = (f32x8::ZERO, f32x8::ONE);
+        let [cx, cy, cz, cw] = transform8(&self.clip_from_world, p, 1.0);
+        let reach = match filter {
+            ShadowFilter::None => 1.0,
+            ShadowFilter::Pcf => 2.0,
+        };
+        // As the scalar: t = texel · (w or 1) · reach.
+        let t = if self.perspective {
+            f32x8::splat(self.texel) * cw * f32x8::splat(reach)
+        } else {
+            f32x8::splat(self.texel * 1.0 * reach)
+        };
+        let cos = n.dot(l).max(f32x8::splat(1e-4)).min(one);
+        let tan = ((one - cos * cos).max(zero).sqrt() / cos).min(f32x8::splat(MAX_SLOPE));
+        let [ox, oy, oz, ow] = transform8(
+            &self.clip_from_world,
+            n.scale(f32x8::splat(NORMAL_OFFSET) * t),
+            0.0,
+        );
+        let (qx, qy, qz, qw) = (cx + ox, cy + oy, cz + oz, cw + ow);
+        let bias = t * (f32x8::splat(CONSTANT_BIAS) + f32x8::splat(SLOPE_BIAS) * tan);
+        // DepthMap::lookup, lane-wise.
+        let w = qw + bias * f32x8::splat(self.toward.1);
+        let z = ((qz + bias * f32x8::splat(self.toward.0)) / w + one) * f32x8::splat(0.5);
+        let inv_w = one / qw;
+        let size = self.size as f32;
+        let nn = f32x8::splat(size);
+        let half = f32x8::splat(0.5);
+        let fx = (qx * inv_w + one) * half * nn;
+        let fy = (one - qy * inv_w) * half * nn;
+        let mut ok = qw.simd_gt(zero)
+            & w.simd_gt(zero)
+            & fx.simd_ge(zero)
+            & fx.simd_lt(nn)
+            & fy.simd_ge(zero)
+            & fy.simd_lt(nn);
+        if self.perspective {
+            ok &= cw.simd_gt(zero);
+        }
+        let lanes = ok.to_bitmask() & active;
+        if lanes == 0 {
+            return one;
+        }
+        let size = self.size as usize;
+        let depth = &self.depth[..];
+        let lit = match filter {
+            ShadowFilter::None => {
+                let (fx, fy) = (fx.to_array(), fy.to_array());
+                let d: [f32; 8] = std::array::from_fn(|k| {
+                    if lanes & (1 << k) != 0 {
+                        depth[fy[k] as usize * size + fx[k] as usize]
+                    } else {
+                        f32::INFINITY
+                    }
+                });
+                f32x8::new(d).simd_lt(z).select(zero, one)
+            }
+            ShadowFilter::Pcf => {
+                // Three taps per axis one texel apart, each bilinear: a
+                // 4×4-texel tent with separable weights (1 − a, 1, 1, a),
+                // one comparison per texel.
+                let (ux, uy) = (fx - half, fy - half);
+                let (x0, y0) = (floor8(ux), floor8(uy));
+                let (ax, ay) = (ux - x0, uy - y0);
+                let (x0, y0, zs) = (x0.to_array(), y0.to_array(), z.to_array());
+                let last = size as isize - 1;
+                // One comparison per texel of each lane's 4×4 footprint:
+                // bit 4·row + column set where the texel is nearer the
+                // light than the point (shadowed). Idle lanes stay lit.
+                let mut shadowed = [0i32; 8];
+                let mut bits = lanes;
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let (bx, by) = (x0[k] as isize - 1, y0[k] as isize - 1);
+                    let zk = zs[k];
+                    let mut m = 0i32;
+                    if bx >= 0 && bx + 3 <= last {
+                        // Four texels of a row in one compare.
+                        let zk4 = f32x4::splat(zk);
+                        for j in 0..4 {
+                            let y = (by + j as isize).clamp(0, last) as usize;
+                            let r: [f32; 4] = depth[y * size + bx as usize..][..4]
+                                .try_into()
+                                .expect("four texels");
+                            m |= (f32x4::new(r).simd_lt(zk4).to_bitmask() as i32) << (j * 4);
+                        }
+                    } else {
+                        for j in 0..4 {
+                            let y = (by + j as isize).clamp(0, last) as usize;
+                            for i in 0..4 {
+                                let x = (bx + i as isize).clamp(0, last) as usize;
+                                m |= ((depth[y * size + x] < zk) as i32) << (j * 4 + i);
+                            }
+                        }
+                    }
+                    shadowed[k] = m;
+                }
+                let shadowed = i32x8::new(shadowed);
+                // 1 where the texel's bit is clear, else 0 (exactly).
+                let lit = |bit: usize| one - ((shadowed >> bit as i32) & i32x8::ONE).round_float();
+                let wx = [one - ax, one, one, ax];
+                let wy = [one - ay, one, one, ay];
+                let mut s = zero;
+                for (j, wyj) in wy.iter().enumerate() {
+                    let row = wx[0] * lit(j * 4)
+                        + wx[1] * lit(j * 4 + 1)
+                        + wx[2] * lit(j * 4 + 2)
+                        + wx[3] * lit(j * 4 + 3);
+                    s += *wyj * row;
+                }
+                s / f32x8::splat(9.0)
+            }
+        };
+        let mask = f32x8::new(std::array::from_fn(|k| {
+            if lanes & (1 << k) != 0 {
+                f32::from_bits(u32::MAX)
+            } else {
+                0.0
+            }
+        }));
+        mask.select(lit, one)
+    }
+}
+
 /// A light's maps.
 #[derive(Clone, Debug)]
 enum LightMap {
@@ -283,10 +523,17 @@ fn up_for(d: Vec3) -> Vec3 {
     }
 }
 
-/// False when the box lies wholly outside one plane of `clip_from_world`'s
-/// view volume (conservative: true may still see nothing).
-fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
-    let c = bounds.corners().map(|p| *clip_from_world * p.extend(1.0));
+/// False when the points (a convex solid's corners) lie wholly outside one
+/// plane of `clip_from_world`'s view volume (conservative: true may still
+/// see nothing).
+fn sees(clip_from_world: &Mat4, points: &[Vec3]) -> bool {
+    if points.is_empty() {
+        return false;
+    }
+    let c: Vec<Vec4> = points
+        .iter()
+        .map(|p| *clip_from_world * p.extend(1.0))
+        .collect();
     let out = |f: &dyn Fn(Vec4) -> bool| c.iter().all(|&v| f(v));
     !(out(&|v| v.x < -v.w)
         || out(&|v| v.x > v.w)
@@ -294,6 +541,94 @@ fn sees(clip_from_world: &Mat4, bounds: &Aabb) -> bool {
         || out(&|v| v.y > v.w)
         || out(&|v| v.z < -v.w)
         || out(&|v| v.z > v.w))
+}
+
+/// Clips segment `a`–`b` to the half-spaces `plane · (p, 1) ≥ 0`
+/// (Cyrus–Beck); `None` when nothing of it is inside.
+fn clip_segment(a: Vec3, b: Vec3, planes: &[Vec4; 6]) -> Option<(Vec3, Vec3)> {
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for pl in planes {
+        let (da, db) = (pl.dot(a.extend(1.0)), pl.dot(b.extend(1.0)));
+        if da < 0.0 && db < 0.0 {
+            return None;
+        }
+        if da < 0.0 {
+            t0 = t0.max(da / (da - db));
+        } else if db < 0.0 {
+            t1 = t1.min(da / (da - db));
+        }
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some((a.lerp(b, t0), a.lerp(b, t1)))
+}
+
+/// The twelve edges of a box-like solid whose corners are numbered by the
+/// bits x = 1, y = 2, z = 4 (as [`Aabb::corners`]).
+fn box_edges() -> impl Iterator<Item = (usize, usize)> {
+    (0..8usize).flat_map(|i| {
+        [1usize, 2, 4]
+            .into_iter()
+            .filter(move |b| i & b == 0)
+            .map(move |b| (i, i | b))
+    })
+}
+
+/// The region whose points can be shaded in a frame: the camera's view
+/// volume (`clip_from_world`, OpenGL clip conventions) intersected with the
+/// scene's bounds, as the vertices of that convex solid (every edge of
+/// each solid clipped to the other: the clipped ends are the corners of
+/// each inside the other and the crossings of edges with faces). Empty
+/// when the view sees none of the bounds; the bounds' corners when the
+/// view's matrix cannot be inverted.
+pub fn receiver_region(clip_from_world: &Mat4, bounds: &Aabb) -> Vec<Vec3> {
+    if bounds.is_empty() {
+        return Vec::new();
+    }
+    let inv = clip_from_world.inverse();
+    let frustum: [Vec3; 8] = std::array::from_fn(|i| {
+        let c = Vec4::new(
+            if i & 1 == 0 { -1.0 } else { 1.0 },
+            if i & 2 == 0 { -1.0 } else { 1.0 },
+            if i & 4 == 0 { -1.0 } else { 1.0 },
+            1.0,
+        );
+        let p = inv * c;
+        p.truncate() / p.w
+    });
+    if !frustum.iter().all(|p| p.is_finite()) {
+        return bounds.corners().to_vec();
+    }
+    let r = [0, 1, 2, 3].map(|i| clip_from_world.row(i));
+    let view_planes = [
+        r[3] + r[0],
+        r[3] - r[0],
+        r[3] + r[1],
+        r[3] - r[1],
+        r[3] + r[2],
+        r[3] - r[2],
+    ];
+    let (lo, hi) = (bounds.min, bounds.max);
+    let box_planes = [
+        Vec4::new(1.0, 0.0, 0.0, -lo.x),
+        Vec4::new(-1.0, 0.0, 0.0, hi.x),
+        Vec4::new(0.0, 1.0, 0.0, -lo.y),
+        Vec4::new(0.0, -1.0, 0.0, hi.y),
+        Vec4::new(0.0, 0.0, 1.0, -lo.z),
+        Vec4::new(0.0, 0.0, -1.0, hi.z),
+    ];
+    let corners = bounds.corners();
+    let mut points = Vec::new();
+    for (i, j) in box_edges() {
+        if let Some((a, b)) = clip_segment(frustum[i], frustum[j], &box_planes) {
+            points.extend([a, b]);
+        }
+        if let Some((a, b)) = clip_segment(corners[i], corners[j], &view_planes) {
+            points.extend([a, b]);
+        }
+    }
+    points
 }
 
 /// A perspective pass from `eye` along `dir` with half-angle `half`
@@ -305,14 +640,20 @@ fn perspective_pass(
     tan_half: f32,
     size: u32,
     bounds: &Aabb,
+    receivers: &[Vec3],
 ) -> Option<PassSpec> {
     let view = Mat4::look_to_rh(eye, dir, up_for(dir));
-    let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-    for c in bounds.corners() {
-        let d = -view.transform_point3(c).z;
-        lo = lo.min(d);
-        hi = hi.max(d);
-    }
+    // Near from every caster (the whole scene), far from the receivers: a
+    // caster beyond every receiver shadows none of them.
+    let lo = bounds
+        .corners()
+        .iter()
+        .map(|&c| -view.transform_point3(c).z)
+        .fold(f32::INFINITY, f32::min);
+    let hi = receivers
+        .iter()
+        .map(|&c| -view.transform_point3(c).z)
+        .fold(f32::NEG_INFINITY, f32::max);
     if hi.is_nan() || hi <= 0.0 {
         return None;
     }
@@ -322,7 +663,7 @@ fn perspective_pass(
     let near = (lo * 0.99).max(far * 1e-3);
     let fovy = 2.0 * tan_half.atan();
     let clip_from_world = Mat4::perspective_rh_gl(fovy, 1.0, near, far) * view;
-    if !sees(&clip_from_world, bounds) {
+    if !sees(&clip_from_world, receivers) {
         return None;
     }
     Some(PassSpec {
@@ -334,34 +675,45 @@ fn perspective_pass(
 }
 
 /// An orthographic pass along `dir`, its square window fitted around the
-/// bounds' projection and its depth range around the bounds.
-fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb) -> PassSpec {
-    let view = Mat4::look_to_rh(bounds.center(), dir, up_for(dir));
-    let mut lo = Vec3::splat(f32::INFINITY);
-    let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for c in bounds.corners() {
-        let v = view.transform_point3(c);
-        lo = lo.min(v);
-        hi = hi.max(v);
+/// receivers' projection and its depth range from the receivers' far side
+/// to the bounds' side nearest the light (every caster that can shadow a
+/// receiver lies between). `None` without receivers.
+fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb, receivers: &[Vec3]) -> Option<PassSpec> {
+    if receivers.is_empty() {
+        return None;
     }
+    let view = Mat4::look_to_rh(bounds.center(), dir, up_for(dir));
+    let extent = |points: &mut dyn Iterator<Item = Vec3>| {
+        points.fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), c| {
+                let v = view.transform_point3(c);
+                (lo.min(v), hi.max(v))
+            },
+        )
+    };
+    let (lo, hi) = extent(&mut receivers.iter().copied());
+    let (blo, bhi) = extent(&mut bounds.corners().into_iter());
     let ext = hi - lo;
-    let side = ext.x.max(ext.y).max(1e-6) * 1.01;
+    // A 1 % margin plus four texels, so the biased lookups and the filter's
+    // taps of a receiver at the rim stay inside.
+    let side = ext.x.max(ext.y).max(1e-6) * 1.01 * (1.0 + 8.0 / size as f32);
     let (mx, my) = ((lo.x + hi.x) * 0.5, (lo.y + hi.y) * 0.5);
-    let margin = 0.01 * ext.max_element().max(1e-6);
+    let margin = 0.01 * (bhi - blo).max_element().max(1e-6);
     let clip_from_world = Mat4::orthographic_rh_gl(
         mx - side * 0.5,
         mx + side * 0.5,
         my - side * 0.5,
         my + side * 0.5,
-        -hi.z - margin,
+        -bhi.z - margin,
         -lo.z + margin,
     ) * view;
-    PassSpec {
+    Some(PassSpec {
         view_from_world: view,
         clip_from_world,
         perspective: false,
         texel: side / size as f32,
-    }
+    })
 }
 
 /// The six cube faces' directions, in [`LightMap::Cube`] order.
@@ -444,15 +796,52 @@ pub fn depth_pass(
     );
     let chunks: &[Chunk] = scratch.chunks;
     out.resize(w * h, 0.0);
+    // Straight into the map, tile by tile: no visibility buffer, no ids,
+    // no copy.
     out.par_chunks_mut(w * TILE_ROWS as usize)
         .enumerate()
-        .map_init(TileBuffer::default, |buf, (tile, dst)| {
-            let stats =
-                rasterize_tile(chunks, tile, w, map.clip, TriangleAlgorithm::Halfspace, buf);
-            dst.copy_from_slice(&buf.depth[..dst.len()]);
-            stats.fragments
-        })
+        .map(|(tile, dst)| depth_tile(chunks, tile, w, map.clip, dst))
         .sum()
+}
+
+/// The back end of a depth-only pass: `rasterize::rasterize_tile` with
+/// half-space scan conversion and the depth test "less", keeping only the
+/// depth, written into `dst` (the tile's rows of the map). Returns the
+/// fragments generated.
+fn depth_tile(
+    chunks: &[Chunk],
+    tile: usize,
+    width: usize,
+    clip: PixelRect,
+    dst: &mut [f32],
+) -> u64 {
+    dst.fill(f32::INFINITY);
+    let y0 = tile as i32 * TILE_ROWS;
+    let rect = PixelRect {
+        x0: clip.x0,
+        x1: clip.x1,
+        y0: y0.max(clip.y0),
+        y1: (y0 + TILE_ROWS).min(clip.y1),
+    };
+    if rect.y0 >= rect.y1 {
+        return 0;
+    }
+    let mut fragments = 0;
+    for chunk in chunks {
+        let Some(bin) = chunk.bins.get(tile) else {
+            continue;
+        };
+        for &k in bin {
+            halfspace(&chunk.triangles[k as usize].fixed, rect, |x, y, z| {
+                fragments += 1;
+                let d = &mut dst[(y - y0) as usize * width + x as usize];
+                if z < *d {
+                    *d = z;
+                }
+            });
+        }
+    }
+    fragments
 }
 
 impl ShadowMaps {
@@ -477,7 +866,28 @@ impl ShadowMaps {
         settings: &ShadowSettings,
         scratch: DepthScratch<'_>,
     ) -> Result<ShadowStats> {
+        self.build_for_view(draw, settings, None, scratch)
+    }
+
+    /// [`build`](Self::build) for the frame of a camera whose clip matrix
+    /// is `view` (OpenGL conventions): the maps are fitted to what it can
+    /// see (see [`receiver_region`]): a directional map's window to the
+    /// visible part of the scene's bounds, a perspective map's far plane to
+    /// it, and cube faces that see none of it are skipped. Casters are the
+    /// whole of `draw`. `None` fits to the whole scene, as `build`.
+    pub fn build_for_view(
+        &mut self,
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        view: Option<&Mat4>,
+        scratch: DepthScratch<'_>,
+    ) -> Result<ShadowStats> {
         settings.validate()?;
+        if settings.map_size == AUTO_MAP_SIZE {
+            return Err(Error::invalid(
+                "shadow map size auto must be resolved for a frame first (ShadowSettings::resolved)",
+            ));
+        }
         let start = Instant::now();
         let size = settings.map_size;
         self.filter = settings.filter;
@@ -493,6 +903,23 @@ impl ShadowMaps {
                 },
             )
             .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
+        let receivers = match view {
+            Some(m) => receiver_region(m, &bounds),
+            None if bounds.is_empty() => Vec::new(),
+            None => bounds.corners().to_vec(),
+        };
+        // The receivers' bounding sphere (centre of their box).
+        let sphere = {
+            let b = receivers.iter().fold(Aabb::EMPTY, |mut b, p| {
+                b.grow(*p);
+                b
+            });
+            let c = b.center();
+            (
+                c,
+                receivers.iter().map(|p| p.distance(c)).fold(0.0, f32::max),
+            )
+        };
         // Reuse the previous frame's depth buffers.
         let mut spare: Vec<Vec<f32>> = Vec::new();
         for l in self.lights.drain(..) {
@@ -541,13 +968,41 @@ impl ShadowMaps {
                 lights.push(LightMap::Unshadowed);
                 continue;
             }
+            // A light outside the receivers' bounding sphere that sees it
+            // within SPOT_CUBE_ANGLE: one perspective map aimed at the
+            // receivers instead of a cube map (every caster that can
+            // shadow them lies in that cone, and its texels are spent on
+            // what the camera sees).
+            let aimed = |position: Vec3| -> Option<(Vec3, f32)> {
+                let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
+                if d.is_nan() || d <= sphere.1 * 1.05 {
+                    return None;
+                }
+                let half = (sphere.1 / d).asin();
+                (half <= SPOT_CUBE_ANGLE).then(|| (to / d, half.tan() * (1.0 + 4.0 / size as f32)))
+            };
             let cube = |position: Vec3, render: &mut dyn FnMut(PassSpec) -> DepthMap| {
+                if let Some((dir, tan_half)) = aimed(position) {
+                    return match perspective_pass(
+                        position, dir, tan_half, size, &bounds, &receivers,
+                    ) {
+                        Some(spec) => LightMap::Single(render(spec)),
+                        None => LightMap::Unshadowed,
+                    };
+                }
                 // A little over 90°: the major-axis face choice stays at
                 // least two texels inside the face, so filter taps do too.
                 let tan_half = 1.0 + 4.0 / size as f32;
                 let faces: [Option<DepthMap>; 6] = std::array::from_fn(|f| {
-                    perspective_pass(position, CUBE_DIRECTIONS[f], tan_half, size, &bounds)
-                        .map(&mut *render)
+                    perspective_pass(
+                        position,
+                        CUBE_DIRECTIONS[f],
+                        tan_half,
+                        size,
+                        &bounds,
+                        &receivers,
+                    )
+                    .map(&mut *render)
                 });
                 if faces.iter().all(Option::is_none) {
                     LightMap::Unshadowed
@@ -563,7 +1018,10 @@ impl ShadowMaps {
                     if direction == Vec3::ZERO {
                         LightMap::Unshadowed
                     } else {
-                        LightMap::Single(render(orthographic_pass(direction, size, &bounds)))
+                        match orthographic_pass(direction, size, &bounds, &receivers) {
+                            Some(spec) => LightMap::Single(render(spec)),
+                            None => LightMap::Unshadowed,
+                        }
                     }
                 }
                 LightKind::Point { position } => cube(position, &mut render),
@@ -580,7 +1038,9 @@ impl ShadowMaps {
                     } else {
                         // A texel of margin around the cone's edge.
                         let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
-                        match perspective_pass(position, direction, tan_half, size, &bounds) {
+                        match perspective_pass(
+                            position, direction, tan_half, size, &bounds, &receivers,
+                        ) {
                             Some(spec) => LightMap::Single(render(spec)),
                             None => LightMap::Unshadowed,
                         }
@@ -640,11 +1100,312 @@ impl ShadowMaps {
         let q = c + map.clip_from_world * (n * (NORMAL_OFFSET * t)).extend(0.0);
         map.lookup(q, t * (CONSTANT_BIAS + SLOPE_BIAS * tan), self.filter)
     }
+
+    /// [`visibility`](Self::visibility) at eight points at once: `S_i` of
+    /// light `light` in each lane of `lit` (a lane mask, as
+    /// `shade::lanes::illuminate8_shadowed` passes it), 1 in the other
+    /// lanes. Each lit lane equals the scalar `visibility` of that lane's
+    /// `p`, `n`, `l` bit for bit (same operations in the same order). A
+    /// cube map's lanes are grouped by the face they fall on.
+    #[inline]
+    pub fn visibility8(&self, light: usize, p: V3x8, n: V3x8, l: V3x8, lit: f32x8) -> f32x8 {
+        let mut active = lit.to_bitmask() & 0xff;
+        if active == 0 {
+            return f32x8::ONE;
+        }
+        match self.lights.get(light) {
+            None | Some(LightMap::Unshadowed) => f32x8::ONE,
+            Some(LightMap::Single(m)) => m.visibility8(self.filter, p, n, l, active),
+            Some(LightMap::Cube { position, faces }) => {
+                let d = p - V3x8::splat(*position);
+                let face: [usize; 8] = std::array::from_fn(|k| cube_face(d.lane(k)));
+                let mut out = [1.0f32; 8];
+                while active != 0 {
+                    let f = face[active.trailing_zeros() as usize];
+                    let group = (0..8)
+                        .filter(|&k| active & (1 << k) != 0 && face[k] == f)
+                        .fold(0u32, |g, k| g | (1 << k));
+                    active &= !group;
+                    if let Some(m) = &faces[f] {
+                        let s = m.visibility8(self.filter, p, n, l, group).to_array();
+                        for (k, o) in out.iter_mut().enumerate() {
+                            if group & (1 << k) != 0 {
+                                *o = s[k];
+                            }
+                        }
+                    }
+                }
+                f32x8::new(out)
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A small deterministic generator (xorshift), for the twin test.
+    struct Rng(u64);
+    impl Rng {
+        fn f(&mut self) -> f32 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
+    /// The twin: the eight-lane lookup equals the scalar one bit for bit,
+    /// for every kind of map (orthographic, perspective, cube map of a
+    /// point light and of a wide spot), both filters and two map sizes, on
+    /// points on the scene's surfaces (where shadow edges are) and in the
+    /// air around it, with random lane masks.
+    #[test]
+    fn eight_lane_visibility_is_the_scalar_visibility() {
+        use crate::scene::{light_kinds, Light};
+        let mut scene = light_kinds::scene();
+        scene.lights.push(Light::spot(
+            Vec3::new(-1.5, 2.5, 1.5),
+            Vec3::new(0.5, -1.0, -0.4),
+            70f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ));
+        let draw = DrawList::from_scene(&scene);
+        let bounds = draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
+            b.grow(*p);
+            b
+        });
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        for filter in [ShadowFilter::Pcf, ShadowFilter::None] {
+            for map_size in [64, 512] {
+                let mut maps = ShadowMaps::new();
+                let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+                let settings = ShadowSettings {
+                    enabled: true,
+                    map_size,
+                    filter,
+                };
+                let stats = maps
+                    .build(
+                        &draw,
+                        &settings,
+                        DepthScratch {
+                            clip: &mut clip,
+                            chunks: &mut chunks,
+                        },
+                    )
+                    .unwrap();
+                assert_eq!(stats.lights, 4);
+                assert!(matches!(maps.lights[3], LightMap::Cube { .. }));
+                // Counts of lit, shadowed and partly lit answers.
+                let mut seen = [0usize; 3];
+                for _ in 0..4000 {
+                    let li = (rng.f() * draw.lights.len() as f32) as usize % draw.lights.len();
+                    let mut ps = [Vec3::ZERO; 8];
+                    let mut ns = [Vec3::ZERO; 8];
+                    let mut ls = [Vec3::ZERO; 8];
+                    for k in 0..8 {
+                        ps[k] = if rng.f() < 0.8 {
+                            let t = draw.triangles[(rng.f() * draw.triangles.len() as f32)
+                                as usize
+                                % draw.triangles.len()];
+                            let (a, b) = (rng.f(), rng.f());
+                            let (a, b) = if a + b > 1.0 {
+                                (1.0 - a, 1.0 - b)
+                            } else {
+                                (a, b)
+                            };
+                            let v = t.map(|i| draw.positions[i as usize]);
+                            ns[k] = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or(Vec3::Y);
+                            v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * b
+                        } else {
+                            ns[k] = Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5)
+                                .normalize_or(Vec3::Y);
+                            bounds.min
+                                + (bounds.max - bounds.min)
+                                    * Vec3::new(rng.f(), rng.f(), rng.f())
+                                    * 1.2
+                                - (bounds.max - bounds.min) * 0.1
+                        };
+                        ls[k] = match draw.lights[li].kind {
+                            LightKind::Directional { direction } => -direction.normalize(),
+                            LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                                (position - ps[k]).normalize_or(Vec3::Y)
+                            }
+                        };
+                        if ns[k].dot(ls[k]) < 0.0 {
+                            ns[k] = -ns[k];
+                        }
+                    }
+                    let (p8, n8, l8) = (
+                        V3x8::from_lanes(&ps),
+                        V3x8::from_lanes(&ns),
+                        V3x8::from_lanes(&ls),
+                    );
+                    let lit = f32x8::new(std::array::from_fn(|k| {
+                        if ns[k].dot(ls[k]) > 0.0 && rng.f() < 0.9 {
+                            f32::from_bits(u32::MAX)
+                        } else {
+                            0.0
+                        }
+                    }));
+                    let got = maps.visibility8(li, p8, n8, l8, lit).to_array();
+                    let mask = lit.to_bitmask();
+                    for k in 0..8 {
+                        if mask & (1 << k) == 0 {
+                            assert_eq!(got[k], 1.0, "an unlit lane must answer 1");
+                            continue;
+                        }
+                        let want = maps.visibility(li, ps[k], ns[k], ls[k]);
+                        assert_eq!(
+                            got[k].to_bits(),
+                            want.to_bits(),
+                            "light {li} {filter} {map_size}: lane {k} at {} n {}: {} vs scalar {}",
+                            ps[k],
+                            ns[k],
+                            got[k],
+                            want
+                        );
+                        seen[if want == 1.0 {
+                            0
+                        } else if want == 0.0 {
+                            1
+                        } else {
+                            2
+                        }] += 1;
+                    }
+                }
+                // Not vacuous: both lit and shadowed points, and with PCF
+                // points on the penumbra.
+                assert!(
+                    seen[0] > 1000 && seen[1] > 1000,
+                    "{filter} {map_size}: {seen:?}"
+                );
+                if filter == ShadowFilter::Pcf {
+                    assert!(seen[2] > 50, "{map_size}: {seen:?}");
+                }
+            }
+        }
+    }
+
+    /// The lean depth pass writes what the pipeline's own back end
+    /// (`rasterize_tile`, visibility buffer and copy) would, bit for bit,
+    /// and counts the same fragments; at a size that is not a multiple of
+    /// the tile height.
+    #[test]
+    fn depth_pass_matches_the_pipelines_back_end() {
+        use super::super::rasterize::{rasterize_tile, TileBuffer};
+        use super::super::triangle::TriangleAlgorithm;
+        let draw = DrawList::from_scene(&crate::scene::light_kinds::scene());
+        let b = draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
+            b.grow(*p);
+            b
+        });
+        let m = orthographic_pass(Vec3::new(0.8, -0.7, -0.35), 200, &b, &b.corners())
+            .expect("receivers")
+            .clip_from_world;
+        let (w, h) = (203u32, 197u32);
+        let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
+        let fragments = depth_pass(
+            &draw,
+            &m,
+            w,
+            h,
+            DepthScratch {
+                clip: &mut clip,
+                chunks: &mut chunks,
+            },
+            &mut out,
+        );
+        let rect = PixelRect {
+            x0: 0,
+            y0: 0,
+            x1: w as i32,
+            y1: h as i32,
+        };
+        let mut want = Vec::new();
+        let mut count = 0;
+        let mut buf = TileBuffer::default();
+        for tile in 0..(h as usize).div_ceil(TILE_ROWS as usize) {
+            count += rasterize_tile(
+                &chunks,
+                tile,
+                w as usize,
+                rect,
+                TriangleAlgorithm::Halfspace,
+                &mut buf,
+            )
+            .fragments;
+            let rows = (h as usize - tile * TILE_ROWS as usize).min(TILE_ROWS as usize);
+            want.extend_from_slice(&buf.depth[..rows * w as usize]);
+        }
+        assert_eq!(fragments, count);
+        assert!(fragments > 10_000);
+        assert_eq!(out.len(), want.len());
+        assert!(out
+            .iter()
+            .zip(&want)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(out.iter().any(|d| d.is_finite()) && out.iter().any(|d| d.is_infinite()));
+    }
+
+    /// The receiver region against brute force: random points inside both
+    /// the view volume and the box lie within the region's extent in every
+    /// direction tried (its support function bounds theirs), and every
+    /// vertex of the region lies in both; perspective and orthographic
+    /// views, from inside and outside the box, and a view that misses it.
+    #[test]
+    fn receiver_region_is_the_view_volume_within_the_bounds() {
+        let bounds = Aabb {
+            min: Vec3::new(-4.0, -0.5, -3.0),
+            max: Vec3::new(5.0, 2.0, 6.0),
+        };
+        let views = [
+            Mat4::perspective_rh_gl(0.8, 1.6, 0.5, 30.0)
+                * Mat4::look_at_rh(Vec3::new(0.0, 1.0, 9.0), Vec3::ZERO, Vec3::Y),
+            Mat4::perspective_rh_gl(1.2, 1.0, 0.1, 4.0)
+                * Mat4::look_at_rh(Vec3::new(1.0, 0.5, 1.0), Vec3::new(3.0, 0.0, 2.0), Vec3::Y),
+            Mat4::orthographic_rh_gl(-2.0, 2.0, -1.0, 1.0, 0.0, 50.0)
+                * Mat4::look_at_rh(Vec3::new(10.0, 5.0, 10.0), Vec3::ZERO, Vec3::Y),
+        ];
+        let mut rng = Rng(12345);
+        for (vi, m) in views.iter().enumerate() {
+            let region = receiver_region(m, &bounds);
+            assert!(region.len() >= 4, "view {vi}");
+            for p in &region {
+                let c = *m * p.extend(1.0);
+                let e = 1e-3 * c.w.abs().max(1.0);
+                assert!(c.x.abs() <= c.w + e && c.y.abs() <= c.w + e && c.z.abs() <= c.w + e);
+                assert!(p.cmpge(bounds.min - 1e-3).all() && p.cmple(bounds.max + 1e-3).all());
+            }
+            let dirs: Vec<Vec3> = (0..64)
+                .map(|_| Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5).normalize())
+                .collect();
+            let support = |d: Vec3| region.iter().map(|p| p.dot(d)).fold(f32::MIN, f32::max);
+            let mut inside = 0;
+            for _ in 0..20000 {
+                let p =
+                    bounds.min + (bounds.max - bounds.min) * Vec3::new(rng.f(), rng.f(), rng.f());
+                let c = *m * p.extend(1.0);
+                if c.x.abs() <= c.w && c.y.abs() <= c.w && c.z.abs() <= c.w {
+                    inside += 1;
+                    for &d in &dirs {
+                        assert!(p.dot(d) <= support(d) + 1e-3, "view {vi}: {p} outside");
+                    }
+                }
+            }
+            assert!(inside > 20, "view {vi}: {inside}");
+        }
+        let away = Mat4::perspective_rh_gl(0.5, 1.0, 0.1, 10.0)
+            * Mat4::look_at_rh(
+                Vec3::new(0.0, 0.0, 20.0),
+                Vec3::new(0.0, 0.0, 40.0),
+                Vec3::Y,
+            );
+        assert!(receiver_region(&away, &bounds).is_empty());
+    }
 
     #[test]
     fn cube_faces_cover_every_direction_by_major_axis() {
@@ -664,9 +1425,20 @@ mod tests {
         };
         assert!(s(2048).validate().is_ok());
         assert!(matches!(s(8).validate(), Err(Error::InvalidParameter(_))));
+        assert!(s(AUTO_MAP_SIZE).validate().is_ok());
+        assert_eq!(s(AUTO_MAP_SIZE).resolved(1280, 720).map_size, 1280);
+        assert_eq!(s(300).resolved(1280, 720).map_size, 300);
         assert!(matches!(s(8192).validate(), Err(Error::Limits(_))));
         assert_eq!("pcf".parse::<ShadowFilter>(), Ok(ShadowFilter::Pcf));
         assert_eq!("none".parse::<ShadowFilter>(), Ok(ShadowFilter::None));
         assert!("soft".parse::<ShadowFilter>().is_err());
+        assert_eq!("auto".parse::<MapSize>(), Ok(MapSize::Auto));
+        assert_eq!("300".parse::<MapSize>(), Ok(MapSize::Texels(300)));
+        assert!("-4".parse::<MapSize>().is_err() && "big".parse::<MapSize>().is_err());
+        assert_eq!(MapSize::Auto.resolve(1280, 720), 1280);
+        assert_eq!(MapSize::Auto.resolve(1100, 1001), 1152);
+        assert_eq!(MapSize::Auto.resolve(240, 135), AUTO_MIN_MAP_SIZE);
+        assert_eq!(MapSize::Auto.resolve(20000, 100), MAX_MAP_SIZE);
+        assert_eq!(MapSize::Texels(300).resolve(1280, 720), 300);
     }
 }
