@@ -10,6 +10,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+mod common;
+
 const CASES: &[(&str, &[&str])] = &[
     ("default.raster.phong", &["--shading", "phong"]),
     ("default.raster.gouraud", &["--shading", "gouraud"]),
@@ -92,10 +94,6 @@ const fn concat_flags(base: [&'static str; 7], visibility: &'static str) -> [&'s
         "--visibility",
         visibility,
     ]
-}
-
-fn golden_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
 #[test]
@@ -226,26 +224,5 @@ fn check(name: &str, args: &[&str], bless: bool, tmp: &std::path::Path) -> Optio
         "{name}: {}",
         String::from_utf8_lossy(&status.stderr)
     );
-    let golden = golden_dir().join(format!("{name}.png"));
-    if bless {
-        std::fs::copy(&out, &golden).unwrap();
-        return None;
-    }
-    let want = image::open(&golden)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
-        .to_rgb8();
-    let got = image::open(&out).unwrap().to_rgb8();
-    assert_eq!(want.dimensions(), got.dimensions(), "{name}");
-    let bad = want
-        .pixels()
-        .zip(got.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
-        .count();
-    let limit = (want.width() * want.height()) as usize / 500;
-    (bad > limit).then(|| {
-        format!(
-            "{name}: {bad} pixels differ (limit {limit}); see {}",
-            out.display()
-        )
-    })
+    common::check_png(&out, &format!("{name}.png"), bless)
 }

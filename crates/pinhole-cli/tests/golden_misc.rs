@@ -5,6 +5,9 @@
 //! and byte equality for the SVG text. Regenerate with
 //! `PINHOLE_BLESS=1 cargo test --test golden_misc`, then look at every file.
 
+mod common;
+use common::golden_dir;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -18,10 +21,6 @@ const CUBE: &[&str] = &[
     "--fov",
     "60",
 ];
-
-fn golden_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
-}
 
 fn render(tmp: &Path, out: &str, flags: &[&str]) -> PathBuf {
     let path = tmp.join(out);
@@ -51,23 +50,7 @@ fn check(produced: &Path, name: &str, bless: bool) -> Option<String> {
         return (std::fs::read(produced).unwrap() != want)
             .then(|| format!("{name}: differs; see {}", produced.display()));
     }
-    let want = image::open(&golden)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
-        .to_rgb8();
-    let got = image::open(produced).unwrap().to_rgb8();
-    assert_eq!(want.dimensions(), got.dimensions(), "{name}");
-    let bad = want
-        .pixels()
-        .zip(got.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
-        .count();
-    let limit = (want.width() * want.height()) as usize / 500;
-    (bad > limit).then(|| {
-        format!(
-            "{name}: {bad} pixels differ (limit {limit}); see {}",
-            produced.display()
-        )
-    })
+    common::check_png(produced, name, false)
 }
 
 #[test]

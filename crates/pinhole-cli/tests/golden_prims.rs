@@ -1,13 +1,14 @@
 //! Golden images of glTF points and lines over triangles
 //! (`tests/data/lines.gltf`, written by `tests/data/lines_gltf.py`): the
 //! rasterizer and the ray tracer, which composites the same lines over its
-//! image. Same comparison as `golden.rs` (more than 2 codes in a channel
-//! is a bad pixel; more than 0.2 % bad pixels fails); regenerate with
+//! image. The comparison is `common::check_png`'s; regenerate with
 //! `PINHOLE_BLESS=1 cargo test -p pinhole-cli --test golden_prims` and look
 //! at the images before committing them. Also `--stats`' counts.
 
 use std::path::PathBuf;
 use std::process::Command;
+
+mod common;
 
 const VIEW: [&str; 6] = [
     "--size",
@@ -37,7 +38,7 @@ fn run(out: &std::path::Path, flags: &[&str]) -> String {
 
 #[test]
 fn lines_and_points_golden_images() {
-    let bless = std::env::var_os("PINHOLE_BLESS").is_some();
+    let bless = common::blessing();
     let tmp = std::env::temp_dir().join(format!("pinhole-golden-prims-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let mut failures = Vec::new();
@@ -47,30 +48,7 @@ fn lines_and_points_golden_images() {
     ] {
         let out = tmp.join(format!("{name}.png"));
         run(&out, flags);
-        let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("tests/golden")
-            .join(format!("{name}.png"));
-        if bless {
-            std::fs::copy(&out, &golden).unwrap();
-            continue;
-        }
-        let want = image::open(&golden)
-            .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
-            .to_rgb8();
-        let got = image::open(&out).unwrap().to_rgb8();
-        assert_eq!(want.dimensions(), got.dimensions(), "{name}");
-        let bad = want
-            .pixels()
-            .zip(got.pixels())
-            .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
-            .count();
-        let limit = (want.width() * want.height()) as usize / 500;
-        if bad > limit {
-            failures.push(format!(
-                "{name}: {bad} pixels differ (limit {limit}); see {}",
-                out.display()
-            ));
-        }
+        failures.extend(common::check_png(&out, &format!("{name}.png"), bless));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }

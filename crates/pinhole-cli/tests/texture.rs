@@ -8,6 +8,8 @@
 //! regenerate with `PINHOLE_BLESS=1 cargo test -p pinhole-cli --test
 //! texture`, then look at every image.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -112,10 +114,9 @@ const CASES: [(&str, &[&str], &[&str]); 5] = [
 
 #[test]
 fn golden_textured_images() {
-    let bless = std::env::var_os("PINHOLE_BLESS").is_some();
+    let bless = common::blessing();
     let tmp = scratch("golden");
     let model = floor_and_cube(&tmp);
-    let golden_dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let mut failures = Vec::new();
     for (name, view, flags) in CASES {
         let out = tmp.join(format!("{name}.png"));
@@ -123,28 +124,7 @@ fn golden_textured_images() {
         args.extend(view);
         args.extend(flags);
         ok(&args);
-        let golden = golden_dir.join(format!("{name}.png"));
-        if bless {
-            std::fs::copy(&out, &golden).unwrap();
-            continue;
-        }
-        let want = image::open(&golden)
-            .unwrap_or_else(|e| panic!("{}: {e} (run with PINHOLE_BLESS=1)", golden.display()))
-            .to_rgb8();
-        let got = image::open(&out).unwrap().to_rgb8();
-        assert_eq!(want.dimensions(), got.dimensions(), "{name}");
-        let bad = want
-            .pixels()
-            .zip(got.pixels())
-            .filter(|(a, b)| a.0.iter().zip(b.0).any(|(x, y)| x.abs_diff(y) > 2))
-            .count();
-        let limit = (want.width() * want.height()) as usize / 500;
-        if bad > limit {
-            failures.push(format!(
-                "{name}: {bad} pixels differ (limit {limit}); see {}",
-                out.display()
-            ));
-        }
+        failures.extend(common::check_png(&out, &format!("{name}.png"), bless));
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
