@@ -1096,6 +1096,24 @@ const SETTINGS: &[&str] = &[
     "normal_maps",
 ];
 
+/// The keyword settings of `render` (and `render_svg`) over the defaults,
+/// which are the command line's.
+fn parse_settings(settings: Option<&Bound<'_, PyDict>>) -> PyResult<Settings> {
+    let mut s = Settings {
+        options: RenderOptions::default(),
+        threads: None,
+        projection: None,
+        textures: Default::default(),
+        normal_maps: true,
+    };
+    if let Some(d) = settings {
+        for (k, v) in d.iter() {
+            apply_setting(&mut s, &k.extract::<String>()?, &v)?;
+        }
+    }
+    Ok(s)
+}
+
 fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
     let (r, t) = (&mut s.options.raster, &mut s.options.trace);
     match name {
@@ -1247,21 +1265,8 @@ fn render<'py>(
             )));
         }
     }
-    let mut s = Settings {
-        options: RenderOptions {
-            renderer,
-            ..RenderOptions::default()
-        },
-        threads: None,
-        projection: None,
-        textures: Default::default(),
-        normal_maps: true,
-    };
-    if let Some(d) = settings {
-        for (k, v) in d.iter() {
-            apply_setting(&mut s, &k.extract::<String>()?, &v)?;
-        }
-    }
+    let mut s = parse_settings(settings)?;
+    s.options.renderer = renderer;
     s.options.aux = wanted
         .iter()
         .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
@@ -1549,18 +1554,7 @@ fn render_svg(
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<String> {
     check_size(width, height).map_err(err)?;
-    let mut s = Settings {
-        options: RenderOptions::default(),
-        threads: None,
-        projection: None,
-        textures: Default::default(),
-        normal_maps: true,
-    };
-    if let Some(d) = settings {
-        for (k, v) in d.iter() {
-            apply_setting(&mut s, &k.extract::<String>()?, &v)?;
-        }
-    }
+    let s = parse_settings(settings)?;
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
