@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::shadow::{depth_pass, DepthScratch};
+use pinhole::raster::shadow::{depth_pass, DepthScratch, ShadowMaps};
 use pinhole::raster::{
     FrameBuffer, RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings,
 };
@@ -137,8 +137,8 @@ pub fn run(
         (on - off) / draw.lights.len().max(1) as f64 / depth_frame,
         (on - off) / draw.lights.len().max(1) as f64 / depth_map
     );
-    println!("| light | passes | fragments | off ms | on ms | overhead ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| light | passes | fragments | off ms | on ms | overhead ms | maps ms | lookups ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for (i, light) in scene.lights.iter().enumerate() {
         let mut one = scene.clone();
@@ -156,15 +156,30 @@ pub fn run(
             LightKind::Spot { .. } => "spot",
         };
         let over = b - a;
+        // The map building alone, as the frame does it.
+        let (mut maps, mut clip, mut chunks) = (ShadowMaps::new(), Vec::new(), Vec::new());
+        let build = median_ms(frames, || {
+            maps.build_for_view(
+                &d,
+                &shadows,
+                Some(&view.clip_from_world),
+                DepthScratch {
+                    clip: &mut clip,
+                    chunks: &mut chunks,
+                },
+            )
+            .map(|_| ())
+        })?;
         println!(
-            "| {i}: {kind} | {passes} | {:.2} M | {a:.2} | {b:.2} | {over:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {i}: {kind} | {passes} | {:.2} M | {a:.2} | {b:.2} | {over:.2} | {build:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             sh.fragments as f64 / 1e6,
+            over - build,
             over / depth_frame,
             over / depth_map,
             over / (passes.max(1) as f64 * depth_map)
         );
         rows.push(serde_json::json!({
-            "light": kind, "passes": passes, "fragments": sh.fragments, "off_ms": round3(a), "on_ms": round3(b),
+            "light": kind, "passes": passes, "fragments": sh.fragments, "off_ms": round3(a), "on_ms": round3(b), "maps_ms": round3(build),
         }));
     }
     let line = serde_json::json!({
