@@ -122,6 +122,20 @@ pub fn run(
     };
     let depth_frame = depth(width, height)?;
     let depth_map = depth(map_size, map_size)?;
+    // The rasterizer's own depth-only frame (`--shading depth`, shadows
+    // off): what a user gets asking the pipeline for one more depth pass.
+    let depth_render = {
+        let mut r = Rasterizer::new();
+        let depth_settings = RasterSettings {
+            shading: pinhole::shade::ShadingMode::Depth,
+            ..settings
+        };
+        let mut depth_fb = FrameBuffer::new(width, height)?;
+        median_ms(frames, || {
+            r.render(&draw, &view, &depth_settings, &mut depth_fb, None)
+                .map(|_| ())
+        })?
+    };
     println!("the camera's depth pass at {map_size}x{map_size} generates {fragments} fragments");
     println!(
         "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}, {} ms",
@@ -130,15 +144,15 @@ pub fn run(
         rayon::current_num_threads(),
         if cpu_ns().is_some() { "CPU" } else { "wall" }
     );
-    println!("depth-only pass of the camera's view: {depth_frame:.2} ms at {width}x{height}, {depth_map:.2} ms at {map_size}x{map_size}");
+    println!("depth-only pass of the camera's view: {depth_frame:.2} ms at {width}x{height}, {depth_map:.2} ms at {map_size}x{map_size}; the rasterizer's depth-only frame (--shading depth) {depth_render:.2} ms");
     println!(
         "all lights: shadows off {off:.2} ms, on {on:.2} ms: {:.2} ms per light = {:.2} depth passes at the frame size, {:.2} at the map size",
         (on - off) / draw.lights.len().max(1) as f64,
         (on - off) / draw.lights.len().max(1) as f64 / depth_frame,
         (on - off) / draw.lights.len().max(1) as f64 / depth_map
     );
-    println!("| light | passes | fragments | off ms | on ms | overhead ms | maps ms | lookups ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| light | passes | fragments | off ms | on ms | overhead ms | maps ms | lookups ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) | ÷ depth-only frame |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
     for (i, light) in scene.lights.iter().enumerate() {
         let mut one = scene.clone();
@@ -171,12 +185,13 @@ pub fn run(
             .map(|_| ())
         })?;
         println!(
-            "| {i}: {kind} | {passes} | {:.2} M | {a:.2} | {b:.2} | {over:.2} | {build:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {i}: {kind} | {passes} | {:.2} M | {a:.2} | {b:.2} | {over:.2} | {build:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             sh.fragments as f64 / 1e6,
             over - build,
             over / depth_frame,
             over / depth_map,
-            over / (passes.max(1) as f64 * depth_map)
+            over / (passes.max(1) as f64 * depth_map),
+            over / depth_render
         );
         rows.push(serde_json::json!({
             "light": kind, "passes": passes, "fragments": sh.fragments, "off_ms": round3(a), "on_ms": round3(b), "maps_ms": round3(build),
@@ -193,6 +208,7 @@ pub fn run(
         "on_ms": round3(on),
         "depth_pass_frame_ms": round3(depth_frame),
         "depth_pass_map_ms": round3(depth_map),
+        "depth_frame_ms": round3(depth_render),
         "lights": rows,
     });
     println!("{line}");

@@ -36,7 +36,7 @@ use super::triangle::{halfspace, PixelRect};
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
-use crate::scene::{DrawList, LightKind};
+use crate::scene::{DrawList, Light, LightKind};
 use crate::shade::lanes::V3x8;
 
 /// The default shadow map size, texels per side (each cube face too).
@@ -265,9 +265,86 @@ struct DepthMap {
     /// Window depth in [0, 1], row 0 at the top; +inf where no surface is
     /// seen.
     depth: Vec<f32>,
+    /// The depth range of each 8×8-texel window at a multiple of 4 texels
+    /// (see [`DepthMap::summarize`]), for PCF lookups that need not read
+    /// their texels; empty with the nearest-texel filter.
+    ranges: Vec<[f32; 2]>,
 }
 
+/// The side of the blocks whose depth ranges [`DepthMap::summarize`]
+/// keeps, texels: a PCF footprint of four texels starting at `x` lies in
+/// the two blocks from `x / BLOCK`.
+const BLOCK: usize = 4;
+
 impl DepthMap {
+    /// Fills `ranges`: for block `(i, j)` (texels `BLOCK·i..`, `BLOCK·j..`)
+    /// the least and greatest depth of the 2×2 blocks from it, i.e. of the
+    /// `2·BLOCK`-square window there (clipped at the map's edge). A PCF
+    /// footprint of 4×4 texels from `(x, y)` lies in the window of block
+    /// `(x / BLOCK, y / BLOCK)`, so a point nearer the light than the
+    /// window's least depth is lit by all of it, and one beyond its
+    /// greatest depth by none: no texel need be read (the answer is the
+    /// one the sixteen comparisons give).
+    fn summarize(&mut self) {
+        let n = self.size as usize;
+        let blocks = n.div_ceil(BLOCK);
+        // Each block's own range, in parallel over rows of blocks.
+        let mut own = vec![[f32::INFINITY, f32::NEG_INFINITY]; blocks * blocks];
+        let depth = &self.depth;
+        own.par_chunks_mut(blocks)
+            .enumerate()
+            .for_each(|(j, row)| {
+                let rows = j * BLOCK..((j + 1) * BLOCK).min(n);
+                // Whole blocks four lanes at a time (the depths hold no NaN:
+                // window depths and +inf), the ragged last one texel by texel.
+                let whole = n / BLOCK;
+                for (i, r) in row[..whole].iter_mut().enumerate() {
+                    let (mut lo, mut hi) = (f32x4::splat(f32::INFINITY), f32x4::splat(f32::NEG_INFINITY));
+                    for y in rows.clone() {
+                        let t: [f32; 4] = depth[y * n + i * BLOCK..][..4].try_into().expect("four texels");
+                        let t = f32x4::new(t);
+                        lo = lo.fast_min(t);
+                        hi = hi.fast_max(t);
+                    }
+                    let (lo, hi) = (lo.to_array(), hi.to_array());
+                    *r = [
+                        lo[0].min(lo[1]).min(lo[2].min(lo[3])),
+                        hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+                    ];
+                }
+                for (i, r) in row.iter_mut().enumerate().skip(whole) {
+                    for y in rows.clone() {
+                        for &d in &depth[y * n + i * BLOCK..y * n + n] {
+                            r[0] = r[0].min(d);
+                            r[1] = r[1].max(d);
+                        }
+                    }
+                }
+            });
+        let mut ranges = std::mem::take(&mut self.ranges);
+        ranges.resize(blocks * blocks, [0.0; 2]);
+        ranges
+            .par_chunks_mut(blocks)
+            .enumerate()
+            .for_each(|(j, row)| {
+                let j1 = (j + 1).min(blocks - 1);
+                for (i, r) in row.iter_mut().enumerate() {
+                    let i1 = (i + 1).min(blocks - 1);
+                    let q = [
+                        own[j * blocks + i],
+                        own[j * blocks + i1],
+                        own[j1 * blocks + i],
+                        own[j1 * blocks + i1],
+                    ];
+                    *r = [
+                        q[0][0].min(q[1][0]).min(q[2][0].min(q[3][0])),
+                        q[0][1].max(q[1][1]).max(q[2][1].max(q[3][1])),
+                    ];
+                }
+            });
+        self.ranges = ranges;
+    }
+
     /// The fraction of light reaching the point whose clip coordinates in
     /// the map are `c`, with its depth moved `bias` towards the light.
     /// Points outside the map's frustum are lit: no surface the map saw
@@ -290,12 +367,14 @@ impl DepthMap {
         let size = self.size as usize;
         // The notes' test: shadowed when the point is farther from the
         // light than the surface the light sees there.
-        let lit = |d: f32| if d < z { 0.0 } else { 1.0 };
+        let dark = |d: f32| if d < z { 1.0 } else { 0.0 };
         match filter {
-            ShadowFilter::None => lit(self.depth[fy as usize * size + fx as usize]),
+            ShadowFilter::None => 1.0 - dark(self.depth[fy as usize * size + fx as usize]),
             ShadowFilter::Pcf => {
                 // Three taps per axis one texel apart, each bilinear: the
                 // texel weights along an axis are (1 − a, 1, 1, a) / 3.
+                // The shadowed weight is summed, so that a footprint with
+                // no shadowed texel gives exactly 1 (as shadows off).
                 let (ux, uy) = (fx - 0.5, fy - 0.5);
                 let (x0, y0) = (ux.floor(), uy.floor());
                 let (ax, ay) = (ux - x0, uy - y0);
@@ -310,21 +389,21 @@ impl DepthMap {
                     let row = if inside {
                         // The common case: four neighbours in one row slice.
                         let r = &self.depth[y * size + x0 as usize..][..4];
-                        wx[0] * lit(r[0])
-                            + wx[1] * lit(r[1])
-                            + wx[2] * lit(r[2])
-                            + wx[3] * lit(r[3])
+                        wx[0] * dark(r[0])
+                            + wx[1] * dark(r[1])
+                            + wx[2] * dark(r[2])
+                            + wx[3] * dark(r[3])
                     } else {
                         (0..4)
                             .map(|i| {
                                 let x = (x0 + i as isize).clamp(0, last) as usize;
-                                wx[i] * lit(self.depth[y * size + x])
+                                wx[i] * dark(self.depth[y * size + x])
                             })
                             .sum()
                     };
                     s += wyj * row;
                 }
-                s / 9.0
+                1.0 - s / 9.0
             }
         }
     }
@@ -436,6 +515,20 @@ impl DepthMap {
                     let (bx, by) = (x0[k] as isize - 1, y0[k] as isize - 1);
                     let zk = zs[k];
                     let mut m = 0i32;
+                    if bx >= 0 && by >= 0 && bx + 3 <= last && by + 3 <= last {
+                        // Inside the map: the window's depth range may
+                        // settle all sixteen comparisons at once.
+                        let blocks = size.div_ceil(BLOCK);
+                        let [lo, hi] =
+                            self.ranges[by as usize / BLOCK * blocks + bx as usize / BLOCK];
+                        if lo >= zk {
+                            continue;
+                        }
+                        if hi < zk {
+                            shadowed[k] = 0xffff;
+                            continue;
+                        }
+                    }
                     if bx >= 0 && bx + 3 <= last {
                         // Four texels of a row in one compare.
                         let zk4 = f32x4::splat(zk);
@@ -457,20 +550,24 @@ impl DepthMap {
                     }
                     shadowed[k] = m;
                 }
+                if shadowed == [0; 8] {
+                    // No lane sees a shadowed texel: 1 − 0/9 in every lane.
+                    return one;
+                }
                 let shadowed = i32x8::new(shadowed);
-                // 1 where the texel's bit is clear, else 0 (exactly).
-                let lit = |bit: usize| one - ((shadowed >> bit as i32) & i32x8::ONE).round_float();
+                // 1 where the texel's bit is set, else 0 (exactly).
+                let dark = |bit: usize| ((shadowed >> bit as i32) & i32x8::ONE).round_float();
                 let wx = [one - ax, one, one, ax];
                 let wy = [one - ay, one, one, ay];
                 let mut s = zero;
                 for (j, wyj) in wy.iter().enumerate() {
-                    let row = wx[0] * lit(j * 4)
-                        + wx[1] * lit(j * 4 + 1)
-                        + wx[2] * lit(j * 4 + 2)
-                        + wx[3] * lit(j * 4 + 3);
+                    let row = wx[0] * dark(j * 4)
+                        + wx[1] * dark(j * 4 + 1)
+                        + wx[2] * dark(j * 4 + 2)
+                        + wx[3] * dark(j * 4 + 3);
                     s += *wyj * row;
                 }
-                s / f32x8::splat(9.0)
+                one - s / f32x8::splat(9.0)
             }
         };
         let mask = f32x8::new(std::array::from_fn(|k| {
@@ -844,6 +941,145 @@ fn depth_tile(
     fragments
 }
 
+/// The passes planned for one light.
+enum Plan {
+    Unshadowed,
+    Single(PassSpec),
+    Cube {
+        position: Vec3,
+        faces: [Option<PassSpec>; 6],
+    },
+}
+
+/// The box around `positions` (in parallel: a draw list can hold
+/// millions).
+fn positions_bounds(positions: &[Vec3]) -> Aabb {
+    positions
+        .par_iter()
+        .with_min_len(4096)
+        .fold(
+            || Aabb::EMPTY,
+            |mut b, p| {
+                b.grow(*p);
+                b
+            },
+        )
+        .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
+}
+
+/// The depth passes of each light of `lights` for maps of `size` texels
+/// fitted to the part of `bounds` the camera of `view` sees (see
+/// [`ShadowMaps::build_for_view`]).
+fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<Plan> {
+    let receivers = match view {
+        Some(m) => receiver_region(m, bounds),
+        None if bounds.is_empty() => Vec::new(),
+        None => bounds.corners().to_vec(),
+    };
+    // The receivers' bounding sphere (centre of their box).
+    let sphere = {
+        let b = receivers.iter().fold(Aabb::EMPTY, |mut b, p| {
+            b.grow(*p);
+            b
+        });
+        let c = b.center();
+        (
+            c,
+            receivers.iter().map(|p| p.distance(c)).fold(0.0, f32::max),
+        )
+    };
+    let single = |spec: Option<PassSpec>| spec.map_or(Plan::Unshadowed, Plan::Single);
+    // A light outside the receivers' bounding sphere that sees it within
+    // SPOT_CUBE_ANGLE: one perspective map aimed at the receivers instead
+    // of a cube map (every caster that can shadow them lies in that cone,
+    // and its texels are spent on what the camera sees).
+    let cube = |position: Vec3| -> Plan {
+        let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
+        if !d.is_nan() && d > sphere.1 * 1.05 {
+            let half = (sphere.1 / d).asin();
+            if half <= SPOT_CUBE_ANGLE {
+                let tan_half = half.tan() * (1.0 + 4.0 / size as f32);
+                return single(perspective_pass(
+                    position, to / d, tan_half, size, bounds, &receivers,
+                ));
+            }
+        }
+        // A little over 90°: the major-axis face choice stays at least two
+        // texels inside the face, so filter taps do too.
+        let tan_half = 1.0 + 4.0 / size as f32;
+        let faces: [Option<PassSpec>; 6] = std::array::from_fn(|f| {
+            perspective_pass(
+                position,
+                CUBE_DIRECTIONS[f],
+                tan_half,
+                size,
+                bounds,
+                &receivers,
+            )
+        });
+        if faces.iter().all(Option::is_none) {
+            Plan::Unshadowed
+        } else {
+            Plan::Cube { position, faces }
+        }
+    };
+    lights
+        .iter()
+        .map(|light| {
+            if bounds.is_empty() {
+                return Plan::Unshadowed;
+            }
+            match light.kind {
+                LightKind::Directional { direction } if direction != Vec3::ZERO => {
+                    single(orthographic_pass(direction, size, bounds, &receivers))
+                }
+                LightKind::Directional { .. } => Plan::Unshadowed,
+                LightKind::Point { position } => cube(position),
+                LightKind::Spot {
+                    position,
+                    direction,
+                    cone_angle,
+                    ..
+                } => {
+                    if direction == Vec3::ZERO || cone_angle <= 0.0 {
+                        Plan::Unshadowed
+                    } else if cone_angle > SPOT_CUBE_ANGLE {
+                        cube(position)
+                    } else {
+                        // A texel of margin around the cone's edge.
+                        let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
+                        single(perspective_pass(
+                            position, direction, tan_half, size, bounds, &receivers,
+                        ))
+                    }
+                }
+            }
+        })
+        .collect()
+}
+
+/// The clip matrices of every depth pass [`ShadowMaps::build_fitted`]
+/// renders for `lights` with maps of `map_size` texels (resolved: not
+/// [`AUTO_MAP_SIZE`]) fitted to `bounds` as `view` sees them. A caster
+/// that meets none of their volumes (a culler's frustum test, e.g.
+/// `scene::cull::FrustumCuller`) draws on no map, and can be left out of
+/// the casters without changing a texel.
+pub fn pass_frusta(
+    lights: &[Light],
+    map_size: u32,
+    view: Option<&Mat4>,
+    bounds: &Aabb,
+) -> Vec<Mat4> {
+    plan(lights, map_size.max(MIN_MAP_SIZE), view, bounds)
+        .into_iter()
+        .flat_map(|p| match p {
+            Plan::Unshadowed => Vec::new(),
+            Plan::Single(spec) => vec![spec.clip_from_world],
+            Plan::Cube { faces, .. } => faces.into_iter().flatten().map(|f| f.clip_from_world).collect(),
+        })
+        .collect()
+}
+
 impl ShadowMaps {
     /// No maps: every light unshadowed.
     pub fn new() -> Self {
@@ -882,6 +1118,23 @@ impl ShadowMaps {
         view: Option<&Mat4>,
         scratch: DepthScratch<'_>,
     ) -> Result<ShadowStats> {
+        let bounds = positions_bounds(&draw.positions);
+        self.build_fitted(draw, settings, view, &bounds, scratch)
+    }
+
+    /// [`build_for_view`](Self::build_for_view) with the maps fitted to
+    /// `bounds` instead of the bounds of `draw`'s positions: `draw` may
+    /// then hold only the casters that can reach a map (those that meet one
+    /// of [`pass_frusta`]`(…, bounds)`), and the maps are the ones the whole
+    /// scene gives, texel for texel.
+    pub fn build_fitted(
+        &mut self,
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        view: Option<&Mat4>,
+        bounds: &Aabb,
+        scratch: DepthScratch<'_>,
+    ) -> Result<ShadowStats> {
         settings.validate()?;
         if settings.map_size == AUTO_MAP_SIZE {
             return Err(Error::invalid(
@@ -891,46 +1144,21 @@ impl ShadowMaps {
         let start = Instant::now();
         let size = settings.map_size;
         self.filter = settings.filter;
-        let bounds = draw
-            .positions
-            .par_iter()
-            .with_min_len(4096)
-            .fold(
-                || Aabb::EMPTY,
-                |mut b, p| {
-                    b.grow(*p);
-                    b
-                },
-            )
-            .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
-        let receivers = match view {
-            Some(m) => receiver_region(m, &bounds),
-            None if bounds.is_empty() => Vec::new(),
-            None => bounds.corners().to_vec(),
-        };
-        // The receivers' bounding sphere (centre of their box).
-        let sphere = {
-            let b = receivers.iter().fold(Aabb::EMPTY, |mut b, p| {
-                b.grow(*p);
-                b
-            });
-            let c = b.center();
-            (
-                c,
-                receivers.iter().map(|p| p.distance(c)).fold(0.0, f32::max),
-            )
-        };
+        let plans = plan(&draw.lights, size, view, bounds);
         // Reuse the previous frame's depth buffers.
-        let mut spare: Vec<Vec<f32>> = Vec::new();
+        let (mut spare, mut spare_ranges) = (Vec::new(), Vec::new());
         for l in self.lights.drain(..) {
-            match l {
-                LightMap::Unshadowed => {}
-                LightMap::Single(m) => spare.push(m.depth),
-                LightMap::Cube { faces, .. } => {
-                    spare.extend(faces.into_iter().flatten().map(|m| m.depth))
-                }
+            let maps: Vec<DepthMap> = match l {
+                LightMap::Unshadowed => Vec::new(),
+                LightMap::Single(m) => vec![m],
+                LightMap::Cube { faces, .. } => faces.into_iter().flatten().collect(),
+            };
+            for m in maps {
+                spare.push(m.depth);
+                spare_ranges.push(m.ranges);
             }
         }
+        let filter = settings.filter;
         let mut stats = ShadowStats {
             map_size: size,
             ..ShadowStats::default()
@@ -953,103 +1181,31 @@ impl ShadowMaps {
             // Towards the light along its view axis: +z of the view.
             let back = spec.view_from_world.inverse().z_axis;
             let toward = spec.clip_from_world * back;
-            DepthMap {
+            let mut map = DepthMap {
                 clip_from_world: spec.clip_from_world,
                 toward: (toward.z, toward.w),
                 perspective: spec.perspective,
                 size,
                 texel: spec.texel,
                 depth,
+                ranges: spare_ranges.pop().unwrap_or_default(),
+            };
+            if filter == ShadowFilter::Pcf {
+                map.summarize();
             }
+            map
         };
-        let mut lights = Vec::with_capacity(draw.lights.len());
-        for light in &draw.lights {
-            if bounds.is_empty() {
-                lights.push(LightMap::Unshadowed);
-                continue;
-            }
-            // A light outside the receivers' bounding sphere that sees it
-            // within SPOT_CUBE_ANGLE: one perspective map aimed at the
-            // receivers instead of a cube map (every caster that can
-            // shadow them lies in that cone, and its texels are spent on
-            // what the camera sees).
-            let aimed = |position: Vec3| -> Option<(Vec3, f32)> {
-                let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
-                if d.is_nan() || d <= sphere.1 * 1.05 {
-                    return None;
-                }
-                let half = (sphere.1 / d).asin();
-                (half <= SPOT_CUBE_ANGLE).then(|| (to / d, half.tan() * (1.0 + 4.0 / size as f32)))
-            };
-            let cube = |position: Vec3, render: &mut dyn FnMut(PassSpec) -> DepthMap| {
-                if let Some((dir, tan_half)) = aimed(position) {
-                    return match perspective_pass(
-                        position, dir, tan_half, size, &bounds, &receivers,
-                    ) {
-                        Some(spec) => LightMap::Single(render(spec)),
-                        None => LightMap::Unshadowed,
-                    };
-                }
-                // A little over 90°: the major-axis face choice stays at
-                // least two texels inside the face, so filter taps do too.
-                let tan_half = 1.0 + 4.0 / size as f32;
-                let faces: [Option<DepthMap>; 6] = std::array::from_fn(|f| {
-                    perspective_pass(
-                        position,
-                        CUBE_DIRECTIONS[f],
-                        tan_half,
-                        size,
-                        &bounds,
-                        &receivers,
-                    )
-                    .map(&mut *render)
-                });
-                if faces.iter().all(Option::is_none) {
-                    LightMap::Unshadowed
-                } else {
-                    LightMap::Cube {
-                        position,
-                        faces: Box::new(faces),
-                    }
-                }
-            };
-            let map = match light.kind {
-                LightKind::Directional { direction } => {
-                    if direction == Vec3::ZERO {
-                        LightMap::Unshadowed
-                    } else {
-                        match orthographic_pass(direction, size, &bounds, &receivers) {
-                            Some(spec) => LightMap::Single(render(spec)),
-                            None => LightMap::Unshadowed,
-                        }
-                    }
-                }
-                LightKind::Point { position } => cube(position, &mut render),
-                LightKind::Spot {
+        self.lights = plans
+            .into_iter()
+            .map(|p| match p {
+                Plan::Unshadowed => LightMap::Unshadowed,
+                Plan::Single(spec) => LightMap::Single(render(spec)),
+                Plan::Cube { position, faces } => LightMap::Cube {
                     position,
-                    direction,
-                    cone_angle,
-                    ..
-                } => {
-                    if direction == Vec3::ZERO || cone_angle <= 0.0 {
-                        LightMap::Unshadowed
-                    } else if cone_angle > SPOT_CUBE_ANGLE {
-                        cube(position, &mut render)
-                    } else {
-                        // A texel of margin around the cone's edge.
-                        let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
-                        match perspective_pass(
-                            position, direction, tan_half, size, &bounds, &receivers,
-                        ) {
-                            Some(spec) => LightMap::Single(render(spec)),
-                            None => LightMap::Unshadowed,
-                        }
-                    }
-                }
-            };
-            lights.push(map);
-        }
-        self.lights = lights;
+                    faces: Box::new(faces.map(|f| f.map(&mut render))),
+                },
+            })
+            .collect();
         stats.fragments = fragments;
         for l in &self.lights {
             let passes = match l {
