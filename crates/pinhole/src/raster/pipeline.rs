@@ -115,6 +115,9 @@ pub struct Rasterizer {
     transparent_chunks: Vec<Chunk>,
     shadow: ShadowSettings,
     shadow_maps: ShadowMaps,
+    /// The bounds the shadow maps are fitted to, when the casters are a
+    /// culled part of the scene (`scene::casters`); else their own.
+    shadow_bounds: Option<crate::geometry::Aabb>,
 }
 
 impl Rasterizer {
@@ -129,6 +132,15 @@ impl Rasterizer {
         shadows.validate()?;
         self.shadow = shadows;
         Ok(())
+    }
+
+    /// Fits the shadow maps of the frames to come to `bounds` instead of
+    /// the casters' own bounds: set it to the whole scene's bounds when the
+    /// casters are only the part of it that can reach a map (see
+    /// `scene::casters`), and the maps are the whole scene's. `None` (the
+    /// default) fits to the casters.
+    pub fn set_shadow_bounds(&mut self, bounds: Option<crate::geometry::Aabb>) {
+        self.shadow_bounds = bounds;
     }
 
     /// The shadow settings.
@@ -234,15 +246,20 @@ impl Rasterizer {
             && !settings.wireframe
             && matches!(settings.shading, ShadingMode::Phong | ShadingMode::Flat);
         let shadow_stats = if shadowed {
-            self.shadow_maps.build_for_view(
-                casters,
-                &self.shadow.resolved(fb.width, fb.height),
-                Some(&view.clip_from_world),
-                DepthScratch {
-                    clip: &mut self.clip,
-                    chunks: &mut self.chunks,
-                },
-            )?
+            let settings = self.shadow.resolved(fb.width, fb.height);
+            let scratch = DepthScratch {
+                clip: &mut self.clip,
+                chunks: &mut self.chunks,
+            };
+            let view = Some(&view.clip_from_world);
+            match &self.shadow_bounds {
+                Some(b) => self
+                    .shadow_maps
+                    .build_fitted(casters, &settings, view, b, scratch)?,
+                None => self
+                    .shadow_maps
+                    .build_for_view(casters, &settings, view, scratch)?,
+            }
         } else {
             ShadowStats::default()
         };

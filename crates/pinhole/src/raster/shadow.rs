@@ -32,7 +32,7 @@ use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
-use super::triangle::{halfspace, PixelRect};
+use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
@@ -291,36 +291,37 @@ impl DepthMap {
         // Each block's own range, in parallel over rows of blocks.
         let mut own = vec![[f32::INFINITY, f32::NEG_INFINITY]; blocks * blocks];
         let depth = &self.depth;
-        own.par_chunks_mut(blocks)
-            .enumerate()
-            .for_each(|(j, row)| {
-                let rows = j * BLOCK..((j + 1) * BLOCK).min(n);
-                // Whole blocks four lanes at a time (the depths hold no NaN:
-                // window depths and +inf), the ragged last one texel by texel.
-                let whole = n / BLOCK;
-                for (i, r) in row[..whole].iter_mut().enumerate() {
-                    let (mut lo, mut hi) = (f32x4::splat(f32::INFINITY), f32x4::splat(f32::NEG_INFINITY));
-                    for y in rows.clone() {
-                        let t: [f32; 4] = depth[y * n + i * BLOCK..][..4].try_into().expect("four texels");
-                        let t = f32x4::new(t);
-                        lo = lo.fast_min(t);
-                        hi = hi.fast_max(t);
-                    }
-                    let (lo, hi) = (lo.to_array(), hi.to_array());
-                    *r = [
-                        lo[0].min(lo[1]).min(lo[2].min(lo[3])),
-                        hi[0].max(hi[1]).max(hi[2].max(hi[3])),
-                    ];
+        own.par_chunks_mut(blocks).enumerate().for_each(|(j, row)| {
+            let rows = j * BLOCK..((j + 1) * BLOCK).min(n);
+            // Whole blocks four lanes at a time (the depths hold no NaN:
+            // window depths and +inf), the ragged last one texel by texel.
+            let whole = n / BLOCK;
+            for (i, r) in row[..whole].iter_mut().enumerate() {
+                let (mut lo, mut hi) =
+                    (f32x4::splat(f32::INFINITY), f32x4::splat(f32::NEG_INFINITY));
+                for y in rows.clone() {
+                    let t: [f32; 4] = depth[y * n + i * BLOCK..][..4]
+                        .try_into()
+                        .expect("four texels");
+                    let t = f32x4::new(t);
+                    lo = lo.fast_min(t);
+                    hi = hi.fast_max(t);
                 }
-                for (i, r) in row.iter_mut().enumerate().skip(whole) {
-                    for y in rows.clone() {
-                        for &d in &depth[y * n + i * BLOCK..y * n + n] {
-                            r[0] = r[0].min(d);
-                            r[1] = r[1].max(d);
-                        }
+                let (lo, hi) = (lo.to_array(), hi.to_array());
+                *r = [
+                    lo[0].min(lo[1]).min(lo[2].min(lo[3])),
+                    hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+                ];
+            }
+            for (i, r) in row.iter_mut().enumerate().skip(whole) {
+                for y in rows.clone() {
+                    for &d in &depth[y * n + i * BLOCK..y * n + n] {
+                        r[0] = r[0].min(d);
+                        r[1] = r[1].max(d);
                     }
                 }
-            });
+            }
+        });
         let mut ranges = std::mem::take(&mut self.ranges);
         ranges.resize(blocks * blocks, [0.0; 2]);
         ranges
@@ -929,13 +930,29 @@ fn depth_tile(
             continue;
         };
         for &k in bin {
-            halfspace(&chunk.triangles[k as usize].fixed, rect, |x, y, z| {
-                fragments += 1;
-                let d = &mut dst[(y - y0) as usize * width + x as usize];
-                if z < *d {
-                    *d = z;
-                }
-            });
+            let t = &chunk.triangles[k as usize].fixed;
+            let (lo, hi) = (t.x.iter().min(), t.x.iter().max());
+            let wide = match (lo, hi) {
+                (Some(&lo), Some(&hi)) => hi - lo >= SPAN_WIDTH << SUBPIXEL_BITS,
+                _ => false,
+            };
+            if wide {
+                // Row by row, four pixels at a time: the same pixels and
+                // depths as below.
+                halfspace_spans(t, rect, |y, xb, xe, z| {
+                    fragments += (xe - xb) as u64;
+                    let row = &mut dst[(y - y0) as usize * width..][..width];
+                    depth_span(row, xb, xe, z);
+                });
+            } else {
+                halfspace(t, rect, |x, y, z| {
+                    fragments += 1;
+                    let d = &mut dst[(y - y0) as usize * width + x as usize];
+                    if z < *d {
+                        *d = z;
+                    }
+                });
+            }
         }
     }
     fragments
@@ -1000,7 +1017,12 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
             if half <= SPOT_CUBE_ANGLE {
                 let tan_half = half.tan() * (1.0 + 4.0 / size as f32);
                 return single(perspective_pass(
-                    position, to / d, tan_half, size, bounds, &receivers,
+                    position,
+                    to / d,
+                    tan_half,
+                    size,
+                    bounds,
+                    &receivers,
                 ));
             }
         }
@@ -1075,9 +1097,44 @@ pub fn pass_frusta(
         .flat_map(|p| match p {
             Plan::Unshadowed => Vec::new(),
             Plan::Single(spec) => vec![spec.clip_from_world],
-            Plan::Cube { faces, .. } => faces.into_iter().flatten().map(|f| f.clip_from_world).collect(),
+            Plan::Cube { faces, .. } => faces
+                .into_iter()
+                .flatten()
+                .map(|f| f.clip_from_world)
+                .collect(),
         })
         .collect()
+}
+
+/// Triangles at least this many pixels wide are scan-converted a row at
+/// a time (`halfspace_spans`); narrower ones pixel by pixel.
+const SPAN_WIDTH: i32 = 12;
+
+/// The depth test "less" along pixels `xb..xe` of one row: each pixel
+/// keeps the nearer of its depth and `z.at(x)`, four pixels at a time with
+/// the scalar's operations in the scalar's order.
+#[inline]
+fn depth_span(row: &mut [f32], xb: i32, xe: i32, z: RowDepth) {
+    let (zy, dzdx, x0) = (f32x4::splat(z.zy), f32x4::splat(z.dzdx), f32x4::splat(z.x0));
+    let half = f32x4::splat(0.5);
+    let mut x = xb;
+    while x + 4 <= xe {
+        let xs = f32x4::new([x as f32, (x + 1) as f32, (x + 2) as f32, (x + 3) as f32]);
+        let zs = zy + dzdx * ((xs + half) - x0);
+        let d: &mut [f32; 4] = (&mut row[x as usize..x as usize + 4])
+            .try_into()
+            .expect("four pixels");
+        let old = f32x4::new(*d);
+        *d = zs.simd_lt(old).select(zs, old).to_array();
+        x += 4;
+    }
+    for x in x..xe {
+        let v = z.at(x);
+        let d = &mut row[x as usize];
+        if v < *d {
+            *d = v;
+        }
+    }
 }
 
 impl ShadowMaps {

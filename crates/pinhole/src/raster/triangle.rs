@@ -229,6 +229,86 @@ pub fn halfspace(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i
     }
 }
 
+/// [`halfspace`] a row at a time: calls `span(y, x_begin, x_end, depth)`
+/// for each row of `clip` the triangle covers, with the covered pixels
+/// `x_begin..x_end` (the very pixels whose centres `halfspace` finds
+/// inside: each edge's bound is solved exactly in integers instead of
+/// being tested pixel by pixel) and the row's depth, `depth.at(x)` being
+/// what `halfspace` passes for pixel `x`. For wide triangles, whose
+/// bounding boxes hold many pixels outside them and whose rows a caller
+/// can fill several pixels at a time.
+#[inline]
+pub fn halfspace_spans(
+    t: &FixedTriangle,
+    clip: PixelRect,
+    mut span: impl FnMut(i32, i32, i32, RowDepth),
+) {
+    let area = doubled_area(t);
+    debug_assert!(
+        area > 0,
+        "triangles are oriented and non-degenerate in setup"
+    );
+    let Some(r) = pixel_bounds(t, clip) else {
+        return;
+    };
+    let e = [Edge::new(t, 1, 2), Edge::new(t, 2, 0), Edge::new(t, 0, 1)];
+    let dz = DepthPlane::new(t, area);
+    let (cx, cy) = (center(r.x0), center(r.y0));
+    let mut row = [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)];
+    let step_x = e.map(|e| e.a * SUBPIXEL_ONE);
+    let step_y = e.map(|e| e.b * SUBPIXEL_ONE);
+    let width = (r.x1 - r.x0) as i64;
+    for y in r.y0..r.y1 {
+        // Edge i covers column k (from r.x0) where row_i + k·step_i ≥ 0.
+        let (mut lo, mut hi) = (0i64, width);
+        for i in 0..3 {
+            let (w, s) = (row[i], step_x[i]);
+            if s > 0 {
+                lo = lo.max(ceil_div(-w, s));
+            } else if s < 0 {
+                hi = hi.min(w.div_euclid(-s) + 1);
+            } else if w < 0 {
+                hi = lo;
+            }
+        }
+        if lo < hi {
+            let zy = dz.z0 + dz.dzdy * (y as f32 + 0.5 - dz.y0);
+            span(
+                y,
+                r.x0 + lo as i32,
+                r.x0 + hi as i32,
+                RowDepth {
+                    zy,
+                    dzdx: dz.dzdx,
+                    x0: dz.x0,
+                },
+            );
+        }
+        row[0] += step_y[0];
+        row[1] += step_y[1];
+        row[2] += step_y[2];
+    }
+}
+
+/// The depth along one row of a triangle (see [`halfspace_spans`]).
+#[derive(Clone, Copy, Debug)]
+pub struct RowDepth {
+    /// Depth at the row's `x = x0 − 0.5`.
+    pub zy: f32,
+    /// Change per pixel.
+    pub dzdx: f32,
+    /// The plane's reference x.
+    pub x0: f32,
+}
+
+impl RowDepth {
+    /// The depth at pixel `x`'s centre, as [`halfspace`] computes it.
+    #[inline]
+    pub fn at(&self, x: i32) -> f32 {
+        self.zy + self.dzdx * (x as f32 + 0.5 - self.x0)
+    }
+}
+
 /// `ceil(n / d)` for `d > 0`.
 #[inline]
 fn ceil_div(n: i64, d: i64) -> i64 {
@@ -416,6 +496,47 @@ mod tests {
         x1: 64,
         y1: 64,
     };
+
+    #[test]
+    fn spans_are_the_halfspace_pixels_and_depths() {
+        // Random triangles, some wider than the clip rectangle, some slivers,
+        // with sloped depth; clipped to a window off the origin.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut f = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let clip = PixelRect {
+            x0: 3,
+            y0: 5,
+            x1: 61,
+            y1: 50,
+        };
+        let mut nonempty = 0;
+        for _ in 0..500 {
+            let mut t = tri([
+                (f() * 90.0 - 13.0, f() * 90.0 - 13.0),
+                (f() * 90.0 - 13.0, f() * 90.0 - 13.0),
+                (f() * 90.0 - 13.0, f() * 90.0 - 13.0),
+            ]);
+            if doubled_area(&t) == 0 {
+                continue;
+            }
+            t.z = [f(), f(), f()];
+            let mut pixels = Vec::new();
+            halfspace(&t, clip, |x, y, z| pixels.push((x, y, z.to_bits())));
+            let mut spans = Vec::new();
+            halfspace_spans(&t, clip, |y, xb, xe, z| {
+                assert!(xb < xe);
+                spans.extend((xb..xe).map(|x| (x, y, z.at(x).to_bits())));
+            });
+            assert_eq!(pixels, spans, "{t:?}");
+            nonempty += !pixels.is_empty() as usize;
+        }
+        assert!(nonempty > 100);
+    }
 
     fn coverage(t: &FixedTriangle, alg: TriangleAlgorithm) -> Vec<(i32, i32)> {
         let mut v = Vec::new();
