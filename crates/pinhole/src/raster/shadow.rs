@@ -964,7 +964,7 @@ enum Plan {
     Single(PassSpec),
     Cube {
         position: Vec3,
-        faces: [Option<PassSpec>; 6],
+        faces: Box<[Option<PassSpec>; 6]>,
     },
 }
 
@@ -1042,7 +1042,10 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
         if faces.iter().all(Option::is_none) {
             Plan::Unshadowed
         } else {
-            Plan::Cube { position, faces }
+            Plan::Cube {
+                position,
+                faces: Box::new(faces),
+            }
         }
     };
     lights
@@ -1259,7 +1262,7 @@ impl ShadowMaps {
                 Plan::Single(spec) => LightMap::Single(render(spec)),
                 Plan::Cube { position, faces } => LightMap::Cube {
                     position,
-                    faces: Box::new(faces.map(|f| f.map(&mut render))),
+                    faces: Box::new((*faces).map(|f| f.map(&mut render))),
                 },
             })
             .collect();
