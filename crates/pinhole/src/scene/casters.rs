@@ -28,12 +28,21 @@ pub struct Casters {
     /// The box around the whole scene's draw-list positions: what
     /// `DrawList::from_scene(scene)` would hold, to fit the maps to.
     pub bounds: Aabb,
+    /// What culling counted.
+    pub stats: CasterStats,
+}
+
+/// What culling the shadow casters counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CasterStats {
     /// Depth passes whose volumes were culled against.
     pub passes: usize,
     /// Objects and spheres kept.
     pub kept: usize,
     /// Objects and spheres culled (outside every pass volume).
     pub culled: usize,
+    /// Triangles of the kept casters.
+    pub triangles: usize,
 }
 
 /// The box around the positions `DrawList::from_scene(scene)` holds,
@@ -96,12 +105,16 @@ pub fn shadow_casters(scene: &Scene, view: &Mat4, map_size: u32) -> Casters {
     };
     let (objects, spheres) = (pick(&objects), pick(&spheres));
     let kept = objects.len() + spheres.len();
+    let draw = DrawList::from_objects(scene, &objects, &spheres);
     Casters {
-        draw: DrawList::from_objects(scene, &objects, &spheres),
+        stats: CasterStats {
+            passes: frusta.len(),
+            kept,
+            culled: scene.objects.len() + scene.spheres.len() - kept,
+            triangles: draw.triangles.len(),
+        },
+        draw,
         bounds,
-        passes: frusta.len(),
-        kept,
-        culled: scene.objects.len() + scene.spheres.len() - kept,
     }
 }
 
@@ -131,12 +144,12 @@ mod tests {
             ..ShadowSettings::on()
         };
         let casters = shadow_casters(&scene, &camera.clip_from_world(), 256);
-        assert!(casters.passes >= 1);
+        assert!(casters.stats.passes >= 1);
         assert!(
-            casters.culled > 0 && casters.kept > 0,
+            casters.stats.culled > 0 && casters.stats.kept > 0,
             "kept {} culled {}",
-            casters.kept,
-            casters.culled
+            casters.stats.kept,
+            casters.stats.culled
         );
         let render = |casters: &DrawList, bounds: Option<Aabb>| {
             let mut r = Rasterizer::new();
