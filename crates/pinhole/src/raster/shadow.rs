@@ -266,84 +266,47 @@ struct DepthMap {
     /// seen.
     depth: Vec<f32>,
     /// The depth range of each 8×8-texel window at a multiple of 4 texels
-    /// (see [`DepthMap::summarize`]), for PCF lookups that need not read
+    /// (see [`DepthMap::widen_ranges`]), for PCF lookups that need not read
     /// their texels; empty with the nearest-texel filter.
     ranges: Vec<[f32; 2]>,
 }
 
-/// The side of the blocks whose depth ranges [`DepthMap::summarize`]
+/// The side of the blocks whose depth ranges [`DepthMap::widen_ranges`]
 /// keeps, texels: a PCF footprint of four texels starting at `x` lies in
 /// the two blocks from `x / BLOCK`.
 const BLOCK: usize = 4;
 
 impl DepthMap {
-    /// Fills `ranges`: for block `(i, j)` (texels `BLOCK·i..`, `BLOCK·j..`)
-    /// the least and greatest depth of the 2×2 blocks from it, i.e. of the
-    /// `2·BLOCK`-square window there (clipped at the map's edge). A PCF
-    /// footprint of 4×4 texels from `(x, y)` lies in the window of block
-    /// `(x / BLOCK, y / BLOCK)`, so a point nearer the light than the
-    /// window's least depth is lit by all of it, and one beyond its
-    /// greatest depth by none: no texel need be read (the answer is the
-    /// one the sixteen comparisons give).
-    fn summarize(&mut self) {
-        let n = self.size as usize;
-        let blocks = n.div_ceil(BLOCK);
-        // Each block's own range, in parallel over rows of blocks.
-        let mut own = vec![[f32::INFINITY, f32::NEG_INFINITY]; blocks * blocks];
-        let depth = &self.depth;
-        own.par_chunks_mut(blocks).enumerate().for_each(|(j, row)| {
-            let rows = j * BLOCK..((j + 1) * BLOCK).min(n);
-            // Whole blocks four lanes at a time (the depths hold no NaN:
-            // window depths and +inf), the ragged last one texel by texel.
-            let whole = n / BLOCK;
-            for (i, r) in row[..whole].iter_mut().enumerate() {
-                let (mut lo, mut hi) =
-                    (f32x4::splat(f32::INFINITY), f32x4::splat(f32::NEG_INFINITY));
-                for y in rows.clone() {
-                    let t: [f32; 4] = depth[y * n + i * BLOCK..][..4]
-                        .try_into()
-                        .expect("four texels");
-                    let t = f32x4::new(t);
-                    lo = lo.fast_min(t);
-                    hi = hi.fast_max(t);
-                }
-                let (lo, hi) = (lo.to_array(), hi.to_array());
-                *r = [
-                    lo[0].min(lo[1]).min(lo[2].min(lo[3])),
-                    hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+    /// Turns `ranges`, holding each block's own depth range (as
+    /// [`block_ranges`] gives them), into the ranges of the 2×2 blocks from
+    /// each block: for block `(i, j)` (texels `BLOCK·i..`, `BLOCK·j..`) the
+    /// least and greatest depth of the `2·BLOCK`-square window there
+    /// (clipped at the map's edge). A PCF footprint of 4×4 texels from
+    /// `(x, y)` lies in the window of block `(x / BLOCK, y / BLOCK)`, so a
+    /// point nearer the light than the window's least depth is lit by all
+    /// of it, and one beyond its greatest depth by none: no texel need be
+    /// read (the answer is the one the sixteen comparisons give).
+    fn widen_ranges(&mut self) {
+        let blocks = (self.size as usize).div_ceil(BLOCK);
+        let r = &mut self.ranges;
+        // In place, in ascending order: block (i, j) reads (i + 1, j) and
+        // the row below, neither yet widened.
+        for j in 0..blocks {
+            let j1 = (j + 1).min(blocks - 1);
+            for i in 0..blocks {
+                let i1 = (i + 1).min(blocks - 1);
+                let q = [
+                    r[j * blocks + i],
+                    r[j * blocks + i1],
+                    r[j1 * blocks + i],
+                    r[j1 * blocks + i1],
+                ];
+                r[j * blocks + i] = [
+                    q[0][0].min(q[1][0]).min(q[2][0].min(q[3][0])),
+                    q[0][1].max(q[1][1]).max(q[2][1].max(q[3][1])),
                 ];
             }
-            for (i, r) in row.iter_mut().enumerate().skip(whole) {
-                for y in rows.clone() {
-                    for &d in &depth[y * n + i * BLOCK..y * n + n] {
-                        r[0] = r[0].min(d);
-                        r[1] = r[1].max(d);
-                    }
-                }
-            }
-        });
-        let mut ranges = std::mem::take(&mut self.ranges);
-        ranges.resize(blocks * blocks, [0.0; 2]);
-        ranges
-            .par_chunks_mut(blocks)
-            .enumerate()
-            .for_each(|(j, row)| {
-                let j1 = (j + 1).min(blocks - 1);
-                for (i, r) in row.iter_mut().enumerate() {
-                    let i1 = (i + 1).min(blocks - 1);
-                    let q = [
-                        own[j * blocks + i],
-                        own[j * blocks + i1],
-                        own[j1 * blocks + i],
-                        own[j1 * blocks + i1],
-                    ];
-                    *r = [
-                        q[0][0].min(q[1][0]).min(q[2][0].min(q[3][0])),
-                        q[0][1].max(q[1][1]).max(q[2][1].max(q[3][1])),
-                    ];
-                }
-            });
-        self.ranges = ranges;
+        }
     }
 
     /// The fraction of light reaching the point whose clip coordinates in
@@ -855,6 +818,45 @@ pub struct DepthScratch<'a> {
     pub chunks: &'a mut Vec<Chunk>,
 }
 
+/// The depth range of each `BLOCK`-square block of `band` (whole rows of
+/// a map `n` texels wide, starting at a multiple of `BLOCK` rows) into
+/// `out`, one entry per block, row of blocks by row of blocks. Whole
+/// blocks go four lanes at a time (the depths hold no NaN: window depths
+/// and +inf), a ragged last column texel by texel.
+fn block_ranges(band: &[f32], n: usize, out: &mut [[f32; 2]]) {
+    let blocks = n.div_ceil(BLOCK);
+    let rows = band.len() / n;
+    let whole = n / BLOCK;
+    for (j, row) in out.chunks_mut(blocks).enumerate() {
+        let ys = j * BLOCK..((j + 1) * BLOCK).min(rows);
+        for (i, r) in row[..whole].iter_mut().enumerate() {
+            let (mut lo, mut hi) = (f32x4::splat(f32::INFINITY), f32x4::splat(f32::NEG_INFINITY));
+            for y in ys.clone() {
+                let t: [f32; 4] = band[y * n + i * BLOCK..][..4]
+                    .try_into()
+                    .expect("four texels");
+                let t = f32x4::new(t);
+                lo = lo.fast_min(t);
+                hi = hi.fast_max(t);
+            }
+            let (lo, hi) = (lo.to_array(), hi.to_array());
+            *r = [
+                lo[0].min(lo[1]).min(lo[2].min(lo[3])),
+                hi[0].max(hi[1]).max(hi[2].max(hi[3])),
+            ];
+        }
+        for r in row.iter_mut().skip(whole) {
+            *r = [f32::INFINITY, f32::NEG_INFINITY];
+            for y in ys.clone() {
+                for &d in &band[y * n + whole * BLOCK..(y + 1) * n] {
+                    r[0] = r[0].min(d);
+                    r[1] = r[1].max(d);
+                }
+            }
+        }
+    }
+}
+
 /// A depth-only pass of `draw` through `clip_from_world` into a
 /// `width`×`height` buffer, with the pipeline's own front end and back end
 /// (no culling, half-space scan conversion, depth test "less"), in parallel
@@ -867,6 +869,20 @@ pub fn depth_pass(
     height: u32,
     scratch: DepthScratch<'_>,
     out: &mut Vec<f32>,
+) -> u64 {
+    depth_pass_ranged(draw, clip_from_world, width, height, scratch, out, None)
+}
+
+/// [`depth_pass`], and with `ranges` each `BLOCK`-square block's depth
+/// range ([`block_ranges`]), taken per tile while its rows are in cache.
+fn depth_pass_ranged(
+    draw: &DrawList,
+    clip_from_world: &Mat4,
+    width: u32,
+    height: u32,
+    scratch: DepthScratch<'_>,
+    out: &mut Vec<f32>,
+    ranges: Option<&mut Vec<[f32; 2]>>,
 ) -> u64 {
     let (w, h) = (width as usize, height as usize);
     let map = WindowMap {
@@ -896,10 +912,29 @@ pub fn depth_pass(
     out.resize(w * h, 0.0);
     // Straight into the map, tile by tile: no visibility buffer, no ids,
     // no copy.
-    out.par_chunks_mut(w * TILE_ROWS as usize)
-        .enumerate()
-        .map(|(tile, dst)| depth_tile(chunks, tile, w, map.clip, dst))
-        .sum()
+    let band = w * TILE_ROWS as usize;
+    match ranges {
+        None => out
+            .par_chunks_mut(band)
+            .enumerate()
+            .map(|(tile, dst)| depth_tile(chunks, tile, w, map.clip, dst))
+            .sum(),
+        Some(ranges) => {
+            let blocks = w.div_ceil(BLOCK);
+            ranges.resize(blocks * h.div_ceil(BLOCK), [0.0; 2]);
+            // TILE_ROWS is a multiple of BLOCK: a tile's blocks are whole.
+            let tile_blocks = blocks * TILE_ROWS as usize / BLOCK;
+            out.par_chunks_mut(band)
+                .zip(ranges.par_chunks_mut(tile_blocks))
+                .enumerate()
+                .map(|(tile, (dst, r))| {
+                    let f = depth_tile(chunks, tile, w, map.clip, dst);
+                    block_ranges(dst, w, r);
+                    f
+                })
+                .sum()
+        }
+    }
 }
 
 /// The back end of a depth-only pass: `rasterize::rasterize_tile` with
@@ -1227,7 +1262,9 @@ impl ShadowMaps {
         let mut fragments = 0;
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
-            fragments += depth_pass(
+            let mut ranges = spare_ranges.pop().unwrap_or_default();
+            let pcf = filter == ShadowFilter::Pcf;
+            fragments += depth_pass_ranged(
                 draw,
                 &spec.clip_from_world,
                 size,
@@ -1237,6 +1274,7 @@ impl ShadowMaps {
                     chunks: &mut *chunks,
                 },
                 &mut depth,
+                pcf.then_some(&mut ranges),
             );
             // Towards the light along its view axis: +z of the view.
             let back = spec.view_from_world.inverse().z_axis;
@@ -1248,10 +1286,10 @@ impl ShadowMaps {
                 size,
                 texel: spec.texel,
                 depth,
-                ranges: spare_ranges.pop().unwrap_or_default(),
+                ranges,
             };
-            if filter == ShadowFilter::Pcf {
-                map.summarize();
+            if pcf {
+                map.widen_ranges();
             }
             map
         };
@@ -1395,7 +1433,7 @@ mod tests {
         });
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         for filter in [ShadowFilter::Pcf, ShadowFilter::None] {
-            for map_size in [64, 512] {
+            for map_size in [64, 99, 512] {
                 let mut maps = ShadowMaps::new();
                 let (mut clip, mut chunks) = (Vec::new(), Vec::new());
                 let settings = ShadowSettings {
