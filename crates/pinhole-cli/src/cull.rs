@@ -46,27 +46,6 @@ pub fn builtin_scene(b: Builtin) -> Result<Scene> {
     pinhole::scene::builtin::builtin(&name)
 }
 
-/// The rasterizer's draw list: the visible objects only when culling is
-/// on (with the counts on stderr for `--stats`), else everything.
-pub fn raster_draw_list(
-    scene: &Scene,
-    camera: &Camera,
-    culling: FrustumCulling,
-    stats: bool,
-) -> DrawList {
-    let start = Instant::now();
-    let (draw, counts) =
-        pinhole::render::raster_draw_list(scene, camera, culling == FrustumCulling::On);
-    if let (true, Some(c)) = (stats, counts) {
-        eprintln!(
-            "{} ({:.1} ms with the bounds and the draw list)",
-            describe(&c),
-            start.elapsed().as_secs_f64() * 1e3
-        );
-    }
-    draw
-}
-
 /// The `--stats` line of a culling pass.
 pub fn describe(s: &CullStats) -> String {
     format!(

@@ -1,5 +1,6 @@
-//! `pinhole render`: load or build a scene, place the camera, rasterize,
-//! write the PNG (and the depth array).
+//! `pinhole render`: load or build a scene, place the camera, render
+//! through the library's facade (`pinhole::render`), write the PNG (and
+//! the depth array) or the SVG, print the statistics.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,12 +10,13 @@ use glam::Vec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::{
-    framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RasterView,
-    Rasterizer, Scissor, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility,
+    framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RenderStats,
+    Scissor, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility,
 };
-use pinhole::scene::{DrawList, Material, Scene};
+use pinhole::render::{FrameStats, RenderOptions};
+use pinhole::scene::{Material, Scene};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
+use pinhole::trace::whitted::{AccelKind, TraceSettings, TraceStats};
 use pinhole::{Error, Result};
 
 #[derive(Args, Clone, Debug)]
@@ -184,6 +186,15 @@ pub enum Renderer {
     Raster,
     /// The Whitted ray tracer.
     Trace,
+}
+
+impl From<Renderer> for pinhole::render::Renderer {
+    fn from(r: Renderer) -> pinhole::render::Renderer {
+        match r {
+            Renderer::Raster => pinhole::render::Renderer::Raster,
+            Renderer::Trace => pinhole::render::Renderer::Trace,
+        }
+    }
 }
 
 /// The projections of the notes.
@@ -369,26 +380,37 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         None => build_camera(args, &scene, aspect)?,
     };
     pinhole::render::light_if_unlit(&mut scene, &camera);
-    let draw = match args.renderer {
-        Renderer::Raster => {
-            crate::cull::raster_draw_list(&scene, &camera, args.cull_frustum, args.stats)
-        }
-        Renderer::Trace => DrawList::from_scene(&scene),
-    };
-    let settings = RasterSettings {
-        shading: args.shading,
-        cull: args.cull,
-        triangle_algorithm: args.triangle_algorithm,
-        wireframe: args.wireframe,
-        line_algorithm: args.line_algorithm,
-        viewport: None,
-        visibility: args.visibility,
-        scissor: args.scissor,
+    let options = RenderOptions {
+        renderer: args.renderer.into(),
+        raster: RasterSettings {
+            shading: args.shading,
+            cull: args.cull,
+            triangle_algorithm: args.triangle_algorithm,
+            wireframe: args.wireframe,
+            line_algorithm: args.line_algorithm,
+            viewport: None,
+            visibility: args.visibility,
+            scissor: args.scissor,
+        },
+        shadows,
+        cull_frustum: args.cull_frustum == crate::cull::FrustumCulling::On,
+        levels: args.levels,
+        trace: TraceSettings {
+            shading: args.shading,
+            max_depth: args.max_depth,
+            samples: args.samples,
+            aperture: args.aperture,
+            focus_distance: args.focus_distance,
+            accel: args.accel,
+            shadows: shadows.enabled,
+            scissor: args.scissor,
+        },
+        aux: false,
+        measure_rays: args.stats,
     };
     if vector {
-        return write_vector(args, &scene, &draw, &camera, &settings, start);
+        return write_vector(args, &scene, &camera, &options, start);
     }
-    let mut fb = FrameBuffer::new(width, height)?;
     let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% tiles")
@@ -406,145 +428,25 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         }
         bar.set_position((done * 100 / total.max(1)) as u64);
     };
-    let drawn = match args.renderer {
-        Renderer::Raster => {
-            let mut rasterizer = Rasterizer::new();
-            rasterizer.set_shadows(shadows)?;
-            // Shadow casters are the whole scene: frustum culling keeps only
-            // what the camera sees, and casters outside it shadow inside.
-            let all;
-            let casters = if shadows.enabled && args.cull_frustum == crate::cull::FrustumCulling::On
-            {
-                all = DrawList::from_scene(&scene);
-                &all
-            } else {
-                &draw
-            };
-            let stats = rasterizer.render_with_casters(
-                &draw,
-                casters,
-                &RasterView::from_camera(&camera),
-                &settings,
-                &mut fb,
-                Some(&progress),
-            );
-            bar.finish_and_clear();
-            let stats = stats?;
-            if args.stats {
-                let s = stats.setup;
-                eprintln!(
-                    "raster: {} triangles: {} outside the view volume, {} culled, {} clipped, {} cover no pixel centre, {} drawn; {} fragments, {} passed the depth test, {} pixels shaded",
-                    s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
-                    stats.raster.fragments, stats.raster.depth_passed, stats.shaded
-                );
-                let v = stats.visibility;
-                match args.visibility {
-                    Visibility::ZBuffer => {}
-                    Visibility::Painter => eprintln!(
-                        "visibility: painter: {} polygons sorted back to front",
-                        v.polygons
-                    ),
-                    Visibility::Newell => eprintln!(
-                        "visibility: newell: {} polygons, {} swaps, {} splits, {} pieces drawn{}",
-                        v.polygons,
-                        v.swaps,
-                        v.splits,
-                        v.pieces,
-                        if v.unresolved > 0 {
-                            format!(", {} unresolved", v.unresolved)
-                        } else {
-                            String::new()
-                        }
-                    ),
-                    Visibility::Bsp => eprintln!(
-                        "visibility: bsp: {} polygons, {} splits, tree of {} nodes holding {} polygons; {} back faces skipped, {} pieces drawn",
-                        v.polygons, v.splits, v.nodes, v.tree_polygons, v.back_faces, v.pieces
-                    ),
-                }
-                if v.transparent > 0 {
-                    eprintln!(
-                        "transparency: {} transparent pieces, {} fragments composited",
-                        v.transparent, stats.composited
-                    );
-                }
-                print_primitive_stats(&stats.primitives);
-                let sh = stats.shadow;
-                if sh.passes > 0 {
-                    eprintln!(
-                        "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
-                        sh.lights,
-                        sh.passes,
-                        sh.map_size,
-                        sh.map_size,
-                        sh.texels as f64 / 1e6,
-                        (sh.texels * 4) as f64 / (1 << 20) as f64,
-                        sh.fragments,
-                        sh.time.as_secs_f64() * 1e3
-                    );
-                } else {
-                    eprintln!("shadows: none");
-                }
-            }
-            format!("{} drawn", stats.setup.binned)
+    let frame = pinhole::render::render(&scene, &camera, width, height, &options, Some(&progress));
+    bar.finish_and_clear();
+    let frame = frame?;
+    if args.stats {
+        print_cull_stats(frame.cull.as_ref(), frame.cull_time);
+        match &frame.stats {
+            FrameStats::Raster(s) => print_raster_stats(s, args.visibility),
+            FrameStats::Trace(s) => print_trace_stats(s),
         }
-        Renderer::Trace => {
-            let ts = TraceSettings {
-                shading: args.shading,
-                max_depth: args.max_depth,
-                samples: args.samples,
-                aperture: args.aperture,
-                focus_distance: args.focus_distance,
-                accel: args.accel,
-                shadows: shadows.enabled,
-                scissor: args.scissor,
-            };
-            ts.validate()?;
-            let mut trace_scene = TraceScene::with_levels(&scene, &draw, args.accel, args.levels)?;
-            if args.stats {
-                // Work per primary ray, on every 4th pixel of every 4th row.
-                let gen = pinhole::trace::camera::CameraRays::new(&camera, width, height);
-                let sample: Vec<_> = (0..height)
-                    .step_by(4)
-                    .flat_map(|y| (0..width).step_by(4).map(move |x| (x, y)))
-                    .map(|(x, y)| gen.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5)))
-                    .collect();
-                trace_scene.measure_queries(&sample, 1.0);
-            }
-            let trace_scene = trace_scene;
-            let tracer =
-                Tracer::new(&trace_scene, &camera, ts)?.with_line_algorithm(args.line_algorithm);
-            let stats = tracer.render(&mut fb, Some(&progress));
-            bar.finish_and_clear();
-            if args.stats {
-                let a = &stats.accel;
-                eprintln!(
-                    "trace: {} built in {:.1} ms, {} nodes/cells, {:.1} MiB; {} primary, {} shadow, {} secondary rays",
-                    a.kind,
-                    a.build.as_secs_f64() * 1e3,
-                    a.nodes,
-                    a.memory as f64 / (1 << 20) as f64,
-                    stats.primary_rays,
-                    stats.shadow_rays,
-                    stats.secondary_rays
-                );
-                if let Some(i) = &a.instances {
-                    eprintln!(
-                        "trace: two levels: {} per-mesh {} structures under an instance BVH over {} instances",
-                        i.meshes, a.kind, i.instances
-                    );
-                }
-                if let Some(q) = &a.per_ray {
-                    eprintln!(
-                        "trace: per ray {:.1} nodes visited, {:.1} primitives tested",
-                        q.0, q.1
-                    );
-                }
-                print_primitive_stats(&stats.primitives);
-            }
-            format!("traced with {}", args.accel)
-        }
+    }
+    let drawn = match &frame.stats {
+        FrameStats::Raster(s) => format!("{} drawn", s.setup.binned),
+        FrameStats::Trace(_) => format!("traced with {}", args.accel),
     };
-    let render_time = render_start.elapsed();
+    let fb = frame.fb;
+    // Culling is not counted: `--stats` gives its time on its own line.
+    let render_time = render_start
+        .elapsed()
+        .saturating_sub(frame.cull_time.unwrap_or_default());
     // Both files or neither: the depth array first, removed again if the
     // image cannot be written.
     if let Some(depth) = &args.depth_out {
@@ -567,6 +469,102 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// `--stats`' culling line, when culling ran.
+fn print_cull_stats(cull: Option<&pinhole::scene::cull::CullStats>, time: Option<Duration>) {
+    if let Some(c) = cull {
+        eprintln!(
+            "{} ({:.1} ms with the bounds and the draw list)",
+            crate::cull::describe(c),
+            time.unwrap_or_default().as_secs_f64() * 1e3
+        );
+    }
+}
+
+/// `--stats`' lines of the rasterizer (`visibility`: the algorithm that ran).
+fn print_raster_stats(stats: &RenderStats, visibility: Visibility) {
+    let s = stats.setup;
+    eprintln!(
+        "raster: {} triangles: {} outside the view volume, {} culled, {} clipped, {} cover no pixel centre, {} drawn; {} fragments, {} passed the depth test, {} pixels shaded",
+        s.triangles, s.outside, s.culled, s.clipped, s.empty, s.binned,
+        stats.raster.fragments, stats.raster.depth_passed, stats.shaded
+    );
+    let v = stats.visibility;
+    match visibility {
+        Visibility::ZBuffer => {}
+        Visibility::Painter => eprintln!(
+            "visibility: painter: {} polygons sorted back to front",
+            v.polygons
+        ),
+        Visibility::Newell => eprintln!(
+            "visibility: newell: {} polygons, {} swaps, {} splits, {} pieces drawn{}",
+            v.polygons,
+            v.swaps,
+            v.splits,
+            v.pieces,
+            if v.unresolved > 0 {
+                format!(", {} unresolved", v.unresolved)
+            } else {
+                String::new()
+            }
+        ),
+        Visibility::Bsp => eprintln!(
+            "visibility: bsp: {} polygons, {} splits, tree of {} nodes holding {} polygons; {} back faces skipped, {} pieces drawn",
+            v.polygons, v.splits, v.nodes, v.tree_polygons, v.back_faces, v.pieces
+        ),
+    }
+    if v.transparent > 0 {
+        eprintln!(
+            "transparency: {} transparent pieces, {} fragments composited",
+            v.transparent, stats.composited
+        );
+    }
+    print_primitive_stats(&stats.primitives);
+    let sh = stats.shadow;
+    if sh.passes > 0 {
+        eprintln!(
+            "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
+            sh.lights,
+            sh.passes,
+            sh.map_size,
+            sh.map_size,
+            sh.texels as f64 / 1e6,
+            (sh.texels * 4) as f64 / (1 << 20) as f64,
+            sh.fragments,
+            sh.time.as_secs_f64() * 1e3
+        );
+    } else {
+        eprintln!("shadows: none");
+    }
+}
+
+/// `--stats`' lines of the ray tracer.
+fn print_trace_stats(stats: &TraceStats) {
+    let a = &stats.accel;
+    eprintln!(
+        "trace: {} built in {:.1} ms, {} nodes/cells, {:.1} MiB; {} primary, {} shadow, {} secondary rays",
+        a.kind,
+        a.build.as_secs_f64() * 1e3,
+        a.nodes,
+        a.memory as f64 / (1 << 20) as f64,
+        stats.primary_rays,
+        stats.shadow_rays,
+        stats.secondary_rays
+    );
+    if let Some(i) = &a.instances {
+        eprintln!(
+            "trace: two levels: {} per-mesh {} structures under an instance BVH over {} instances",
+            i.meshes, a.kind, i.instances
+        );
+    }
+    if let Some(q) = &a.per_ray {
+        eprintln!(
+            "trace: per ray {:.1} nodes visited, {:.1} primitives tested",
+            q.0, q.1
+        );
+    }
+    print_primitive_stats(&stats.primitives);
 }
 
 /// `--stats`' line for points and lines (none when the scene has neither).
@@ -622,26 +620,22 @@ fn check_vector_and_cmyk(args: &RenderArgs, vector: bool) -> Result<()> {
 fn write_vector(
     args: &RenderArgs,
     scene: &Scene,
-    draw: &DrawList,
     camera: &Camera,
-    settings: &RasterSettings,
+    options: &RenderOptions,
     start: Instant,
 ) -> Result<()> {
     let (width, height) = args.size;
-    let segments = pinhole::raster::vector::wireframe_segments(
-        draw,
-        &camera.clip_from_world(),
-        settings,
-        width,
-        height,
-    )?;
-    pinhole::output::svg::write_svg(&segments, width, height, draw.background, &args.output)?;
+    let wire = pinhole::render::wireframe(scene, camera, width, height, options)?;
+    if args.stats {
+        print_cull_stats(wire.cull.as_ref(), wire.cull_time);
+    }
+    pinhole::output::svg::write_svg(&wire.segments, width, height, wire.background, &args.output)?;
     eprintln!(
         "{}x{}, {} triangles, {} line segments, total {:.1} ms -> {}",
         width,
         height,
         scene.triangle_count(),
-        segments.len(),
+        wire.segments.len(),
         start.elapsed().as_secs_f64() * 1e3,
         args.output.display()
     );

@@ -1562,19 +1562,12 @@ fn render_svg(
     let scene = &scene.inner;
     py.detach(|| -> pinhole::Result<String> {
         let cam = camera.resolve(scene, width, height, s.projection)?;
-        let (draw, _) = pinhole::render::raster_draw_list(scene, &cam, s.options.cull_frustum);
-        let segments = pinhole::raster::vector::wireframe_segments(
-            &draw,
-            &cam.clip_from_world(),
-            &s.options.raster,
-            width,
-            height,
-        )?;
+        let wire = pinhole::render::wireframe(scene, &cam, width, height, &s.options)?;
         Ok(pinhole::raster::vector::svg(
-            &segments,
+            &wire.segments,
             width,
             height,
-            draw.background,
+            wire.background,
         ))
     })
     .map_err(err)

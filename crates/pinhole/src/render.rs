@@ -5,16 +5,19 @@
 //! the same library calls: camera framing from a partial description
 //! ([`CameraSpec::resolve`]), default lights for an unlit model
 //! ([`light_if_unlit`]), a model file as a scene ([`load_model_scene`]), and
-//! the choice of renderer ([`render`]).
+//! the choice of renderer ([`render`]), the clipped wireframe as vector
+//! segments ([`wireframe`]).
 
 use std::path::Path;
 use std::str::FromStr;
+use std::time::{Duration, Instant};
 
 use glam::Vec3;
 
 use crate::camera::{Camera, ProjectionKind};
 use crate::error::{Error, Result};
 use crate::output::aov::{self, AuxBuffers};
+use crate::raster::vector::Segment;
 use crate::raster::{
     FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings,
 };
@@ -279,6 +282,11 @@ pub struct RenderOptions {
     pub trace: TraceSettings,
     /// Also produce the auxiliary outputs ([`crate::output::aov`]).
     pub aux: bool,
+    /// The ray tracer also measures its work per primary ray (nodes or
+    /// cells visited, primitives tested) on every 4th pixel of every 4th
+    /// row, into the frame's `TraceStats::accel.per_ray`: one more pass of
+    /// closest-hit queries, for statistics (the command line's `--stats`).
+    pub measure_rays: bool,
 }
 
 impl Default for RenderOptions {
@@ -295,6 +303,7 @@ impl Default for RenderOptions {
             levels: Levels::default(),
             trace: TraceSettings::default(),
             aux: false,
+            measure_rays: false,
         }
     }
 }
@@ -319,6 +328,9 @@ pub struct Frame {
     pub stats: FrameStats,
     /// What frustum culling counted, when it ran.
     pub cull: Option<CullStats>,
+    /// How long frustum culling took, with the scene's bounds and the draw
+    /// list, when it ran.
+    pub cull_time: Option<Duration>,
 }
 
 /// Renders `scene` as `camera` sees it at `width`×`height`. The scene is
@@ -333,11 +345,11 @@ pub fn render(
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Frame> {
     let mut fb = FrameBuffer::new(width, height)?;
-    let mut cull = None;
+    let (mut cull, mut cull_time) = (None, None);
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
-            let (draw, stats) = raster_draw_list(scene, camera, options.cull_frustum);
-            cull = stats;
+            let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
+            (cull, cull_time) = (stats, time);
             // Shadow casters are the whole scene: culling keeps what the
             // camera sees, and casters outside it shadow inside.
             let all;
@@ -368,7 +380,11 @@ pub fn render(
                 s.validate(width, height)?;
             }
             let draw = DrawList::from_scene(scene);
-            let trace_scene = TraceScene::with_levels(scene, &draw, ts.accel, options.levels)?;
+            let mut trace_scene = TraceScene::with_levels(scene, &draw, ts.accel, options.levels)?;
+            if options.measure_rays {
+                trace_scene.measure_queries(&measured_rays(camera, width, height), 1.0);
+            }
+            let trace_scene = trace_scene;
             let mut tracer = Tracer::new(&trace_scene, camera, ts)?
                 .with_line_algorithm(options.raster.line_algorithm);
             if options.aux {
@@ -385,7 +401,73 @@ pub fn render(
         aux,
         stats,
         cull,
+        cull_time,
     })
+}
+
+/// The primary rays [`RenderOptions::measure_rays`] measures: through the
+/// centre of every 4th pixel of every 4th row.
+fn measured_rays(camera: &Camera, width: u32, height: u32) -> Vec<crate::trace::Ray> {
+    let gen = crate::trace::camera::CameraRays::new(camera, width, height);
+    (0..height)
+        .step_by(4)
+        .flat_map(|y| (0..width).step_by(4).map(move |x| (x, y)))
+        .map(|(x, y)| gen.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5)))
+        .collect()
+}
+
+/// A clipped wireframe: what [`wireframe`] returns.
+#[derive(Clone, Debug)]
+pub struct Wireframe {
+    /// The segments, in window coordinates, in draw order.
+    pub segments: Vec<Segment>,
+    /// The scene's background colour (linear).
+    pub background: Vec3,
+    /// What frustum culling counted, when it ran.
+    pub cull: Option<CullStats>,
+    /// How long frustum culling took, with the scene's bounds and the draw
+    /// list, when it ran.
+    pub cull_time: Option<Duration>,
+}
+
+/// The rasterizer's clipped wireframe of `scene` as `camera` sees it at
+/// `width`×`height` (the vector output: [`crate::raster::vector`]): the
+/// same draw list as [`render`]'s rasterizer (`options.cull_frustum`),
+/// and `options.raster`'s culling, viewport and scissor. The renderer,
+/// shadows and the ray tracer's options are not used.
+pub fn wireframe(
+    scene: &Scene,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    options: &RenderOptions,
+) -> Result<Wireframe> {
+    let (draw, cull, cull_time) = timed_draw_list(scene, camera, options.cull_frustum);
+    let segments = crate::raster::vector::wireframe_segments(
+        &draw,
+        &camera.clip_from_world(),
+        &options.raster,
+        width,
+        height,
+    )?;
+    Ok(Wireframe {
+        segments,
+        background: draw.background,
+        cull,
+        cull_time,
+    })
+}
+
+/// [`raster_draw_list`] and, when culling ran, how long it took.
+fn timed_draw_list(
+    scene: &Scene,
+    camera: &Camera,
+    cull_frustum: bool,
+) -> (DrawList, Option<CullStats>, Option<Duration>) {
+    let start = Instant::now();
+    let (draw, cull) = raster_draw_list(scene, camera, cull_frustum);
+    let time = cull.is_some().then(|| start.elapsed());
+    (draw, cull, time)
 }
 
 /// The rasterizer's draw list: with `cull_frustum`, only the objects whose
