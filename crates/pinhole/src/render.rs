@@ -538,6 +538,73 @@ mod tests {
     }
 
     #[test]
+    fn measuring_rays_fills_the_per_ray_counts_and_leaves_the_pixels_alone() {
+        let mut scene = room();
+        let camera = CameraSpec::default().resolve(&scene, 1.0).unwrap();
+        light_if_unlit(&mut scene, &camera);
+        let options = RenderOptions {
+            renderer: Renderer::Trace,
+            ..RenderOptions::default()
+        };
+        let per_ray = |measure_rays| {
+            let o = RenderOptions {
+                measure_rays,
+                ..options
+            };
+            let frame = render(&scene, &camera, 32, 32, &o, None).unwrap();
+            let FrameStats::Trace(t) = frame.stats else {
+                panic!("the ray tracer ran")
+            };
+            (frame.fb, t.accel.per_ray)
+        };
+        let (plain, none) = per_ray(false);
+        let (measured, some) = per_ray(true);
+        assert_eq!(none, None);
+        // Every measured ray visits at least the root; most meet the
+        // room's box and test some of its 12 triangles, none more than 12.
+        let (nodes, prims) = some.expect("measured");
+        let triangles = scene.triangle_count() as f64;
+        assert!(nodes >= 1.0, "{nodes}");
+        assert!(prims > 0.0 && prims <= triangles, "{prims} of {triangles}");
+        assert_eq!(plain.color, measured.color);
+        assert_eq!(plain.depth, measured.depth);
+    }
+
+    #[test]
+    fn the_wireframe_is_the_same_culled_or_not_and_reports_culling_only_when_it_ran() {
+        let mut scene = room();
+        // A second room far behind the eye: culled away, no segment lost.
+        let far = scene.objects[0].mesh.clone();
+        scene.add(
+            "behind",
+            (*far).clone(),
+            Mat4::from_translation(Vec3::new(0.0, 0.0, 500.0)),
+            Material::plastic(Vec3::ONE),
+        );
+        let spec = CameraSpec {
+            eye: Some(Vec3::new(0.0, 0.0, 30.0)),
+            target: Some(Vec3::ZERO),
+            ..CameraSpec::default()
+        };
+        let camera = spec.resolve(&scene, 1.0).unwrap();
+        let wire = |cull_frustum| {
+            let o = RenderOptions {
+                cull_frustum,
+                ..RenderOptions::default()
+            };
+            wireframe(&scene, &camera, 64, 64, &o).unwrap()
+        };
+        let (all, culled) = (wire(false), wire(true));
+        assert!(all.cull.is_none() && all.cull_time.is_none());
+        let stats = culled.cull.expect("culling ran");
+        assert!(culled.cull_time.is_some());
+        assert_eq!(stats.objects_culled, 1);
+        assert!(!all.segments.is_empty());
+        assert_eq!(all.segments, culled.segments);
+        assert_eq!(all.background, culled.background);
+    }
+
+    #[test]
     fn a_camera_outside_gets_the_two_studio_lights() {
         let mut scene = room();
         let camera = CameraSpec::default().resolve(&scene, 1.0).unwrap();
