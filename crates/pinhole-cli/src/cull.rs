@@ -147,11 +147,58 @@ pub fn bench(
         "triangles_drawn": s.triangles_kept,
         "identical": true,
     });
+    line["shadows"] = shadowed_frames(&scene, &camera, size, frames)?;
     if trace {
         line["trace"] = trace_levels(&scene, &camera, size)?;
     }
     println!("{line}");
     Ok(())
+}
+
+/// The same comparison with shadow maps on, through `pinhole::render`:
+/// culled, the camera's objects and the casters culled per light
+/// (`scene::casters`); unculled, the whole scene for both. The images
+/// must be identical.
+fn shadowed_frames(
+    scene: &pinhole::scene::Scene,
+    camera: &pinhole::camera::Camera,
+    size: (u32, u32),
+    frames: usize,
+) -> Result<serde_json::Value> {
+    let options = |cull_frustum| pinhole::render::RenderOptions {
+        cull_frustum,
+        ..pinhole::render::RenderOptions::default()
+    };
+    let (on, off) = (options(true), options(false));
+    let render = |o: &pinhole::render::RenderOptions| {
+        pinhole::render::render(scene, camera, size.0, size.1, o, None)
+    };
+    let (a, b) = (render(&on)?, render(&off)?);
+    if a.fb.color != b.fb.color || a.fb.depth != b.fb.depth {
+        return Err(Error::invalid(
+            "with shadows, the culled image differs from the unculled one",
+        ));
+    }
+    let (mut culled, mut full) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        let t = Instant::now();
+        render(&on)?;
+        culled.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        render(&off)?;
+        full.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    let (c, f) = (median(&mut culled), median(&mut full));
+    let casters = a.casters.map(|(s, _)| s).unwrap_or_default();
+    Ok(serde_json::json!({
+        "culled_frame_ms": crate::bench::round3(c),
+        "unculled_frame_ms": crate::bench::round3(f),
+        "speedup": crate::bench::round3(f / c),
+        "caster_passes": casters.passes,
+        "casters_kept": casters.kept,
+        "casters_culled": casters.culled,
+        "identical": true,
+    }))
 }
 
 /// Flat against two-level tracing of primary rays on `scene`: build time,

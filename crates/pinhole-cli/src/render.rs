@@ -433,6 +433,16 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
     let frame = frame?;
     if args.stats {
         print_cull_stats(frame.cull.as_ref(), frame.cull_time);
+        if let Some((c, time)) = &frame.casters {
+            eprintln!(
+                "shadow casters: culled against {} depth passes: {} objects kept ({} triangles), {} culled ({:.1} ms with the bounds and the draw list)",
+                c.passes,
+                c.kept,
+                c.triangles,
+                c.culled,
+                time.as_secs_f64() * 1e3
+            );
+        }
         match &frame.stats {
             FrameStats::Raster(s) => print_raster_stats(s, args.visibility),
             FrameStats::Trace(s) => print_trace_stats(s),

@@ -21,8 +21,10 @@ use crate::raster::vector::Segment;
 use crate::raster::{
     FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings,
 };
+use crate::scene::casters::{shadow_casters, CasterStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
+use crate::shade::ShadingMode;
 use crate::trace::accel::instance::Levels;
 use crate::trace::whitted::{TraceScene, TraceSettings, TraceStats, Tracer};
 
@@ -331,6 +333,10 @@ pub struct Frame {
     /// How long frustum culling took, with the scene's bounds and the draw
     /// list, when it ran.
     pub cull_time: Option<Duration>,
+    /// With frustum culling and shadow maps: what culling the shadow
+    /// casters per light counted (`scene::casters`), and how long it took
+    /// with their draw list.
+    pub casters: Option<(CasterStats, Duration)>,
 }
 
 /// Renders `scene` as `camera` sees it at `width`×`height`. The scene is
@@ -346,22 +352,33 @@ pub fn render(
 ) -> Result<Frame> {
     let mut fb = FrameBuffer::new(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
+    let mut caster_stats = None;
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
             let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
             (cull, cull_time) = (stats, time);
-            // Shadow casters are the whole scene: culling keeps what the
-            // camera sees, and casters outside it shadow inside.
-            let all;
-            let casters = if options.shadows.enabled && options.cull_frustum {
-                all = DrawList::from_scene(scene);
-                &all
-            } else {
-                &draw
-            };
-            let view = RasterView::from_camera(camera);
             let mut r = Rasterizer::new();
             r.set_shadows(options.shadows)?;
+            // Culling keeps what the camera sees, and casters outside it
+            // shadow inside: the casters are culled per light instead,
+            // against the volumes of the lights' depth passes, and the maps
+            // fitted to the whole scene's bounds (`scene::casters`).
+            let shaded = !options.raster.wireframe
+                && matches!(
+                    options.raster.shading,
+                    ShadingMode::Phong | ShadingMode::Flat
+                );
+            let culled_casters =
+                (options.shadows.enabled && options.cull_frustum && shaded).then(|| {
+                    let start = Instant::now();
+                    let map_size = options.shadows.resolved(width, height).map_size;
+                    let c = shadow_casters(scene, &camera.clip_from_world(), map_size);
+                    r.set_shadow_bounds(Some(c.bounds));
+                    (c, start.elapsed())
+                });
+            let casters = culled_casters.as_ref().map_or(&draw, |c| &c.0.draw);
+            caster_stats = culled_casters.as_ref().map(|c| (c.0.stats, c.1));
+            let view = RasterView::from_camera(camera);
             let settings = &options.raster;
             if options.aux {
                 let (s, a) =
@@ -402,6 +419,7 @@ pub fn render(
         stats,
         cull,
         cull_time,
+        casters: caster_stats,
     })
 }
 
