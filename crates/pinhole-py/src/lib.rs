@@ -1378,6 +1378,11 @@ fn render<'py>(
         stats.set_item("objects_culled", c.objects_culled)?;
         stats.set_item("triangles_culled", c.triangles_culled)?;
     }
+    if let Some((c, _)) = &frame.casters {
+        stats.set_item("caster_passes", c.passes)?;
+        stats.set_item("casters_kept", c.kept)?;
+        stats.set_item("casters_culled", c.culled)?;
+    }
     // The library call alone (camera, lights, render, sRGB encoding), for
     // overhead measurements.
     stats.set_item("library_ms", library_ms)?;

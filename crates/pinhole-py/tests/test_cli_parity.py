@@ -123,6 +123,15 @@ def test_frustum_culling_of_the_field(tmp_path):
 
 
 @needs_cli
+def test_frustum_culling_of_the_field_with_shadows(tmp_path):
+    # The casters are culled per light, against each shadow map's volume.
+    flags = ["--builtin", "field", "--cull-frustum", "on"]
+    out = same(tmp_path, flags, pinhole.Scene.builtin("field"), cull_frustum=True)
+    assert out.stats["casters_culled"] > 1000, out.stats
+    assert 0 < out.stats["casters_kept"] < 2600, out.stats
+
+
+@needs_cli
 def test_two_level_trace(tmp_path):
     flags = ["--builtin", "lights", "--renderer", "trace", "--levels", "two"]
     same(tmp_path, flags, pinhole.Scene.builtin("lights"), renderer="trace", levels="two")
