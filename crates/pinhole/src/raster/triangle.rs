@@ -183,34 +183,54 @@ impl DepthPlane {
     }
 }
 
+/// What both half-space loops start from: the clipped pixel bounds, the
+/// edge functions at the first pixel centre and their steps per column and
+/// per row, and the depth plane.
+struct HalfspaceStart {
+    r: PixelRect,
+    row: [i64; 3],
+    step_x: [i64; 3],
+    step_y: [i64; 3],
+    dz: DepthPlane,
+}
+
+impl HalfspaceStart {
+    #[inline]
+    fn new(t: &FixedTriangle, clip: PixelRect) -> Option<HalfspaceStart> {
+        let area = doubled_area(t);
+        debug_assert!(
+            area > 0,
+            "triangles are oriented and non-degenerate in setup"
+        );
+        let r = pixel_bounds(t, clip)?;
+        let e = [Edge::new(t, 1, 2), Edge::new(t, 2, 0), Edge::new(t, 0, 1)];
+        // Evaluate the edge functions at the first pixel centre; then step
+        // by A per column and B per row: no multiplication in the loop.
+        let (cx, cy) = (center(r.x0), center(r.y0));
+        Some(HalfspaceStart {
+            r,
+            row: [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)],
+            step_x: e.map(|e| e.a * SUBPIXEL_ONE),
+            step_y: e.map(|e| e.b * SUBPIXEL_ONE),
+            dz: DepthPlane::new(t, area),
+        })
+    }
+}
+
 /// Half-space scan conversion: calls `frag(x, y, z)` for every covered pixel
 /// of `rect` in raster order (row by row, left to right).
 #[inline]
 pub fn halfspace(t: &FixedTriangle, clip: PixelRect, mut frag: impl FnMut(i32, i32, f32)) {
-    let area = doubled_area(t);
-    debug_assert!(
-        area > 0,
-        "triangles are oriented and non-degenerate in setup"
-    );
-    let Some(r) = pixel_bounds(t, clip) else {
+    let Some(start) = HalfspaceStart::new(t, clip) else {
         return;
     };
-    let e = [Edge::new(t, 1, 2), Edge::new(t, 2, 0), Edge::new(t, 0, 1)];
-    let dz = DepthPlane::new(t, area);
-    // Evaluate the edge functions at the first pixel centre; then step by
-    // A per column and B per row: no multiplication in the loop.
-    let (cx, cy) = (center(r.x0), center(r.y0));
-    let mut row = [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)];
-    let step_x = [
-        e[0].a * SUBPIXEL_ONE,
-        e[1].a * SUBPIXEL_ONE,
-        e[2].a * SUBPIXEL_ONE,
-    ];
-    let step_y = [
-        e[0].b * SUBPIXEL_ONE,
-        e[1].b * SUBPIXEL_ONE,
-        e[2].b * SUBPIXEL_ONE,
-    ];
+    let HalfspaceStart {
+        r,
+        mut row,
+        step_x,
+        step_y,
+        dz,
+    } = start;
     for y in r.y0..r.y1 {
         let mut w = row;
         let zy = dz.z0 + dz.dzdy * (y as f32 + 0.5 - dz.y0);
@@ -243,20 +263,16 @@ pub fn halfspace_spans(
     clip: PixelRect,
     mut span: impl FnMut(i32, i32, i32, RowDepth),
 ) {
-    let area = doubled_area(t);
-    debug_assert!(
-        area > 0,
-        "triangles are oriented and non-degenerate in setup"
-    );
-    let Some(r) = pixel_bounds(t, clip) else {
+    let Some(start) = HalfspaceStart::new(t, clip) else {
         return;
     };
-    let e = [Edge::new(t, 1, 2), Edge::new(t, 2, 0), Edge::new(t, 0, 1)];
-    let dz = DepthPlane::new(t, area);
-    let (cx, cy) = (center(r.x0), center(r.y0));
-    let mut row = [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)];
-    let step_x = e.map(|e| e.a * SUBPIXEL_ONE);
-    let step_y = e.map(|e| e.b * SUBPIXEL_ONE);
+    let HalfspaceStart {
+        r,
+        mut row,
+        step_x,
+        step_y,
+        dz,
+    } = start;
     let width = (r.x1 - r.x0) as i64;
     for y in r.y0..r.y1 {
         // Edge i covers column k (from r.x0) where row_i + k·step_i ≥ 0.
