@@ -138,7 +138,10 @@ impl Rasterizer {
     /// the casters' own bounds: set it to the whole scene's bounds when the
     /// casters are only the part of it that can reach a map (see
     /// `scene::casters`), and the maps are the whole scene's. `None` (the
-    /// default) fits to the casters.
+    /// default) fits to the casters. The maps are fitted to the union of
+    /// `bounds` and both draw lists' own, so bounds that do not hold a
+    /// frame's geometry (left from another scene) cost texels, not
+    /// shadows.
     pub fn set_shadow_bounds(&mut self, bounds: Option<crate::geometry::Aabb>) {
         self.shadow_bounds = bounds;
     }
@@ -253,9 +256,16 @@ impl Rasterizer {
             };
             let view = Some(&view.clip_from_world);
             match &self.shadow_bounds {
-                Some(b) => self
-                    .shadow_maps
-                    .build_fitted(casters, &settings, view, b, scratch)?,
+                // With both lists inside the given bounds (as
+                // `scene::casters` makes them) the union is those bounds;
+                // bounds left from another scene cannot lose a caster.
+                Some(b) => {
+                    let b = b
+                        .union(&super::shadow::positions_bounds(&casters.positions))
+                        .union(&super::shadow::positions_bounds(&draw.positions));
+                    self.shadow_maps
+                        .build_fitted(casters, &settings, view, &b, scratch)?
+                }
                 None => self
                     .shadow_maps
                     .build_for_view(casters, &settings, view, scratch)?,

@@ -275,6 +275,9 @@ struct DepthMap {
 /// keeps, texels: a PCF footprint of four texels starting at `x` lies in
 /// the two blocks from `x / BLOCK`.
 const BLOCK: usize = 4;
+// A tile's rows hold whole blocks (`depth_pass_ranged` takes each tile's
+// ranges from its own rows).
+const _: () = assert!(TILE_ROWS as usize % BLOCK == 0);
 
 impl DepthMap {
     /// Turns `ranges`, holding each block's own depth range (as
@@ -1005,7 +1008,7 @@ enum Plan {
 
 /// The box around `positions` (in parallel: a draw list can hold
 /// millions).
-fn positions_bounds(positions: &[Vec3]) -> Aabb {
+pub(crate) fn positions_bounds(positions: &[Vec3]) -> Aabb {
     positions
         .par_iter()
         .with_min_len(4096)
@@ -1290,6 +1293,8 @@ impl ShadowMaps {
             };
             if pcf {
                 map.widen_ranges();
+            } else {
+                map.ranges.clear();
             }
             map
         };

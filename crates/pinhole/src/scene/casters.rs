@@ -79,7 +79,9 @@ fn draw_bounds_with(scene: &Scene, graph: &SceneBounds) -> Aabb {
     };
     let loose = |i: usize| {
         let b = graph.objects[i].aabb;
-        // Transforming a vertex and a box corner round differently.
+        // A margin: a vertex inside the object's box cannot transform
+        // past the box's transformed corners (rounded products and sums
+        // are monotone), but the skip should not rest on that alone.
         let pad = (b.max - b.min).abs().max(b.max.abs().max(b.min.abs())) * 1e-5;
         Aabb {
             min: b.min - pad,
@@ -185,6 +187,36 @@ mod tests {
             });
             assert_eq!(draw_bounds(scene), b);
         }
+    }
+
+    /// Bounds left on a rasterizer from another scene (here a small box)
+    /// lose no shadow: the maps fit their union with the frame's lists.
+    #[test]
+    fn stale_shadow_bounds_lose_no_caster() {
+        let scene = crate::scene::light_kinds::scene();
+        let all = DrawList::from_scene(&scene);
+        let camera = crate::render::CameraSpec::default()
+            .resolve(&scene, 1.0)
+            .unwrap();
+        let view = RasterView::from_camera(&camera);
+        let shadows = ShadowSettings {
+            map_size: 256,
+            ..ShadowSettings::on()
+        };
+        let render = |bounds: Option<Aabb>| {
+            let mut r = Rasterizer::new();
+            r.set_shadows(shadows).unwrap();
+            r.set_shadow_bounds(bounds);
+            let mut fb = FrameBuffer::new(64, 64).unwrap();
+            r.render(&all, &view, &RasterSettings::default(), &mut fb, None)
+                .unwrap();
+            fb.color
+        };
+        let stale = Aabb {
+            min: Vec3::new(-0.5, 0.0, -0.5),
+            max: Vec3::new(0.5, 0.3, 0.5),
+        };
+        assert!(render(Some(stale)) == render(None));
     }
 
     /// The field (many instances, most outside the view) seen from its
