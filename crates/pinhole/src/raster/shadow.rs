@@ -266,12 +266,12 @@ struct DepthMap {
     /// seen.
     depth: Vec<f32>,
     /// The depth range of each 8×8-texel window at a multiple of 4 texels
-    /// (see [`DepthMap::widen_ranges`]), for PCF lookups that need not read
+    /// (see [`block_ranges`]), for PCF lookups that need not read
     /// their texels; empty with the nearest-texel filter.
     ranges: Vec<[f32; 2]>,
 }
 
-/// The side of the blocks whose depth ranges [`DepthMap::widen_ranges`]
+/// The side of the blocks whose depth ranges [`block_ranges`]
 /// keeps, texels: a PCF footprint of four texels starting at `x` lies in
 /// the two blocks from `x / BLOCK`.
 const BLOCK: usize = 4;
@@ -280,38 +280,6 @@ const BLOCK: usize = 4;
 const _: () = assert!(TILE_ROWS as usize % BLOCK == 0);
 
 impl DepthMap {
-    /// Turns `ranges`, holding each block's own depth range (as
-    /// [`block_ranges`] gives them), into the ranges of the 2×2 blocks from
-    /// each block: for block `(i, j)` (texels `BLOCK·i..`, `BLOCK·j..`) the
-    /// least and greatest depth of the `2·BLOCK`-square window there
-    /// (clipped at the map's edge). A PCF footprint of 4×4 texels from
-    /// `(x, y)` lies in the window of block `(x / BLOCK, y / BLOCK)`, so a
-    /// point nearer the light than the window's least depth is lit by all
-    /// of it, and one beyond its greatest depth by none: no texel need be
-    /// read (the answer is the one the sixteen comparisons give).
-    fn widen_ranges(&mut self) {
-        let blocks = (self.size as usize).div_ceil(BLOCK);
-        let r = &mut self.ranges;
-        // In place, in ascending order: block (i, j) reads (i + 1, j) and
-        // the row below, neither yet widened.
-        for j in 0..blocks {
-            let j1 = (j + 1).min(blocks - 1);
-            for i in 0..blocks {
-                let i1 = (i + 1).min(blocks - 1);
-                let q = [
-                    r[j * blocks + i],
-                    r[j * blocks + i1],
-                    r[j1 * blocks + i],
-                    r[j1 * blocks + i1],
-                ];
-                r[j * blocks + i] = [
-                    q[0][0].min(q[1][0]).min(q[2][0].min(q[3][0])),
-                    q[0][1].max(q[1][1]).max(q[2][1].max(q[3][1])),
-                ];
-            }
-        }
-    }
-
     /// The fraction of light reaching the point whose clip coordinates in
     /// the map are `c`, with its depth moved `bias` towards the light.
     /// Points outside the map's frustum are lit: no surface the map saw
@@ -822,8 +790,12 @@ pub struct DepthScratch<'a> {
 }
 
 /// The depth range of each `BLOCK`-square block of `band` (whole rows of
-/// a map `n` texels wide, starting at a multiple of `BLOCK` rows) into
-/// `out`, one entry per block, row of blocks by row of blocks. Whole
+/// a map `n` texels wide, starting at a multiple of `BLOCK` rows) and of
+/// its right-hand neighbour (none past the map's edge) into `out`, one
+/// entry per block, row of blocks by row of blocks; [`widen_down`] then
+/// joins each with the entry below, so that block `(i, j)`'s entry is the
+/// range of the 2×2 blocks from it, the `2·BLOCK`-square window that holds
+/// any 4×4 PCF footprint starting in block `(i, j)`. Whole
 /// blocks go four lanes at a time (the depths hold no NaN: window depths
 /// and +inf), a ragged last column texel by texel.
 fn block_ranges(band: &[f32], n: usize, out: &mut [[f32; 2]]) {
@@ -857,7 +829,44 @@ fn block_ranges(band: &[f32], n: usize, out: &mut [[f32; 2]]) {
                 }
             }
         }
+        // Each entry takes in its right neighbour (in ascending order, so
+        // the neighbour is still its own block's).
+        for i in 0..blocks {
+            let k = (i + 1).min(blocks - 1);
+            row[i] = [row[i][0].min(row[k][0]), row[i][1].max(row[k][1])];
+        }
     }
+}
+
+/// Joins each entry of `ranges` (rows of `blocks` entries, as
+/// [`block_ranges`] leaves them) with the one below it (none below the
+/// last row), in parallel over runs of `run` entries (whole rows): each
+/// run's first row below it is copied first, and inside a run the rows go
+/// in ascending order, so every row is joined with one not yet joined.
+fn widen_down(ranges: &mut [[f32; 2]], blocks: usize, run: usize) {
+    let below: Vec<Vec<[f32; 2]>> = (run..ranges.len())
+        .step_by(run)
+        .map(|k| ranges[k..k + blocks].to_vec())
+        .collect();
+    ranges
+        .par_chunks_mut(run)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let rows = chunk.len() / blocks;
+            for j in 0..rows {
+                for i in 0..blocks {
+                    let b = if j + 1 < rows {
+                        chunk[(j + 1) * blocks + i]
+                    } else if let Some(next) = below.get(c) {
+                        next[i]
+                    } else {
+                        continue;
+                    };
+                    let a = &mut chunk[j * blocks + i];
+                    *a = [a[0].min(b[0]), a[1].max(b[1])];
+                }
+            }
+        });
 }
 
 /// A depth-only pass of `draw` through `clip_from_world` into a
@@ -927,15 +936,23 @@ fn depth_pass_ranged(
             ranges.resize(blocks * h.div_ceil(BLOCK), [0.0; 2]);
             // TILE_ROWS is a multiple of BLOCK: a tile's blocks are whole.
             let tile_blocks = blocks * TILE_ROWS as usize / BLOCK;
-            out.par_chunks_mut(band)
+            let fragments = out
+                .par_chunks_mut(band)
                 .zip(ranges.par_chunks_mut(tile_blocks))
                 .enumerate()
                 .map(|(tile, (dst, r))| {
                     let f = depth_tile(chunks, tile, w, map.clip, dst);
-                    block_ranges(dst, w, r);
+                    if f == 0 {
+                        // Nothing drawn: every texel is +inf.
+                        r.fill([f32::INFINITY; 2]);
+                    } else {
+                        block_ranges(dst, w, r);
+                    }
                     f
                 })
-                .sum()
+                .sum();
+            widen_down(ranges, blocks, tile_blocks);
+            fragments
         }
     }
 }
@@ -1291,9 +1308,7 @@ impl ShadowMaps {
                 depth,
                 ranges,
             };
-            if pcf {
-                map.widen_ranges();
-            } else {
+            if !pcf {
                 map.ranges.clear();
             }
             map
