@@ -50,75 +50,30 @@ pub struct CasterStats {
 /// list transforms them (all of them for a one-material mesh, those its
 /// triangles use otherwise), and the analytic stand-ins.
 pub fn draw_bounds(scene: &Scene) -> Aabb {
-    draw_bounds_with(scene, &SceneBounds::new(scene))
-}
-
-/// [`draw_bounds`] with the scene graph's volumes at hand: an object whose
-/// world box (`graph.objects`, which holds all its transformed vertices),
-/// grown by a margin for rounding, lies inside the exact bounds of the
-/// objects already taken cannot widen them, and its vertices are not
-/// transformed. The six objects reaching farthest along each axis go
-/// first, so that in a scene of many instances most are skipped.
-fn draw_bounds_with(scene: &Scene, graph: &SceneBounds) -> Aabb {
-    let exact = |o: &super::Object| {
-        let mesh = &*o.mesh;
-        let m = o.world_from_object;
-        let mut b = Aabb::EMPTY;
-        if mesh.material_ids.iter().all(|&id| id == 0) {
-            for p in &mesh.positions {
-                b.grow(m.transform_point3(*p));
-            }
-        } else {
-            for t in &mesh.triangles {
-                for &v in t {
-                    b.grow(m.transform_point3(mesh.positions[v as usize]));
+    let objects = scene
+        .objects
+        .par_iter()
+        .map(|o| {
+            let mesh = &*o.mesh;
+            let m = o.world_from_object;
+            let mut b = Aabb::EMPTY;
+            if mesh.material_ids.iter().all(|&id| id == 0) {
+                for p in &mesh.positions {
+                    b.grow(m.transform_point3(*p));
+                }
+            } else {
+                for t in &mesh.triangles {
+                    for &v in t {
+                        b.grow(m.transform_point3(mesh.positions[v as usize]));
+                    }
                 }
             }
-        }
-        b
-    };
-    let loose = |i: usize| {
-        let b = graph.objects[i].aabb;
-        // A margin: a vertex inside the object's box cannot transform
-        // past the box's transformed corners (rounded products and sums
-        // are monotone), but the skip should not rest on that alone.
-        let pad = (b.max - b.min).abs().max(b.max.abs().max(b.min.abs())) * 1e-5;
-        Aabb {
-            min: b.min - pad,
-            max: b.max + pad,
-        }
-    };
-    let n = scene.objects.len();
-    let mut first: Vec<usize> = Vec::new();
-    if n > 0 {
-        for axis in 0..3 {
-            let by = |f: &dyn Fn(usize) -> f32| {
-                (0..n)
-                    .max_by(|&a, &b| f(a).total_cmp(&f(b)))
-                    .expect("objects")
-            };
-            first.push(by(&|i| graph.objects[i].aabb.max[axis]));
-            first.push(by(&|i| -graph.objects[i].aabb.min[axis]));
-        }
-        first.sort_unstable();
-        first.dedup();
-    }
-    let mut bounds = first
-        .iter()
-        .fold(Aabb::EMPTY, |b, &i| b.union(&exact(&scene.objects[i])));
-    let inside =
-        |b: &Aabb, l: &Aabb| !b.is_empty() && l.min.cmpge(b.min).all() && l.max.cmple(b.max).all();
-    let rest: Vec<usize> = (0..n)
-        .filter(|i| first.binary_search(i).is_err() && !inside(&bounds, &loose(*i)))
-        .collect();
-    bounds = rest
-        .par_iter()
-        .map(|&i| exact(&scene.objects[i]))
-        .reduce(|| Aabb::EMPTY, |a, b| a.union(&b))
-        .union(&bounds);
+            b
+        })
+        .reduce(|| Aabb::EMPTY, |a, b| a.union(&b));
     let spheres: Vec<usize> = (0..scene.spheres.len()).collect();
     let analytic = DrawList::from_objects(scene, &[], &spheres);
-    analytic.positions.iter().fold(bounds, |mut b, p: &Vec3| {
+    analytic.positions.iter().fold(objects, |mut b, p: &Vec3| {
         b.grow(*p);
         b
     })
@@ -128,7 +83,7 @@ fn draw_bounds_with(scene: &Scene, graph: &SceneBounds) -> Aabb {
 /// the scene's lights with maps of `map_size` texels (resolved, not auto).
 pub fn shadow_casters(scene: &Scene, view: &Mat4, map_size: u32) -> Casters {
     let graph = SceneBounds::new(scene);
-    let bounds = draw_bounds_with(scene, &graph);
+    let bounds = draw_bounds(scene);
     let frusta = pass_frusta(&scene.lights, map_size, Some(view), &bounds);
     let mut objects = vec![false; scene.objects.len()];
     let mut spheres = vec![false; scene.spheres.len()];

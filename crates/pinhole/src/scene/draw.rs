@@ -163,6 +163,11 @@ impl DrawList {
     /// centred under the scene, far larger than any framing's far plane.
     fn tessellate_analytic(&mut self, scene: &Scene, spheres: &[usize]) {
         use crate::geometry::procedural::{plane, uv_sphere};
+        if spheres.is_empty() && scene.planes.is_empty() {
+            // Nothing to add; the scene's bounds (every mesh vertex) are
+            // only needed to size the planes.
+            return;
+        }
         let (center, radius) = scene.bounds().bounding_sphere();
         let (center, radius) = if radius.is_finite() {
             (center, radius)
