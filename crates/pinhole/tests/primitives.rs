@@ -342,18 +342,21 @@ fn lines_in_front_of_a_triangle_show_and_behind_it_hide_in_both_renderers() {
     }
 }
 
+/// A square wall across the view at z = −4, far wider than the image.
+const WALL: [[f32; 3]; 4] = [
+    [-9.0, -9.0, -4.0],
+    [9.0, -9.0, -4.0],
+    [9.0, 9.0, -4.0],
+    [-9.0, 9.0, -4.0],
+];
+
 #[test]
 fn depth_along_a_line_is_perspective_correct() {
     // A line through the quad z = −4 from (−2, 0.25, −2) to (2, 0.25, −6):
     // it pierces the quad at x = 0, the image centre, though the screen
     // midpoint of its ends (x = −1 and x = 1/3 in NDC) is left of it. In
     // front of the quad on the left, behind it on the right.
-    let quad = [
-        [-9.0, -9.0, -4.0],
-        [9.0, -9.0, -4.0],
-        [9.0, 9.0, -4.0],
-        [-9.0, 9.0, -4.0],
-    ];
+    let quad = WALL;
     let line = [[-2.0, 0.25, -2.0], [2.0, 0.25, -6.0]];
     let mut tri = Prim::new(TRIANGLES, &quad);
     tri.indices = Some(&[0, 1, 2, 0, 2, 3]);
@@ -420,12 +423,7 @@ fn primitives_follow_the_node_hierarchy() {
 
 #[test]
 fn the_same_bytes_with_one_or_four_threads() {
-    let quad = [
-        [-9.0, -9.0, -4.0],
-        [9.0, -9.0, -4.0],
-        [9.0, 9.0, -4.0],
-        [-9.0, 9.0, -4.0],
-    ];
+    let quad = WALL;
     let corners = [[-3.0, -1.0, -3.0], [2.0, 0.5, -5.0], [0.5, 3.0, -2.0]];
     // Off the loop: a point on a line's vertex may lose the depth test to
     // the line, whose depth is taken at the pixel centre.

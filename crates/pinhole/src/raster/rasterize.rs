@@ -6,7 +6,7 @@
 //! visible pixel once (deferred shading: the result equals shading every
 //! fragment that passes the depth test, since only the last one survives).
 
-use super::setup::{Chunk, TILE_ROWS};
+use super::setup::{tile_rect, Chunk, TILE_ROWS};
 use super::triangle::{halfspace, scanline, PixelRect, TriangleAlgorithm};
 use super::visibility::PieceFilter;
 
@@ -101,12 +101,7 @@ pub fn rasterize_tile_with(
     buf: &mut TileBuffer,
 ) -> RasterStats {
     let y0 = tile as i32 * TILE_ROWS;
-    let rect = PixelRect {
-        x0: clip.x0,
-        x1: clip.x1,
-        y0: y0.max(clip.y0),
-        y1: (y0 + TILE_ROWS).min(clip.y1),
-    };
+    let rect = tile_rect(clip, tile);
     let n = width * TILE_ROWS as usize;
     buf.depth.clear();
     buf.depth.resize(n, f32::INFINITY);

@@ -23,6 +23,18 @@ pub const CHUNK_TRIANGLES: usize = 8192;
 /// of a 1920-pixel image keeps its depth and id buffers (480 KiB) in L2.
 pub const TILE_ROWS: i32 = 32;
 
+/// The pixels of tile `tile` (rows `TILE_ROWS·tile ..` of the image) that
+/// lie inside `clip`; empty (`y0 >= y1`) for a tile outside it.
+pub fn tile_rect(clip: PixelRect, tile: usize) -> PixelRect {
+    let y0 = tile as i32 * TILE_ROWS;
+    PixelRect {
+        x0: clip.x0,
+        x1: clip.x1,
+        y0: y0.max(clip.y0),
+        y1: (y0 + TILE_ROWS).min(clip.y1),
+    }
+}
+
 /// How a setup triangle's corners relate to its source triangle's vertices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Corners {

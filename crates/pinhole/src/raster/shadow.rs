@@ -31,7 +31,7 @@ use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
-use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
+use super::setup::{setup, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
 use super::CullMode;
 use crate::error::{Error, Result};
@@ -970,12 +970,7 @@ fn depth_tile(
 ) -> u64 {
     dst.fill(f32::INFINITY);
     let y0 = tile as i32 * TILE_ROWS;
-    let rect = PixelRect {
-        x0: clip.x0,
-        x1: clip.x1,
-        y0: y0.max(clip.y0),
-        y1: (y0 + TILE_ROWS).min(clip.y1),
-    };
+    let rect = tile_rect(clip, tile);
     if rect.y0 >= rect.y1 {
         return 0;
     }

@@ -14,7 +14,7 @@
 use glam::Vec3;
 
 use super::rasterize::FragmentId;
-use super::setup::{Chunk, TILE_ROWS};
+use super::setup::{tile_rect, Chunk, TILE_ROWS};
 use super::triangle::{halfspace, scanline, PixelRect, TriangleAlgorithm};
 use super::visibility::PieceFilter;
 
@@ -42,12 +42,7 @@ pub fn composite_tile(
     mut shade: impl FnMut(FragmentId, usize, usize) -> (Vec3, f32),
 ) -> u64 {
     let y0 = tile as i32 * TILE_ROWS;
-    let rect = PixelRect {
-        x0: clip.x0,
-        x1: clip.x1,
-        y0: y0.max(clip.y0),
-        y1: (y0 + TILE_ROWS).min(clip.y1),
-    };
+    let rect = tile_rect(clip, tile);
     if rect.y0 >= rect.y1 {
         return 0;
     }

@@ -495,6 +495,28 @@ impl Loader {
         Ok(out)
     }
 
+    /// The indices of primitive `prim` of `n` vertices, each checked to
+    /// name one of them; without an index accessor, `0..n`.
+    fn primitive_indices(&self, prim: &gltf::Primitive, n: usize, what: &str) -> Result<Vec<u32>> {
+        match prim.indices() {
+            Some(a) => {
+                let ix = self.read_indices(&a)?;
+                if let Some(&bad) = ix.iter().find(|&&i| i as usize >= n) {
+                    return Err(self.parse(format!(
+                        "{what}: index {bad} out of range: the primitive has {n} vertices"
+                    )));
+                }
+                Ok(ix)
+            }
+            None => {
+                let n32 = u32::try_from(n).map_err(|_| {
+                    Error::Limits(format!("{}: {what}: {n} vertices", self.path.display()))
+                })?;
+                Ok((0..n32).collect())
+            }
+        }
+    }
+
     /// Reads an accessor of unsigned integers (indices).
     fn read_indices(&self, acc: &gltf::Accessor) -> Result<Vec<u32>> {
         let what = format!("accessor {}", acc.index());
@@ -807,23 +829,7 @@ impl Loader {
             }
             .map(|a| self.read_floats(&a, 4))
             .transpose()?;
-            let indices = match prim.indices() {
-                Some(a) => {
-                    let ix = self.read_indices(&a)?;
-                    if let Some(&bad) = ix.iter().find(|&&i| i as usize >= n) {
-                        return Err(self.parse(format!(
-                            "{what}: index {bad} out of range: the primitive has {n} vertices"
-                        )));
-                    }
-                    ix
-                }
-                None => {
-                    let n32 = u32::try_from(n).map_err(|_| {
-                        Error::Limits(format!("{}: {what}: {n} vertices", self.path.display()))
-                    })?;
-                    (0..n32).collect()
-                }
-            };
+            let indices = self.primitive_indices(&prim, n, &what)?;
             let tris = triangulate(mode, &indices);
             if tris.len() > MAX_TRIANGLES {
                 return Err(Error::Limits(format!(
@@ -974,18 +980,7 @@ impl Loader {
             }
             None => Vec::new(),
         };
-        let indices = match prim.indices() {
-            Some(a) => {
-                let ix = self.read_indices(&a)?;
-                if let Some(&bad) = ix.iter().find(|&&i| i as usize >= n) {
-                    return Err(self.parse(format!(
-                        "{what}: index {bad} out of range: the primitive has {n} vertices"
-                    )));
-                }
-                ix
-            }
-            None => (0..n as u32).collect(),
-        };
+        let indices = self.primitive_indices(prim, n, what)?;
         let (kind, indices) = match mode {
             Mode::Points => (PrimitiveKind::Points, indices),
             Mode::Lines => {
