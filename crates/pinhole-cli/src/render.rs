@@ -534,7 +534,7 @@ fn print_raster_stats(stats: &RenderStats, visibility: Visibility) {
     let sh = stats.shadow;
     if sh.passes > 0 {
         eprintln!(
-            "shadows: {} lights, {} depth passes of {}x{} ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
+            "shadows: {} lights, {} depth passes of {}x{} grids cut to the view ({:.1} Mtexels, {:.1} MiB, {} fragments), built in {:.1} ms",
             sh.lights,
             sh.passes,
             sh.map_size,

@@ -27,7 +27,7 @@ use std::fmt;
 use std::str::FromStr;
 use std::time::{Duration, Instant};
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
@@ -236,7 +236,8 @@ impl ShadowSettings {
 pub struct ShadowStats {
     /// Depth-only passes rendered (one per map or cube face).
     pub passes: u32,
-    /// Texels per side of each map.
+    /// Texels per side of each light's full grid (each cube face too);
+    /// a map holds the window of it that the view's receivers need.
     pub map_size: u32,
     /// Texels in all maps together.
     pub texels: u64,
@@ -258,7 +259,10 @@ struct DepthMap {
     /// along its view axis: `clip_from_world · (−forward, 0)`'s z and w.
     toward: (f32, f32),
     perspective: bool,
-    size: u32,
+    /// Texels per row and rows: the window of the light's full square
+    /// grid that the receivers need ([`fit_window`]).
+    width: u32,
+    height: u32,
     /// World size of one texel: at view depth 1 for a perspective map, and
     /// everywhere for an orthographic one.
     texel: f32,
@@ -292,14 +296,14 @@ impl DepthMap {
         }
         let z = ((c.z + bias * self.toward.0) / w + 1.0) * 0.5;
         let inv_w = 1.0 / c.w;
-        let n = self.size as f32;
+        let (nx, ny) = (self.width as f32, self.height as f32);
         // Window coordinates as the depth pass's viewport map: y down.
-        let fx = (c.x * inv_w + 1.0) * 0.5 * n;
-        let fy = (1.0 - c.y * inv_w) * 0.5 * n;
-        if !(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n) {
+        let fx = (c.x * inv_w + 1.0) * 0.5 * nx;
+        let fy = (1.0 - c.y * inv_w) * 0.5 * ny;
+        if !(fx >= 0.0 && fx < nx && fy >= 0.0 && fy < ny) {
             return 1.0;
         }
-        let size = self.size as usize;
+        let size = self.width as usize;
         // The notes' test: shadowed when the point is farther from the
         // light than the surface the light sees there.
         let dark = |d: f32| if d < z { 1.0 } else { 0.0 };
@@ -316,11 +320,11 @@ impl DepthMap {
                 let (x0, y0) = (x0 as isize - 1, y0 as isize - 1);
                 let wx = [1.0 - ax, 1.0, 1.0, ax];
                 let wy = [1.0 - ay, 1.0, 1.0, ay];
-                let last = size as isize - 1;
-                let inside = x0 >= 0 && y0 >= 0 && x0 + 3 <= last && y0 + 3 <= last;
+                let (last, last_y) = (size as isize - 1, self.height as isize - 1);
+                let inside = x0 >= 0 && y0 >= 0 && x0 + 3 <= last && y0 + 3 <= last_y;
                 let mut s = 0.0;
                 for (j, wyj) in wy.iter().enumerate() {
-                    let y = (y0 + j as isize).clamp(0, last) as usize;
+                    let y = (y0 + j as isize).clamp(0, last_y) as usize;
                     let row = if inside {
                         // The common case: four neighbours in one row slice.
                         let r = &self.depth[y * size + x0 as usize..][..4];
@@ -398,17 +402,19 @@ impl DepthMap {
         let w = qw + bias * f32x8::splat(self.toward.1);
         let z = ((qz + bias * f32x8::splat(self.toward.0)) / w + one) * f32x8::splat(0.5);
         let inv_w = one / qw;
-        let size = self.size as f32;
-        let nn = f32x8::splat(size);
+        let (nx, ny) = (
+            f32x8::splat(self.width as f32),
+            f32x8::splat(self.height as f32),
+        );
         let half = f32x8::splat(0.5);
-        let fx = (qx * inv_w + one) * half * nn;
-        let fy = (one - qy * inv_w) * half * nn;
+        let fx = (qx * inv_w + one) * half * nx;
+        let fy = (one - qy * inv_w) * half * ny;
         let mut ok = qw.simd_gt(zero)
             & w.simd_gt(zero)
             & fx.simd_ge(zero)
-            & fx.simd_lt(nn)
+            & fx.simd_lt(nx)
             & fy.simd_ge(zero)
-            & fy.simd_lt(nn);
+            & fy.simd_lt(ny);
         if self.perspective {
             ok &= cw.simd_gt(zero);
         }
@@ -416,7 +422,7 @@ impl DepthMap {
         if lanes == 0 {
             return one;
         }
-        let size = self.size as usize;
+        let size = self.width as usize;
         let depth = &self.depth[..];
         let lit = match filter {
             ShadowFilter::None => {
@@ -438,7 +444,7 @@ impl DepthMap {
                 let (x0, y0) = (floor8(ux), floor8(uy));
                 let (ax, ay) = (ux - x0, uy - y0);
                 let (x0, y0, zs) = (x0.to_array(), y0.to_array(), z.to_array());
-                let last = size as isize - 1;
+                let (last, last_y) = (size as isize - 1, self.height as isize - 1);
                 // One comparison per texel of each lane's 4×4 footprint:
                 // bit 4·row + column set where the texel is nearer the
                 // light than the point (shadowed). Idle lanes stay lit.
@@ -450,7 +456,7 @@ impl DepthMap {
                     let (bx, by) = (x0[k] as isize - 1, y0[k] as isize - 1);
                     let zk = zs[k];
                     let mut m = 0i32;
-                    if bx >= 0 && by >= 0 && bx + 3 <= last && by + 3 <= last {
+                    if bx >= 0 && by >= 0 && bx + 3 <= last && by + 3 <= last_y {
                         // Inside the map: the window's depth range may
                         // settle all sixteen comparisons at once.
                         let blocks = size.div_ceil(BLOCK);
@@ -468,7 +474,7 @@ impl DepthMap {
                         // Four texels of a row in one compare.
                         let zk4 = f32x4::splat(zk);
                         for j in 0..4 {
-                            let y = (by + j as isize).clamp(0, last) as usize;
+                            let y = (by + j as isize).clamp(0, last_y) as usize;
                             let r: [f32; 4] = depth[y * size + bx as usize..][..4]
                                 .try_into()
                                 .expect("four texels");
@@ -476,7 +482,7 @@ impl DepthMap {
                         }
                     } else {
                         for j in 0..4 {
-                            let y = (by + j as isize).clamp(0, last) as usize;
+                            let y = (by + j as isize).clamp(0, last_y) as usize;
                             for i in 0..4 {
                                 let x = (bx + i as isize).clamp(0, last) as usize;
                                 m |= ((depth[y * size + x] < zk) as i32) << (j * 4 + i);
@@ -538,12 +544,105 @@ pub struct ShadowMaps {
     filter: ShadowFilter,
 }
 
-/// One depth-only pass to be rendered.
+/// One depth-only pass to be rendered: `width`×`height` texels, a window
+/// of the light's square grid ([`fit_window`]).
 struct PassSpec {
     view_from_world: Mat4,
     clip_from_world: Mat4,
     perspective: bool,
     texel: f32,
+    width: u32,
+    height: u32,
+}
+
+/// Texels kept around the receivers' projection in a fitted window: a
+/// lookup moves its point up to `NORMAL_OFFSET · 2` texels along the
+/// normal, and PCF's taps reach 2.5 texels beyond that, so every texel a
+/// receiver's lookup reads lies in the window, never clamped at its edge.
+const WINDOW_MARGIN: f32 = 6.0;
+
+/// [`fit_window`], or with `fit` false the whole grid (for tests: the
+/// maps a fitted window cuts from).
+fn window(
+    clip_from_world: &Mat4,
+    size: u32,
+    receivers: &[Vec3],
+    fit: bool,
+) -> Option<(Mat4, u32, u32)> {
+    if fit {
+        fit_window(clip_from_world, size, receivers)
+    } else {
+        Some((*clip_from_world, size, size))
+    }
+}
+
+/// Fits a pass of a `size`-square grid to what the receivers need: the
+/// texels their projection through `clip_from_world` covers, widened by
+/// [`WINDOW_MARGIN`]. Returns the window's clip matrix (the same texel grid
+/// and depth, an off-centre frustum or box) and its width and height, or
+/// `None` when no receiver projects onto the grid.
+///
+/// A caster that shadows a receiver lies between it and the light, so it
+/// projects where the receiver does: texels outside the window can shadow
+/// nothing the camera sees, and are neither drawn nor cleared. The
+/// projection of the receivers' convex solid in front of the near plane is
+/// the convex hull of the projected vertices and near-plane crossings of
+/// every segment between two of its points (its edges among them).
+fn fit_window(clip_from_world: &Mat4, size: u32, receivers: &[Vec3]) -> Option<(Mat4, u32, u32)> {
+    let c: Vec<Vec4> = receivers
+        .iter()
+        .map(|p| *clip_from_world * p.extend(1.0))
+        .collect();
+    let n = size as f32;
+    let (mut lo, mut hi) = (Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY));
+    let mut grow = |v: Vec4| {
+        // Grid coordinates as the depth pass's viewport map: y down. A
+        // point at the eye (w = 0 on the near plane of a box-less
+        // frustum) projects without bound.
+        let t = if v.w > 0.0 {
+            Vec2::new((v.x / v.w + 1.0) * 0.5 * n, (1.0 - v.y / v.w) * 0.5 * n)
+        } else {
+            Vec2::NAN
+        };
+        if t.is_finite() {
+            lo = lo.min(t);
+            hi = hi.max(t);
+        } else {
+            lo = Vec2::NEG_INFINITY;
+            hi = Vec2::INFINITY;
+        }
+    };
+    for (i, &a) in c.iter().enumerate() {
+        for &b in &c[i..] {
+            // Clipped to the near plane z ≥ −w, where w > 0.
+            let (da, db) = (a.z + a.w, b.z + b.w);
+            if da < 0.0 && db < 0.0 {
+                continue;
+            }
+            let t = |d0: f32, d1: f32| d0 / (d0 - d1);
+            let a1 = if da < 0.0 { a.lerp(b, t(da, db)) } else { a };
+            let b1 = if db < 0.0 { b.lerp(a, t(db, da)) } else { b };
+            grow(a1);
+            grow(b1);
+        }
+    }
+    let x0 = (lo.x - WINDOW_MARGIN).floor().clamp(0.0, n);
+    let y0 = (lo.y - WINDOW_MARGIN).floor().clamp(0.0, n);
+    let x1 = (hi.x + WINDOW_MARGIN).ceil().clamp(0.0, n);
+    let y1 = (hi.y + WINDOW_MARGIN).ceil().clamp(0.0, n);
+    if !(x1 > x0 && y1 > y0) {
+        return None;
+    }
+    let (w, h) = (x1 - x0, y1 - y0);
+    // Window x' = 2(x − x0)/w − 1 of grid x = (ndc + 1)·n/2, in clip
+    // coordinates (times w), and likewise y' downwards from y0.
+    let window = Mat4::from_cols(
+        Vec4::new(n / w, 0.0, 0.0, 0.0),
+        Vec4::new(0.0, n / h, 0.0, 0.0),
+        Vec4::Z,
+        Vec4::new((n - 2.0 * x0) / w - 1.0, 1.0 - (n - 2.0 * y0) / h, 0.0, 1.0),
+    );
+    Some((window * *clip_from_world, w as u32, h as u32))
 }
 
 /// A unit vector not parallel to `d`, for a look-to matrix's up.
@@ -673,6 +772,7 @@ fn perspective_pass(
     size: u32,
     bounds: &Aabb,
     receivers: &[Vec3],
+    fit: bool,
 ) -> Option<PassSpec> {
     let view = Mat4::look_to_rh(eye, dir, up_for(dir));
     // Near from every caster (the whole scene), far from the receivers: a
@@ -698,11 +798,14 @@ fn perspective_pass(
     if !sees(&clip_from_world, receivers) {
         return None;
     }
+    let (clip_from_world, width, height) = window(&clip_from_world, size, receivers, fit)?;
     Some(PassSpec {
         view_from_world: view,
         clip_from_world,
         perspective: true,
         texel: 2.0 * tan_half / size as f32,
+        width,
+        height,
     })
 }
 
@@ -710,7 +813,13 @@ fn perspective_pass(
 /// receivers' projection and its depth range from the receivers' far side
 /// to the bounds' side nearest the light (every caster that can shadow a
 /// receiver lies between). `None` without receivers.
-fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb, receivers: &[Vec3]) -> Option<PassSpec> {
+fn orthographic_pass(
+    dir: Vec3,
+    size: u32,
+    bounds: &Aabb,
+    receivers: &[Vec3],
+    fit: bool,
+) -> Option<PassSpec> {
     if receivers.is_empty() {
         return None;
     }
@@ -740,11 +849,14 @@ fn orthographic_pass(dir: Vec3, size: u32, bounds: &Aabb, receivers: &[Vec3]) ->
         -bhi.z - margin,
         -lo.z + margin,
     ) * view;
+    let (clip_from_world, width, height) = window(&clip_from_world, size, receivers, fit)?;
     Some(PassSpec {
         view_from_world: view,
         clip_from_world,
         perspective: false,
         texel: side / size as f32,
+        width,
+        height,
     })
 }
 
@@ -1038,6 +1150,17 @@ pub(crate) fn positions_bounds(positions: &[Vec3]) -> Aabb {
 /// fitted to the part of `bounds` the camera of `view` sees (see
 /// [`ShadowMaps::build_for_view`]).
 fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<Plan> {
+    plan_with(lights, size, view, bounds, true)
+}
+
+/// [`plan`], with each pass cut to the receivers' window when `fit`.
+fn plan_with(
+    lights: &[Light],
+    size: u32,
+    view: Option<&Mat4>,
+    bounds: &Aabb,
+    fit: bool,
+) -> Vec<Plan> {
     let receivers = match view {
         Some(m) => receiver_region(m, bounds),
         None if bounds.is_empty() => Vec::new(),
@@ -1073,6 +1196,7 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
                     size,
                     bounds,
                     &receivers,
+                    fit,
                 ));
             }
         }
@@ -1087,6 +1211,7 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
                 size,
                 bounds,
                 &receivers,
+                fit,
             )
         });
         if faces.iter().all(Option::is_none) {
@@ -1106,7 +1231,7 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
             }
             match light.kind {
                 LightKind::Directional { direction } if direction != Vec3::ZERO => {
-                    single(orthographic_pass(direction, size, bounds, &receivers))
+                    single(orthographic_pass(direction, size, bounds, &receivers, fit))
                 }
                 LightKind::Directional { .. } => Plan::Unshadowed,
                 LightKind::Point { position } => cube(position),
@@ -1124,7 +1249,7 @@ fn plan(lights: &[Light], size: u32, view: Option<&Mat4>, bounds: &Aabb) -> Vec<
                         // A texel of margin around the cone's edge.
                         let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
                         single(perspective_pass(
-                            position, direction, tan_half, size, bounds, &receivers,
+                            position, direction, tan_half, size, bounds, &receivers, fit,
                         ))
                     }
                 }
@@ -1251,10 +1376,21 @@ impl ShadowMaps {
                 "shadow map size auto must be resolved for a frame first (ShadowSettings::resolved)",
             ));
         }
+        let plans = plan(&draw.lights, settings.map_size, view, bounds);
+        Ok(self.build_plans(draw, settings, plans, scratch))
+    }
+
+    /// Renders the passes of `plans` (one per light of `draw`).
+    fn build_plans(
+        &mut self,
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        plans: Vec<Plan>,
+        scratch: DepthScratch<'_>,
+    ) -> ShadowStats {
         let start = Instant::now();
         let size = settings.map_size;
         self.filter = settings.filter;
-        let plans = plan(&draw.lights, size, view, bounds);
         // Reuse the previous frame's depth buffers.
         let (mut spare, mut spare_ranges) = (Vec::new(), Vec::new());
         for l in self.lights.drain(..) {
@@ -1282,8 +1418,8 @@ impl ShadowMaps {
             fragments += depth_pass_ranged(
                 draw,
                 &spec.clip_from_world,
-                size,
-                size,
+                spec.width,
+                spec.height,
                 DepthScratch {
                     clip: &mut *clip,
                     chunks: &mut *chunks,
@@ -1298,7 +1434,8 @@ impl ShadowMaps {
                 clip_from_world: spec.clip_from_world,
                 toward: (toward.z, toward.w),
                 perspective: spec.perspective,
-                size,
+                width: spec.width,
+                height: spec.height,
                 texel: spec.texel,
                 depth,
                 ranges,
@@ -1321,17 +1458,20 @@ impl ShadowMaps {
             .collect();
         stats.fragments = fragments;
         for l in &self.lights {
-            let passes = match l {
-                LightMap::Unshadowed => 0,
-                LightMap::Single(_) => 1,
-                LightMap::Cube { faces, .. } => faces.iter().flatten().count() as u32,
+            let maps: Vec<&DepthMap> = match l {
+                LightMap::Unshadowed => Vec::new(),
+                LightMap::Single(m) => vec![m],
+                LightMap::Cube { faces, .. } => faces.iter().flatten().collect(),
             };
-            stats.lights += (passes > 0) as u32;
-            stats.passes += passes;
+            stats.lights += !maps.is_empty() as u32;
+            stats.passes += maps.len() as u32;
+            stats.texels += maps
+                .iter()
+                .map(|m| m.width as u64 * m.height as u64)
+                .sum::<u64>();
         }
-        stats.texels = stats.passes as u64 * size as u64 * size as u64;
         stats.time = start.elapsed();
-        Ok(stats)
+        stats
     }
 
     /// The shadow term `S_i` in [0, 1] of light `light` at surface point
@@ -1430,6 +1570,151 @@ mod tests {
     /// point light and of a wide spot), both filters and two map sizes, on
     /// points on the scene's surfaces (where shadow edges are) and in the
     /// air around it, with random lane masks.
+    /// Maps cut to the receivers' window answer every lookup of a point
+    /// the camera sees as the whole grids do, for every kind of map (the
+    /// directional light's box, a spot's and a point light's cube faces,
+    /// and a wide spot's cube), while holding far fewer texels.
+    #[test]
+    fn windows_cut_to_the_view_answer_as_the_whole_grids() {
+        use crate::camera::{Camera, ProjectionKind};
+        use crate::scene::{light_kinds, Light};
+        let mut scene = light_kinds::scene();
+        scene.lights.push(Light::spot(
+            Vec3::new(-1.5, 2.5, 1.5),
+            Vec3::new(0.5, -1.0, -0.4),
+            70f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ));
+        let draw = DrawList::from_scene(&scene);
+        let bounds = positions_bounds(&draw.positions);
+        // A close view of part of the scene, so the receivers are a part
+        // of every light's grid.
+        let camera = Camera::from_parts(
+            bounds.center() + Vec3::new(1.0, 1.0, 2.5),
+            bounds.center() + Vec3::new(0.5, -0.3, 0.0),
+            Vec3::Y,
+            ProjectionKind::Perspective,
+            30f32.to_radians(),
+            1.5,
+            0.1,
+            50.0,
+        )
+        .unwrap();
+        let view = camera.clip_from_world();
+        let settings = ShadowSettings {
+            enabled: true,
+            map_size: 256,
+            filter: ShadowFilter::Pcf,
+        };
+        let build = |fit: bool| {
+            let mut maps = ShadowMaps::new();
+            let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+            let plans = plan_with(&draw.lights, 256, Some(&view), &bounds, fit);
+            let stats = maps.build_plans(
+                &draw,
+                &settings,
+                plans,
+                DepthScratch {
+                    clip: &mut clip,
+                    chunks: &mut chunks,
+                },
+            );
+            (maps, stats)
+        };
+        let (cut, cut_stats) = build(true);
+        let (whole, whole_stats) = build(false);
+        assert_eq!(cut_stats.passes, whole_stats.passes);
+        assert!(cut_stats.passes >= 9, "{cut_stats:?}");
+        assert!(
+            cut_stats.texels * 5 < whole_stats.texels * 3,
+            "{cut_stats:?} vs {whole_stats:?}"
+        );
+        // Points of the scene's surfaces inside the camera's view volume.
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let (mut tested, mut differ, mut shadowed) = (0, 0, 0);
+        let mut want_rim = false;
+        while tested < 20_000 {
+            let t = draw.triangles
+                [(rng.f() * draw.triangles.len() as f32) as usize % draw.triangles.len()];
+            let (a, b) = (rng.f(), rng.f());
+            let (a, b) = if a + b > 1.0 {
+                (1.0 - a, 1.0 - b)
+            } else {
+                (a, b)
+            };
+            let v = t.map(|i| draw.positions[i as usize]);
+            let p = v[0] + (v[1] - v[0]) * a + (v[2] - v[0]) * b;
+            let c = view * p.extend(1.0);
+            if !(c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w && c.z.abs() <= c.w) {
+                continue;
+            }
+            // Half the points within 2 % of the view's sides, whose
+            // lookups reach the windows' margins.
+            let rim = c.x.abs().max(c.y.abs()) > 0.98 * c.w;
+            if !rim && want_rim {
+                continue;
+            }
+            want_rim = !want_rim;
+            let n0 = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or(Vec3::Y);
+            for (li, light) in draw.lights.iter().enumerate() {
+                let l = match light.kind {
+                    LightKind::Directional { direction } => -direction.normalize(),
+                    LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                        (position - p).normalize_or(Vec3::Y)
+                    }
+                };
+                let n = if n0.dot(l) < 0.0 { -n0 } else { n0 };
+                let (x, y) = (cut.visibility(li, p, n, l), whole.visibility(li, p, n, l));
+                tested += 1;
+                shadowed += (y < 1.0) as usize;
+                // The windows' matrices round differently from the
+                // grid's.
+                // The weights round differently (by ~10⁻⁷); a comparison
+                // exactly at a texel's depth may go the other way: one
+                // texel of the footprint, at most 1/9 of the answer.
+                if (x - y).abs() > 1e-4 {
+                    differ += 1;
+                    assert!(
+                        (x - y).abs() <= 1.0 / 9.0 + 1e-6,
+                        "light {li} at {p}: cut {x} vs whole {y}"
+                    );
+                }
+            }
+        }
+        // The receivers' extreme points (corners of the view volume within
+        // the bounds), where the windows' edges are, with any normal.
+        let (mut corners, mut corner_shadowed) = (0, 0);
+        for p in receiver_region(&view, &bounds) {
+            for _ in 0..64 {
+                let n0 =
+                    Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5).normalize_or(Vec3::Y);
+                for (li, light) in draw.lights.iter().enumerate() {
+                    let l = match light.kind {
+                        LightKind::Directional { direction } => -direction.normalize(),
+                        LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                            (position - p).normalize_or(Vec3::Y)
+                        }
+                    };
+                    let n = if n0.dot(l) < 0.0 { -n0 } else { n0 };
+                    let (x, y) = (cut.visibility(li, p, n, l), whole.visibility(li, p, n, l));
+                    corners += 1;
+                    corner_shadowed += (y < 1.0) as usize;
+                    assert!(
+                        (x - y).abs() <= 1e-4,
+                        "light {li} at corner {p} n {n}: cut {x} vs whole {y}"
+                    );
+                }
+            }
+        }
+        assert!(
+            corner_shadowed * 50 > corners,
+            "{corner_shadowed} of {corners}"
+        );
+        assert!(shadowed > tested / 20, "{shadowed} of {tested} shadowed");
+        assert!(differ * 1000 <= tested, "{differ} of {tested} differ");
+    }
+
     #[test]
     fn eight_lane_visibility_is_the_scalar_visibility() {
         use crate::scene::{light_kinds, Light};
@@ -1572,7 +1857,7 @@ mod tests {
             b.grow(*p);
             b
         });
-        let m = orthographic_pass(Vec3::new(0.8, -0.7, -0.35), 200, &b, &b.corners())
+        let m = orthographic_pass(Vec3::new(0.8, -0.7, -0.35), 200, &b, &b.corners(), false)
             .expect("receivers")
             .clip_from_world;
         let (w, h) = (203u32, 197u32);
