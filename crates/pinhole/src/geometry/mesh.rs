@@ -44,6 +44,131 @@ impl Mesh {
         Aabb::from_points(self.positions.iter())
     }
 
+    /// True when the mesh bounds solids and faces out of them: every edge,
+    /// with vertices at equal positions taken as one (seams duplicate
+    /// vertices), is shared by exactly two triangles that run it in
+    /// opposite directions, and each connected piece encloses a positive
+    /// volume (counter-clockwise seen from outside). From any point outside
+    /// such a mesh, the first surface along a ray is a front face, so a
+    /// depth-only pass from there may cull its back faces and see the same
+    /// depths. False for open meshes (a floor), degenerate triangles,
+    /// non-manifold edges, inconsistent or inward winding, and a hollow
+    /// solid's inner shell (conservative: such meshes are drawn from both
+    /// sides).
+    pub fn is_closed_outward(&self) -> bool {
+        use rayon::prelude::*;
+        let n = self.positions.len();
+        if self.triangles.is_empty()
+            || n >= 1 << 31
+            || self.positions.iter().any(|p| !p.is_finite())
+        {
+            return false;
+        }
+        // Weld: each vertex to the first of those at its position (+0.0
+        // for −0.0, so the two zeros weld).
+        let mut order: Vec<u128> = self
+            .positions
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let p = *p + Vec3::ZERO;
+                let key = (p.x.to_bits() as u128) << 64
+                    | (p.y.to_bits() as u128) << 32
+                    | p.z.to_bits() as u128;
+                key << 32 | i as u128
+            })
+            .collect();
+        order.par_sort_unstable();
+        let mut weld = vec![0u32; n];
+        let mut first = order[0];
+        for &v in &order {
+            if v >> 32 != first >> 32 {
+                first = v;
+            }
+            weld[v as u32 as usize] = first as u32;
+        }
+        // Each edge once per direction it is run in, as (lower vertex,
+        // higher vertex, direction): a closed, consistently wound surface
+        // has each undirected edge exactly twice, once each way.
+        if self.triangles.iter().flatten().any(|&i| i as usize >= n) {
+            return false;
+        }
+        let mut welded = Vec::with_capacity(self.triangles.len());
+        for t in &self.triangles {
+            let w = t.map(|i| weld[i as usize]);
+            if w[0] == w[1] || w[1] == w[2] || w[2] == w[0] {
+                return false;
+            }
+            welded.push(w);
+        }
+        // Bucketed by lower vertex (a counting sort), each bucket holding
+        // (higher vertex, direction) pairs: a few per vertex to sort.
+        let mut start = vec![0u32; n + 1];
+        for w in &welded {
+            for k in 0..3 {
+                start[w[k].min(w[(k + 1) % 3]) as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut edges = vec![0u64; welded.len() * 3];
+        for w in &welded {
+            for k in 0..3 {
+                let (a, b) = (w[k], w[(k + 1) % 3]);
+                let slot = &mut fill[a.min(b) as usize];
+                edges[*slot as usize] = (a.max(b) as u64) << 1 | (a > b) as u64;
+                *slot += 1;
+            }
+        }
+        let paired = (0..n).all(|i| {
+            let bucket = &mut edges[start[i] as usize..start[i + 1] as usize];
+            bucket.sort_unstable();
+            let bucket = &*bucket;
+            // Both directions of each edge, and no third use of it.
+            bucket.len() % 2 == 0
+                && bucket.chunks_exact(2).enumerate().all(|(k, e)| {
+                    e[0] >> 1 == e[1] >> 1
+                        && e[0] & 1 == 0
+                        && e[1] & 1 == 1
+                        && bucket
+                            .get(2 * k + 2)
+                            .map_or(true, |&next| next >> 1 != e[0] >> 1)
+                })
+        });
+        if !paired {
+            return false;
+        }
+        // Connected pieces (union-find over the welded vertices), and the
+        // volume each encloses (divergence theorem, in f64).
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        fn root(parent: &mut [u32], mut i: u32) -> u32 {
+            while parent[i as usize] != i {
+                let up = parent[parent[i as usize] as usize];
+                parent[i as usize] = up;
+                i = up;
+            }
+            i
+        }
+        for w in &welded {
+            for k in 1..3 {
+                let (a, b) = (root(&mut parent, w[0]), root(&mut parent, w[k]));
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+        // Volume per piece, keyed by its root; NaN marks a root no
+        // triangle reaches (a vertex no triangle uses).
+        let mut volume = vec![f64::NAN; n];
+        for (t, w) in self.triangles.iter().zip(&welded) {
+            let r = root(&mut parent, w[0]) as usize;
+            let [a, b, c] = t.map(|i| self.positions[i as usize].as_dvec3());
+            let v = if volume[r].is_nan() { 0.0 } else { volume[r] };
+            volume[r] = v + a.dot(b.cross(c));
+        }
+        volume.iter().all(|v| v.is_nan() || *v > 0.0)
+    }
+
     /// Replaces the normals by area-weighted averages of the face normals of
     /// the triangles around each vertex (smooth shading for meshes without
     /// normals). A vertex no triangle uses, or only degenerate ones, gets +z.
@@ -141,5 +266,75 @@ impl Mesh {
     pub fn compute_tangents(&mut self) {
         self.tangents =
             super::tangent::generate(&self.positions, &self.normals, &self.uvs, &self.triangles);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::procedural::{cone, cube, cylinder, plane, torus, uv_sphere};
+
+    /// `a` and `b` as one mesh, `b` moved by `offset`.
+    fn union(a: &Mesh, b: &Mesh, offset: Vec3) -> Mesh {
+        let mut m = a.clone();
+        let base = m.positions.len() as u32;
+        m.positions.extend(b.positions.iter().map(|p| *p + offset));
+        m.normals.extend(&b.normals);
+        m.uvs.extend(&b.uvs);
+        m.triangles
+            .extend(b.triangles.iter().map(|t| t.map(|i| i + base)));
+        m
+    }
+
+    fn reversed(m: &Mesh) -> Mesh {
+        let mut r = m.clone();
+        for t in &mut r.triangles {
+            t.swap(1, 2);
+        }
+        r
+    }
+
+    #[test]
+    fn closed_outward_meshes_are_told_from_the_rest() {
+        // The procedural solids are closed and wound outwards (their seams
+        // and poles duplicate vertices at equal positions).
+        let solids = [
+            cube(2.0).unwrap(),
+            uv_sphere(1.0, 24, 12).unwrap(),
+            torus(1.0, 0.3, 24, 12).unwrap(),
+            cylinder(0.5, 2.0, 24).unwrap(),
+            cone(0.5, 2.0, 24).unwrap(),
+        ];
+        for (k, m) in solids.iter().enumerate() {
+            assert!(m.is_closed_outward(), "solid {k}");
+            assert!(!reversed(m).is_closed_outward(), "solid {k} wound inwards");
+        }
+        let c = &solids[0];
+        // Two solids side by side are closed; one of them inside out is not.
+        assert!(union(c, &solids[1], Vec3::X * 5.0).is_closed_outward());
+        assert!(!union(c, &reversed(&solids[1]), Vec3::X * 5.0).is_closed_outward());
+        // A hollow box (its inner wall faces the cavity) is left open:
+        // conservative.
+        let mut small = c.clone();
+        for p in &mut small.positions {
+            *p *= 0.5;
+        }
+        assert!(!union(c, &reversed(&small), Vec3::ZERO).is_closed_outward());
+        // Open, holed, doubled, degenerate, not finite.
+        assert!(!plane(2.0, 2.0, 1).unwrap().is_closed_outward());
+        let mut holed = c.clone();
+        holed.triangles.pop();
+        assert!(!holed.is_closed_outward());
+        let mut doubled = c.clone();
+        doubled.triangles.push(c.triangles[0]);
+        assert!(!doubled.is_closed_outward());
+        let mut degenerate = c.clone();
+        let t = c.triangles[0];
+        degenerate.triangles.push([t[0], t[0], t[1]]);
+        assert!(!degenerate.is_closed_outward());
+        let mut nan = c.clone();
+        nan.positions[0].x = f32::NAN;
+        assert!(!nan.is_closed_outward());
+        assert!(!Mesh::default().is_closed_outward());
     }
 }

@@ -994,13 +994,149 @@ pub fn depth_pass(
     scratch: DepthScratch<'_>,
     out: &mut Vec<f32>,
 ) -> u64 {
-    depth_pass_ranged(draw, clip_from_world, width, height, scratch, out, None)
+    let pass = PassTriangles {
+        open: &draw.triangles,
+        solid: &[],
+        solid_chunks: &mut Vec::new(),
+    };
+    depth_pass_ranged(
+        draw,
+        pass,
+        clip_from_world,
+        width,
+        height,
+        scratch,
+        out,
+        None,
+    )
+}
+
+/// The triangles of one depth pass: `open` drawn from both sides, and
+/// `solid` (those of closed meshes wholly beyond the pass's near plane:
+/// [`solid_triangles`]) front faces only, set up into `solid_chunks`.
+struct PassTriangles<'a> {
+    open: &'a [[u32; 3]],
+    solid: &'a [[u32; 3]],
+    solid_chunks: &'a mut Vec<Chunk>,
+}
+
+/// The triangle ranges and world boxes of `draw`'s objects whose meshes
+/// are closed and wound outwards ([`Mesh::is_closed_outward`], remembered
+/// per mesh while it lives).
+///
+/// [`Mesh::is_closed_outward`]: crate::geometry::Mesh::is_closed_outward
+fn solids(draw: &DrawList) -> Vec<(std::ops::Range<usize>, Aabb)> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex, Weak};
+    type Known = HashMap<usize, (Weak<crate::geometry::Mesh>, bool)>;
+    // Keyed by the mesh's address; an entry holds a weak reference, so
+    // while it can be upgraded the mesh is the one analysed and unchanged
+    // (an `Arc` with a weak reference cannot be mutated in place:
+    // `Arc::get_mut` refuses and `Arc::make_mut` moves it).
+    static KNOWN: Mutex<Option<Known>> = Mutex::new(None);
+    let spans: Vec<_> = draw
+        .object_spans
+        .iter()
+        .filter(|s| {
+            !s.flat
+                && s.triangles.end <= draw.mesh_triangles.min(draw.triangles.len())
+                && s.vertices.end <= draw.positions.len()
+        })
+        .collect();
+    if spans.is_empty() {
+        return Vec::new();
+    }
+    let key = |m: &Arc<crate::geometry::Mesh>| Arc::as_ptr(m) as usize;
+    let lookup = |known: &Known, m: &Arc<crate::geometry::Mesh>| match known.get(&key(m)) {
+        Some((w, c)) if w.as_ptr() == Arc::as_ptr(m) && w.strong_count() > 0 => Some(*c),
+        _ => None,
+    };
+    // Meshes not seen before are analysed in parallel, outside the lock.
+    let mut new: Vec<&Arc<crate::geometry::Mesh>> = {
+        let mut known = KNOWN.lock().unwrap_or_else(|e| e.into_inner());
+        let known = known.get_or_insert_with(HashMap::new);
+        known.retain(|_, (w, _)| w.strong_count() > 0);
+        spans
+            .iter()
+            .map(|s| &s.mesh)
+            .filter(|m| lookup(known, m).is_none())
+            .collect()
+    };
+    new.sort_by_key(|m| key(m));
+    new.dedup_by_key(|m| key(m));
+    let analysed: Vec<bool> = new.par_iter().map(|m| m.is_closed_outward()).collect();
+    let closed: Vec<bool> = {
+        let mut known = KNOWN.lock().unwrap_or_else(|e| e.into_inner());
+        let known = known.get_or_insert_with(HashMap::new);
+        for (m, c) in new.iter().zip(&analysed) {
+            known.insert(key(m), (Arc::downgrade(m), *c));
+        }
+        spans
+            .iter()
+            .map(|s| lookup(known, &s.mesh).unwrap_or(false))
+            .collect()
+    };
+    spans
+        .iter()
+        .zip(closed)
+        .filter(|(_, c)| *c)
+        .map(|(s, _)| {
+            // The span's triangles index its own vertices.
+            let b = Aabb::from_points(draw.positions[s.vertices.clone()].iter());
+            (s.triangles.clone(), b)
+        })
+        .collect()
+}
+
+/// Splits `draw`'s triangles for a pass through `clip_from_world` into
+/// `open` and `solid` (see [`PassTriangles`]): a solid's back faces can be
+/// culled when its whole box lies beyond the near plane, since then the
+/// light is outside it and nothing of it is cut away in front. False (and
+/// the lists left alone) when no solid qualifies.
+fn solid_triangles(
+    draw: &DrawList,
+    solids: &[(std::ops::Range<usize>, Aabb)],
+    clip_from_world: &Mat4,
+    open: &mut Vec<[u32; 3]>,
+    solid: &mut Vec<[u32; 3]>,
+) -> bool {
+    let beyond = |b: &Aabb| {
+        b.corners().iter().all(|c| {
+            let v = *clip_from_world * c.extend(1.0);
+            v.z > -v.w
+        })
+    };
+    let mut culled: Vec<&std::ops::Range<usize>> = solids
+        .iter()
+        .filter(|(_, b)| beyond(b))
+        .map(|(r, _)| r)
+        .collect();
+    if culled.is_empty() {
+        return false;
+    }
+    culled.sort_by_key(|r| r.start);
+    open.clear();
+    solid.clear();
+    let mut at = 0;
+    for r in culled {
+        if r.start < at {
+            // Overlapping spans: not from `DrawList::from_objects`.
+            continue;
+        }
+        open.extend_from_slice(&draw.triangles[at..r.start]);
+        solid.extend_from_slice(&draw.triangles[r.clone()]);
+        at = r.end;
+    }
+    open.extend_from_slice(&draw.triangles[at..]);
+    true
 }
 
 /// [`depth_pass`], and with `ranges` each `BLOCK`-square block's depth
 /// range ([`block_ranges`]), taken per tile while its rows are in cache.
+#[allow(clippy::too_many_arguments)] // one pass: its triangles, view, size, buffers
 fn depth_pass_ranged(
     draw: &DrawList,
+    pass: PassTriangles<'_>,
     clip_from_world: &Mat4,
     width: u32,
     height: u32,
@@ -1023,16 +1159,28 @@ fn depth_pass_ranged(
         tiles: h.div_ceil(TILE_ROWS as usize),
     };
     transform_vertices(&draw.positions, clip_from_world, scratch.clip);
-    // No culling: a closed mesh's back faces are what the light sees of it
-    // from behind, and an open one (a floor) must shadow from both sides.
+    // An open mesh (a floor) must shadow from both sides; a closed one the
+    // light is outside of shows it front faces first, and its back faces
+    // can go.
     setup(
-        &draw.triangles,
+        pass.open,
         scratch.clip,
         &map,
         CullMode::None,
         scratch.chunks,
     );
+    let PassTriangles {
+        solid,
+        solid_chunks,
+        ..
+    } = pass;
+    if solid.is_empty() {
+        solid_chunks.clear();
+    } else {
+        setup(solid, scratch.clip, &map, CullMode::Back, solid_chunks);
+    }
     let chunks: &[Chunk] = scratch.chunks;
+    let solid_chunks: &[Chunk] = solid_chunks;
     out.resize(w * h, 0.0);
     // Straight into the map, tile by tile: no visibility buffer, no ids,
     // no copy.
@@ -1041,7 +1189,7 @@ fn depth_pass_ranged(
         None => out
             .par_chunks_mut(band)
             .enumerate()
-            .map(|(tile, dst)| depth_tile(chunks, tile, w, map.clip, dst))
+            .map(|(tile, dst)| depth_tile([chunks, solid_chunks], tile, w, map.clip, dst))
             .sum(),
         Some(ranges) => {
             let blocks = w.div_ceil(BLOCK);
@@ -1053,7 +1201,7 @@ fn depth_pass_ranged(
                 .zip(ranges.par_chunks_mut(tile_blocks))
                 .enumerate()
                 .map(|(tile, (dst, r))| {
-                    let f = depth_tile(chunks, tile, w, map.clip, dst);
+                    let f = depth_tile([chunks, solid_chunks], tile, w, map.clip, dst);
                     if f == 0 {
                         // Nothing drawn: every texel is +inf.
                         r.fill([f32::INFINITY; 2]);
@@ -1074,7 +1222,7 @@ fn depth_pass_ranged(
 /// depth, written into `dst` (the tile's rows of the map). Returns the
 /// fragments generated.
 fn depth_tile(
-    chunks: &[Chunk],
+    chunks: [&[Chunk]; 2],
     tile: usize,
     width: usize,
     clip: PixelRect,
@@ -1087,7 +1235,7 @@ fn depth_tile(
         return 0;
     }
     let mut fragments = 0;
-    for chunk in chunks {
+    for chunk in chunks.into_iter().flatten() {
         let Some(bin) = chunk.bins.get(tile) else {
             continue;
         };
@@ -1377,7 +1525,7 @@ impl ShadowMaps {
             ));
         }
         let plans = plan(&draw.lights, settings.map_size, view, bounds);
-        Ok(self.build_plans(draw, settings, plans, scratch))
+        Ok(self.build_plans(draw, settings, plans, scratch, true))
     }
 
     /// Renders the passes of `plans` (one per light of `draw`).
@@ -1387,6 +1535,7 @@ impl ShadowMaps {
         settings: &ShadowSettings,
         plans: Vec<Plan>,
         scratch: DepthScratch<'_>,
+        cull_solids: bool,
     ) -> ShadowStats {
         let start = Instant::now();
         let size = settings.map_size;
@@ -1411,12 +1560,26 @@ impl ShadowMaps {
         };
         let DepthScratch { clip, chunks } = scratch;
         let mut fragments = 0;
+        let solids = if cull_solids {
+            solids(draw)
+        } else {
+            Vec::new()
+        };
+        let (mut open, mut solid, mut solid_chunks) = (Vec::new(), Vec::new(), Vec::new());
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
             let mut ranges = spare_ranges.pop().unwrap_or_default();
             let pcf = filter == ShadowFilter::Pcf;
+            let split =
+                solid_triangles(draw, &solids, &spec.clip_from_world, &mut open, &mut solid);
+            let pass = PassTriangles {
+                open: if split { &open } else { &draw.triangles },
+                solid: if split { &solid } else { &[] },
+                solid_chunks: &mut solid_chunks,
+            };
             fragments += depth_pass_ranged(
                 draw,
+                pass,
                 &spec.clip_from_world,
                 spec.width,
                 spec.height,
@@ -1570,6 +1733,153 @@ mod tests {
     /// point light and of a wide spot), both filters and two map sizes, on
     /// points on the scene's surfaces (where shadow edges are) and in the
     /// air around it, with random lane masks.
+    /// Every texel of every map, in order.
+    fn texels(maps: &ShadowMaps) -> Vec<f32> {
+        let mut out = Vec::new();
+        for l in &maps.lights {
+            match l {
+                LightMap::Unshadowed => {}
+                LightMap::Single(m) => out.extend(&m.depth),
+                LightMap::Cube { faces, .. } => {
+                    for m in faces.iter().flatten() {
+                        out.extend(&m.depth);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Drawing closed meshes front faces only in the lights' passes gives
+    /// the maps of drawing everything from both sides, with fewer
+    /// fragments; and a closed box around a point light is still drawn
+    /// whole (the light is inside it, where its back faces are what it
+    /// sees).
+    #[test]
+    fn closed_solids_drawn_front_faces_only_give_the_same_maps() {
+        use crate::geometry::procedural::cube;
+        use crate::scene::{light_kinds, Light};
+        let mut scene = light_kinds::scene();
+        scene.lights.push(Light::spot(
+            Vec3::new(-1.5, 2.5, 1.5),
+            Vec3::new(0.5, -1.0, -0.4),
+            70f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ));
+        // A solid mirrored by its transform among them.
+        let node = scene.add_node(
+            0,
+            "mirrored",
+            Mat4::from_scale_rotation_translation(
+                Vec3::new(-0.5, 0.5, 0.5),
+                glam::Quat::from_rotation_y(0.4),
+                Vec3::new(1.6, 0.4, 1.2),
+            ),
+        );
+        scene.add_instance(
+            node,
+            "mirrored torus",
+            std::sync::Arc::new(crate::geometry::procedural::torus(1.0, 0.35, 32, 16).unwrap()),
+            Vec::new(),
+        );
+        scene.update_transforms();
+        let mut boxed = scene.clone();
+        let at = light_kinds::point();
+        let LightKind::Point { position } = at.kind else {
+            panic!("a point light")
+        };
+        let node = boxed.add_node(0, "lamp", Mat4::from_translation(position));
+        boxed.add_instance(
+            node,
+            "lamp box",
+            std::sync::Arc::new(cube(0.4).unwrap()),
+            Vec::new(),
+        );
+        boxed.update_transforms();
+        for (name, scene) in [("scene", &scene), ("boxed", &boxed)] {
+            let draw = DrawList::from_scene(scene);
+            let bounds = positions_bounds(&draw.positions);
+            assert!(!solids(&draw).is_empty());
+            for size in [128, 257] {
+                let settings = ShadowSettings {
+                    enabled: true,
+                    map_size: size,
+                    filter: ShadowFilter::Pcf,
+                };
+                let build = |cull: bool| {
+                    let mut maps = ShadowMaps::new();
+                    let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+                    let plans = plan_with(&draw.lights, size, None, &bounds, true);
+                    let stats = maps.build_plans(
+                        &draw,
+                        &settings,
+                        plans,
+                        DepthScratch {
+                            clip: &mut clip,
+                            chunks: &mut chunks,
+                        },
+                        cull,
+                    );
+                    (maps, stats)
+                };
+                let ((culled, a), (whole, b)) = (build(true), build(false));
+                assert!(a.fragments < b.fragments, "{name} {size}: {a:?} vs {b:?}");
+                let (x, y) = (texels(&culled), texels(&whole));
+                assert_eq!(x.len(), y.len());
+                let differ = x
+                    .iter()
+                    .zip(&y)
+                    .filter(|(p, q)| p.to_bits() != q.to_bits())
+                    .count();
+                assert_eq!(
+                    differ,
+                    0,
+                    "{name} {size}: {differ} of {} texels differ",
+                    x.len()
+                );
+            }
+        }
+    }
+
+    /// The remembered analysis of a mesh follows the mesh: one changed
+    /// through `Arc::make_mut` (in place, when nothing else holds it) is
+    /// analysed again.
+    #[test]
+    fn solids_follow_a_mesh_changed_in_place() {
+        use crate::geometry::procedural::cube;
+        let mut scene = crate::scene::Scene::default();
+        let node = scene.add_node(0, "box", Mat4::IDENTITY);
+        let o = scene.add_instance(
+            node,
+            "box",
+            std::sync::Arc::new(cube(1.0).unwrap()),
+            Vec::new(),
+        );
+        scene.update_transforms();
+        assert_eq!(solids(&DrawList::from_scene(&scene)).len(), 1);
+        let before = std::sync::Arc::as_ptr(&scene.objects[o].mesh);
+        std::sync::Arc::make_mut(&mut scene.objects[o].mesh)
+            .triangles
+            .pop();
+        assert!(
+            solids(&DrawList::from_scene(&scene)).is_empty(),
+            "holed box at {before:?}"
+        );
+        // And a box mirrored by its transform stays a solid (the draw list
+        // undoes the mirroring's winding).
+        let mut mirrored = crate::scene::Scene::default();
+        let node = mirrored.add_node(0, "box", Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
+        mirrored.add_instance(
+            node,
+            "box",
+            std::sync::Arc::new(cube(1.0).unwrap()),
+            Vec::new(),
+        );
+        mirrored.update_transforms();
+        assert_eq!(solids(&DrawList::from_scene(&mirrored)).len(), 1);
+    }
+
     /// Maps cut to the receivers' window answer every lookup of a point
     /// the camera sees as the whole grids do, for every kind of map (the
     /// directional light's box, a spot's and a point light's cube faces,
@@ -1619,6 +1929,7 @@ mod tests {
                     clip: &mut clip,
                     chunks: &mut chunks,
                 },
+                true,
             );
             (maps, stats)
         };

@@ -10,10 +10,13 @@
 //! with two materials would need two colours).
 
 use std::collections::HashMap;
+use std::ops::Range;
+use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use super::{Light, Material, Scene};
+use crate::geometry::Mesh;
 
 /// World-space geometry ready to render.
 #[derive(Clone, Debug, Default)]
@@ -54,6 +57,25 @@ pub struct DrawList {
     pub mesh_triangles: usize,
     /// Points and lines, flattened (all of them: they are not culled).
     pub primitives: super::primitives::PrimitiveList,
+    /// The triangles and vertices each mesh object flattened into, with
+    /// its mesh (a shadow map's depth pass culls the back faces of closed
+    /// meshes: `raster::shadow`).
+    pub object_spans: Vec<ObjectSpan>,
+}
+
+/// The part of a [`DrawList`] one mesh object flattened into.
+#[derive(Clone, Debug)]
+pub struct ObjectSpan {
+    /// Its triangles, an index range of [`DrawList::triangles`].
+    pub triangles: Range<usize>,
+    /// Its vertices, an index range of [`DrawList::positions`].
+    pub vertices: Range<usize>,
+    /// The mesh it was flattened from. The triangles keep its winding (a
+    /// mirroring transform is undone), so a closed mesh wound outwards
+    /// ([`Mesh::is_closed_outward`]) stays so in the world.
+    pub mesh: Arc<Mesh>,
+    /// True when the object's transform is singular (flattening it).
+    pub flat: bool,
 }
 
 impl DrawList {
@@ -100,6 +122,7 @@ impl DrawList {
             let mat_count = o.materials.len().max(1) as u32;
             let single_material = mesh.material_ids.iter().all(|&id| id == 0);
             let base = d.positions.len() as u32;
+            let first_triangle = d.triangles.len();
             let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
             let push_vertex = |d: &mut DrawList, v: u32, mat: u32| -> u32 {
                 let vi = v as usize;
@@ -144,6 +167,12 @@ impl DrawList {
                 d.triangle_material.push(mat);
                 d.triangle_object.push(oi as u32);
             }
+            d.object_spans.push(ObjectSpan {
+                triangles: first_triangle..d.triangles.len(),
+                vertices: base as usize..d.positions.len(),
+                mesh: Arc::clone(&o.mesh),
+                flat: linear.determinant() == 0.0 || !linear.is_finite(),
+            });
         }
         d.mesh_triangles = d.triangles.len();
         d.tessellate_analytic(scene, spheres);
