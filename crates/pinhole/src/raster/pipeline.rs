@@ -580,7 +580,7 @@ impl Shader<'_> {
                     // Phong shading goes eight pixels at a time, the
                     // divide and the interpolation included (textured
                     // materials take the scalar path below).
-                    batch.push(x, it.weights(x, y0 + r), it);
+                    batch.push(x, it.weights.q(x, y0 + r), it);
                     if batch.len == 8 {
                         self.flush(&mut batch, colors, depths);
                     }
@@ -693,39 +693,10 @@ impl Shader<'_> {
     fn interpolant(&self, id: FragmentId) -> Interpolant {
         let chunk = &self.chunks[(id >> 16) as usize];
         let t = &chunk.triangles[(id & 0xffff) as usize];
-        let f = &t.fixed;
-        let s = 1.0 / SUBPIXEL_ONE as f32;
-        // Screen barycentrics of corners 1 and 2 as planes over the window,
-        // relative to corner 0 to keep precision at large coordinates:
-        // b1 = c11·dx + c12·dy, b2 = c21·dx + c22·dy, b0 = 1 − b1 − b2.
-        let (x1, y1) = ((f.x[1] - f.x[0]) as f32 * s, (f.y[1] - f.y[0]) as f32 * s);
-        let (x2, y2) = ((f.x[2] - f.x[0]) as f32 * s, (f.y[2] - f.y[0]) as f32 * s);
-        let inv_area = 1.0 / (x1 * y2 - x2 * y1);
-        let (c11, c12) = (y2 * inv_area, -x2 * inv_area);
-        let (c21, c22) = (-y1 * inv_area, x1 * inv_area);
-        // Divided by w they stay linear in the window (perspective-correct
-        // interpolation): q_i = b_i / w_i; the weights are q / Σq.
-        let w = t.inv_w;
-        let k = Vec3::new(w[0], 0.0, 0.0);
-        let dx = Vec3::new(-w[0] * (c11 + c21), w[1] * c11, w[2] * c21);
-        let dy = Vec3::new(-w[0] * (c12 + c22), w[1] * c12, w[2] * c22);
-        // Map corner weights to source-vertex weights. Each column of the
-        // map sums to one, so Σq is unchanged.
-        let m = match t.corners {
-            Corners::Identity => glam::Mat3::IDENTITY,
-            Corners::Swapped => glam::Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::Y),
-            Corners::Clipped(k) => {
-                let c = &chunk.clipped_bary[k as usize];
-                glam::Mat3::from_cols(c[0], c[1], c[2])
-            }
-        };
         let source = self.sources.map_or(t.source, |s| s[t.source as usize]) as usize;
         let tri = self.draw.triangles[source];
         Interpolant {
-            origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
-            k: m * k,
-            dx: m * dx,
-            dy: m * dy,
+            weights: Weights::of(chunk, t),
             tri,
             p: tri.map(|v| self.draw.positions[v as usize]),
             n: {
@@ -883,13 +854,8 @@ impl PhongBatch {
 
 /// What shading needs of one setup triangle, made once per run of pixels.
 struct Interpolant {
-    /// Corner 0 in window pixels.
-    origin: (f32, f32),
-    /// Source-vertex weights before the divide, as planes over the window:
-    /// `q = k + dx·(x − x0) + dy·(y − y0)`; the weights are `q / Σq`.
-    k: Vec3,
-    dx: Vec3,
-    dy: Vec3,
+    /// The source vertices' weights over the window.
+    weights: Weights,
     /// The source triangle's vertex indices, world positions and normals
     /// (the normals turned to the viewer's side for a back face).
     tri: [u32; 3],
@@ -913,33 +879,91 @@ impl Interpolant {
     /// pixel (x, y).
     #[inline]
     fn at(&self, x: usize, y: usize) -> Vec3 {
-        let q = self.weights(x, y);
+        let q = self.weights.q(x, y);
         q / q.element_sum()
     }
 
     /// Perspective-correct texture coordinates at the centre of pixel
-    /// (x, y) and their exact derivatives along x and y: with `N = Σ q_i
-    /// uv_i` and `D = Σ q_i` both linear in the window, `uv = N / D` and
-    /// `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
+    /// (x, y) and their derivatives ([`Weights::uv_footprint`]).
     #[inline]
     fn uv_footprint(&self, x: usize, y: usize) -> UvFootprint {
-        let q = self.weights(x, y);
-        let d = q.element_sum();
-        let mix = |w: Vec3| self.uv[0] * w.x + self.uv[1] * w.y + self.uv[2] * w.z;
-        let uv = mix(q) / d;
-        let grad = |g: Vec3| (mix(g) - uv * g.element_sum()) / d;
-        UvFootprint {
-            uv,
-            duv_dx: grad(self.dx),
-            duv_dy: grad(self.dy),
+        self.weights.uv_footprint(&self.uv, x, y)
+    }
+}
+
+/// A setup triangle's source-vertex weights before the divide, as planes
+/// over the window: `q = k + dx·(x − x0) + dy·(y − y0)`; the
+/// perspective-correct weights are `q / Σq`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Weights {
+    /// Corner 0 in window pixels.
+    origin: (f32, f32),
+    k: Vec3,
+    dx: Vec3,
+    dy: Vec3,
+}
+
+impl Weights {
+    /// The planes of setup triangle `t` of `chunk`.
+    pub(crate) fn of(chunk: &Chunk, t: &super::setup::SetupTriangle) -> Weights {
+        let f = &t.fixed;
+        let s = 1.0 / SUBPIXEL_ONE as f32;
+        // Screen barycentrics of corners 1 and 2 as planes over the window,
+        // relative to corner 0 to keep precision at large coordinates:
+        // b1 = c11·dx + c12·dy, b2 = c21·dx + c22·dy, b0 = 1 − b1 − b2.
+        let (x1, y1) = ((f.x[1] - f.x[0]) as f32 * s, (f.y[1] - f.y[0]) as f32 * s);
+        let (x2, y2) = ((f.x[2] - f.x[0]) as f32 * s, (f.y[2] - f.y[0]) as f32 * s);
+        let inv_area = 1.0 / (x1 * y2 - x2 * y1);
+        let (c11, c12) = (y2 * inv_area, -x2 * inv_area);
+        let (c21, c22) = (-y1 * inv_area, x1 * inv_area);
+        // Divided by w they stay linear in the window (perspective-correct
+        // interpolation): q_i = b_i / w_i; the weights are q / Σq.
+        let w = t.inv_w;
+        let k = Vec3::new(w[0], 0.0, 0.0);
+        let dx = Vec3::new(-w[0] * (c11 + c21), w[1] * c11, w[2] * c21);
+        let dy = Vec3::new(-w[0] * (c12 + c22), w[1] * c12, w[2] * c22);
+        // Map corner weights to source-vertex weights. Each column of the
+        // map sums to one, so Σq is unchanged.
+        let m = match t.corners {
+            Corners::Identity => glam::Mat3::IDENTITY,
+            Corners::Swapped => glam::Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::Y),
+            Corners::Clipped(k) => {
+                let c = &chunk.clipped_bary[k as usize];
+                glam::Mat3::from_cols(c[0], c[1], c[2])
+            }
+        };
+        Weights {
+            origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
+            k: m * k,
+            dx: m * dx,
+            dy: m * dy,
         }
     }
 
-    /// The weights before the divide, `q` (their sum is the divisor).
+    /// The weights before the divide at the centre of pixel (x, y) (their
+    /// sum is the divisor).
     #[inline]
-    fn weights(&self, x: usize, y: usize) -> Vec3 {
+    fn q(&self, x: usize, y: usize) -> Vec3 {
         let px = x as f32 + 0.5 - self.origin.0;
         let py = y as f32 + 0.5 - self.origin.1;
         self.k + self.dx * px + self.dy * py
+    }
+
+    /// Perspective-correct texture coordinates at the centre of pixel
+    /// (x, y) from the source vertices' `uv`, and their exact derivatives
+    /// along x and y: with `N = Σ q_i uv_i` and `D = Σ q_i` both linear in
+    /// the window, `uv = N / D` and `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
+    #[inline]
+    pub(crate) fn uv_footprint(&self, uv: &[Vec2; 3], x: usize, y: usize) -> UvFootprint {
+        let q = self.q(x, y);
+        let d = q.element_sum();
+        let mix = |w: Vec3| uv[0] * w.x + uv[1] * w.y + uv[2] * w.z;
+        let at = mix(q) / d;
+        let grad = |g: Vec3| (mix(g) - at * g.element_sum()) / d;
+        UvFootprint {
+            uv: at,
+            duv_dx: grad(self.dx),
+            duv_dy: grad(self.dy),
+        }
     }
 }

@@ -31,8 +31,10 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
+use super::pipeline::Weights;
 use super::setup::{setup, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
+use super::visibility::fragment_alpha;
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
@@ -997,7 +999,8 @@ pub fn depth_pass(
     let pass = PassTriangles {
         open: &draw.triangles,
         solid: &[],
-        solid_chunks: &mut Vec::new(),
+        masks: &Masks::default(),
+        chunks: &mut [Vec::new(), Vec::new()],
     };
     depth_pass_ranged(
         draw,
@@ -1011,13 +1014,78 @@ pub fn depth_pass(
     )
 }
 
-/// The triangles of one depth pass: `open` drawn from both sides, and
+/// The triangles of one depth pass: `open` drawn from both sides,
 /// `solid` (those of closed meshes wholly beyond the pass's near plane:
-/// [`solid_triangles`]) front faces only, set up into `solid_chunks`.
+/// [`solid_triangles`]) front faces only, set up into `chunks[0]`, and
+/// the alpha-tested ones of [`Masks`], set up into `chunks[1]`.
 struct PassTriangles<'a> {
     open: &'a [[u32; 3]],
     solid: &'a [[u32; 3]],
-    solid_chunks: &'a mut Vec<Chunk>,
+    masks: &'a Masks,
+    chunks: &'a mut [Vec<Chunk>; 2],
+}
+
+/// How the triangles of a draw list cast shadows, by their material
+/// (`visibility::classify`): as the camera sees them. A hidden material
+/// (an untextured mask below its cutoff) casts none; a textured mask
+/// casts where its texels pass the cutoff, tested per fragment of the
+/// light's pass; everything else casts with its whole area (a transparent
+/// surface too, as the ray tracer's shadow rays see it).
+#[derive(Default)]
+struct Masks {
+    /// Per triangle, true when it casts with its whole area; empty when
+    /// all do.
+    plain: Vec<bool>,
+    /// The alpha-tested triangles, and the index of each in the draw list.
+    masked: Vec<[u32; 3]>,
+    sources: Vec<u32>,
+}
+
+impl Masks {
+    fn of(draw: &DrawList) -> Masks {
+        use super::visibility::{classify, Class};
+        use crate::scene::AlphaMode;
+        #[derive(Clone, Copy, PartialEq)]
+        enum Cast {
+            Plain,
+            Masked,
+            None,
+        }
+        let casts: Vec<Cast> = draw
+            .materials
+            .iter()
+            .map(|m| match (classify(m), m.alpha_mode) {
+                (Class::Hidden, _) => Cast::None,
+                (Class::Transparent, AlphaMode::Mask(_)) => Cast::Masked,
+                _ => Cast::Plain,
+            })
+            .collect();
+        let cast = |t: usize| {
+            let m = draw.triangle_material.get(t).copied().unwrap_or(0) as usize;
+            casts.get(m).copied().unwrap_or(Cast::Plain)
+        };
+        if casts.iter().all(|c| *c == Cast::Plain) {
+            return Masks::default();
+        }
+        let mut masks = Masks {
+            plain: (0..draw.triangles.len())
+                .map(|t| cast(t) == Cast::Plain)
+                .collect(),
+            ..Masks::default()
+        };
+        for t in 0..draw.triangles.len() {
+            if cast(t) == Cast::Masked {
+                masks.masked.push(draw.triangles[t]);
+                masks.sources.push(t as u32);
+            }
+        }
+        masks
+    }
+
+    /// True when triangle `t` casts with its whole area.
+    fn plain(&self, t: usize) -> bool {
+        self.plain.get(t).copied().unwrap_or(true)
+    }
 }
 
 /// The triangle ranges and world boxes of `draw`'s objects whose meshes
@@ -1025,7 +1093,7 @@ struct PassTriangles<'a> {
 /// per mesh while it lives).
 ///
 /// [`Mesh::is_closed_outward`]: crate::geometry::Mesh::is_closed_outward
-fn solids(draw: &DrawList) -> Vec<(std::ops::Range<usize>, Aabb)> {
+fn solids(draw: &DrawList, masks: &Masks) -> Vec<(std::ops::Range<usize>, Aabb)> {
     use std::collections::HashMap;
     use std::sync::{Arc, Mutex, Weak};
     type Known = HashMap<usize, (Weak<crate::geometry::Mesh>, bool)>;
@@ -1038,9 +1106,11 @@ fn solids(draw: &DrawList) -> Vec<(std::ops::Range<usize>, Aabb)> {
         .object_spans
         .iter()
         .filter(|s| {
+            // A masked surface shows its back faces through its holes.
             !s.flat
                 && s.triangles.end <= draw.mesh_triangles.min(draw.triangles.len())
                 && s.vertices.end <= draw.positions.len()
+                && s.triangles.clone().all(|t| masks.plain(t))
         })
         .collect();
     if spans.is_empty() {
@@ -1088,14 +1158,17 @@ fn solids(draw: &DrawList) -> Vec<(std::ops::Range<usize>, Aabb)> {
         .collect()
 }
 
-/// Splits `draw`'s triangles for a pass through `clip_from_world` into
-/// `open` and `solid` (see [`PassTriangles`]): a solid's back faces can be
-/// culled when its whole box lies beyond the near plane, since then the
-/// light is outside it and nothing of it is cut away in front. False (and
-/// the lists left alone) when no solid qualifies.
+/// Splits `draw`'s plain triangles ([`Masks`]) for a pass through
+/// `clip_from_world` into `open` and `solid` (see [`PassTriangles`]): a
+/// solid's back faces can be culled when its whole box lies beyond the
+/// near plane, since then the light is outside it and nothing of it is
+/// cut away in front. False (and the lists left alone) when no solid
+/// qualifies and every triangle is plain: `draw.triangles` is then the
+/// open list.
 fn solid_triangles(
     draw: &DrawList,
     solids: &[(std::ops::Range<usize>, Aabb)],
+    masks: &Masks,
     clip_from_world: &Mat4,
     open: &mut Vec<[u32; 3]>,
     solid: &mut Vec<[u32; 3]>,
@@ -1111,23 +1184,30 @@ fn solid_triangles(
         .filter(|(_, b)| beyond(b))
         .map(|(r, _)| r)
         .collect();
-    if culled.is_empty() {
+    if culled.is_empty() && masks.plain.is_empty() {
         return false;
     }
     culled.sort_by_key(|r| r.start);
     open.clear();
     solid.clear();
+    let push_open = |open: &mut Vec<[u32; 3]>, r: std::ops::Range<usize>| {
+        if masks.plain.is_empty() {
+            open.extend_from_slice(&draw.triangles[r]);
+        } else {
+            open.extend(r.filter(|&t| masks.plain(t)).map(|t| draw.triangles[t]));
+        }
+    };
     let mut at = 0;
     for r in culled {
         if r.start < at {
             // Overlapping spans: not from `DrawList::from_objects`.
             continue;
         }
-        open.extend_from_slice(&draw.triangles[at..r.start]);
+        push_open(open, at..r.start);
         solid.extend_from_slice(&draw.triangles[r.clone()]);
         at = r.end;
     }
-    open.extend_from_slice(&draw.triangles[at..]);
+    push_open(open, at..draw.triangles.len());
     true
 }
 
@@ -1171,16 +1251,27 @@ fn depth_pass_ranged(
     );
     let PassTriangles {
         solid,
-        solid_chunks,
+        masks,
+        chunks: [solid_chunks, masked_chunks],
         ..
     } = pass;
-    if solid.is_empty() {
-        solid_chunks.clear();
-    } else {
-        setup(solid, scratch.clip, &map, CullMode::Back, solid_chunks);
+    for (list, cull, out) in [
+        (solid, CullMode::Back, &mut *solid_chunks),
+        (&masks.masked[..], CullMode::None, &mut *masked_chunks),
+    ] {
+        if list.is_empty() {
+            out.clear();
+        } else {
+            setup(list, scratch.clip, &map, cull, out);
+        }
     }
     let chunks: &[Chunk] = scratch.chunks;
     let solid_chunks: &[Chunk] = solid_chunks;
+    let masked = MaskedChunks {
+        chunks: masked_chunks,
+        draw,
+        sources: &masks.sources,
+    };
     out.resize(w * h, 0.0);
     // Straight into the map, tile by tile: no visibility buffer, no ids,
     // no copy.
@@ -1189,7 +1280,7 @@ fn depth_pass_ranged(
         None => out
             .par_chunks_mut(band)
             .enumerate()
-            .map(|(tile, dst)| depth_tile([chunks, solid_chunks], tile, w, map.clip, dst))
+            .map(|(tile, dst)| depth_tile([chunks, solid_chunks], &masked, tile, w, map.clip, dst))
             .sum(),
         Some(ranges) => {
             let blocks = w.div_ceil(BLOCK);
@@ -1201,7 +1292,7 @@ fn depth_pass_ranged(
                 .zip(ranges.par_chunks_mut(tile_blocks))
                 .enumerate()
                 .map(|(tile, (dst, r))| {
-                    let f = depth_tile([chunks, solid_chunks], tile, w, map.clip, dst);
+                    let f = depth_tile([chunks, solid_chunks], &masked, tile, w, map.clip, dst);
                     if f == 0 {
                         // Nothing drawn: every texel is +inf.
                         r.fill([f32::INFINITY; 2]);
@@ -1223,6 +1314,7 @@ fn depth_pass_ranged(
 /// fragments generated.
 fn depth_tile(
     chunks: [&[Chunk]; 2],
+    masked: &MaskedChunks<'_>,
     tile: usize,
     width: usize,
     clip: PixelRect,
@@ -1265,7 +1357,41 @@ fn depth_tile(
             }
         }
     }
+    for chunk in masked.chunks {
+        let Some(bin) = chunk.bins.get(tile) else {
+            continue;
+        };
+        for &k in bin {
+            let t = &chunk.triangles[k as usize];
+            let source = masked.sources[t.source as usize] as usize;
+            let draw = masked.draw;
+            let material = &draw.materials[draw.triangle_material[source] as usize];
+            let uv = draw.triangles[source].map(|v| draw.uvs[v as usize]);
+            let weights = Weights::of(chunk, t);
+            halfspace(&t.fixed, rect, |x, y, z| {
+                fragments += 1;
+                let d = &mut dst[(y - y0) as usize * width + x as usize];
+                // The camera's alpha test, at the texel's footprint in the
+                // map: the fragment is there (alpha 1) or not (0).
+                if z < *d {
+                    let at = weights.uv_footprint(&uv, x as usize, y as usize);
+                    if fragment_alpha(material, material.diffuse_texel(&at).w) > 0.0 {
+                        *d = z;
+                    }
+                }
+            });
+        }
+    }
     fragments
+}
+
+/// The alpha-tested triangles of a pass, set up, and what their
+/// fragments need to look up their texels.
+struct MaskedChunks<'a> {
+    chunks: &'a [Chunk],
+    draw: &'a DrawList,
+    /// The draw-list triangle of each setup source.
+    sources: &'a [u32],
 }
 
 /// The passes planned for one light.
@@ -1560,22 +1686,31 @@ impl ShadowMaps {
         };
         let DepthScratch { clip, chunks } = scratch;
         let mut fragments = 0;
+        let masks = Masks::of(draw);
         let solids = if cull_solids {
-            solids(draw)
+            solids(draw, &masks)
         } else {
             Vec::new()
         };
-        let (mut open, mut solid, mut solid_chunks) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut open, mut solid) = (Vec::new(), Vec::new());
+        let mut pass_chunks = [Vec::new(), Vec::new()];
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
             let mut ranges = spare_ranges.pop().unwrap_or_default();
             let pcf = filter == ShadowFilter::Pcf;
-            let split =
-                solid_triangles(draw, &solids, &spec.clip_from_world, &mut open, &mut solid);
+            let split = solid_triangles(
+                draw,
+                &solids,
+                &masks,
+                &spec.clip_from_world,
+                &mut open,
+                &mut solid,
+            );
             let pass = PassTriangles {
                 open: if split { &open } else { &draw.triangles },
                 solid: if split { &solid } else { &[] },
-                solid_chunks: &mut solid_chunks,
+                masks: &masks,
+                chunks: &mut pass_chunks,
             };
             fragments += depth_pass_ranged(
                 draw,
@@ -1716,6 +1851,8 @@ impl ShadowMaps {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::UvFootprint;
+    use glam::Vec2;
 
     /// A small deterministic generator (xorshift), for the twin test.
     struct Rng(u64);
@@ -1800,7 +1937,7 @@ mod tests {
         for (name, scene) in [("scene", &scene), ("boxed", &boxed)] {
             let draw = DrawList::from_scene(scene);
             let bounds = positions_bounds(&draw.positions);
-            assert!(!solids(&draw).is_empty());
+            assert!(!solids(&draw, &Masks::default()).is_empty());
             for size in [128, 257] {
                 let settings = ShadowSettings {
                     enabled: true,
@@ -1857,13 +1994,16 @@ mod tests {
             Vec::new(),
         );
         scene.update_transforms();
-        assert_eq!(solids(&DrawList::from_scene(&scene)).len(), 1);
+        assert_eq!(
+            solids(&DrawList::from_scene(&scene), &Masks::default()).len(),
+            1
+        );
         let before = std::sync::Arc::as_ptr(&scene.objects[o].mesh);
         std::sync::Arc::make_mut(&mut scene.objects[o].mesh)
             .triangles
             .pop();
         assert!(
-            solids(&DrawList::from_scene(&scene)).is_empty(),
+            solids(&DrawList::from_scene(&scene), &Masks::default()).is_empty(),
             "holed box at {before:?}"
         );
         // And a box mirrored by its transform stays a solid (the draw list
@@ -1877,7 +2017,113 @@ mod tests {
             Vec::new(),
         );
         mirrored.update_transforms();
-        assert_eq!(solids(&DrawList::from_scene(&mirrored)).len(), 1);
+        assert_eq!(
+            solids(&DrawList::from_scene(&mirrored), &Masks::default()).len(),
+            1
+        );
+    }
+
+    /// A textured alpha mask casts the shadow of the texels that pass its
+    /// cutoff, as the camera sees it: a checker of opaque and clear squares
+    /// over a floor, under a light straight above, shadows the floor under
+    /// its opaque squares only. The same panel opaque shadows all of it;
+    /// a hidden one (untextured, below its cutoff) none.
+    #[test]
+    fn alpha_masked_casters_shadow_only_where_their_texels_pass() {
+        use crate::geometry::procedural::plane;
+        use crate::scene::{AlphaMode, Material, Scene, Texture, TextureMap};
+        use std::sync::Arc;
+        // 64² texels, alpha 1 and 0 in 2×2 squares of 32².
+        let texels = (0..64 * 64)
+            .map(|i| {
+                let (x, y) = (i % 64 / 32, i / 64 / 32);
+                Vec4::new(1.0, 1.0, 1.0, ((x + y) % 2 == 0) as u32 as f32)
+            })
+            .collect();
+        let texture = Arc::new(Texture::from_linear("checker", 64, 64, texels).unwrap());
+        let masked = Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            diffuse_map: Some(TextureMap::new(texture)),
+            ..Material::default()
+        };
+        let hidden = Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            opacity: 0.2,
+            ..Material::default()
+        };
+        for (name, material) in [
+            ("masked", masked.clone()),
+            ("opaque", Material::default()),
+            ("hidden", hidden),
+        ] {
+            let mut scene = Scene::default();
+            let floor = scene.add_node(0, "floor", Mat4::IDENTITY);
+            scene.add_instance(
+                floor,
+                "floor",
+                Arc::new(plane(4.0, 4.0, 1).unwrap()),
+                Vec::new(),
+            );
+            let up = scene.add_node(0, "panel", Mat4::from_translation(Vec3::Y));
+            scene.add_instance(
+                up,
+                "panel",
+                Arc::new(plane(2.0, 2.0, 1).unwrap()),
+                vec![material],
+            );
+            scene.update_transforms();
+            scene.lights = vec![Light::directional(Vec3::NEG_Y, Vec3::ONE)];
+            let draw = DrawList::from_scene(&scene);
+            let mut maps = ShadowMaps::new();
+            let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+            let settings = ShadowSettings {
+                enabled: true,
+                map_size: 256,
+                filter: ShadowFilter::Pcf,
+            };
+            maps.build(
+                &draw,
+                &settings,
+                DepthScratch {
+                    clip: &mut clip,
+                    chunks: &mut chunks,
+                },
+            )
+            .unwrap();
+            // The floor under the middle of each square, and 0.25 (a
+            // quarter of a square) to either side.
+            let (mut dark, mut lit) = (0, 0);
+            for (bx, bz) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                for (dx, dz) in [
+                    (0.0, 0.0),
+                    (0.25, 0.25),
+                    (-0.25, 0.25),
+                    (0.25, -0.25),
+                    (-0.25, -0.25),
+                ] {
+                    let (x, z) = (-0.5 + bx as f32 + dx, -0.5 + bz as f32 + dz);
+                    // The panel's texture coordinates above (x, z).
+                    let at = UvFootprint {
+                        uv: Vec2::new((x + 1.0) / 2.0, 1.0 - (z + 1.0) / 2.0),
+                        duv_dx: Vec2::ZERO,
+                        duv_dy: Vec2::ZERO,
+                    };
+                    let opaque = masked.diffuse_texel(&at).w > 0.5;
+                    let s = maps.visibility(0, Vec3::new(x, 0.0, z), Vec3::Y, Vec3::Y);
+                    let want = match name {
+                        "masked" if opaque => 0.0,
+                        "masked" | "hidden" => 1.0,
+                        _ => 0.0,
+                    };
+                    assert_eq!(s, want, "{name} at ({x}, {z})");
+                    dark += (s == 0.0) as u32;
+                    lit += (s == 1.0) as u32;
+                }
+            }
+            if name == "masked" {
+                assert_eq!((dark, lit), (10, 10));
+            }
+        }
     }
 
     /// Maps cut to the receivers' window answer every lookup of a point
