@@ -60,6 +60,8 @@ impl Mesh {
         let n = self.positions.len();
         if self.triangles.is_empty()
             || n >= 1 << 31
+            || self.triangles.len() >= 1 << 32
+            || self.triangles.iter().flatten().any(|&i| i as usize >= n)
             || self.positions.iter().any(|p| !p.is_finite())
         {
             return false;
@@ -88,11 +90,8 @@ impl Mesh {
             weld[v as u32 as usize] = first as u32;
         }
         // Each edge once per direction it is run in, as (lower vertex,
-        // higher vertex, direction): a closed, consistently wound surface
-        // has each undirected edge exactly twice, once each way.
-        if self.triangles.iter().flatten().any(|&i| i as usize >= n) {
-            return false;
-        }
+        // higher vertex, direction, triangle): a closed, consistently wound
+        // surface has each undirected edge exactly twice, once each way.
         let mut welded = Vec::with_capacity(self.triangles.len());
         for t in &self.triangles {
             let w = t.map(|i| weld[i as usize]);
@@ -102,7 +101,7 @@ impl Mesh {
             welded.push(w);
         }
         // Bucketed by lower vertex (a counting sort), each bucket holding
-        // (higher vertex, direction) pairs: a few per vertex to sort.
+        // (higher vertex, direction, triangle): a few per vertex to sort.
         let mut start = vec![0u32; n + 1];
         for w in &welded {
             for k in 0..3 {
@@ -114,35 +113,18 @@ impl Mesh {
         }
         let mut fill = start.clone();
         let mut edges = vec![0u64; welded.len() * 3];
-        for w in &welded {
+        for (ti, w) in welded.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (w[k], w[(k + 1) % 3]);
                 let slot = &mut fill[a.min(b) as usize];
-                edges[*slot as usize] = (a.max(b) as u64) << 1 | (a > b) as u64;
+                edges[*slot as usize] =
+                    (a.max(b) as u64) << 33 | ((a > b) as u64) << 32 | ti as u64;
                 *slot += 1;
             }
         }
-        let paired = (0..n).all(|i| {
-            let bucket = &mut edges[start[i] as usize..start[i + 1] as usize];
-            bucket.sort_unstable();
-            let bucket = &*bucket;
-            // Both directions of each edge, and no third use of it.
-            bucket.len() % 2 == 0
-                && bucket.chunks_exact(2).enumerate().all(|(k, e)| {
-                    e[0] >> 1 == e[1] >> 1
-                        && e[0] & 1 == 0
-                        && e[1] & 1 == 1
-                        && bucket
-                            .get(2 * k + 2)
-                            .map_or(true, |&next| next >> 1 != e[0] >> 1)
-                })
-        });
-        if !paired {
-            return false;
-        }
-        // Connected pieces (union-find over the welded vertices), and the
-        // volume each encloses (divergence theorem, in f64).
-        let mut parent: Vec<u32> = (0..n as u32).collect();
+        // Pieces: triangles joined across their shared edges (union-find;
+        // pieces that only touch at a vertex stay apart).
+        let mut parent: Vec<u32> = (0..welded.len() as u32).collect();
         fn root(parent: &mut [u32], mut i: u32) -> u32 {
             while parent[i as usize] != i {
                 let up = parent[parent[i as usize] as usize];
@@ -151,22 +133,38 @@ impl Mesh {
             }
             i
         }
-        for w in &welded {
-            for k in 1..3 {
-                let (a, b) = (root(&mut parent, w[0]), root(&mut parent, w[k]));
+        for i in 0..n {
+            let bucket = &mut edges[start[i] as usize..start[i + 1] as usize];
+            bucket.sort_unstable();
+            let bucket = &*bucket;
+            // Both directions of each edge, and no third use of it.
+            if bucket.len() % 2 != 0 {
+                return false;
+            }
+            for (k, e) in bucket.chunks_exact(2).enumerate() {
+                let (edge, dir) = (|x: u64| x >> 33, |x: u64| (x >> 32) & 1);
+                let third = bucket
+                    .get(2 * k + 2)
+                    .is_some_and(|&next| edge(next) == edge(e[0]));
+                if edge(e[0]) != edge(e[1]) || dir(e[0]) != 0 || dir(e[1]) != 1 || third {
+                    return false;
+                }
+                let (a, b) = (
+                    root(&mut parent, e[0] as u32),
+                    root(&mut parent, e[1] as u32),
+                );
                 parent[a.max(b) as usize] = a.min(b);
             }
         }
-        // Volume per piece, keyed by its root; NaN marks a root no
-        // triangle reaches (a vertex no triangle uses).
-        let mut volume = vec![f64::NAN; n];
-        for (t, w) in self.triangles.iter().zip(&welded) {
-            let r = root(&mut parent, w[0]) as usize;
+        // The volume each piece encloses (divergence theorem, in f64),
+        // keyed by its root triangle.
+        let mut volume = vec![0.0f64; welded.len()];
+        for (ti, t) in self.triangles.iter().enumerate() {
+            let r = root(&mut parent, ti as u32) as usize;
             let [a, b, c] = t.map(|i| self.positions[i as usize].as_dvec3());
-            let v = if volume[r].is_nan() { 0.0 } else { volume[r] };
-            volume[r] = v + a.dot(b.cross(c));
+            volume[r] += a.dot(b.cross(c));
         }
-        volume.iter().all(|v| v.is_nan() || *v > 0.0)
+        (0..welded.len()).all(|ti| parent[ti] != ti as u32 || volume[ti] > 0.0)
     }
 
     /// Replaces the normals by area-weighted averages of the face normals of
@@ -313,6 +311,14 @@ mod tests {
         // Two solids side by side are closed; one of them inside out is not.
         assert!(union(c, &solids[1], Vec3::X * 5.0).is_closed_outward());
         assert!(!union(c, &reversed(&solids[1]), Vec3::X * 5.0).is_closed_outward());
+        // Nor when the inside-out one touches the other at a corner: pieces
+        // are joined by edges, not vertices.
+        let mut unit = c.clone();
+        for p in &mut unit.positions {
+            *p *= 0.5;
+        }
+        assert!(union(c, &unit, Vec3::splat(1.5)).is_closed_outward());
+        assert!(!union(c, &reversed(&unit), Vec3::splat(1.5)).is_closed_outward());
         // A hollow box (its inner wall faces the cavity) is left open:
         // conservative.
         let mut small = c.clone();
@@ -336,5 +342,10 @@ mod tests {
         nan.positions[0].x = f32::NAN;
         assert!(!nan.is_closed_outward());
         assert!(!Mesh::default().is_closed_outward());
+        let no_positions = Mesh {
+            triangles: vec![[0, 1, 2]],
+            ..Mesh::default()
+        };
+        assert!(!no_positions.is_closed_outward());
     }
 }

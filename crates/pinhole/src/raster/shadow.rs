@@ -557,22 +557,42 @@ struct PassSpec {
     height: u32,
 }
 
-/// Texels kept around the receivers' projection in a fitted window: a
-/// lookup moves its point up to `NORMAL_OFFSET · 2` texels along the
-/// normal, and PCF's taps reach 2.5 texels beyond that, so every texel a
-/// receiver's lookup reads lies in the window, never clamped at its edge.
-const WINDOW_MARGIN: f32 = 6.0;
+/// Texels kept around the receivers' projection in a fitted window of a
+/// `size`-square grid whose half-angle has tangent `tan_half` (0 for an
+/// orthographic map), so that every texel a receiver's lookup reads lies
+/// in the window, never clamped at its edge.
+///
+/// The lookup moves its point `NORMAL_OFFSET · t` along the normal, `t`
+/// two texels at the point (PCF's reach): `2 · NORMAL_OFFSET` texels
+/// across the ray, up to `√(1 + r²)` times that where the ray leaves the
+/// axis at tangent `r ≤ tan_half`, and `1 / (1 − s)` more when the move
+/// brings the point nearer the light by a fraction `s` of its depth (at
+/// most the offset over the depth, `2 · NORMAL_OFFSET · 2 tan_half / size`
+/// texels' worth, times `√(1 + r²)`). PCF's taps reach 2.5 texels beyond,
+/// and one more is kept: 5.5 texels for a directional map, 6.3 for a cube
+/// face and 7.5 at the rim of a 60° spot map of 2048².
+fn window_margin(tan_half: f32, size: u32) -> f32 {
+    let r = (1.0 + tan_half * tan_half).sqrt();
+    let s = (2.0 * NORMAL_OFFSET * 2.0 * tan_half / size as f32 * r).min(0.5);
+    2.0 * NORMAL_OFFSET * r / (1.0 - s) + 3.5
+}
 
 /// [`fit_window`], or with `fit` false the whole grid (for tests: the
 /// maps a fitted window cuts from).
 fn window(
     clip_from_world: &Mat4,
     size: u32,
+    tan_half: f32,
     receivers: &[Vec3],
     fit: bool,
 ) -> Option<(Mat4, u32, u32)> {
     if fit {
-        fit_window(clip_from_world, size, receivers)
+        fit_window(
+            clip_from_world,
+            size,
+            window_margin(tan_half, size),
+            receivers,
+        )
     } else {
         Some((*clip_from_world, size, size))
     }
@@ -580,7 +600,7 @@ fn window(
 
 /// Fits a pass of a `size`-square grid to what the receivers need: the
 /// texels their projection through `clip_from_world` covers, widened by
-/// [`WINDOW_MARGIN`]. Returns the window's clip matrix (the same texel grid
+/// `margin` texels ([`window_margin`]). Returns the window's clip matrix (the same texel grid
 /// and depth, an off-centre frustum or box) and its width and height, or
 /// `None` when no receiver projects onto the grid.
 ///
@@ -590,7 +610,12 @@ fn window(
 /// projection of the receivers' convex solid in front of the near plane is
 /// the convex hull of the projected vertices and near-plane crossings of
 /// every segment between two of its points (its edges among them).
-fn fit_window(clip_from_world: &Mat4, size: u32, receivers: &[Vec3]) -> Option<(Mat4, u32, u32)> {
+fn fit_window(
+    clip_from_world: &Mat4,
+    size: u32,
+    margin: f32,
+    receivers: &[Vec3],
+) -> Option<(Mat4, u32, u32)> {
     let c: Vec<Vec4> = receivers
         .iter()
         .map(|p| *clip_from_world * p.extend(1.0))
@@ -628,10 +653,10 @@ fn fit_window(clip_from_world: &Mat4, size: u32, receivers: &[Vec3]) -> Option<(
             grow(b1);
         }
     }
-    let x0 = (lo.x - WINDOW_MARGIN).floor().clamp(0.0, n);
-    let y0 = (lo.y - WINDOW_MARGIN).floor().clamp(0.0, n);
-    let x1 = (hi.x + WINDOW_MARGIN).ceil().clamp(0.0, n);
-    let y1 = (hi.y + WINDOW_MARGIN).ceil().clamp(0.0, n);
+    let x0 = (lo.x - margin).floor().clamp(0.0, n);
+    let y0 = (lo.y - margin).floor().clamp(0.0, n);
+    let x1 = (hi.x + margin).ceil().clamp(0.0, n);
+    let y1 = (hi.y + margin).ceil().clamp(0.0, n);
     if !(x1 > x0 && y1 > y0) {
         return None;
     }
@@ -800,7 +825,8 @@ fn perspective_pass(
     if !sees(&clip_from_world, receivers) {
         return None;
     }
-    let (clip_from_world, width, height) = window(&clip_from_world, size, receivers, fit)?;
+    let (clip_from_world, width, height) =
+        window(&clip_from_world, size, tan_half, receivers, fit)?;
     Some(PassSpec {
         view_from_world: view,
         clip_from_world,
@@ -851,7 +877,7 @@ fn orthographic_pass(
         -bhi.z - margin,
         -lo.z + margin,
     ) * view;
-    let (clip_from_world, width, height) = window(&clip_from_world, size, receivers, fit)?;
+    let (clip_from_world, width, height) = window(&clip_from_world, size, 0.0, receivers, fit)?;
     Some(PassSpec {
         view_from_world: view,
         clip_from_world,
@@ -1616,10 +1642,19 @@ impl ShadowMaps {
 
     /// [`build`](Self::build) for the frame of a camera whose clip matrix
     /// is `view` (OpenGL conventions): the maps are fitted to what it can
-    /// see (see [`receiver_region`]): a directional map's window to the
-    /// visible part of the scene's bounds, a perspective map's far plane to
-    /// it, and cube faces that see none of it are skipped. Casters are the
-    /// whole of `draw`. `None` fits to the whole scene, as `build`.
+    /// see (see [`receiver_region`]): each map is the window of its
+    /// light's grid that the visible part of the scene's bounds projects
+    /// onto (a directional map's square fitted to it first, a perspective
+    /// map's far plane too), and cube faces that see none of it are
+    /// skipped. Casters are the whole of `draw`. `None` fits to the whole
+    /// scene, as `build`.
+    ///
+    /// Whether each mesh of `draw` is closed (its back faces are then left
+    /// out of the lights' passes) is worked out once per mesh and
+    /// remembered while the mesh lives, through a weak reference to its
+    /// `Arc`: while one is held, `Arc::get_mut` on that mesh returns `None`
+    /// and `Arc::make_mut` copies it (the copy is a new mesh, analysed
+    /// afresh when next drawn).
     pub fn build_for_view(
         &mut self,
         draw: &DrawList,
@@ -1865,11 +1900,6 @@ mod tests {
         }
     }
 
-    /// The twin: the eight-lane lookup equals the scalar one bit for bit,
-    /// for every kind of map (orthographic, perspective, cube map of a
-    /// point light and of a wide spot), both filters and two map sizes, on
-    /// points on the scene's surfaces (where shadow edges are) and in the
-    /// air around it, with random lane masks.
     /// Every texel of every map, in order.
     fn texels(maps: &ShadowMaps) -> Vec<f32> {
         let mut out = Vec::new();
@@ -2126,6 +2156,85 @@ mod tests {
         }
     }
 
+    /// Every PCF tap of a receiver's lookup lies in its fitted window
+    /// where the margin is tightest: receivers at the rim of a 60° spot
+    /// map and of a cube face, on small and large grids, with any normal
+    /// facing the light (unless the whole grid clamps that tap too).
+    #[test]
+    fn lookups_at_a_windows_rim_stay_inside_it() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let bounds =
+            Aabb::from_points([Vec3::new(-40.0, -40.0, -20.0), Vec3::new(40.0, 40.0, -1.0)].iter());
+        let mut checked = 0;
+        for (tan, size) in [
+            (SPOT_CUBE_ANGLE.tan(), 2048),
+            (SPOT_CUBE_ANGLE.tan(), 64),
+            (1.0, 1280),
+            (1.0, 16),
+        ] {
+            let tan_half = tan * (1.0 + 4.0 / size as f32);
+            for k in 0..20 {
+                // A small box of receivers off the axis at tangent r.
+                let r = tan * (0.9 + 0.005 * k as f32);
+                let b = Aabb::from_points(
+                    [
+                        Vec3::new(r * 10.0 - 0.3, r * 3.0 - 0.3, -10.0),
+                        Vec3::new(r * 10.0, r * 3.0, -9.7),
+                    ]
+                    .iter(),
+                );
+                let receivers = b.corners().to_vec();
+                let pass = |fit| {
+                    perspective_pass(
+                        Vec3::ZERO,
+                        Vec3::NEG_Z,
+                        tan_half,
+                        size,
+                        &bounds,
+                        &receivers,
+                        fit,
+                    )
+                };
+                let (Some(cut), Some(whole)) = (pass(true), pass(false)) else {
+                    continue;
+                };
+                for p in &receivers {
+                    for _ in 0..500 {
+                        let mut n = Vec3::new(rng.f() - 0.5, rng.f() - 0.5, rng.f() - 0.5)
+                            .normalize_or(Vec3::Z);
+                        if n.dot(-*p) < 0.0 {
+                            n = -n;
+                        }
+                        // The texels PCF reads, as `visibility` finds them.
+                        let taps = |m: &Mat4, w: u32, h: u32| {
+                            let c = *m * p.extend(1.0);
+                            let t = cut.texel * c.w * 2.0;
+                            let q = c + *m * (n * (NORMAL_OFFSET * t)).extend(0.0);
+                            let fx = (q.x / q.w + 1.0) * 0.5 * w as f32;
+                            let fy = (1.0 - q.y / q.w) * 0.5 * h as f32;
+                            let (x0, y0) = ((fx - 0.5).floor() - 1.0, (fy - 0.5).floor() - 1.0);
+                            x0 >= 0.0
+                                && y0 >= 0.0
+                                && x0 + 3.0 <= (w - 1) as f32
+                                && y0 + 3.0 <= (h - 1) as f32
+                        };
+                        if !taps(&whole.clip_from_world, size, size) {
+                            continue;
+                        }
+                        checked += 1;
+                        assert!(
+                            taps(&cut.clip_from_world, cut.width, cut.height),
+                            "tan {tan} size {size}: a tap of {p} (n {n}) outside the {}x{} window",
+                            cut.width,
+                            cut.height
+                        );
+                    }
+                }
+            }
+        }
+        assert!(checked > 100_000, "{checked}");
+    }
+
     /// Maps cut to the receivers' window answer every lookup of a point
     /// the camera sees as the whole grids do, for every kind of map (the
     /// directional light's box, a spot's and a point light's cube faces,
@@ -2272,6 +2381,11 @@ mod tests {
         assert!(differ * 1000 <= tested, "{differ} of {tested} differ");
     }
 
+    /// The twin: the eight-lane lookup equals the scalar one bit for bit,
+    /// for every kind of map (orthographic, perspective, cube map of a
+    /// point light and of a wide spot), both filters and two map sizes, on
+    /// points on the scene's surfaces (where shadow edges are) and in the
+    /// air around it, with random lane masks.
     #[test]
     fn eight_lane_visibility_is_the_scalar_visibility() {
         use crate::scene::{light_kinds, Light};
