@@ -162,6 +162,19 @@ pub fn setup(
     cull: CullMode,
     chunks: &mut Vec<Chunk>,
 ) -> SetupStats {
+    setup_each(triangles, clip, map, |_| Some(cull), chunks)
+}
+
+/// [`setup`] with each triangle's culling given by `cull(index)`: `None`
+/// leaves the triangle out (the shadow maps' depth pass culls closed
+/// meshes' back faces and leaves out alpha-tested ones, in one list).
+pub fn setup_each(
+    triangles: &[[u32; 3]],
+    clip: &[Vec4],
+    map: &WindowMap,
+    cull: impl Fn(usize) -> Option<CullMode> + Sync,
+    chunks: &mut Vec<Chunk>,
+) -> SetupStats {
     let n_chunks = triangles.len().div_ceil(CHUNK_TRIANGLES);
     chunks.resize_with(n_chunks, Chunk::default);
     chunks
@@ -170,7 +183,14 @@ pub fn setup(
         .map(|(ci, chunk)| {
             let start = ci * CHUNK_TRIANGLES;
             let end = (start + CHUNK_TRIANGLES).min(triangles.len());
-            setup_chunk(&triangles[start..end], start as u32, clip, map, cull, chunk)
+            setup_chunk(
+                &triangles[start..end],
+                start as u32,
+                clip,
+                map,
+                &cull,
+                chunk,
+            )
         })
         .reduce(SetupStats::default, |a, b| a + b)
 }
@@ -180,7 +200,7 @@ fn setup_chunk(
     first: u32,
     clip: &[Vec4],
     map: &WindowMap,
-    cull: CullMode,
+    cull_of: &impl Fn(usize) -> Option<CullMode>,
     chunk: &mut Chunk,
 ) -> SetupStats {
     chunk.triangles.clear();
@@ -195,6 +215,10 @@ fn setup_chunk(
     };
     for (k, tri) in triangles.iter().enumerate() {
         let source = first + k as u32;
+        let Some(cull) = cull_of(source as usize) else {
+            stats.culled += 1;
+            continue;
+        };
         let c = tri.map(|i| clip[i as usize]);
         let codes = [outcode(c[0]), outcode(c[1]), outcode(c[2])];
         if codes[0] & codes[1] & codes[2] != 0 {

@@ -32,7 +32,7 @@ use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
 use super::pipeline::Weights;
-use super::setup::{setup, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
+use super::setup::{setup, setup_each, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
 use super::visibility::fragment_alpha;
 use super::CullMode;
@@ -1023,10 +1023,9 @@ pub fn depth_pass(
     out: &mut Vec<f32>,
 ) -> u64 {
     let pass = PassTriangles {
-        open: &draw.triangles,
-        solid: &[],
+        modes: None,
         masks: &Masks::default(),
-        chunks: &mut [Vec::new(), Vec::new()],
+        masked_chunks: &mut Vec::new(),
     };
     depth_pass_ranged(
         draw,
@@ -1040,16 +1039,21 @@ pub fn depth_pass(
     )
 }
 
-/// The triangles of one depth pass: `open` drawn from both sides,
-/// `solid` (those of closed meshes wholly beyond the pass's near plane:
-/// [`solid_triangles`]) front faces only, set up into `chunks[0]`, and
-/// the alpha-tested ones of [`Masks`], set up into `chunks[1]`.
+/// The triangles of one depth pass: the draw list's, each drawn from both
+/// sides, front faces only or not at all as `modes` says ([`pass_modes`];
+/// `None`: all from both sides), and the alpha-tested ones of [`Masks`],
+/// set up into `masked_chunks`.
 struct PassTriangles<'a> {
-    open: &'a [[u32; 3]],
-    solid: &'a [[u32; 3]],
+    modes: Option<&'a [u8]>,
     masks: &'a Masks,
-    chunks: &'a mut [Vec<Chunk>; 2],
+    masked_chunks: &'a mut Vec<Chunk>,
 }
+
+/// [`pass_modes`]' values: drawn from both sides, front faces only (a
+/// closed mesh the light is outside of), or left out (masked or hidden).
+const BOTH_SIDES: u8 = 0;
+const FRONT_ONLY: u8 = 1;
+const LEFT_OUT: u8 = 2;
 
 /// How the triangles of a draw list cast shadows, by their material
 /// (`visibility::classify`): as the camera sees them. A hidden material
@@ -1184,20 +1188,19 @@ fn solids(draw: &DrawList, masks: &Masks) -> Vec<(std::ops::Range<usize>, Aabb)>
         .collect()
 }
 
-/// Splits `draw`'s plain triangles ([`Masks`]) for a pass through
-/// `clip_from_world` into `open` and `solid` (see [`PassTriangles`]): a
-/// solid's back faces can be culled when its whole box lies beyond the
-/// near plane, since then the light is outside it and nothing of it is
-/// cut away in front. False (and the lists left alone) when no solid
-/// qualifies and every triangle is plain: `draw.triangles` is then the
-/// open list.
-fn solid_triangles(
+/// How each of `draw`'s triangles is drawn in a pass through
+/// `clip_from_world` (see [`PassTriangles`]): a solid's back faces can be
+/// culled when its whole box lies beyond the near plane, since then the
+/// light is outside it and nothing of it is cut away in front; masked and
+/// hidden triangles ([`Masks`]) are left out of the plain list. False (and
+/// `modes` left alone) when no solid qualifies and every triangle is
+/// plain: all are then drawn from both sides.
+fn pass_modes(
     draw: &DrawList,
     solids: &[(std::ops::Range<usize>, Aabb)],
     masks: &Masks,
     clip_from_world: &Mat4,
-    open: &mut Vec<[u32; 3]>,
-    solid: &mut Vec<[u32; 3]>,
+    modes: &mut Vec<u8>,
 ) -> bool {
     let beyond = |b: &Aabb| {
         b.corners().iter().all(|c| {
@@ -1213,27 +1216,22 @@ fn solid_triangles(
     if culled.is_empty() && masks.plain.is_empty() {
         return false;
     }
-    culled.sort_by_key(|r| r.start);
-    open.clear();
-    solid.clear();
-    let push_open = |open: &mut Vec<[u32; 3]>, r: std::ops::Range<usize>| {
-        if masks.plain.is_empty() {
-            open.extend_from_slice(&draw.triangles[r]);
-        } else {
-            open.extend(r.filter(|&t| masks.plain(t)).map(|t| draw.triangles[t]));
-        }
-    };
-    let mut at = 0;
-    for r in culled {
-        if r.start < at {
-            // Overlapping spans: not from `DrawList::from_objects`.
-            continue;
-        }
-        push_open(open, at..r.start);
-        solid.extend_from_slice(&draw.triangles[r.clone()]);
-        at = r.end;
+    modes.clear();
+    if masks.plain.is_empty() {
+        modes.resize(draw.triangles.len(), BOTH_SIDES);
+    } else {
+        modes.extend(
+            masks
+                .plain
+                .iter()
+                .map(|&p| if p { BOTH_SIDES } else { LEFT_OUT }),
+        );
     }
-    push_open(open, at..draw.triangles.len());
+    culled.sort_by_key(|r| r.start);
+    for r in culled {
+        // `solids` keeps only spans of plain triangles.
+        modes[r.clone()].fill(FRONT_ONLY);
+    }
     true
 }
 
@@ -1268,31 +1266,43 @@ fn depth_pass_ranged(
     // An open mesh (a floor) must shadow from both sides; a closed one the
     // light is outside of shows it front faces first, and its back faces
     // can go.
-    setup(
-        pass.open,
-        scratch.clip,
-        &map,
-        CullMode::None,
-        scratch.chunks,
-    );
     let PassTriangles {
-        solid,
+        modes,
         masks,
-        chunks: [solid_chunks, masked_chunks],
-        ..
+        masked_chunks,
     } = pass;
-    for (list, cull, out) in [
-        (solid, CullMode::Back, &mut *solid_chunks),
-        (&masks.masked[..], CullMode::None, &mut *masked_chunks),
-    ] {
-        if list.is_empty() {
-            out.clear();
-        } else {
-            setup(list, scratch.clip, &map, cull, out);
-        }
+    match modes {
+        None => setup(
+            &draw.triangles,
+            scratch.clip,
+            &map,
+            CullMode::None,
+            scratch.chunks,
+        ),
+        Some(modes) => setup_each(
+            &draw.triangles,
+            scratch.clip,
+            &map,
+            |t| match modes[t] {
+                BOTH_SIDES => Some(CullMode::None),
+                FRONT_ONLY => Some(CullMode::Back),
+                _ => None,
+            },
+            scratch.chunks,
+        ),
+    };
+    if masks.masked.is_empty() {
+        masked_chunks.clear();
+    } else {
+        setup(
+            &masks.masked,
+            scratch.clip,
+            &map,
+            CullMode::None,
+            masked_chunks,
+        );
     }
     let chunks: &[Chunk] = scratch.chunks;
-    let solid_chunks: &[Chunk] = solid_chunks;
     let masked = MaskedChunks {
         chunks: masked_chunks,
         draw,
@@ -1306,7 +1316,7 @@ fn depth_pass_ranged(
         None => out
             .par_chunks_mut(band)
             .enumerate()
-            .map(|(tile, dst)| depth_tile([chunks, solid_chunks], &masked, tile, w, map.clip, dst))
+            .map(|(tile, dst)| depth_tile(chunks, &masked, tile, w, map.clip, dst))
             .sum(),
         Some(ranges) => {
             let blocks = w.div_ceil(BLOCK);
@@ -1318,7 +1328,7 @@ fn depth_pass_ranged(
                 .zip(ranges.par_chunks_mut(tile_blocks))
                 .enumerate()
                 .map(|(tile, (dst, r))| {
-                    let f = depth_tile([chunks, solid_chunks], &masked, tile, w, map.clip, dst);
+                    let f = depth_tile(chunks, &masked, tile, w, map.clip, dst);
                     if f == 0 {
                         // Nothing drawn: every texel is +inf.
                         r.fill([f32::INFINITY; 2]);
@@ -1339,7 +1349,7 @@ fn depth_pass_ranged(
 /// depth, written into `dst` (the tile's rows of the map). Returns the
 /// fragments generated.
 fn depth_tile(
-    chunks: [&[Chunk]; 2],
+    chunks: &[Chunk],
     masked: &MaskedChunks<'_>,
     tile: usize,
     width: usize,
@@ -1353,7 +1363,7 @@ fn depth_tile(
         return 0;
     }
     let mut fragments = 0;
-    for chunk in chunks.into_iter().flatten() {
+    for chunk in chunks {
         let Some(bin) = chunk.bins.get(tile) else {
             continue;
         };
@@ -1727,25 +1737,16 @@ impl ShadowMaps {
         } else {
             Vec::new()
         };
-        let (mut open, mut solid) = (Vec::new(), Vec::new());
-        let mut pass_chunks = [Vec::new(), Vec::new()];
+        let (mut modes, mut masked_chunks) = (Vec::new(), Vec::new());
         let mut render = |spec: PassSpec| -> DepthMap {
             let mut depth = spare.pop().unwrap_or_default();
             let mut ranges = spare_ranges.pop().unwrap_or_default();
             let pcf = filter == ShadowFilter::Pcf;
-            let split = solid_triangles(
-                draw,
-                &solids,
-                &masks,
-                &spec.clip_from_world,
-                &mut open,
-                &mut solid,
-            );
+            let split = pass_modes(draw, &solids, &masks, &spec.clip_from_world, &mut modes);
             let pass = PassTriangles {
-                open: if split { &open } else { &draw.triangles },
-                solid: if split { &solid } else { &[] },
+                modes: split.then_some(&modes[..]),
                 masks: &masks,
-                chunks: &mut pass_chunks,
+                masked_chunks: &mut masked_chunks,
             };
             fragments += depth_pass_ranged(
                 draw,
