@@ -60,7 +60,7 @@ impl Mesh {
         let n = self.positions.len();
         if self.triangles.is_empty()
             || n >= 1 << 31
-            || self.triangles.len() >= 1 << 32
+            || self.triangles.len() > u32::MAX as usize / 3
             || self.triangles.iter().flatten().any(|&i| i as usize >= n)
             || self.positions.iter().any(|p| !p.is_finite())
         {

@@ -1090,9 +1090,13 @@ impl Masks {
                 _ => Cast::Plain,
             })
             .collect();
+        // A triangle without a material (a hand-made list) casts whole.
         let cast = |t: usize| {
-            let m = draw.triangle_material.get(t).copied().unwrap_or(0) as usize;
-            casts.get(m).copied().unwrap_or(Cast::Plain)
+            draw.triangle_material
+                .get(t)
+                .and_then(|&m| casts.get(m as usize))
+                .copied()
+                .unwrap_or(Cast::Plain)
         };
         if casts.iter().all(|c| *c == Cast::Plain) {
             return Masks::default();
@@ -2155,6 +2159,126 @@ mod tests {
                 assert_eq!((dark, lit), (10, 10));
             }
         }
+    }
+
+    /// The mask under a spot light, with perspective: a tilted panel whose
+    /// mask is not symmetric (a swapped or mirrored lookup would show)
+    /// shadows the floor exactly where the ray from the light to a floor
+    /// point crosses an opaque texel, found by intersecting that ray with
+    /// the panel (points near an edge of the mask or the panel left out).
+    #[test]
+    fn alpha_masks_under_a_spot_light_follow_the_texture() {
+        use crate::geometry::procedural::plane;
+        use crate::scene::{AlphaMode, Material, Scene, Texture, TextureMap};
+        use std::sync::Arc;
+        // Opaque: the top-left quarter and the right quarter.
+        let texels = (0..64 * 64)
+            .map(|i| {
+                let (x, y) = (i % 64, i / 64);
+                let opaque = (x < 32 && y < 32) || x >= 48;
+                Vec4::new(1.0, 1.0, 1.0, opaque as u32 as f32)
+            })
+            .collect();
+        let texture = Arc::new(Texture::from_linear("mask", 64, 64, texels).unwrap());
+        let masked = Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            diffuse_map: Some(TextureMap::new(texture)),
+            double_sided: true,
+            ..Material::default()
+        };
+        let mut scene = Scene::default();
+        let floor = scene.add_node(0, "floor", Mat4::IDENTITY);
+        scene.add_instance(
+            floor,
+            "floor",
+            Arc::new(plane(8.0, 8.0, 1).unwrap()),
+            Vec::new(),
+        );
+        let panel_from = Mat4::from_translation(Vec3::new(0.0, 1.2, 0.0))
+            * Mat4::from_rotation_x(25f32.to_radians());
+        let panel = scene.add_node(0, "panel", panel_from);
+        scene.add_instance(
+            panel,
+            "panel",
+            Arc::new(plane(2.0, 2.0, 1).unwrap()),
+            vec![masked.clone()],
+        );
+        scene.update_transforms();
+        let light = Vec3::new(0.3, 4.0, 0.2);
+        scene.lights = vec![Light::spot(
+            light,
+            Vec3::NEG_Y,
+            55f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        )];
+        let draw = DrawList::from_scene(&scene);
+        let mut maps = ShadowMaps::new();
+        let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+        let settings = ShadowSettings {
+            enabled: true,
+            map_size: 512,
+            filter: ShadowFilter::Pcf,
+        };
+        maps.build(
+            &draw,
+            &settings,
+            DepthScratch {
+                clip: &mut clip,
+                chunks: &mut chunks,
+            },
+        )
+        .unwrap();
+        let to_panel = panel_from.inverse();
+        let alpha = |u: f32, v: f32| {
+            let at = UvFootprint {
+                uv: Vec2::new(u, v),
+                duv_dx: Vec2::ZERO,
+                duv_dy: Vec2::ZERO,
+            };
+            masked.diffuse_texel(&at).w > 0.5
+        };
+        let (mut dark, mut lit) = (0, 0);
+        for i in 0..=50 {
+            for k in 0..=50 {
+                let p = Vec3::new(-2.5 + 0.1 * i as f32, 0.0, -2.5 + 0.1 * k as f32);
+                // Where the ray from the light to p crosses the panel's
+                // plane, in the panel's coordinates (its plane is y = 0).
+                let (a, b) = (
+                    to_panel.transform_point3(light),
+                    to_panel.transform_point3(p),
+                );
+                let t = a.y / (a.y - b.y);
+                let h = a + (b - a) * t;
+                let inside = h.x.abs().max(h.z.abs());
+                if (0.9..1.1).contains(&inside) {
+                    continue;
+                }
+                let want = if inside < 1.0 {
+                    let (u, v) = ((h.x + 1.0) / 2.0, 1.0 - (h.z + 1.0) / 2.0);
+                    let o = alpha(u, v);
+                    let e = 0.04;
+                    if [(e, 0.0), (-e, 0.0), (0.0, e), (0.0, -e)]
+                        .iter()
+                        .any(|(du, dv)| alpha(u + du, v + dv) != o)
+                    {
+                        continue;
+                    }
+                    if o {
+                        0.0
+                    } else {
+                        1.0
+                    }
+                } else {
+                    1.0
+                };
+                let s = maps.visibility(0, p, Vec3::Y, (light - p).normalize());
+                assert_eq!(s, want, "floor at {p}: panel at ({}, {})", h.x, h.z);
+                dark += (s == 0.0) as u32;
+                lit += (s == 1.0) as u32;
+            }
+        }
+        assert!(dark > 100 && lit > 100, "{dark} dark, {lit} lit");
     }
 
     /// Every PCF tap of a receiver's lookup lies in its fitted window
