@@ -97,18 +97,17 @@ fn classify(ambient: &FrameBuffer, off: &FrameBuffer, on: &FrameBuffer) -> Vec<u
 /// light reaches in either renderer; returns (agreeing fraction, pixels
 /// compared, disagreeing pixels farther than 2 px from an edge of the ray
 /// tracer's classification).
-fn agreement(light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
+fn agreement(dark: &Scene, light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
     let cam = camera();
-    let dark = light_kinds::geometry();
     let mut lit = dark.clone();
     lit.lights = vec![light];
     let r = classify(
-        &raster(&dark, &cam, None),
+        &raster(dark, &cam, None),
         &raster(&lit, &cam, None),
         &raster(&lit, &cam, Some(filter)),
     );
     let off = trace(&lit, &cam, false);
-    let t = classify(&trace(&dark, &cam, false), &off, &trace(&lit, &cam, true));
+    let t = classify(&trace(dark, &cam, false), &off, &trace(&lit, &cam, true));
     let (w, h) = (W as i32, H as i32);
     // An edge: the ray tracer's class changes (a shadow's edge, the
     // terminator) or the visible surface does (a silhouette, where an
@@ -157,8 +156,12 @@ fn agreement(light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
 }
 
 fn check(name: &str, light: Light) {
+    check_on(&light_kinds::geometry(), name, light);
+}
+
+fn check_on(scene: &Scene, name: &str, light: Light) {
     for filter in [ShadowFilter::None, ShadowFilter::Pcf] {
-        let (frac, n, stray) = agreement(light, filter);
+        let (frac, n, stray) = agreement(scene, light, filter);
         eprintln!(
             "{name} {filter}: {:.2} % of {n} pixels agree, {stray} away from edges",
             frac * 100.0
@@ -198,6 +201,70 @@ fn wide_spot_cube_map_agrees_with_shadow_rays() {
         s.color,
     );
     check("wide spot", wide);
+}
+
+/// The shapes behind a fence: a panel standing on the floor, alpha-masked
+/// by a checker, and over the ball a hidden panel (an untextured mask
+/// below its cutoff).
+fn fenced() -> Scene {
+    use pinhole::math::transform::{rotation_x, translation};
+    use pinhole::scene::{AlphaMode, Texture, TextureMap};
+    let (n, side) = (64u32, 16u32);
+    let texels = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n / side, i / n / side);
+            glam::Vec4::new(1.0, 1.0, 1.0, ((x + y) % 2 == 0) as u32 as f32)
+        })
+        .collect();
+    let checker = std::sync::Arc::new(Texture::from_linear("checker", n, n, texels).unwrap());
+    let mut s = light_kinds::geometry();
+    s.add(
+        "fence",
+        plane(3.2, 1.2, 1).unwrap(),
+        translation(Vec3::new(0.0, 0.6, -1.9)) * rotation_x(90f32.to_radians()),
+        Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            diffuse_map: Some(TextureMap::new(checker)),
+            ..Material::default()
+        },
+    );
+    s.add(
+        "hidden",
+        plane(1.4, 1.4, 1).unwrap(),
+        translation(Vec3::new(0.7, 1.5, 0.6)),
+        Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            opacity: 0.2,
+            ..Material::default()
+        },
+    );
+    s
+}
+
+/// Alpha-masked casters against shadow rays: the fence shadows the floor
+/// through its clear squares in both renderers, and the hidden panel
+/// shadows nothing in either (it would darken the ball and the floor
+/// under it if either renderer let it cast).
+#[test]
+fn masked_casters_agree_with_shadow_rays() {
+    let scene = fenced();
+    // Lights behind the fence, so that its shadow falls forward.
+    check_on(
+        &scene,
+        "masked, directional",
+        Light::directional(Vec3::new(0.25, -0.8, 0.9), Vec3::ONE),
+    );
+    check_on(
+        &scene,
+        "masked, spot",
+        Light::spot(
+            Vec3::new(-0.4, 3.0, -4.0),
+            Vec3::new(0.1, -0.6, 0.8),
+            50f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ),
+    );
 }
 
 /// A lit plane facing a light, at angles up to grazing, has no

@@ -285,3 +285,128 @@ fn bad_settings_are_errors() {
         assert!(Tracer::new(&ts, &cam, bad).is_err(), "{bad:?}");
     }
 }
+
+/// A checker of alpha 1 and 0 in `cells`² squares over `n`² texels.
+fn alpha_checker(n: u32, cells: u32) -> std::sync::Arc<pinhole::scene::Texture> {
+    let side = n / cells;
+    let texels = (0..n * n)
+        .map(|i| {
+            let (x, y) = (i % n / side, i / n / side);
+            glam::Vec4::new(1.0, 1.0, 1.0, ((x + y) % 2 == 0) as u32 as f32)
+        })
+        .collect();
+    std::sync::Arc::new(pinhole::scene::Texture::from_linear("checker", n, n, texels).unwrap())
+}
+
+/// Alpha masks cut holes in both renderers alike: a panel masked by a
+/// checker in front of a red wall, seen head-on, shows the wall exactly
+/// where the texel under a pixel is clear (one texel from the squares'
+/// edges), in the traced image (colour and depth) and the rasterized one;
+/// and a hidden material (untextured, below its cutoff) shows nowhere.
+#[test]
+fn alpha_masks_cut_holes_that_rays_pass_through() {
+    use pinhole::geometry::procedural::plane;
+    use pinhole::math::transform::{rotation_x, translation};
+    use pinhole::scene::{AlphaMode, TextureMap};
+    let (n, cells) = (64u32, 4u32);
+    let unlit = |c: Vec3| Material {
+        ambient: Vec3::ZERO,
+        diffuse: c,
+        specular: Vec3::ZERO,
+        ..Material::default()
+    };
+    let mut scene = Scene::default();
+    let facing_z = rotation_x(90f32.to_radians());
+    scene.add(
+        "wall",
+        plane(6.0, 6.0, 1).unwrap(),
+        translation(Vec3::new(0.0, 0.0, -1.0)) * facing_z,
+        unlit(Vec3::X),
+    );
+    scene.add(
+        "panel",
+        plane(2.0, 2.0, 1).unwrap(),
+        facing_z,
+        Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            diffuse_map: Some(TextureMap::new(alpha_checker(n, cells))),
+            ..unlit(Vec3::ONE)
+        },
+    );
+    scene.spheres.push(Sphere {
+        name: "hidden".into(),
+        center: Vec3::new(0.3, -0.2, 1.0),
+        radius: 0.5,
+        material: Material {
+            alpha_mode: AlphaMode::Mask(0.5),
+            opacity: 0.2,
+            ..unlit(Vec3::Y)
+        },
+    });
+    let (w, h) = (120u32, 120u32);
+    let cam = Camera::from_parts(
+        Vec3::new(0.0, 0.0, 5.0),
+        Vec3::ZERO,
+        Vec3::Y,
+        ProjectionKind::Orthographic,
+        2.0 * (1.2f32 / 5.0).atan(),
+        1.0,
+        1.0,
+        10.0,
+    )
+    .unwrap();
+    let settings = TraceSettings {
+        max_depth: 1,
+        shadows: false,
+        shading: ShadingMode::Unlit,
+        ..Default::default()
+    };
+    let traced = trace(&scene, &cam, w, h, settings);
+    let rastered = raster(&scene, &cam, w, h, ShadingMode::Unlit);
+    let rays = pinhole::trace::camera::CameraRays::new(&cam, w, h);
+    let (mut holes, mut solid) = (0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            let ray = rays.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5));
+            let p = ray.at(-ray.origin.z / ray.direction.z);
+            if p.x.abs() >= 1.0 || p.y.abs() >= 1.0 {
+                continue; // Off the panel.
+            }
+            // The plane's uvs: u along +x, v along +y, 0 to 1 over the panel.
+            let (tx, ty) = (
+                (p.x + 1.0) / 2.0 * n as f32,
+                (1.0 - (p.y + 1.0) / 2.0) * n as f32,
+            );
+            let side = (n / cells) as f32;
+            let edge = |t: f32| (t - (t / side).round() * side).abs() < 1.0;
+            if edge(tx) || edge(ty) {
+                continue;
+            }
+            let clear = ((tx / side) as u32 + (ty / side) as u32) % 2 == 1;
+            let i = (y * w + x) as usize;
+            let want = if clear { Vec3::X } else { Vec3::ONE };
+            let depth = if clear { 6.0 } else { 5.0 };
+            assert!(
+                (traced.color[i] - want).abs().max_element() < 1e-3,
+                "traced ({x}, {y}): {} for {want}",
+                traced.color[i]
+            );
+            assert!(
+                (traced.depth[i] - depth).abs() < 1e-3,
+                "traced ({x}, {y}): depth {}",
+                traced.depth[i]
+            );
+            assert!(
+                (rastered.color[i] - want).abs().max_element() < 1e-3,
+                "rasterized ({x}, {y}): {} for {want}",
+                rastered.color[i]
+            );
+            if clear {
+                holes += 1;
+            } else {
+                solid += 1;
+            }
+        }
+    }
+    assert!(holes > 2000 && solid > 2000, "{holes} holes, {solid} solid");
+}

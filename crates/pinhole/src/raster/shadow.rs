@@ -1905,6 +1905,36 @@ mod tests {
         }
     }
 
+    /// The maps `ShadowMaps::build` makes of `draw` with `settings`, with
+    /// fresh scratch buffers.
+    fn built(draw: &DrawList, settings: &ShadowSettings) -> (ShadowMaps, ShadowStats) {
+        let mut maps = ShadowMaps::new();
+        let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+        let scratch = DepthScratch {
+            clip: &mut clip,
+            chunks: &mut chunks,
+        };
+        let stats = maps.build(draw, settings, scratch).unwrap();
+        (maps, stats)
+    }
+
+    /// The maps of the passes of `plans`, as `built`.
+    fn built_plans(
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        plans: Vec<Plan>,
+        cull_solids: bool,
+    ) -> (ShadowMaps, ShadowStats) {
+        let mut maps = ShadowMaps::new();
+        let (mut clip, mut chunks) = (Vec::new(), Vec::new());
+        let scratch = DepthScratch {
+            clip: &mut clip,
+            chunks: &mut chunks,
+        };
+        let stats = maps.build_plans(draw, settings, plans, scratch, cull_solids);
+        (maps, stats)
+    }
+
     /// Every texel of every map, in order.
     fn texels(maps: &ShadowMaps) -> Vec<f32> {
         let mut out = Vec::new();
@@ -1980,20 +2010,8 @@ mod tests {
                     filter: ShadowFilter::Pcf,
                 };
                 let build = |cull: bool| {
-                    let mut maps = ShadowMaps::new();
-                    let (mut clip, mut chunks) = (Vec::new(), Vec::new());
                     let plans = plan_with(&draw.lights, size, None, &bounds, true);
-                    let stats = maps.build_plans(
-                        &draw,
-                        &settings,
-                        plans,
-                        DepthScratch {
-                            clip: &mut clip,
-                            chunks: &mut chunks,
-                        },
-                        cull,
-                    );
-                    (maps, stats)
+                    built_plans(&draw, &settings, plans, cull)
                 };
                 let ((culled, a), (whole, b)) = (build(true), build(false));
                 assert!(a.fragments < b.fragments, "{name} {size}: {a:?} vs {b:?}");
@@ -2109,22 +2127,12 @@ mod tests {
             scene.update_transforms();
             scene.lights = vec![Light::directional(Vec3::NEG_Y, Vec3::ONE)];
             let draw = DrawList::from_scene(&scene);
-            let mut maps = ShadowMaps::new();
-            let (mut clip, mut chunks) = (Vec::new(), Vec::new());
             let settings = ShadowSettings {
                 enabled: true,
                 map_size: 256,
                 filter: ShadowFilter::Pcf,
             };
-            maps.build(
-                &draw,
-                &settings,
-                DepthScratch {
-                    clip: &mut clip,
-                    chunks: &mut chunks,
-                },
-            )
-            .unwrap();
+            let (maps, _) = built(&draw, &settings);
             // The floor under the middle of each square, and 0.25 (a
             // quarter of a square) to either side.
             let (mut dark, mut lit) = (0, 0);
@@ -2213,22 +2221,12 @@ mod tests {
             Vec3::ONE,
         )];
         let draw = DrawList::from_scene(&scene);
-        let mut maps = ShadowMaps::new();
-        let (mut clip, mut chunks) = (Vec::new(), Vec::new());
         let settings = ShadowSettings {
             enabled: true,
             map_size: 512,
             filter: ShadowFilter::Pcf,
         };
-        maps.build(
-            &draw,
-            &settings,
-            DepthScratch {
-                clip: &mut clip,
-                chunks: &mut chunks,
-            },
-        )
-        .unwrap();
+        let (maps, _) = built(&draw, &settings);
         let to_panel = panel_from.inverse();
         let alpha = |u: f32, v: f32| {
             let at = UvFootprint {
@@ -2398,20 +2396,8 @@ mod tests {
             filter: ShadowFilter::Pcf,
         };
         let build = |fit: bool| {
-            let mut maps = ShadowMaps::new();
-            let (mut clip, mut chunks) = (Vec::new(), Vec::new());
             let plans = plan_with(&draw.lights, 256, Some(&view), &bounds, fit);
-            let stats = maps.build_plans(
-                &draw,
-                &settings,
-                plans,
-                DepthScratch {
-                    clip: &mut clip,
-                    chunks: &mut chunks,
-                },
-                true,
-            );
-            (maps, stats)
+            built_plans(&draw, &settings, plans, true)
         };
         let (cut, cut_stats) = build(true);
         let (whole, whole_stats) = build(false);
@@ -2530,23 +2516,12 @@ mod tests {
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
         for filter in [ShadowFilter::Pcf, ShadowFilter::None] {
             for map_size in [64, 99, 512] {
-                let mut maps = ShadowMaps::new();
-                let (mut clip, mut chunks) = (Vec::new(), Vec::new());
                 let settings = ShadowSettings {
                     enabled: true,
                     map_size,
                     filter,
                 };
-                let stats = maps
-                    .build(
-                        &draw,
-                        &settings,
-                        DepthScratch {
-                            clip: &mut clip,
-                            chunks: &mut chunks,
-                        },
-                    )
-                    .unwrap();
+                let (maps, stats) = built(&draw, &settings);
                 assert_eq!(stats.lights, 4);
                 assert!(matches!(maps.lights[3], LightMap::Cube { .. }));
                 // Counts of lit, shadowed and partly lit answers.

@@ -38,8 +38,9 @@ use super::{Hit, Ray};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
+use crate::raster::visibility::fragment_alpha;
 use crate::raster::FrameBuffer;
-use crate::scene::{DrawList, Material, Plane, Scene, Sphere, UvFootprint};
+use crate::scene::{AlphaMode, DrawList, Material, Plane, Scene, Sphere, UvFootprint};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// Which acceleration structure finds the closest hit.
@@ -347,6 +348,42 @@ pub struct TraceScene<'a> {
     /// Per-mesh structures under an instance BVH, used instead of `accel`
     /// when present (`trace::accel::instance`).
     two_level: Option<InstanceAccel>,
+    /// Whether any surface is cut out (an alpha mask, see [`Cutout`]):
+    /// only then are hits tested against their materials.
+    cutouts: bool,
+}
+
+/// Whether a material's surface is there where a ray meets it, as the
+/// rasterizer's `visibility::classify` and `fragment_alpha` decide: an
+/// untextured alpha mask below its cutoff is nowhere, a textured one
+/// where its texel passes the cutoff, everything else everywhere (a
+/// transparent surface too: rays are refracted through it, and it stops
+/// shadow rays, as it casts in the shadow maps).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Cutout {
+    Solid,
+    Masked,
+    Hidden,
+}
+
+impl Cutout {
+    fn of(m: &Material) -> Cutout {
+        use crate::raster::visibility::{classify, Class};
+        match (classify(m), m.alpha_mode) {
+            (Class::Hidden, _) => Cutout::Hidden,
+            (Class::Transparent, AlphaMode::Mask(_)) => Cutout::Masked,
+            _ => Cutout::Solid,
+        }
+    }
+}
+
+/// Whether any material the scene's primitives use is cut out.
+fn any_cutouts(scene: &Scene, draw: &DrawList) -> bool {
+    draw.materials
+        .iter()
+        .chain(scene.spheres.iter().map(|s| &s.material))
+        .chain(scene.planes.iter().map(|p| &p.material))
+        .any(|m| Cutout::of(m) != Cutout::Solid)
 }
 
 impl<'a> TraceScene<'a> {
@@ -375,6 +412,7 @@ impl<'a> TraceScene<'a> {
             accel,
             report,
             two_level: None,
+            cutouts: any_cutouts(scene, draw),
         })
     }
 
@@ -432,6 +470,7 @@ impl<'a> TraceScene<'a> {
             accel: Structure::Brute(BruteForce),
             report,
             two_level: Some(instances),
+            cutouts: any_cutouts(scene, draw),
         })
     }
 
@@ -467,14 +506,74 @@ impl<'a> TraceScene<'a> {
         per_ray
     }
 
-    /// The closest hit in `(t_min, t_max]`: the structure's, then the
-    /// planes (indices after the bounded primitives).
+    /// The closest hit in `(t_min, t_max]` on a surface that is there
+    /// (cut-out texels of alpha masks and hidden materials let the ray
+    /// through): the structure's, then the planes (indices after the
+    /// bounded primitives).
     pub fn intersect(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
+        let hit = self.intersect_any_surface(ray, t_min, t_max);
+        self.past_cutouts(ray, t_max, hit)
+    }
+
+    /// The closest hit in `(t_min, t_max]`, cut out or not.
+    fn intersect_any_surface(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let best = match &self.two_level {
             Some(two) => two.intersect(ray, t_min, t_max),
             None => self.accel.accel().intersect(&self.prims, ray, t_min, t_max),
         };
         self.with_planes(ray, t_min, t_max, best)
+    }
+
+    /// `hit`, the closest of `ray`, or when it falls where its surface is
+    /// cut out, the next that does not, up to `t_max`. Each retry starts
+    /// at the last hit's parameter, which the half-open interval
+    /// excludes, so it ends.
+    #[inline]
+    fn past_cutouts(&self, ray: &Ray, t_max: f32, mut hit: Option<Hit>) -> Option<Hit> {
+        if !self.cutouts {
+            return hit;
+        }
+        while let Some(h) = hit {
+            if self.is_there(ray, &h) {
+                break;
+            }
+            hit = self.intersect_any_surface(ray, h.t, t_max);
+        }
+        hit
+    }
+
+    /// The material of primitive `i` (a mesh triangle, a sphere or a plane).
+    fn material_of(&self, i: usize) -> &Material {
+        let ntri = self.prims.triangles.len();
+        let nsph = self.prims.spheres.len();
+        if i < ntri {
+            &self.draw.materials[self.draw.triangle_material[i] as usize]
+        } else if i < ntri + nsph {
+            &self.prims.spheres[i - ntri].material
+        } else {
+            &self.planes[i - ntri - nsph].material
+        }
+    }
+
+    /// Whether the surface is there at `hit` ([`Cutout`]): a textured mask
+    /// is tested with its texel at the finest level (a point, as a ray
+    /// samples it), with the rasterizer's `fragment_alpha`.
+    fn is_there(&self, ray: &Ray, hit: &Hit) -> bool {
+        let i = hit.primitive as usize;
+        let m = self.material_of(i);
+        match Cutout::of(m) {
+            Cutout::Solid => true,
+            Cutout::Hidden => false,
+            Cutout::Masked => {
+                let weights = (i < self.prims.triangles.len())
+                    .then(|| Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v));
+                let at = UvFootprint {
+                    uv: self.uv_at(i, ray.at(hit.t), weights),
+                    ..UvFootprint::default()
+                };
+                fragment_alpha(m, m.diffuse_texel(&at).w) > 0.0
+            }
+        }
     }
 
     /// The closest hits of a packet of rays (coherent ones, e.g. a pixel
@@ -485,7 +584,7 @@ impl<'a> TraceScene<'a> {
             Structure::Bvh(b) if self.two_level.is_none() => {
                 super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
-                    *h = self.with_planes(r, t_min, t_max, *h);
+                    *h = self.past_cutouts(r, t_max, self.with_planes(r, t_min, t_max, *h));
                 }
             }
             _ => {
@@ -551,8 +650,12 @@ impl<'a> TraceScene<'a> {
             });
     }
 
-    /// True when anything lies on the ray in `(t_min, t_max]`.
+    /// True when a surface that is there (see [`intersect`](Self::intersect))
+    /// lies on the ray in `(t_min, t_max]`.
     pub fn occluded(&self, ray: &Ray, t_min: f32, t_max: f32) -> bool {
+        if self.cutouts {
+            return self.intersect(ray, t_min, t_max).is_some();
+        }
         self.planes
             .iter()
             .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
@@ -576,24 +679,24 @@ impl<'a> TraceScene<'a> {
         let ntri = self.prims.triangles.len();
         let nsph = self.prims.spheres.len();
         let i = hit.primitive as usize;
-        let (ns, ng, material, corners) = if i < ntri {
+        let (ns, ng, corners) = if i < ntri {
             let tri = self.prims.triangles[i];
             let [a, b, c] = tri.map(|v| self.draw.positions[v as usize]);
             let ng = (b - a).cross(c - a).normalize_or(Vec3::Z);
             let w = Vec3::new(1.0 - hit.u - hit.v, hit.u, hit.v);
             let n = tri.map(|v| self.draw.normals[v as usize]);
             let ns = (n[0] * w.x + n[1] * w.y + n[2] * w.z).normalize_or(ng);
-            let m = &self.draw.materials[self.draw.triangle_material[i] as usize];
-            (ns, ng, m, Some((tri, w)))
+            (ns, ng, Some((tri, w)))
         } else if i < ntri + nsph {
             let s = &self.prims.spheres[i - ntri];
             let n = ((p - s.center) / s.radius).normalize_or(Vec3::Z);
-            (n, n, &s.material, None)
+            (n, n, None)
         } else {
             let pl = &self.planes[i - ntri - nsph];
             let n = pl.normal.normalize_or(Vec3::Y);
-            (n, n, &pl.material, None)
+            (n, n, None)
         };
+        let material = self.material_of(i);
         // Two-sided: turn both normals to the side the ray comes from, and
         // remember whether the ray enters (for refraction).
         let entering = ng.dot(ray.direction) < 0.0;
@@ -886,7 +989,17 @@ impl<'a> Tracer<'a> {
         let d = ray.direction.normalize_or(Vec3::Z);
         let n = s.ns;
         let mut colour = local;
-        let kt = m.transmission();
+        // The fragment's alpha as the rasterizer takes it: the material's
+        // opacity, times the texel's alpha when blended (in every shading
+        // mode); a mask that let the ray stop here is opaque.
+        let kt = match s.material.alpha_mode {
+            AlphaMode::Mask(_) => 0.0,
+            AlphaMode::Opaque => 1.0 - fragment_alpha(s.material, 1.0),
+            AlphaMode::Blend => {
+                let texel = uv.as_ref().map_or(1.0, |at| s.material.diffuse_texel(at).w);
+                1.0 - fragment_alpha(s.material, texel)
+            }
+        };
         let reflect = |dir: Vec3| {
             self.secondary_rays.fetch_add(1, Ordering::Relaxed);
             let r = Ray::new(offset(s.p, s.ng), dir);
