@@ -14,6 +14,7 @@ use std::ops::Range;
 use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use rayon::prelude::*;
 
 use super::{Light, Material, Scene};
 use crate::geometry::Mesh;
@@ -78,6 +79,210 @@ pub struct ObjectSpan {
     pub flat: bool,
 }
 
+/// The linear maps of an object's transform: for normals (the inverse
+/// transpose; a singular transform, whose geometry is flat anyway, has
+/// none and uses the identity), and for tangents, with the sign a mirroring
+/// transform gives their `w`.
+fn object_maps(m: &Mat4) -> (Mat3, Mat3, f32, bool) {
+    let linear = Mat3::from_mat4(*m);
+    let nm = linear.inverse().transpose();
+    let nm = if nm.is_finite() { nm } else { Mat3::IDENTITY };
+    // A mirroring transform (negative determinant: a reflection, a
+    // negative scale) reverses the winding; two corners are swapped so
+    // front faces stay counter-clockwise.
+    let mirrored = linear.determinant() < 0.0;
+    (nm, linear, if mirrored { -1.0 } else { 1.0 }, mirrored)
+}
+
+/// A vertex of `mesh` in the world: position, unit normal, uv and (with
+/// `with_tangents`) tangent.
+#[inline]
+fn world_vertex(
+    mesh: &Mesh,
+    vi: usize,
+    m: &Mat4,
+    (nm, linear, w_sign, _): &(Mat3, Mat3, f32, bool),
+    with_tangents: bool,
+) -> (Vec3, Vec3, Vec2, Vec4) {
+    let t = if with_tangents {
+        mesh.tangents.get(vi).map_or(Vec4::ZERO, |t| {
+            (*linear * t.truncate())
+                .try_normalize()
+                .map_or(Vec4::ZERO, |x| x.extend(t.w * w_sign))
+        })
+    } else {
+        Vec4::ZERO
+    };
+    (
+        m.transform_point3(mesh.positions[vi]),
+        (*nm * mesh.normals[vi]).try_normalize().unwrap_or(Vec3::Z),
+        mesh.uvs.get(vi).copied().unwrap_or(Vec2::ZERO),
+        t,
+    )
+}
+
+/// One object's ranges of the draw list's per-vertex and per-triangle
+/// arrays.
+struct Out<'a> {
+    positions: &'a mut [Vec3],
+    normals: &'a mut [Vec3],
+    uvs: &'a mut [Vec2],
+    /// Empty without tangents.
+    tangents: &'a mut [Vec4],
+    vertex_material: &'a mut [u32],
+    triangles: &'a mut [[u32; 3]],
+    triangle_material: &'a mut [u32],
+    triangle_object: &'a mut [u32],
+}
+
+impl<'a> Out<'a> {
+    /// The first `nv` vertices and `nt` triangles, and the rest.
+    fn split(self, nv: usize, nt: usize) -> (Out<'a>, Out<'a>) {
+        let (p0, p1) = self.positions.split_at_mut(nv);
+        let (n0, n1) = self.normals.split_at_mut(nv);
+        let (u0, u1) = self.uvs.split_at_mut(nv);
+        let (t0, t1) = self.tangents.split_at_mut(nv.min(self.tangents.len()));
+        let (m0, m1) = self.vertex_material.split_at_mut(nv);
+        let (r0, r1) = self.triangles.split_at_mut(nt);
+        let (q0, q1) = self.triangle_material.split_at_mut(nt);
+        let (o0, o1) = self.triangle_object.split_at_mut(nt);
+        (
+            Out {
+                positions: p0,
+                normals: n0,
+                uvs: u0,
+                tangents: t0,
+                vertex_material: m0,
+                triangles: r0,
+                triangle_material: q0,
+                triangle_object: o0,
+            },
+            Out {
+                positions: p1,
+                normals: n1,
+                uvs: u1,
+                tangents: t1,
+                vertex_material: m1,
+                triangles: r1,
+                triangle_material: q1,
+                triangle_object: o1,
+            },
+        )
+    }
+
+    /// Copies a separately flattened object in, its vertex indices moved up
+    /// by `vbase` and its materials by `mbase`.
+    fn copy_from(self, p: &DrawList, vbase: u32, mbase: u32) {
+        self.positions.copy_from_slice(&p.positions);
+        self.normals.copy_from_slice(&p.normals);
+        self.uvs.copy_from_slice(&p.uvs);
+        if !self.tangents.is_empty() {
+            self.tangents.copy_from_slice(&p.tangents);
+        }
+        for (o, &m) in self.vertex_material.iter_mut().zip(&p.vertex_material) {
+            *o = m + mbase;
+        }
+        for (o, t) in self.triangles.iter_mut().zip(&p.triangles) {
+            *o = t.map(|v| v + vbase);
+        }
+        for (o, &m) in self.triangle_material.iter_mut().zip(&p.triangle_material) {
+            *o = m + mbase;
+        }
+        self.triangle_object.copy_from_slice(&p.triangle_object);
+    }
+}
+
+/// Vertices (or triangles) per parallel task within one object.
+const FLATTEN_CHUNK: usize = 16 * 1024;
+
+/// Flattens object `oi`, whose mesh has one material (every vertex is
+/// kept, in order), into `out`: its vertices are `vbase..`, its material
+/// `mbase`.
+fn flatten_one_material(o: &super::Object, oi: u32, vbase: u32, mbase: u32, out: Out<'_>) {
+    use rayon::prelude::*;
+    let mesh = &*o.mesh;
+    let m = o.world_from_object;
+    let maps = object_maps(&m);
+    let with_tangents = !out.tangents.is_empty();
+    out.positions
+        .par_chunks_mut(FLATTEN_CHUNK)
+        .zip(out.normals.par_chunks_mut(FLATTEN_CHUNK))
+        .zip(out.uvs.par_chunks_mut(FLATTEN_CHUNK))
+        .enumerate()
+        .for_each(|(c, ((p, n), u))| {
+            let first = c * FLATTEN_CHUNK;
+            for k in 0..p.len() {
+                let (wp, wn, wu, _) = world_vertex(mesh, first + k, &m, &maps, false);
+                (p[k], n[k], u[k]) = (wp, wn, wu);
+            }
+        });
+    if with_tangents {
+        out.tangents
+            .par_chunks_mut(FLATTEN_CHUNK)
+            .enumerate()
+            .for_each(|(c, t)| {
+                for (k, t) in t.iter_mut().enumerate() {
+                    *t = world_vertex(mesh, c * FLATTEN_CHUNK + k, &m, &maps, true).3;
+                }
+            });
+    }
+    out.vertex_material.fill(mbase);
+    let mirrored = maps.3;
+    out.triangles
+        .par_chunks_mut(FLATTEN_CHUNK)
+        .zip(mesh.triangles.par_chunks(FLATTEN_CHUNK))
+        .for_each(|(o, t)| {
+            for (o, t) in o.iter_mut().zip(t) {
+                let idx = t.map(|v| vbase + v);
+                *o = if mirrored {
+                    [idx[0], idx[2], idx[1]]
+                } else {
+                    idx
+                };
+            }
+        });
+    out.triangle_material.fill(mbase);
+    out.triangle_object.fill(oi);
+}
+
+/// Flattens object `oi`, whose mesh has several materials, on its own:
+/// its vertices are split by material (a vertex shared by triangles of
+/// two materials is emitted once per material, in the order triangles
+/// first use it), indices and materials from 0.
+fn flatten_split(o: &super::Object, oi: u32, with_tangents: bool) -> DrawList {
+    let mesh = &*o.mesh;
+    let m = o.world_from_object;
+    let maps = object_maps(&m);
+    let mat_count = o.materials.len().max(1) as u32;
+    let mut d = DrawList::default();
+    let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let local = mesh.material_ids.get(t).copied().unwrap_or(0);
+        let mat = local.min(mat_count - 1);
+        let idx = tri.map(|v| {
+            *remap.entry((v, mat)).or_insert_with(|| {
+                let (p, n, u, tg) = world_vertex(mesh, v as usize, &m, &maps, with_tangents);
+                d.positions.push(p);
+                d.normals.push(n);
+                d.uvs.push(u);
+                if with_tangents {
+                    d.tangents.push(tg);
+                }
+                d.vertex_material.push(mat);
+                d.positions.len() as u32 - 1
+            })
+        });
+        d.triangles.push(if maps.3 {
+            [idx[0], idx[2], idx[1]]
+        } else {
+            idx
+        });
+        d.triangle_material.push(mat);
+        d.triangle_object.push(oi);
+    }
+    d
+}
+
 impl DrawList {
     /// Flattens a scene.
     pub fn from_scene(scene: &Scene) -> DrawList {
@@ -103,77 +308,80 @@ impl DrawList {
         let with_tangents = objects
             .iter()
             .any(|&oi| !scene.objects[oi].mesh.tangents.is_empty());
+        // Where each object goes: one-material meshes are flattened in
+        // parallel straight into their ranges of the arrays (across objects,
+        // and within a large one); meshes whose vertices split by material
+        // are flattened on their own first (their vertex count is known only
+        // then) and copied in.
+        let mut spans = Vec::with_capacity(objects.len());
+        let mut split: Vec<Option<DrawList>> = Vec::with_capacity(objects.len());
+        let (mut vertices, mut triangles) = (0usize, 0usize);
         for &oi in objects {
             let o = &scene.objects[oi];
             let mesh = &*o.mesh;
-            let m = o.world_from_object;
-            // Normals go through the inverse transpose; a singular transform
-            // (a zero scale) has none, and its geometry is flat anyway.
-            let nm = Mat3::from_mat4(m).inverse().transpose();
-            let nm = if nm.is_finite() { nm } else { Mat3::IDENTITY };
-            // A mirroring transform (negative determinant: a reflection, a
-            // negative scale) reverses the winding; swap two corners so
-            // front faces stay counter-clockwise.
-            let mirrored = Mat3::from_mat4(m).determinant() < 0.0;
-            let linear = Mat3::from_mat4(m);
-            let w_sign = if mirrored { -1.0 } else { 1.0 };
-            let mat_base = d.materials.len() as u32;
-            d.materials.extend(o.materials.iter().cloned());
-            let mat_count = o.materials.len().max(1) as u32;
-            let single_material = mesh.material_ids.iter().all(|&id| id == 0);
-            let base = d.positions.len() as u32;
-            let first_triangle = d.triangles.len();
-            let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
-            let push_vertex = |d: &mut DrawList, v: u32, mat: u32| -> u32 {
-                let vi = v as usize;
-                d.positions.push(m.transform_point3(mesh.positions[vi]));
-                d.normals
-                    .push((nm * mesh.normals[vi]).try_normalize().unwrap_or(Vec3::Z));
-                d.uvs.push(mesh.uvs.get(vi).copied().unwrap_or(Vec2::ZERO));
-                if with_tangents {
-                    let t = mesh.tangents.get(vi).map_or(Vec4::ZERO, |t| {
-                        (linear * t.truncate())
-                            .try_normalize()
-                            .map_or(Vec4::ZERO, |x| x.extend(t.w * w_sign))
-                    });
-                    d.tangents.push(t);
-                }
-                d.vertex_material.push(mat);
-                d.positions.len() as u32 - 1
-            };
-            if single_material {
-                for v in 0..mesh.positions.len() as u32 {
-                    push_vertex(&mut d, v, mat_base);
-                }
-            }
-            for (t, tri) in mesh.triangles.iter().enumerate() {
-                let local = mesh.material_ids.get(t).copied().unwrap_or(0);
-                let mat = mat_base + local.min(mat_count - 1);
-                let idx = if single_material {
-                    tri.map(|v| base + v)
-                } else {
-                    tri.map(|v| {
-                        *remap
-                            .entry((v, mat))
-                            .or_insert_with(|| push_vertex(&mut d, v, mat))
-                    })
-                };
-                let idx = if mirrored {
-                    [idx[0], idx[2], idx[1]]
-                } else {
-                    idx
-                };
-                d.triangles.push(idx);
-                d.triangle_material.push(mat);
-                d.triangle_object.push(oi as u32);
-            }
-            d.object_spans.push(ObjectSpan {
-                triangles: first_triangle..d.triangles.len(),
-                vertices: base as usize..d.positions.len(),
+            let part = (!mesh.material_ids.iter().all(|&id| id == 0))
+                .then(|| flatten_split(o, oi as u32, with_tangents));
+            let (nv, nt) = part
+                .as_ref()
+                .map_or((mesh.positions.len(), mesh.triangles.len()), |p| {
+                    (p.positions.len(), p.triangles.len())
+                });
+            let linear = Mat3::from_mat4(o.world_from_object);
+            spans.push(ObjectSpan {
+                triangles: triangles..triangles + nt,
+                vertices: vertices..vertices + nv,
                 mesh: Arc::clone(&o.mesh),
                 flat: linear.determinant() == 0.0 || !linear.is_finite(),
             });
+            split.push(part);
+            (vertices, triangles) = (vertices + nv, triangles + nt);
         }
+        let mut material_base = Vec::with_capacity(objects.len());
+        for &oi in objects {
+            material_base.push(d.materials.len() as u32);
+            d.materials
+                .extend(scene.objects[oi].materials.iter().cloned());
+        }
+        d.positions = vec![Vec3::ZERO; vertices];
+        d.normals = vec![Vec3::ZERO; vertices];
+        d.uvs = vec![Vec2::ZERO; vertices];
+        d.tangents = vec![Vec4::ZERO; if with_tangents { vertices } else { 0 }];
+        d.vertex_material = vec![0; vertices];
+        d.triangles = vec![[0; 3]; triangles];
+        d.triangle_material = vec![0; triangles];
+        d.triangle_object = vec![0; triangles];
+        // Each object's disjoint ranges of the arrays, in object order.
+        let mut outs = Vec::with_capacity(objects.len());
+        {
+            let mut rest = Out {
+                positions: &mut d.positions,
+                normals: &mut d.normals,
+                uvs: &mut d.uvs,
+                tangents: &mut d.tangents,
+                vertex_material: &mut d.vertex_material,
+                triangles: &mut d.triangles,
+                triangle_material: &mut d.triangle_material,
+                triangle_object: &mut d.triangle_object,
+            };
+            for span in &spans {
+                let (head, tail) = rest.split(span.vertices.len(), span.triangles.len());
+                outs.push(head);
+                rest = tail;
+            }
+        }
+        outs.into_par_iter()
+            .zip(split.into_par_iter())
+            .enumerate()
+            .for_each(|(k, (out, part))| {
+                let oi = objects[k];
+                let o = &scene.objects[oi];
+                let (vbase, mbase) = (spans[k].vertices.start as u32, material_base[k]);
+                match part {
+                    Some(p) => out.copy_from(&p, vbase, mbase),
+                    None => flatten_one_material(o, oi as u32, vbase, mbase, out),
+                }
+            });
+        d.object_spans = spans;
         d.mesh_triangles = d.triangles.len();
         d.tessellate_analytic(scene, spheres);
         if with_tangents {
