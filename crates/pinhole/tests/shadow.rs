@@ -97,8 +97,13 @@ fn classify(ambient: &FrameBuffer, off: &FrameBuffer, on: &FrameBuffer) -> Vec<u
 /// light reaches in either renderer; returns (agreeing fraction, pixels
 /// compared, disagreeing pixels farther than 2 px from an edge of the ray
 /// tracer's classification).
-fn agreement(dark: &Scene, light: Light, filter: ShadowFilter) -> (f64, usize, usize) {
-    let cam = camera();
+fn agreement(
+    dark: &Scene,
+    cam: &Camera,
+    light: Light,
+    filter: ShadowFilter,
+) -> (f64, usize, usize) {
+    let cam = cam.clone();
     let mut lit = dark.clone();
     lit.lights = vec![light];
     let r = classify(
@@ -160,8 +165,12 @@ fn check(name: &str, light: Light) {
 }
 
 fn check_on(scene: &Scene, name: &str, light: Light) {
+    check_seen(scene, &camera(), name, light);
+}
+
+fn check_seen(scene: &Scene, cam: &Camera, name: &str, light: Light) {
     for filter in [ShadowFilter::None, ShadowFilter::Pcf] {
-        let (frac, n, stray) = agreement(scene, light, filter);
+        let (frac, n, stray) = agreement(scene, cam, light, filter);
         eprintln!(
             "{name} {filter}: {:.2} % of {n} pixels agree, {stray} away from edges",
             frac * 100.0
@@ -265,6 +274,90 @@ fn masked_casters_agree_with_shadow_rays() {
             Vec3::ONE,
         ),
     );
+}
+
+/// A small box on a floor two hundred times its size, seen from just
+/// above the floor: one map over all the floor the camera sees would give
+/// the box a few texels and a bias taller than the box (its shadow was
+/// lost); the cascades split the view's depth range so that near the
+/// camera the texels are small. Directional and distant point lights (the
+/// CLI's default lights for a model are two such).
+#[test]
+fn a_small_caster_on_a_vast_floor_keeps_its_shadow() {
+    use pinhole::geometry::procedural::cube;
+    use pinhole::math::transform::translation;
+    let mut scene = Scene {
+        ambient: Vec3::splat(0.08),
+        ..Scene::default()
+    };
+    scene.add(
+        "floor",
+        plane(160.0, 204.0, 1).unwrap(),
+        translation(Vec3::new(0.0, 0.0, -98.0)),
+        Material::default(),
+    );
+    scene.add(
+        "box",
+        cube(1.0).unwrap(),
+        translation(Vec3::new(0.0, 0.5, -3.0)),
+        Material::default(),
+    );
+    let cam = Camera::from_parts(
+        Vec3::new(1.4, 1.0, 0.5),
+        Vec3::new(0.0, 0.3, -3.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        50f32.to_radians(),
+        W as f32 / H as f32,
+        0.05,
+        400.0,
+    )
+    .unwrap();
+    let lights = [
+        (
+            "directional",
+            Light::directional(Vec3::new(-0.6, -0.45, -0.4), Vec3::ONE),
+        ),
+        (
+            "far point",
+            Light::point(Vec3::new(-250.0, 200.0, 160.0), Vec3::ONE),
+        ),
+    ];
+    for (name, light) in lights {
+        let mut lit = scene.clone();
+        lit.lights = vec![light];
+        let t = classify(
+            &trace(&scene, &cam, false),
+            &trace(&lit, &cam, false),
+            &trace(&lit, &cam, true),
+        );
+        let shadowed = t.iter().filter(|&&c| c == 2).count();
+        assert!(shadowed > 200, "{name}: {shadowed} pixels in shadow");
+        for filter in [ShadowFilter::None, ShadowFilter::Pcf] {
+            let r = classify(
+                &raster(&scene, &cam, None),
+                &raster(&lit, &cam, None),
+                &raster(&lit, &cam, Some(filter)),
+            );
+            // The shadow is a small part of the picture: its own pixels
+            // must agree (a lost shadow agrees on all the rest).
+            let both = t
+                .iter()
+                .zip(&r)
+                .filter(|&(a, b)| *a == 2 && *b == 2)
+                .count();
+            let either = t
+                .iter()
+                .zip(&r)
+                .filter(|&(a, b)| *a == 2 || *b == 2)
+                .count();
+            eprintln!("{name} {filter}: {both} of {either} shadowed pixels agree");
+            assert!(
+                both as f64 >= 0.9 * either as f64,
+                "{name} {filter}: {both} of {either} shadowed pixels agree"
+            );
+        }
+    }
 }
 
 /// A lit plane facing a light, at angles up to grazing, has no

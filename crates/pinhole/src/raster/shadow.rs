@@ -62,6 +62,15 @@ const CONSTANT_BIAS: f32 = 1.0;
 const SLOPE_BIAS: f32 = 1.0;
 /// The largest `tan θ` the slope bias follows (θ ≈ 76°).
 const MAX_SLOPE: f32 = 4.0;
+/// A directional light seen by a perspective camera gets one cascade
+/// (map) per factor of this in the receivers' depth range (farthest over
+/// nearest), up to [`MAX_CASCADES`].
+pub const CASCADE_RATIO: f32 = 4.0;
+/// The most cascades a directional light's shadow is split into.
+pub const MAX_CASCADES: usize = 4;
+/// The weight of the logarithmic split against the uniform one in the
+/// cascades' split depths (the "practical" scheme).
+const CASCADE_LOG_WEIGHT: f32 = 0.75;
 
 /// The [`ShadowSettings::map_size`] that means "auto": the rasterizer
 /// takes [`auto_map_size`] of the frame it draws (what the command line's
@@ -537,6 +546,43 @@ enum LightMap {
         position: Vec3,
         faces: Box<[Option<DepthMap>; 6]>,
     },
+    /// A directional light's cascades: map `k` for the points whose view
+    /// depth `depth · (p, 1)` is at most `splits[k]` (and beyond the one
+    /// before); the last for the rest. `None` for a slice with no
+    /// receivers.
+    Cascades {
+        depth: Vec4,
+        splits: Vec<f32>,
+        maps: Vec<Option<DepthMap>>,
+    },
+}
+
+impl LightMap {
+    /// Every map of the light.
+    fn maps(&self) -> Vec<&DepthMap> {
+        match self {
+            LightMap::Unshadowed => Vec::new(),
+            LightMap::Single(m) => vec![m],
+            LightMap::Cube { faces, .. } => faces.iter().flatten().collect(),
+            LightMap::Cascades { maps, .. } => maps.iter().flatten().collect(),
+        }
+    }
+
+    /// Takes every map out of the light.
+    fn into_maps(self) -> Vec<DepthMap> {
+        match self {
+            LightMap::Unshadowed => Vec::new(),
+            LightMap::Single(m) => vec![m],
+            LightMap::Cube { faces, .. } => faces.into_iter().flatten().collect(),
+            LightMap::Cascades { maps, .. } => maps.into_iter().flatten().collect(),
+        }
+    }
+}
+
+/// The cascade of a point at view depth `d` (see [`LightMap::Cascades`]).
+#[inline]
+fn cascade_of(splits: &[f32], d: f32) -> usize {
+    splits.iter().take_while(|&&s| d > s).count()
 }
 
 /// The shadow maps of every light of a draw list, and how to sample them.
@@ -1442,6 +1488,87 @@ enum Plan {
         position: Vec3,
         faces: Box<[Option<PassSpec>; 6]>,
     },
+    Cascades {
+        depth: Vec4,
+        splits: Vec<f32>,
+        passes: Vec<Option<PassSpec>>,
+    },
+}
+
+impl Plan {
+    /// Every pass of the plan.
+    fn passes(&self) -> Vec<&PassSpec> {
+        match self {
+            Plan::Unshadowed => Vec::new(),
+            Plan::Single(spec) => vec![spec],
+            Plan::Cube { faces, .. } => faces.iter().flatten().collect(),
+            Plan::Cascades { passes, .. } => passes.iter().flatten().collect(),
+        }
+    }
+}
+
+/// The slices of the view's depth range a directional light's shadow is
+/// split into, when `view` is a perspective camera's clip matrix whose
+/// receivers (in `bounds`) span a depth range wider than
+/// [`CASCADE_RATIO`]: the row giving a world point's view depth (the clip
+/// `w`), the split depths, and each slice's clip matrix (the view's, its
+/// depth range cut to the slice). `None` for one slice.
+///
+/// The receivers' depth range `[near, far]` is split at `d_i = λ·near·
+/// (far/near)^(i/k) + (1 − λ)·(near + (far − near)·i/k)`, mostly
+/// logarithmic (λ = [`CASCADE_LOG_WEIGHT`]), so that a texel covers
+/// about as many pixels near the camera as far from it. A slice's clip
+/// matrix keeps the view's x, y and w rows and replaces z by `A·w − B`
+/// with `A = (d₁ + d₀)/(d₁ − d₀)`, `B = 2·d₀·d₁/(d₁ − d₀)`: its NDC z is
+/// −1 at view depth `d₀` and +1 at `d₁`, so [`receiver_region`] cuts the
+/// bounds to the slice.
+fn cascade_slices(view: &Mat4, bounds: &Aabb) -> Option<(Vec4, Vec<f32>, Vec<Mat4>)> {
+    let depth = view.row(3);
+    if depth.truncate() == Vec3::ZERO {
+        return None; // A parallel projection: texels shrink no farther away.
+    }
+    let (near, far) = receiver_region(view, bounds)
+        .iter()
+        .map(|p| depth.dot(p.extend(1.0)))
+        .fold((f32::INFINITY, 0.0f32), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        });
+    if !(near > 0.0 && far > near && far.is_finite()) {
+        return None;
+    }
+    let k = ((far / near).ln() / CASCADE_RATIO.ln()).ceil();
+    let k = if k.is_finite() {
+        (k as usize).clamp(1, MAX_CASCADES)
+    } else {
+        1
+    };
+    if k == 1 {
+        return None;
+    }
+    let at = |i: usize| {
+        let f = i as f32 / k as f32;
+        CASCADE_LOG_WEIGHT * near * (far / near).powf(f)
+            + (1.0 - CASCADE_LOG_WEIGHT) * (near + (far - near) * f)
+    };
+    let edges: Vec<f32> = (0..=k)
+        .map(|i| match i {
+            0 => near,
+            i if i == k => far,
+            i => at(i),
+        })
+        .collect();
+    let slices = edges
+        .windows(2)
+        .map(|e| {
+            let (d0, d1) = (e[0], e[1]);
+            let a = (d1 + d0) / (d1 - d0);
+            let b = 2.0 * d0 * d1 / (d1 - d0);
+            let z = depth * a - Vec4::new(0.0, 0.0, 0.0, b);
+            let rows = [view.row(0), view.row(1), z, depth];
+            Mat4::from_cols_array_2d(&rows.map(|r| r.to_array())).transpose()
+        })
+        .collect();
+    Some((depth, edges[1..k].to_vec(), slices))
 }
 
 /// The box around `positions` (in parallel: a draw list can hold
@@ -1480,6 +1607,61 @@ fn plan_with(
         None if bounds.is_empty() => Vec::new(),
         None => bounds.corners().to_vec(),
     };
+    // A perspective view over a deep range of receivers: the slices of
+    // cascades, and the receivers in each.
+    let slices = view
+        .and_then(|m| cascade_slices(m, bounds))
+        .map(|(depth, splits, m)| {
+            let parts: Vec<Vec<Vec3>> = m.iter().map(|m| receiver_region(m, bounds)).collect();
+            (depth, splits, parts)
+        });
+    lights
+        .iter()
+        .map(|light| {
+            if bounds.is_empty() {
+                return Plan::Unshadowed;
+            }
+            let whole = light_plan(light, size, bounds, &receivers, fit, false);
+            // A light with one map gets one per slice, each fitted to the
+            // slice's receivers (unless some slice would need a cube map).
+            let Some((depth, splits, parts)) = &slices else {
+                return whole;
+            };
+            if !matches!(whole, Plan::Single(_)) {
+                return whole;
+            }
+            let passes: Option<Vec<Option<PassSpec>>> = parts
+                .iter()
+                .map(|r| match light_plan(light, size, bounds, r, fit, true) {
+                    Plan::Single(spec) => Some(Some(spec)),
+                    Plan::Unshadowed => Some(None),
+                    _ => None,
+                })
+                .collect();
+            match passes {
+                Some(passes) if passes.iter().any(Option::is_some) => Plan::Cascades {
+                    depth: *depth,
+                    splits: splits.clone(),
+                    passes,
+                },
+                _ => whole,
+            }
+        })
+        .collect()
+}
+
+/// The passes of one light for the points `receivers` (in `bounds`). A
+/// narrow spot light's map spans its cone, or with `aim_spots` (a
+/// cascade's slice, a part of what the cone lights) the narrower cone
+/// around the receivers when there is one.
+fn light_plan(
+    light: &Light,
+    size: u32,
+    bounds: &Aabb,
+    receivers: &[Vec3],
+    fit: bool,
+    aim_spots: bool,
+) -> Plan {
     // The receivers' bounding sphere (centre of their box).
     let sphere = {
         let b = receivers.iter().fold(Aabb::EMPTY, |mut b, p| {
@@ -1494,25 +1676,31 @@ fn plan_with(
     };
     let single = |spec: Option<PassSpec>| spec.map_or(Plan::Unshadowed, Plan::Single);
     // A light outside the receivers' bounding sphere that sees it within
-    // SPOT_CUBE_ANGLE: one perspective map aimed at the receivers instead
-    // of a cube map (every caster that can shadow them lies in that cone,
-    // and its texels are spent on what the camera sees).
-    let cube = |position: Vec3| -> Plan {
+    // `widest` (at most SPOT_CUBE_ANGLE): one perspective map aimed at the
+    // receivers (every caster that can shadow them lies in that cone, and
+    // its texels are spent on what the camera sees).
+    let aimed = |position: Vec3, widest: f32| -> Option<Plan> {
         let (to, d) = (sphere.0 - position, (sphere.0 - position).length());
         if !d.is_nan() && d > sphere.1 * 1.05 {
             let half = (sphere.1 / d).asin();
-            if half <= SPOT_CUBE_ANGLE {
+            if half <= widest {
                 let tan_half = half.tan() * (1.0 + 4.0 / size as f32);
-                return single(perspective_pass(
+                return Some(single(perspective_pass(
                     position,
                     to / d,
                     tan_half,
                     size,
                     bounds,
-                    &receivers,
+                    receivers,
                     fit,
-                ));
+                )));
             }
+        }
+        None
+    };
+    let cube = |position: Vec3| -> Plan {
+        if let Some(plan) = aimed(position, SPOT_CUBE_ANGLE) {
+            return plan;
         }
         // A little over 90°: the major-axis face choice stays at least two
         // texels inside the face, so filter taps do too.
@@ -1524,7 +1712,7 @@ fn plan_with(
                 tan_half,
                 size,
                 bounds,
-                &receivers,
+                receivers,
                 fit,
             )
         });
@@ -1537,39 +1725,33 @@ fn plan_with(
             }
         }
     };
-    lights
-        .iter()
-        .map(|light| {
-            if bounds.is_empty() {
-                return Plan::Unshadowed;
+    match light.kind {
+        LightKind::Directional { direction } if direction != Vec3::ZERO => {
+            single(orthographic_pass(direction, size, bounds, receivers, fit))
+        }
+        LightKind::Directional { .. } => Plan::Unshadowed,
+        LightKind::Point { position } => cube(position),
+        LightKind::Spot {
+            position,
+            direction,
+            cone_angle,
+            ..
+        } => {
+            if direction == Vec3::ZERO || cone_angle <= 0.0 || receivers.is_empty() {
+                Plan::Unshadowed
+            } else if cone_angle > SPOT_CUBE_ANGLE {
+                cube(position)
+            } else if let Some(plan) = aim_spots.then(|| aimed(position, cone_angle)).flatten() {
+                plan
+            } else {
+                // A texel of margin around the cone's edge.
+                let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
+                single(perspective_pass(
+                    position, direction, tan_half, size, bounds, receivers, fit,
+                ))
             }
-            match light.kind {
-                LightKind::Directional { direction } if direction != Vec3::ZERO => {
-                    single(orthographic_pass(direction, size, bounds, &receivers, fit))
-                }
-                LightKind::Directional { .. } => Plan::Unshadowed,
-                LightKind::Point { position } => cube(position),
-                LightKind::Spot {
-                    position,
-                    direction,
-                    cone_angle,
-                    ..
-                } => {
-                    if direction == Vec3::ZERO || cone_angle <= 0.0 {
-                        Plan::Unshadowed
-                    } else if cone_angle > SPOT_CUBE_ANGLE {
-                        cube(position)
-                    } else {
-                        // A texel of margin around the cone's edge.
-                        let tan_half = cone_angle.tan() * (1.0 + 4.0 / size as f32);
-                        single(perspective_pass(
-                            position, direction, tan_half, size, bounds, &receivers, fit,
-                        ))
-                    }
-                }
-            }
-        })
-        .collect()
+        }
+    }
 }
 
 /// The clip matrices of every depth pass [`ShadowMaps::build_fitted`]
@@ -1586,14 +1768,11 @@ pub fn pass_frusta(
 ) -> Vec<Mat4> {
     plan(lights, map_size.max(MIN_MAP_SIZE), view, bounds)
         .into_iter()
-        .flat_map(|p| match p {
-            Plan::Unshadowed => Vec::new(),
-            Plan::Single(spec) => vec![spec.clip_from_world],
-            Plan::Cube { faces, .. } => faces
+        .flat_map(|p| {
+            p.passes()
                 .into_iter()
-                .flatten()
-                .map(|f| f.clip_from_world)
-                .collect(),
+                .map(|spec| spec.clip_from_world)
+                .collect::<Vec<_>>()
         })
         .collect()
 }
@@ -1718,12 +1897,7 @@ impl ShadowMaps {
         // Reuse the previous frame's depth buffers.
         let (mut spare, mut spare_ranges) = (Vec::new(), Vec::new());
         for l in self.lights.drain(..) {
-            let maps: Vec<DepthMap> = match l {
-                LightMap::Unshadowed => Vec::new(),
-                LightMap::Single(m) => vec![m],
-                LightMap::Cube { faces, .. } => faces.into_iter().flatten().collect(),
-            };
-            for m in maps {
+            for m in l.into_maps() {
                 spare.push(m.depth);
                 spare_ranges.push(m.ranges);
             }
@@ -1792,15 +1966,20 @@ impl ShadowMaps {
                     position,
                     faces: Box::new((*faces).map(|f| f.map(&mut render))),
                 },
+                Plan::Cascades {
+                    depth,
+                    splits,
+                    passes,
+                } => LightMap::Cascades {
+                    depth,
+                    splits,
+                    maps: passes.into_iter().map(|f| f.map(&mut render)).collect(),
+                },
             })
             .collect();
         stats.fragments = fragments;
         for l in &self.lights {
-            let maps: Vec<&DepthMap> = match l {
-                LightMap::Unshadowed => Vec::new(),
-                LightMap::Single(m) => vec![m],
-                LightMap::Cube { faces, .. } => faces.iter().flatten().collect(),
-            };
+            let maps = l.maps();
             stats.lights += !maps.is_empty() as u32;
             stats.passes += maps.len() as u32;
             stats.texels += maps
@@ -1831,6 +2010,14 @@ impl ShadowMaps {
                 Some(m) => m,
                 None => return 1.0,
             },
+            Some(LightMap::Cascades {
+                depth,
+                splits,
+                maps,
+            }) => match &maps[cascade_of(splits, depth.dot(p.extend(1.0)))] {
+                Some(m) => m,
+                None => return 1.0,
+            },
         };
         let c = map.clip_from_world * p.extend(1.0);
         if map.perspective && (c.w.is_nan() || c.w <= 0.0) {
@@ -1856,7 +2043,7 @@ impl ShadowMaps {
     /// cube map's lanes are grouped by the face they fall on.
     #[inline]
     pub fn visibility8(&self, light: usize, p: V3x8, n: V3x8, l: V3x8, lit: f32x8) -> f32x8 {
-        let mut active = lit.to_bitmask() & 0xff;
+        let active = lit.to_bitmask() & 0xff;
         if active == 0 {
             return f32x8::ONE;
         }
@@ -1866,25 +2053,56 @@ impl ShadowMaps {
             Some(LightMap::Cube { position, faces }) => {
                 let d = p - V3x8::splat(*position);
                 let face: [usize; 8] = std::array::from_fn(|k| cube_face(d.lane(k)));
-                let mut out = [1.0f32; 8];
-                while active != 0 {
-                    let f = face[active.trailing_zeros() as usize];
-                    let group = (0..8)
-                        .filter(|&k| active & (1 << k) != 0 && face[k] == f)
-                        .fold(0u32, |g, k| g | (1 << k));
-                    active &= !group;
-                    if let Some(m) = &faces[f] {
-                        let s = m.visibility8(self.filter, p, n, l, group).to_array();
-                        for (k, o) in out.iter_mut().enumerate() {
-                            if group & (1 << k) != 0 {
-                                *o = s[k];
-                            }
-                        }
-                    }
+                self.grouped8(&faces[..], face, p, n, l, active)
+            }
+            Some(LightMap::Cascades {
+                depth,
+                splits,
+                maps,
+            }) => {
+                let which: [usize; 8] =
+                    std::array::from_fn(|k| cascade_of(splits, depth.dot(p.lane(k).extend(1.0))));
+                if which.iter().all(|&k| k == which[0]) {
+                    return match &maps[which[0]] {
+                        Some(m) => m.visibility8(self.filter, p, n, l, active),
+                        None => f32x8::ONE,
+                    };
                 }
-                f32x8::new(out)
+                self.grouped8(maps, which, p, n, l, active)
             }
         }
+    }
+
+    /// The lanes of `active` looked up in `maps[which[lane]]`, the lanes
+    /// that share a map together; 1 in the others and where that map is
+    /// `None`.
+    #[inline]
+    fn grouped8(
+        &self,
+        maps: &[Option<DepthMap>],
+        which: [usize; 8],
+        p: V3x8,
+        n: V3x8,
+        l: V3x8,
+        mut active: u32,
+    ) -> f32x8 {
+        let mut out = [1.0f32; 8];
+        while active != 0 {
+            let f = which[active.trailing_zeros() as usize];
+            let group = (0..8)
+                .filter(|&k| active & (1 << k) != 0 && which[k] == f)
+                .fold(0u32, |g, k| g | (1 << k));
+            active &= !group;
+            if let Some(m) = &maps[f] {
+                let s = m.visibility8(self.filter, p, n, l, group).to_array();
+                for (k, o) in out.iter_mut().enumerate() {
+                    if group & (1 << k) != 0 {
+                        *o = s[k];
+                    }
+                }
+            }
+        }
+        f32x8::new(out)
     }
 }
 
@@ -1908,13 +2126,22 @@ mod tests {
     /// The maps `ShadowMaps::build` makes of `draw` with `settings`, with
     /// fresh scratch buffers.
     fn built(draw: &DrawList, settings: &ShadowSettings) -> (ShadowMaps, ShadowStats) {
+        built_for(draw, settings, None)
+    }
+
+    /// The maps `ShadowMaps::build_for_view` makes for `view`, as `built`.
+    fn built_for(
+        draw: &DrawList,
+        settings: &ShadowSettings,
+        view: Option<&Mat4>,
+    ) -> (ShadowMaps, ShadowStats) {
         let mut maps = ShadowMaps::new();
         let (mut clip, mut chunks) = (Vec::new(), Vec::new());
         let scratch = DepthScratch {
             clip: &mut clip,
             chunks: &mut chunks,
         };
-        let stats = maps.build(draw, settings, scratch).unwrap();
+        let stats = maps.build_for_view(draw, settings, view, scratch).unwrap();
         (maps, stats)
     }
 
@@ -1939,14 +2166,8 @@ mod tests {
     fn texels(maps: &ShadowMaps) -> Vec<f32> {
         let mut out = Vec::new();
         for l in &maps.lights {
-            match l {
-                LightMap::Unshadowed => {}
-                LightMap::Single(m) => out.extend(&m.depth),
-                LightMap::Cube { faces, .. } => {
-                    for m in faces.iter().flatten() {
-                        out.extend(&m.depth);
-                    }
-                }
+            for m in l.maps() {
+                out.extend(&m.depth);
             }
         }
         out
@@ -2494,7 +2715,8 @@ mod tests {
 
     /// The twin: the eight-lane lookup equals the scalar one bit for bit,
     /// for every kind of map (orthographic, perspective, cube map of a
-    /// point light and of a wide spot), both filters and two map sizes, on
+    /// point light and of a wide spot, cascades), both filters and three
+    /// map sizes, on
     /// points on the scene's surfaces (where shadow edges are) and in the
     /// air around it, with random lane masks.
     #[test]
@@ -2514,16 +2736,40 @@ mod tests {
             b
         });
         let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-        for filter in [ShadowFilter::Pcf, ShadowFilter::None] {
+        // Fitted to the whole scene, and to a camera low over the floor
+        // looking across it (a deep range of receivers: the directional
+        // and narrow spot lights get cascades, and lanes fall on several).
+        let low = Mat4::perspective_rh_gl(1.0, 1.6, 0.05, 50.0)
+            * Mat4::look_at_rh(
+                Vec3::new(0.3, 0.25, 4.0),
+                Vec3::new(-0.2, 0.3, -3.0),
+                Vec3::Y,
+            );
+        for (filter, view) in [
+            (ShadowFilter::Pcf, None),
+            (ShadowFilter::None, None),
+            (ShadowFilter::Pcf, Some(&low)),
+            (ShadowFilter::None, Some(&low)),
+        ] {
             for map_size in [64, 99, 512] {
                 let settings = ShadowSettings {
                     enabled: true,
                     map_size,
                     filter,
                 };
-                let (maps, stats) = built(&draw, &settings);
+                let (maps, stats) = built_for(&draw, &settings, view);
                 assert_eq!(stats.lights, 4);
                 assert!(matches!(maps.lights[3], LightMap::Cube { .. }));
+                let cascades = maps
+                    .lights
+                    .iter()
+                    .filter(|l| matches!(l, LightMap::Cascades { maps, .. } if maps.len() > 1))
+                    .count();
+                assert_eq!(
+                    cascades > 0,
+                    view.is_some(),
+                    "{cascades} lights with cascades"
+                );
                 // Counts of lit, shadowed and partly lit answers.
                 let mut seen = [0usize; 3];
                 for _ in 0..4000 {
