@@ -103,7 +103,7 @@ fn agreement(
     light: Light,
     filter: ShadowFilter,
 ) -> (f64, usize, usize) {
-    let cam = cam.clone();
+    let cam = *cam;
     let mut lit = dark.clone();
     lit.lights = vec![light];
     let r = classify(
