@@ -65,7 +65,7 @@ const MAX_SLOPE: f32 = 4.0;
 /// A directional light seen by a perspective camera gets one cascade
 /// (map) per factor of this in the receivers' depth range (farthest over
 /// nearest), up to [`MAX_CASCADES`].
-pub const CASCADE_RATIO: f32 = 4.0;
+pub const CASCADE_RATIO: f32 = 8.0;
 /// The most cascades a directional light's shadow is split into.
 pub const MAX_CASCADES: usize = 4;
 /// The weight of the logarithmic split against the uniform one in the
