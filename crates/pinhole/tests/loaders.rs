@@ -708,6 +708,25 @@ fn obj_malformed_mtl_is_a_parse_error_on_the_mtl() {
         ("Kd 0.5 x 1", 2, "'x' is not a number"),
         ("Ns", 2, "expected 1 number"),
         ("d nan", 2, "not finite"),
+        // Too few numbers, or a word that is not one, even where extra
+        // numbers would be let pass, and with a comment after them.
+        ("Tr", 2, "Tr: expected 1 number, found 0"),
+        ("Tr # none", 2, "Tr: expected 1 number, found 0"),
+        ("Tr 0 x", 2, "Tr: 'x' is not a number"),
+        (
+            "Ka # nothing",
+            2,
+            "Ka: expected 3 numbers (r g b) or 1, found 0",
+        ),
+        (
+            "Kd 0.5 0.5 # two",
+            2,
+            "Kd: expected 3 numbers (r g b) or 1, found 2",
+        ),
+        ("Kd 1 1 1 x", 2, "Kd: 'x' is not a number"),
+        // A `#` inside a word is not a comment: MSVC's infinity stays an error.
+        ("Ns 1.#INF", 2, "Ns: '1.#INF' is not a number"),
+        ("newmtl # no name", 2, "newmtl needs a material name"),
     ];
     for (bad, line, words) in cases {
         let dir = temp_dir();
@@ -742,6 +761,205 @@ fn obj_malformed_mtl_is_a_parse_error_on_the_mtl() {
         .unwrap_err()
         .to_string()
         .contains("before any 'newmtl'"));
+}
+
+/// A one-triangle OBJ using material `use` from `m.mtl` (holding `mtl`) in
+/// a fresh folder, loaded.
+fn load_with_mtl(dir: &Path, mtl: &str, obj_tail: &str) -> load::Model {
+    fs::write(dir.join("m.mtl"), mtl).unwrap();
+    let path = dir.join("m.obj");
+    fs::write(
+        &path,
+        format!("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n{obj_tail}"),
+    )
+    .unwrap();
+    load(&path).unwrap()
+}
+
+#[test]
+fn trailing_comments_are_ignored_on_every_obj_and_mtl_statement() {
+    let dir = temp_dir();
+    let img = image::RgbaImage::from_pixel(2, 2, image::Rgba([255, 255, 255, 255]));
+    img.save(dir.join("tex.png")).unwrap();
+    img.save(dir.join("tex#2.png")).unwrap();
+    let mtl = "\
+# McGuire's Cornell boxes comment their colours
+newmtl wall # Red
+  Ka 0.63 0.065 0.05 # Red
+  Kd 0.5 0.25 0.125\t# tab before the comment
+  Ks 0.1 #grey, no space after the hash
+  Ns 10 # shiny
+  d 0.5 # half
+  map_Kd tex.png # the texture
+newmtl plain#1
+  Kd 1 1 1
+  map_Kd tex#2.png
+";
+    let model = load_with_mtl(
+        &dir,
+        mtl,
+        "usemtl wall # the red one\nf 1 2 3 # a triangle\nusemtl plain#1\nf 1 3 2\n",
+    );
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+    let [wall, plain] = &model.materials[..] else {
+        panic!("{:?}", model.materials);
+    };
+    assert_eq!(wall.name, "wall");
+    assert_eq!(wall.ambient, Vec3::new(0.63, 0.065, 0.05));
+    assert_eq!(wall.diffuse, Vec3::new(0.5, 0.25, 0.125));
+    assert_eq!(wall.specular, Vec3::splat(0.1));
+    assert_eq!(wall.shininess, 10.0);
+    assert_eq!(wall.opacity, 0.5);
+    assert!(wall.diffuse_map.is_some(), "map_Kd with a comment after it");
+    // A `#` inside a word is kept: names and file names may hold one.
+    assert_eq!(plain.name, "plain#1");
+    assert!(plain.diffuse_map.is_some(), "map_Kd tex#2.png");
+    // `usemtl NAME # comment` finds NAME, and `f … # comment` is a face.
+    assert_eq!(model.mesh.material_ids, vec![0, 1]);
+}
+
+#[test]
+fn obj_comments_after_coordinates_and_faces_are_cut() {
+    let path = write(
+        "c.obj",
+        "v 0 0 0 # origin\nv 1 0 0 #x\nv 0 1 0\t# y\nvn 0 0 1 # up\nf 1//1 2//1 3//1 # one\n",
+    );
+    let model = load(&path).unwrap();
+    assert_eq!(model.mesh.triangle_count(), 1);
+    assert_eq!(model.mesh.positions[1], Vec3::X);
+    // What the comment hides is not read: this face has only two corners.
+    let path = write("c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 # 3\n");
+    assert_parse_error(&path, Some(4), &["at least 3 vertices", "has 2"]);
+    // A `#` inside a word stays: MSVC's `1.#INF` is no number, not `1.`.
+    let path = write("c.obj", "v 0 0 0\nv 1 0 0\nv 0 1 1.#INF\nf 1 2 3\n");
+    assert_parse_error(&path, Some(3), &["vertex position"]);
+}
+
+#[test]
+fn mtl_extra_numbers_use_the_first_with_one_warning_per_kind() {
+    let dir = temp_dir();
+    // McGuire's teapot writes `Tr 0  0`; the others are as real writers do.
+    let mtl = "\
+newmtl a
+Tr 0  0
+Ns 10 20
+Ni 1.5 1.0
+Kd 0.5 0.25 0.125 1
+d 1 1 # d wins over Tr
+newmtl b
+Tr 0.25 0
+Ns 30 40 50
+";
+    let model = load_with_mtl(&dir, mtl, "usemtl a\nf 1 2 3\nusemtl b\nf 1 3 2\n");
+    let [a, b] = &model.materials[..] else {
+        panic!("{:?}", model.materials);
+    };
+    assert_eq!(a.shininess, 10.0);
+    assert_eq!(a.ior, 1.5);
+    assert_eq!(a.diffuse, Vec3::new(0.5, 0.25, 0.125));
+    assert_eq!(a.opacity, 1.0);
+    assert_eq!(b.opacity, 0.75, "the first number of Tr is used");
+    assert_eq!(b.shininess, 30.0);
+    // One warning per statement kind, at its first such line.
+    let w = &model.warnings;
+    assert_eq!(w.len(), 5, "{w:#?}");
+    for (at, what) in [
+        ("m.mtl:2:", "Tr takes 1 number, found 2"),
+        ("m.mtl:3:", "Ns takes 1 number, found 2"),
+        ("m.mtl:4:", "Ni takes 1 number, found 2"),
+        ("m.mtl:5:", "Kd takes 3 numbers (r g b) or 1, found 4"),
+        ("m.mtl:6:", "d takes 1 number, found 2"),
+    ] {
+        assert!(
+            w.iter().any(|w| w.contains(at) && w.contains(what)),
+            "no warning {at} {what}: {w:#?}"
+        );
+    }
+    // Without extra numbers, no warning.
+    let model = load_with_mtl(&temp_dir(), "newmtl a\nTr 0\n", "usemtl a\nf 1 2 3\n");
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+}
+
+/// Every OBJ under `../shared/assets` whose `mtllib` names a file that
+/// exists, found by walking the folder (read in place, never copied).
+fn shared_objs_with_mtl(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    entries.sort();
+    for path in entries {
+        if path.is_dir() {
+            shared_objs_with_mtl(&path, out);
+            continue;
+        }
+        if !path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
+        {
+            continue;
+        }
+        let text = String::from_utf8_lossy(&fs::read(&path).unwrap()).into_owned();
+        let folder = path.parent().unwrap();
+        let has_mtl = text.lines().any(|l| {
+            let Some(names) = l.trim_start().strip_prefix("mtllib") else {
+                return false;
+            };
+            let names = names.trim();
+            folder.join(names).is_file()
+                || names.split_whitespace().any(|n| folder.join(n).is_file())
+        });
+        if has_mtl {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_shared_obj_with_an_mtl_loads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets");
+    if !dir.is_dir() {
+        println!("skipped: {} is absent", dir.display());
+        return;
+    }
+    // tinyobjloader's edge cases that are broken on purpose, each with the
+    // error it must still give (on the OBJ, not its MTL).
+    let known_failures = [
+        ("invalid-face-definition.obj", "at least 3 vertices"),
+        ("issue-140-zero-face-idx.obj", "index 0 is invalid"),
+        // Only `usemtl`, `newmtl` and `Ka` lines: no geometry.
+        ("issue-356-leading-spaces-newmtl.obj", "no triangles"),
+        ("line-prim.obj", "no triangles"),
+        ("points-prim.obj", "no triangles"),
+        // `nan`, `inf` and MSVC's `1.#IND` as coordinates.
+        ("test-nan.obj", "vertex position"),
+    ];
+    let mut objs = Vec::new();
+    shared_objs_with_mtl(&dir, &mut objs);
+    let mut loaded = 0;
+    for path in &objs {
+        let name = path.file_name().unwrap().to_string_lossy();
+        let result = load(path);
+        match known_failures.iter().find(|(n, _)| *n == name) {
+            Some((_, why)) => match result {
+                Err(Error::Parse { file, message, .. }) => {
+                    assert_eq!(&file, path, "{name}: {message}");
+                    assert!(message.contains(why), "{name}: {message}");
+                }
+                other => panic!("{name} is listed as failing with {why:?}: {other:?}"),
+            },
+            None => {
+                let model = result.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert!(model.mesh.triangle_count() > 0);
+                loaded += 1;
+            }
+        }
+    }
+    println!("{loaded} shared OBJs with an MTL load");
+    // McGuire's ten Cornell boxes, the teapot, the conference room,
+    // Sponza and tinyobjloader's good cases; finding none would pass
+    // vacuously.
+    assert!(loaded >= 40, "only {loaded} of {} loaded", objs.len());
 }
 
 // ---------------------------------------------------------------------------

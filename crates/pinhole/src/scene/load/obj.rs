@@ -28,6 +28,15 @@
 //! - **Finite numbers.** `tobj` parses `nan` and `inf` like Rust does; any
 //!   non-finite position, normal or texture coordinate is an error, at the
 //!   line that holds it.
+//! - **Comments end lines.** A `#` that begins a word starts a comment
+//!   running to the end of the line, in OBJ and MTL alike and after any
+//!   statement (`Ka 0.63 0.065 0.05 # Red`, as McGuire's Cornell boxes
+//!   write): our passes cut each line there, and `tobj` is given the OBJ
+//!   text already cut ([`comment_start`]). A `#` inside a word is kept:
+//!   a file name such as `wall#2.png` still loads, and MSVC's `1.#INF` or
+//!   `1.#IND` stays a number that does not parse (an error) instead of
+//!   being cut to a silent `1.`. A name that has a `#` after a space
+//!   (`map_Kd my #1.png`) is cut there; no file we have seen does that.
 //!
 //! Materials map as ambient = `Ka`, diffuse = `Kd`, specular = `Ks`,
 //! shininess = `Ns`, emissive = `Ke`, opacity = `d` (or `1 − Tr`), diffuse
@@ -70,13 +79,28 @@ pub fn load(path: &Path) -> Result<Model> {
     File::open(path)
         .and_then(|mut f| f.read_to_end(&mut text))
         .map_err(|e| io_error(path, e))?;
+    // Trailing comments are cut too, the line ends kept, since `tobj` reads
+    // `usemtl red # wall` as the material "red # wall".
     let mut filtered = Vec::with_capacity(text.len() + 64);
     for line in text.split_inclusive(|&b| b == b'\n') {
         let body = line.trim_ascii_start();
         if body.first() == Some(&b'l') && body.get(1).is_some_and(|b| b.is_ascii_whitespace()) {
             filtered.push(b'#');
         }
-        filtered.extend_from_slice(line);
+        match comment_start(line) {
+            Some(hash) => {
+                filtered.extend_from_slice(&line[..hash]);
+                let ending = if line.ends_with(b"\r\n") {
+                    &b"\r\n"[..]
+                } else if line.ends_with(b"\n") {
+                    &b"\n"[..]
+                } else {
+                    &[]
+                };
+                filtered.extend_from_slice(ending);
+            }
+            None => filtered.extend_from_slice(line),
+        }
     }
     let mut reader = LineCounter::new(std::io::Cursor::new(filtered));
     let options = tobj::LoadOptions {
@@ -227,7 +251,7 @@ fn scan(path: &Path) -> Result<()> {
         let at = |message: String| parse_error_at(path, line_no, message);
         let line = std::str::from_utf8(&bytes)
             .map_err(|_| at("the line is not UTF-8 text".to_string()))?;
-        let mut words = line.split_whitespace();
+        let mut words = strip_comment(line).split_whitespace();
         match words.next() {
             Some("v") => counts[0] += 1,
             Some("vt") => counts[1] += 1,
@@ -296,7 +320,7 @@ fn non_finite_error(path: &Path) -> Error {
         let Ok(line) = line else {
             return fallback();
         };
-        let mut words = line.split_whitespace();
+        let mut words = strip_comment(&line).split_whitespace();
         let kind = match words.next() {
             Some("v") => "vertex position",
             Some("vt") => "texture coordinate",
@@ -422,15 +446,22 @@ impl MaterialLibs {
 
 /// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke` (r g b, or one
 /// grey value), `Ns`, `Ni` (index of refraction), `d`, `Tr` and `map_Kd`;
-/// other statements (other maps, `illum`, …) are skipped. Errors name the
-/// line. A `map_Kd` file that does not exist is left out silently here
-/// ([`parse_mtl_with_warnings`] reports it).
+/// other statements (other maps, `illum`, …) are skipped. `#` starts a
+/// comment anywhere on a line. Errors name the line. A `map_Kd` file that
+/// does not exist, and numbers beyond those a statement takes, are let
+/// pass silently here ([`parse_mtl_with_warnings`] reports them).
 pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
     parse_mtl_with_warnings(path, reader, &mut Vec::new())
 }
 
 /// [`parse_mtl`], recording problems that do not stop the load (a
-/// `map_Kd` file that does not exist) in `warnings`.
+/// `map_Kd` file that does not exist, extra numbers) in `warnings`.
+///
+/// Numbers: `Ns`, `Ni`, `d` and `Tr` take one, a colour three (or one).
+/// Real files carry more (McGuire's teapot has `Tr 0  0`): further numbers
+/// are accepted and the first used, with one warning per file and
+/// statement kind (at its first such line), not one per line. Anything
+/// that is not a finite number, and too few numbers, stay errors.
 ///
 /// `map_Kd [options] file`: the image (PNG or JPEG, sRGB) relative to the
 /// MTL file's folder, shared by every material naming the same file; a
@@ -453,6 +484,8 @@ pub fn parse_mtl_with_warnings(
         dissolve: bool,
     }
     let mut out: Vec<Partial> = Vec::new();
+    // The statement kinds already warned about for extra numbers.
+    let mut warned_extra: Vec<String> = Vec::new();
     for (i, line) in reader.lines().enumerate() {
         let line_no = i + 1;
         let at = |message: String| parse_error_at(path, line_no, message);
@@ -460,14 +493,11 @@ pub fn parse_mtl_with_warnings(
             std::io::ErrorKind::InvalidData => at("the line is not UTF-8 text".to_string()),
             _ => io_error(path, e),
         })?;
-        let line = line.trim();
+        let line = strip_comment(&line).trim();
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else {
             continue;
         };
-        if key.starts_with('#') {
-            continue;
-        }
         if key == "newmtl" {
             let name = line[key.len()..].trim();
             if name.is_empty() {
@@ -491,9 +521,29 @@ pub fn parse_mtl_with_warnings(
             return Err(at(format!("'{key}' before any 'newmtl'")));
         };
         let args: Vec<&str> = words.collect();
+        // Says once per statement kind that numbers beyond `takes` were
+        // left unused.
+        let mut extra = |takes: &str, found: usize| {
+            if !warned_extra.iter().any(|k| k == key) {
+                warned_extra.push(key.to_string());
+                warnings.push(format!(
+                    "{}:{line_no}: {key} takes {takes}, found {found}: the first {} used \
+                     (here and on any later {key} line of this file)",
+                    path.display(),
+                    if takes == "1 number" {
+                        "is"
+                    } else {
+                        "three are"
+                    }
+                ));
+            }
+        };
         match key {
             "Ka" | "Kd" | "Ks" | "Ke" => {
-                let c = colour(&args).map_err(|m| at(format!("{key}: {m}")))?;
+                let (c, found) = colour(&args).map_err(|m| at(format!("{key}: {m}")))?;
+                if found > 3 {
+                    extra("3 numbers (r g b) or 1", found);
+                }
                 match key {
                     "Ka" => {
                         cur.m.ambient = c;
@@ -542,11 +592,11 @@ pub fn parse_mtl_with_warnings(
                 cur.m.diffuse_map = texture.map(|texture| TextureMap { texture, ..map });
             }
             "Ns" => {
-                let v = number(&args).map_err(|m| at(format!("Ns: {m}")))?;
+                let v = number(&args, &mut extra).map_err(|m| at(format!("Ns: {m}")))?;
                 cur.m.shininess = v.max(0.0);
             }
             "Ni" => {
-                let v = number(&args).map_err(|m| at(format!("Ni: {m}")))?;
+                let v = number(&args, &mut extra).map_err(|m| at(format!("Ni: {m}")))?;
                 if v <= 0.0 {
                     return Err(at(format!("Ni: index of refraction {v} must be positive")));
                 }
@@ -555,12 +605,12 @@ pub fn parse_mtl_with_warnings(
             "d" => {
                 // `d -halo 0.5` (orientation-dependent dissolve) keeps the value.
                 let args: Vec<&str> = args.into_iter().filter(|a| *a != "-halo").collect();
-                let v = number(&args).map_err(|m| at(format!("d: {m}")))?;
+                let v = number(&args, &mut extra).map_err(|m| at(format!("d: {m}")))?;
                 cur.m.opacity = v.clamp(0.0, 1.0);
                 cur.dissolve = true;
             }
             _ => {
-                let v = number(&args).map_err(|m| at(format!("Tr: {m}")))?;
+                let v = number(&args, &mut extra).map_err(|m| at(format!("Tr: {m}")))?;
                 if !cur.dissolve {
                     cur.m.opacity = (1.0 - v).clamp(0.0, 1.0);
                 }
@@ -646,25 +696,47 @@ fn map_statement(args: &[&str]) -> std::result::Result<(String, TextureMap), Str
     Ok((args[i..].join(" "), map))
 }
 
-/// An MTL colour: `r g b`, or one value for grey.
-fn colour(args: &[&str]) -> std::result::Result<Vec3, String> {
+/// An MTL colour: `r g b`, or one value for grey; and how many numbers
+/// there were (more than 3 is accepted, the rest unused: the caller warns).
+fn colour(args: &[&str]) -> std::result::Result<(Vec3, usize), String> {
     let v = args
         .iter()
         .map(|a| finite(a))
         .collect::<std::result::Result<Vec<f32>, String>>()?;
     match v.len() {
-        1 => Ok(Vec3::splat(v[0])),
-        3 => Ok(Vec3::new(v[0], v[1], v[2])),
+        1 => Ok((Vec3::splat(v[0]), 1)),
+        n @ 3.. => Ok((Vec3::new(v[0], v[1], v[2]), n)),
         n => Err(format!("expected 3 numbers (r g b) or 1, found {n}")),
     }
 }
 
-/// Exactly one finite number.
-fn number(args: &[&str]) -> std::result::Result<f32, String> {
-    match args {
-        [a] => finite(a),
-        _ => Err(format!("expected 1 number, found {}", args.len())),
+/// The first of one or more finite numbers; when there are more (each must
+/// still be a finite number), `extra` is told how many there were.
+fn number(args: &[&str], extra: impl FnOnce(&str, usize)) -> std::result::Result<f32, String> {
+    let Some((first, rest)) = args.split_first() else {
+        return Err("expected 1 number, found 0".to_string());
+    };
+    let v = finite(first)?;
+    for a in rest {
+        finite(a)?;
     }
+    if !rest.is_empty() {
+        extra("1 number", args.len());
+    }
+    Ok(v)
+}
+
+/// Where the comment of an OBJ or MTL line starts: at the first `#` that
+/// begins a word (at the start or after white space; see the module
+/// documentation). Works on bytes: `#` is one byte that no other UTF-8
+/// character contains.
+fn comment_start(line: &[u8]) -> Option<usize> {
+    (0..line.len()).find(|&i| line[i] == b'#' && (i == 0 || line[i - 1].is_ascii_whitespace()))
+}
+
+/// The part of an OBJ or MTL line before its comment ([`comment_start`]).
+fn strip_comment(line: &str) -> &str {
+    comment_start(line.as_bytes()).map_or(line, |i| &line[..i])
 }
 
 fn finite(word: &str) -> std::result::Result<f32, String> {
