@@ -322,6 +322,9 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
 pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
     let (args, file_scene) = crate::scene_cmd::with_scene_file(args, matches)?;
     let args = &args;
+    for w in ignored_flags(args.renderer, |id| crate::scene_cmd::given(matches, id)) {
+        eprintln!("warning: {w}");
+    }
     let (width, height) = args.size;
     check_size(width, height)?;
     crate::set_threads(args.threads)?;
@@ -479,6 +482,52 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// The flags only the rasterizer reads (clap ids): the ray tracer has no
+/// visible-surface algorithm, triangle scan conversion, back-face culling,
+/// wireframe, frustum culling of the scene graph or shadow maps. Not here
+/// because both renderers read them: `--line-algorithm` (the tracer draws
+/// the scene's lines with it), `--shadows`, `--shading`, `--scissor`,
+/// the texture and camera flags.
+const RASTER_ONLY: [&str; 7] = [
+    "visibility",
+    "triangle_algorithm",
+    "cull",
+    "wireframe",
+    "cull_frustum",
+    "shadow_filter",
+    "shadow_map_size",
+];
+
+/// The flags only the ray tracer reads (clap ids).
+const TRACE_ONLY: [&str; 6] = [
+    "accel",
+    "max_depth",
+    "samples",
+    "aperture",
+    "focus_distance",
+    "levels",
+];
+
+/// One sentence for each flag the user gave (`given`, by clap id: the
+/// command line only, not defaults nor a scene file's settings) that
+/// `renderer` does not read.
+fn ignored_flags(renderer: Renderer, given: impl Fn(&str) -> bool) -> Vec<String> {
+    let (ignored, own, other) = match renderer {
+        Renderer::Raster => (&TRACE_ONLY[..], "ray tracer", "rasterizer"),
+        Renderer::Trace => (&RASTER_ONLY[..], "rasterizer", "ray tracer"),
+    };
+    ignored
+        .iter()
+        .filter(|id| given(id))
+        .map(|id| {
+            format!(
+                "--{} is a {own} flag: the {other} ignores it",
+                id.replace('_', "-")
+            )
+        })
+        .collect()
 }
 
 /// `--stats`' culling line, when culling ran.

@@ -97,7 +97,7 @@ pub fn with_scene_file(
 }
 
 /// Whether the user gave the flag `id` on the command line.
-fn given(matches: Option<&ArgMatches>, id: &str) -> bool {
+pub(crate) fn given(matches: Option<&ArgMatches>, id: &str) -> bool {
     matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
 }
 

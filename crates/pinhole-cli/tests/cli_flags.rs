@@ -1,0 +1,156 @@
+//! The binary's flags as a whole: a flag the chosen renderer ignores is
+//! said to be ignored (one warning line each, only when given on the command
+//! line).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pinhole"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pinhole-cli-flags-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Renders a small cube with `args`, which must succeed; the stderr lines
+/// that are warnings.
+fn warnings(dir: &Path, args: &[&str]) -> Vec<String> {
+    let out = dir.join("out.png");
+    let mut all = vec!["render", "--size", "32x24", "-o", s(&out)];
+    all.extend_from_slice(args);
+    let o = run(&all);
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{all:?}: {err}");
+    err.lines()
+        .filter(|l| l.contains("warning"))
+        .map(str::to_owned)
+        .collect()
+}
+
+/// The rasterizer's own flags, each with a valid value (none for a switch).
+const RASTER_ONLY: [(&str, Option<&str>); 7] = [
+    ("--visibility", Some("bsp")),
+    ("--triangle-algorithm", Some("scanline")),
+    ("--cull", Some("none")),
+    ("--wireframe", None),
+    ("--cull-frustum", Some("off")),
+    ("--shadow-filter", Some("none")),
+    ("--shadow-map-size", Some("64")),
+];
+
+/// The ray tracer's own flags, each with a valid value.
+const TRACE_ONLY: [(&str, Option<&str>); 6] = [
+    ("--accel", Some("grid")),
+    ("--max-depth", Some("2")),
+    ("--samples", Some("2")),
+    ("--aperture", Some("0.01")),
+    ("--focus-distance", Some("2")),
+    ("--levels", Some("two")),
+];
+
+fn flag_args<'a>(flag: &'a str, value: Option<&'a str>) -> Vec<&'a str> {
+    std::iter::once(flag).chain(value).collect()
+}
+
+#[test]
+fn each_flag_the_chosen_renderer_ignores_gets_one_warning() {
+    let d = scratch("ignored");
+    for (renderer, flags, own, other) in [
+        ("trace", &RASTER_ONLY[..], "rasterizer", "ray tracer"),
+        ("raster", &TRACE_ONLY[..], "ray tracer", "rasterizer"),
+    ] {
+        for &(flag, value) in flags {
+            let mut args = vec!["--shape", "cube", "--renderer", renderer];
+            args.extend(flag_args(flag, value));
+            let w = warnings(&d, &args);
+            assert_eq!(
+                w,
+                [format!(
+                    "warning: {flag} is a {own} flag: the {other} ignores it"
+                )],
+                "{args:?}"
+            );
+        }
+        // All of them at once: one line each.
+        let mut args = vec!["--shape", "cube", "--renderer", renderer];
+        for &(flag, value) in flags {
+            args.extend(flag_args(flag, value));
+        }
+        let w = warnings(&d, &args);
+        assert_eq!(w.len(), flags.len(), "{w:#?}");
+        for &(flag, _) in flags {
+            assert!(
+                w.iter()
+                    .any(|l| l.starts_with(&format!("warning: {flag} "))),
+                "{flag}: {w:#?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn no_warning_when_every_flag_given_is_read() {
+    let d = scratch("read");
+    // Each renderer with its own flags, and flags both read.
+    let shared = [
+        "--shape",
+        "cube",
+        "--shadows",
+        "off",
+        "--line-algorithm",
+        "dda",
+        "--shading",
+        "flat",
+        "--texture-filter",
+        "nearest",
+        "--stats",
+    ];
+    for (renderer, flags) in [("raster", &RASTER_ONLY[..]), ("trace", &TRACE_ONLY[..])] {
+        let mut args = vec!["--renderer", renderer];
+        args.extend_from_slice(&shared);
+        for &(flag, value) in flags {
+            args.extend(flag_args(flag, value));
+        }
+        assert_eq!(warnings(&d, &args), Vec::<String>::new(), "{args:?}");
+        // Defaults alone are not "given".
+        assert_eq!(
+            warnings(&d, &["--renderer", renderer, "--shape", "cube"]),
+            Vec::<String>::new()
+        );
+    }
+}
+
+#[test]
+fn a_scene_files_settings_are_not_given_flags_but_its_renderer_counts() {
+    let d = scratch("scene");
+    let scene = d.join("s.toml");
+    std::fs::write(
+        &scene,
+        "[render]\nrenderer = \"trace\"\nvisibility = \"bsp\"\nwireframe = true\n\n\
+         [[sphere]]\ncenter = [0, 0, 0]\nradius = 1\n",
+    )
+    .unwrap();
+    // The file's raster settings under its own ray tracer: nothing to say.
+    assert_eq!(warnings(&d, &[s(&scene)]), Vec::<String>::new());
+    // A flag given under the file's renderer is.
+    assert_eq!(
+        warnings(&d, &[s(&scene), "--triangle-algorithm", "scanline"]),
+        ["warning: --triangle-algorithm is a rasterizer flag: the ray tracer ignores it"]
+    );
+    // The command line's renderer overrides the file's.
+    assert_eq!(
+        warnings(&d, &[s(&scene), "--renderer", "raster", "--samples", "3"]),
+        ["warning: --samples is a ray tracer flag: the rasterizer ignores it"]
+    );
+}
