@@ -59,9 +59,7 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::from(2);
             }
-            // One line: clap's first line names the argument and the problem.
-            let text = e.render().to_string();
-            eprintln!("{}", text.lines().next().unwrap_or("error: bad arguments"));
+            eprintln!("{}", one_line_error(&e));
             return ExitCode::from(2);
         }
     };
@@ -77,6 +75,28 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// A clap error as one line: clap's first line, which names the argument
+/// and the problem, followed for a value outside a closed list (the flags
+/// of a `ValueEnum`) by the list, which clap puts on a later line: "…
+/// '--shadows <SHADOWS>' (expected on or off)", as the flags parsed by
+/// `FromStr` say it.
+fn one_line_error(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = e.render().to_string();
+    let first = text.lines().next().unwrap_or("error: bad arguments");
+    let valid = match e.get(ContextKind::ValidValue) {
+        Some(ContextValue::Strings(values)) if e.kind() == ErrorKind::InvalidValue => values,
+        _ => return first.to_string(),
+    };
+    match valid.split_last() {
+        Some((last, rest)) if !rest.is_empty() => {
+            format!("{first} (expected {} or {last})", rest.join(", "))
+        }
+        Some((only, _)) => format!("{first} (expected {only})"),
+        None => first.to_string(),
     }
 }
 

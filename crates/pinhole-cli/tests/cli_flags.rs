@@ -1,6 +1,7 @@
 //! The binary's flags as a whole: a flag the chosen renderer ignores is
 //! said to be ignored (one warning line each, only when given on the command
-//! line).
+//! line), and a bad value of any enumerated flag is one error line that
+//! names the accepted values.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -153,4 +154,124 @@ fn a_scene_files_settings_are_not_given_flags_but_its_renderer_counts() {
         warnings(&d, &[s(&scene), "--renderer", "raster", "--samples", "3"]),
         ["warning: --samples is a ray tracer flag: the rasterizer ignores it"]
     );
+}
+
+/// Every enumerated flag of every subcommand, with a value it refuses and
+/// the values it accepts (at least one of which the error must name).
+const ENUMERATED: [(&[&str], &str, &[&str]); 24] = [
+    (
+        &["render"],
+        "--shape",
+        &["cube", "sphere", "torus", "cylinder", "cone"],
+    ),
+    (
+        &["render"],
+        "--projection",
+        &[
+            "perspective",
+            "orthographic",
+            "cavalier",
+            "cabinet",
+            "isometric",
+        ],
+    ),
+    (
+        &["render"],
+        "--shading",
+        &["flat", "gouraud", "phong", "unlit", "normals", "depth"],
+    ),
+    (&["render"], "--cull", &["back", "front", "none"]),
+    (
+        &["render"],
+        "--line-algorithm",
+        &["dda", "integer", "midpoint"],
+    ),
+    (
+        &["render"],
+        "--triangle-algorithm",
+        &["halfspace", "scanline"],
+    ),
+    (
+        &["render"],
+        "--visibility",
+        &["zbuffer", "painter", "newell", "bsp"],
+    ),
+    (&["render"], "--renderer", &["raster", "trace"]),
+    (
+        &["render"],
+        "--accel",
+        &["none", "grid", "hgrid", "octree", "kdtree", "bvh"],
+    ),
+    (&["render"], "--cull-frustum", &["on", "off"]),
+    (&["render"], "--levels", &["auto", "one", "two"]),
+    (
+        &["render"],
+        "--builtin",
+        &["default", "field", "stadium", "lights"],
+    ),
+    (
+        &["render"],
+        "--texture-filter",
+        &["nearest", "bilinear", "trilinear"],
+    ),
+    (
+        &["render"],
+        "--texture-wrap",
+        &["repeat", "clamp", "mirror"],
+    ),
+    (&["render"], "--normal-maps", &["on", "off"]),
+    (&["render"], "--shadows", &["on", "off"]),
+    (&["render"], "--shadow-filter", &["none", "pcf"]),
+    (&["render"], "--shadow-map-size", &["auto"]),
+    (&["bench", "trace"], "--rays", &["coherent", "incoherent"]),
+    (
+        &["bench", "trace"],
+        "--accel",
+        &["none", "grid", "hgrid", "octree", "kdtree", "bvh"],
+    ),
+    (&["bench", "trace"], "--levels", &["auto", "one", "two"]),
+    (
+        &["bench", "shadows"],
+        "--builtin",
+        &["default", "field", "stadium", "lights"],
+    ),
+    (&["bench", "shadows"], "--shadow-filter", &["none", "pcf"]),
+    (&["scanout"], "--mode", &["640x480@60", "1920x1080@60"]),
+];
+
+#[test]
+fn a_bad_value_of_any_enumerated_flag_is_one_line_naming_the_accepted_values() {
+    let d = scratch("values");
+    let out = d.join("never.png");
+    for (command, flag, accepted) in ENUMERATED {
+        for bad in ["maybe", "cubic", "border"] {
+            let mut args = command.to_vec();
+            args.extend([flag, bad]);
+            if command == ["render"] {
+                args.extend(["-o", s(&out)]);
+            }
+            let o = run(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{args:?} succeeded: {err}");
+            assert!(!err.contains("panicked"), "{args:?}: {err}");
+            let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+            assert_eq!(lines.len(), 1, "{args:?}: want one line, got {err:?}");
+            let line = lines[0];
+            assert!(line.starts_with("error: ") && line.contains(flag), "{line}");
+            let words: Vec<&str> = line
+                .split(|c: char| !(c.is_alphanumeric() || c == '@'))
+                .collect();
+            let named: Vec<&&str> = accepted.iter().filter(|v| words.contains(v)).collect();
+            assert!(
+                !named.is_empty(),
+                "{args:?}: '{line}' names no accepted value"
+            );
+            // A closed list is named whole (the scan-out modes are open: a
+            // custom timing is accepted too).
+            if flag != "--mode" {
+                assert_eq!(named.len(), accepted.len(), "{args:?}: '{line}'");
+            }
+        }
+    }
+    assert!(!out.exists());
 }

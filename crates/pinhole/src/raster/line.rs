@@ -92,7 +92,7 @@ impl FromStr for LineAlgorithm {
             .into_iter()
             .find(|a| a.name() == s)
             .ok_or_else(|| {
-                format!("unknown line algorithm {s:?}; expected one of: dda, integer, midpoint")
+                format!("unknown line algorithm '{s}' (expected dda, integer or midpoint)")
             })
     }
 }
