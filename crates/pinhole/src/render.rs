@@ -350,6 +350,7 @@ pub fn render(
     options: &RenderOptions,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Frame> {
+    scene.validate()?;
     let mut fb = FrameBuffer::new(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
     let mut caster_stats = None;

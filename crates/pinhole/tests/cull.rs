@@ -311,3 +311,111 @@ fn the_field_camera_sees_few_of_many_instances() {
         v.stats
     );
 }
+
+/// Analytic spheres and planes hung on nodes: their world forms follow
+/// the nodes (a similarity's scale on the radius, the inverse transpose on
+/// a plane's normal, `set_local` moving them), a sphere under an uneven
+/// scale is refused, and spheres are culled with their nodes' subtrees:
+///
+/// root (intersecting)
+/// ├── P (inside): a sphere, turned and scaled by 2
+/// ├── Q (outside, behind the eye): a sphere
+/// └── R (intersecting): a sphere in view
+///     └── R1 (outside, far to the right): a sphere
+#[test]
+fn spheres_on_nodes_move_and_are_culled_with_them() {
+    let ball = |name: &str, radius: f32| Sphere {
+        name: name.into(),
+        center: Vec3::ZERO,
+        radius,
+        material: Material::default(),
+    };
+    let t = |x: f32, y: f32, z: f32| Mat4::from_translation(Vec3::new(x, y, z));
+    let mut s = Scene::default();
+    let p = s.add_node(
+        Scene::ROOT,
+        "P",
+        t(0.0, 0.0, -20.0) * Mat4::from_rotation_y(0.7) * Mat4::from_scale(Vec3::splat(2.0)),
+    );
+    let sp = s.add_sphere(
+        p,
+        Sphere {
+            center: Vec3::new(0.5, 0.0, 0.0),
+            ..ball("p", 1.0)
+        },
+    );
+    let q = s.add_node(Scene::ROOT, "Q", t(0.0, 0.0, 20.0));
+    let sq = s.add_sphere(q, ball("q", 1.0));
+    let r = s.add_node(Scene::ROOT, "R", t(0.0, 0.0, -30.0));
+    let sr = s.add_sphere(r, ball("r", 1.0));
+    let r1 = s.add_node(r, "R1", t(500.0, 0.0, 0.0));
+    let sr1 = s.add_sphere(r1, ball("r1", 1.0));
+    let wall = s.add_plane(
+        p,
+        Plane {
+            name: "wall".into(),
+            point: Vec3::new(0.0, 0.0, -1.0),
+            normal: Vec3::Z,
+            material: Material::default(),
+        },
+    );
+    // World forms: P's sphere centre turned and doubled, radius doubled.
+    let want = Vec3::new(0.0, 0.0, -20.0) + Mat4::from_rotation_y(0.7).transform_vector3(Vec3::X);
+    assert!(
+        s.spheres[sp].center.abs_diff_eq(want, 1e-5),
+        "{}",
+        s.spheres[sp].center
+    );
+    assert!((s.spheres[sp].radius - 2.0).abs() < 1e-5);
+    let n = Mat4::from_rotation_y(0.7).transform_vector3(Vec3::Z);
+    assert!(s.planes[wall].normal.abs_diff_eq(n, 1e-5));
+    assert!((s.planes[wall].point - Vec3::new(0.0, 0.0, -20.0)).abs_diff_eq(n * -2.0, 1e-4));
+    assert_eq!(s.spheres[sr1].center, Vec3::new(500.0, 0.0, -30.0));
+    s.validate().unwrap();
+
+    let c = unit_camera(ProjectionKind::Perspective);
+    let mut bounds = SceneBounds::new(&s);
+    let mut culler = FrustumCuller::new();
+    let v = culler.cull(&s, &bounds, &c.clip_from_world());
+    let names = |ids: &[usize]| {
+        ids.iter()
+            .map(|&n| s.nodes[n].name.clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(names(&v.outside), ["Q", "R1"]);
+    assert_eq!(names(&v.inside), ["P"]);
+    assert_eq!(v.spheres, [sp, sr]);
+    assert_eq!(
+        (
+            v.stats.nodes_tested,
+            v.stats.nodes_intersecting,
+            v.stats.spheres_culled
+        ),
+        (5, 2, 2)
+    );
+    // The culled draw list renders as the whole scene does.
+    for shading in [ShadingMode::Phong, ShadingMode::Depth] {
+        let whole = render(&DrawList::from_scene(&s), &c, shading);
+        let culled = render(&v.draw_list(&s), &c, shading);
+        assert!(whole.color == culled.color && whole.depth == culled.depth);
+        assert!(whole.depth.iter().any(|d| d.is_finite()));
+    }
+
+    // Q moved in front of the eye: its sphere follows, and is seen.
+    s.set_local(q, t(3.0, 0.0, -12.0));
+    assert_eq!(s.spheres[sq].center, Vec3::new(3.0, 0.0, -12.0));
+    bounds.update(&s, q);
+    let v = culler.cull(&s, &bounds, &c.clip_from_world());
+    assert_eq!(v.spheres, [sp, sq, sr]);
+
+    // An uneven scale would make a sphere an ellipsoid: refused.
+    s.set_local(
+        r,
+        t(0.0, 0.0, -30.0) * Mat4::from_scale(Vec3::new(1.0, 3.0, 1.0)),
+    );
+    let e = s.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("sphere 'r' on node 'R'") && e.contains("ellipsoid"),
+        "{e}"
+    );
+}

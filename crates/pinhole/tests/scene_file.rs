@@ -863,3 +863,62 @@ fn procedural_textures_are_the_library_checker_and_grid() {
     let (_, _, m) = error_at("[material.m]\ntexture = { wrap = \"clamp\" }\n");
     assert!(m.contains("needs one of 'file', 'checker', 'grid'"), "{m}");
 }
+
+/// A node's `sphere` and `infinite_plane` hang on the graph: their world
+/// forms follow the node's transforms (and its parents'); a sphere under
+/// an uneven scale, a sphere with a second geometry, and a zero normal
+/// are errors at their places.
+#[test]
+fn analytic_shapes_on_nodes_follow_their_nodes() {
+    let f = parse(
+        r#"
+[[node]]
+name = "arm"
+transform = [{ scale = 2 }, { translate = [1, 0, 0] }]
+
+[[node.children]]
+name = "ball"
+sphere = { radius = 0.5, center = [0, 1, 0] }
+transform = [{ rotate_z = 90 }]
+
+[[node.children]]
+name = "wall"
+infinite_plane = { normal = [0, 0, 1], point = [0, 0, -3] }
+"#,
+    )
+    .unwrap();
+    let s = &f.scene;
+    assert_eq!(s.spheres.len(), 1);
+    let ball = &s.spheres[0];
+    // (0, 1, 0) turned 90° about z is (−1, 0, 0), doubled, moved by +x.
+    assert!(
+        ball.center.abs_diff_eq(Vec3::new(-1.0, 0.0, 0.0), 1e-5),
+        "{}",
+        ball.center
+    );
+    assert!((ball.radius - 1.0).abs() < 1e-5);
+    assert_eq!(ball.name, "ball");
+    let wall = &s.planes[0];
+    assert!(wall.normal.abs_diff_eq(Vec3::Z, 1e-6));
+    assert!(wall.point.abs_diff_eq(Vec3::new(1.0, 0.0, -6.0), 1e-5));
+    assert_eq!(s.analytic.len(), 2);
+
+    let (line, _, message) = error_at(
+        r#"
+[[node]]
+transform = [{ scale = [1, 2, 1] }]
+sphere = { radius = 1 }
+"#,
+    );
+    assert_eq!(line, 4);
+    assert!(message.contains("ellipsoid"), "{message}");
+    let (line, _, message) = error_at("[[node]]\ncube = { size = 1 }\nsphere = { radius = 1 }\n");
+    assert!(line == 2 || line == 3, "{line}: {message}");
+    assert!(
+        message.contains("sphere") && message.contains("cube"),
+        "{message}"
+    );
+    let (line, _, message) = error_at("[[node]]\ninfinite_plane = { normal = [0, 0, 0] }\n");
+    assert_eq!(line, 2);
+    assert!(message.contains("zero"), "{message}");
+}

@@ -29,7 +29,8 @@
 //! rasterizer's own clip test would keep: the culled image is the unculled
 //! one, byte for byte.
 //!
-//! Analytic spheres (world coordinates, on the root) are leaves tested on
+//! Analytic spheres (on their nodes, `Scene::analytic`; world-space ones
+//! on the root) are leaves tested on
 //! their own; infinite planes have no bound and are never culled.
 
 use std::collections::HashMap;
@@ -173,6 +174,9 @@ pub struct SceneBounds {
     /// Object-space boxes per mesh (by the `Arc`'s address; kept alive by
     /// the scene's objects).
     mesh_boxes: HashMap<usize, Aabb>,
+    /// Per node, the analytic spheres that hang on it (world-space ones on
+    /// the root).
+    node_spheres: Vec<Vec<usize>>,
 }
 
 impl SceneBounds {
@@ -187,9 +191,20 @@ impl SceneBounds {
                 .map(|s| Volume::of_sphere(s.center, s.radius))
                 .collect(),
             mesh_boxes: HashMap::new(),
+            node_spheres: vec![Vec::new(); scene.nodes.len()],
         };
+        for (s, n) in scene.sphere_nodes().into_iter().enumerate() {
+            if let Some(list) = b.node_spheres.get_mut(n) {
+                list.push(s);
+            }
+        }
         b.recompute_subtree(scene, Scene::ROOT);
         b
+    }
+
+    /// The analytic spheres that hang on `node`.
+    pub fn spheres_on(&self, node: NodeId) -> &[usize] {
+        self.node_spheres.get(node).map_or(&[], |v| &v[..])
     }
 
     /// Brings the volumes up to date after `node`'s local transform
@@ -200,6 +215,7 @@ impl SceneBounds {
         if self.nodes.len() != scene.nodes.len()
             || self.objects.len() != scene.objects.len()
             || self.spheres.len() != scene.spheres.len()
+            || self.node_spheres.iter().map(Vec::len).sum::<usize>() != scene.spheres.len()
         {
             *self = SceneBounds::new(scene);
             return;
@@ -231,25 +247,28 @@ impl SceneBounds {
                     .or_insert_with(|| obj.mesh.bounds());
                 self.objects[o] = Volume::of_box(&object_box, &obj.world_from_object);
             }
+            for &k in &self.node_spheres[n] {
+                let sp = &scene.spheres[k];
+                self.spheres[k] = Volume::of_sphere(sp.center, sp.radius);
+            }
             self.nodes[n] = self.combine(scene, n);
         }
     }
 
-    /// A node's volume from its objects', its children's and (the root)
-    /// the analytic spheres'.
+    /// A node's volume from its objects', its spheres' and its children's.
     fn combine(&self, scene: &Scene, n: NodeId) -> Volume {
         let node = &scene.nodes[n];
-        if node.children.is_empty() && node.objects.len() == 1 {
+        let spheres = &self.node_spheres[n];
+        if node.children.is_empty() && node.objects.len() == 1 && spheres.is_empty() {
             return self.objects[node.objects[0]];
+        }
+        if node.children.is_empty() && node.objects.is_empty() && spheres.len() == 1 {
+            return self.spheres[spheres[0]];
         }
         let own = node.objects.iter().map(|&o| &self.objects[o]);
         let kids = node.children.iter().map(|&c| &self.nodes[c]);
-        let spheres = if n == Scene::ROOT {
-            &self.spheres[..]
-        } else {
-            &[]
-        };
-        Volume::union_of(own.chain(kids).chain(spheres.iter()))
+        let balls = spheres.iter().map(|&k| &self.spheres[k]);
+        Volume::union_of(own.chain(balls).chain(kids))
     }
 }
 
@@ -443,6 +462,7 @@ impl FrustumCuller {
         let mut vis = Visible::default();
         let st = &mut vis.stats;
         let mut objects = vec![false; scene.objects.len()];
+        let mut spheres = vec![false; scene.spheres.len()];
         // (node, planes still straddled by the parent).
         let mut stack = vec![(Scene::ROOT, 0b11_1111u8)];
         while let Some((n, mask)) = stack.pop() {
@@ -460,15 +480,14 @@ impl FrustumCuller {
                 Classification::Inside => {
                     st.nodes_inside += 1;
                     vis.inside.push(n);
-                    mark_subtree(scene, n, &mut objects);
-                    if n == Scene::ROOT {
-                        vis.spheres.extend(0..scene.spheres.len());
-                    }
+                    mark_subtree(scene, bounds, n, &mut objects, &mut spheres);
                 }
                 Classification::Intersecting => {
                     st.nodes_intersecting += 1;
                     let node = &scene.nodes[n];
-                    let single = node.children.is_empty() && node.objects.len() == 1;
+                    let single = node.children.is_empty()
+                        && node.objects.len() == 1
+                        && bounds.spheres_on(n).is_empty();
                     for &o in &node.objects {
                         // A lone object's volume is the node's: decided.
                         if single
@@ -478,11 +497,11 @@ impl FrustumCuller {
                             objects[o] = true;
                         }
                     }
-                    if n == Scene::ROOT {
-                        for (s, v) in bounds.spheres.iter().enumerate() {
-                            if frustum.classify(v, mask, 0).0 != Classification::Outside {
-                                vis.spheres.push(s);
-                            }
+                    for &k in bounds.spheres_on(n) {
+                        if frustum.classify(&bounds.spheres[k], mask, 0).0
+                            != Classification::Outside
+                        {
+                            spheres[k] = true;
                         }
                     }
                     // Children in reverse so they are visited in order.
@@ -500,16 +519,26 @@ impl FrustumCuller {
                 st.triangles_culled += tris;
             }
         }
+        vis.spheres = (0..spheres.len()).filter(|&k| spheres[k]).collect();
         st.spheres_culled = scene.spheres.len() - vis.spheres.len();
         vis
     }
 }
 
-fn mark_subtree(scene: &Scene, top: NodeId, objects: &mut [bool]) {
+fn mark_subtree(
+    scene: &Scene,
+    bounds: &SceneBounds,
+    top: NodeId,
+    objects: &mut [bool],
+    spheres: &mut [bool],
+) {
     let mut stack = vec![top];
     while let Some(n) = stack.pop() {
         for &o in &scene.nodes[n].objects {
             objects[o] = true;
+        }
+        for &k in bounds.spheres_on(n) {
+            spheres[k] = true;
         }
         stack.extend(scene.nodes[n].children.iter().copied());
     }

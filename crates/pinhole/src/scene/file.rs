@@ -752,9 +752,30 @@ struct RawNode {
     cylinder: Option<Spanned<RoundShape>>,
     cone: Option<Spanned<RoundShape>>,
     torus: Option<Spanned<TorusShape>>,
+    /// An analytic sphere in the node's coordinates (exact in the tracer).
+    sphere: Option<Spanned<NodeSphere>>,
+    /// An infinite plane in the node's coordinates.
+    infinite_plane: Option<Spanned<NodePlane>>,
     lights: Option<Spanned<bool>>,
     #[serde(default)]
     children: Vec<RawNode>,
+}
+
+/// A node's analytic sphere: radius, centre (default the node's origin).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodeSphere {
+    radius: Spanned<Num>,
+    center: Option<V3>,
+}
+
+/// A node's infinite plane: the front normal, a point (default the node's
+/// origin).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodePlane {
+    normal: Spanned<V3>,
+    point: Option<V3>,
 }
 
 /// One modelling transform of the notes.
@@ -1312,10 +1333,19 @@ impl<'a> Builder<'a> {
         if let Some(m) = &raw.mesh {
             keys.insert(0, ("mesh", m.span()));
         }
+        if let Some(sp) = &raw.sphere {
+            keys.push(("sphere", sp.span()));
+        }
+        if let Some(pl) = &raw.infinite_plane {
+            keys.push(("infinite_plane", pl.span()));
+        }
+        let analytic = raw.sphere.is_some() || raw.infinite_plane.is_some();
         if keys.len() > 1 {
             return Err(two_geometries(ctx, &keys));
         }
-        let geometry: Option<(Geometry, Range<usize>)> = if let Some(name) = &raw.mesh {
+        let geometry: Option<(Geometry, Range<usize>)> = if analytic {
+            None
+        } else if let Some(name) = &raw.mesh {
             let shared = self.meshes.get(name.get_ref()).cloned().ok_or_else(|| {
                 let mut known: Vec<_> = self.meshes.keys().map(String::as_str).collect();
                 known.sort();
@@ -1392,10 +1422,56 @@ impl<'a> Builder<'a> {
                     });
                 }
             }
+        } else if let Some(sp) = &raw.sphere {
+            let radius = sp.get_ref().radius.get_ref().0;
+            if radius <= 0.0 {
+                return Err(ctx.err(
+                    sp.get_ref().radius.span(),
+                    format!("sphere radius must be positive (got {radius})"),
+                ));
+            }
+            let sphere = Sphere {
+                name: name.clone(),
+                center: sp.get_ref().center.map_or(Vec3::ZERO, |c| c.0),
+                radius,
+                material: self.material_ref(raw.material.as_ref())?,
+            };
+            self.scene.add_sphere(id, sphere);
+            // A sphere under an uneven scale or a shear would be an
+            // ellipsoid: refused here, where the node is known.
+            self.scene
+                .validate()
+                .map_err(|e| ctx.wrap(sp.span(), "sphere", e))?;
+        } else if let Some(pl) = &raw.infinite_plane {
+            let normal = pl
+                .get_ref()
+                .normal
+                .get_ref()
+                .0
+                .try_normalize()
+                .ok_or_else(|| {
+                    ctx.err(
+                        pl.get_ref().normal.span(),
+                        "plane normal must not be the zero vector",
+                    )
+                })?;
+            let plane = Plane {
+                name: name.clone(),
+                point: pl.get_ref().point.map_or(Vec3::ZERO, |p| p.0),
+                normal,
+                material: self.material_ref(raw.material.as_ref())?,
+            };
+            let index = self.scene.add_plane(id, plane);
+            if self.scene.planes[index].normal == Vec3::ZERO {
+                return Err(ctx.err(
+                    pl.span(),
+                    format!("infinite plane '{name}': its node's transform is singular"),
+                ));
+            }
         } else if let Some(m) = &raw.material {
             return Err(ctx.err(
                 m.span(),
-                "material on a node without geometry (give mesh, file or a shape)",
+                "material on a node without geometry (give mesh, file, a shape, sphere or infinite_plane)",
             ));
         }
         for child in &raw.children {

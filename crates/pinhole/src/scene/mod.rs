@@ -156,6 +156,46 @@ fn uniform_scale(m: Mat3) -> Option<f32> {
     (s > 0.0 && s.is_finite() && same && orthogonal).then_some(s)
 }
 
+/// An analytic sphere or plane hung on a node of the graph: its shape in
+/// the node's coordinates. The world form, which both renderers read, is
+/// [`Scene::spheres`]`[index]` (or [`Scene::planes`]), kept current by
+/// [`Scene::set_local`] and [`Scene::update_transforms`]; spheres and
+/// planes no leaf names are in world coordinates, on the root.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AnalyticLeaf {
+    /// The node it hangs from.
+    pub node: NodeId,
+    /// Its shape, in the node's coordinates.
+    pub shape: AnalyticShape,
+}
+
+/// The shape of an [`AnalyticLeaf`], in its node's coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnalyticShape {
+    /// `Scene::spheres[index]`: centre and radius. The node's world
+    /// transform must be a similarity (rotation, translation, uniform
+    /// scale; [`Scene::validate`] refuses others: a sphere would become an
+    /// ellipsoid).
+    Sphere {
+        /// Index into [`Scene::spheres`].
+        index: usize,
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f32,
+    },
+    /// `Scene::planes[index]`: a point and the front normal (moved by the
+    /// inverse transpose, renormalised).
+    Plane {
+        /// Index into [`Scene::planes`].
+        index: usize,
+        /// A point on the plane.
+        point: Vec3,
+        /// The front side's normal.
+        normal: Vec3,
+    },
+}
+
 /// Everything a renderer draws.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -178,6 +218,8 @@ pub struct Scene {
     pub focus: Option<Aabb>,
     /// Sets of points and line segments, each on a node (`scene::primitives`).
     pub primitives: Vec<Primitives>,
+    /// The analytic spheres and planes that hang on nodes.
+    pub analytic: Vec<AnalyticLeaf>,
 }
 
 impl Default for Scene {
@@ -192,6 +234,7 @@ impl Default for Scene {
             background: Vec3::new(0.02, 0.02, 0.025),
             focus: None,
             primitives: Vec::new(),
+            analytic: Vec::new(),
         }
     }
 }
@@ -293,6 +336,104 @@ impl Scene {
             stack.extend(self.nodes[n].children.iter().map(|&c| (c, world)));
         }
         self.update_primitive_transforms();
+        self.update_analytic_transforms();
+    }
+
+    /// Hangs an analytic sphere on `node`: `sphere`'s centre and radius are
+    /// in the node's coordinates. Returns its index in [`Scene::spheres`],
+    /// which holds its world form.
+    ///
+    /// # Panics
+    /// If `node` is not a node of this scene (a programming error).
+    pub fn add_sphere(&mut self, node: NodeId, sphere: Sphere) -> usize {
+        assert!(node < self.nodes.len(), "add_sphere: no node {node}");
+        let index = self.spheres.len();
+        self.analytic.push(AnalyticLeaf {
+            node,
+            shape: AnalyticShape::Sphere {
+                index,
+                center: sphere.center,
+                radius: sphere.radius,
+            },
+        });
+        self.spheres.push(sphere);
+        self.place_analytic(self.analytic.len() - 1);
+        index
+    }
+
+    /// Hangs an infinite plane on `node` (point and normal in the node's
+    /// coordinates); returns its index in [`Scene::planes`].
+    ///
+    /// # Panics
+    /// If `node` is not a node of this scene (a programming error).
+    pub fn add_plane(&mut self, node: NodeId, plane: Plane) -> usize {
+        assert!(node < self.nodes.len(), "add_plane: no node {node}");
+        let index = self.planes.len();
+        self.analytic.push(AnalyticLeaf {
+            node,
+            shape: AnalyticShape::Plane {
+                index,
+                point: plane.point,
+                normal: plane.normal,
+            },
+        });
+        self.planes.push(plane);
+        self.place_analytic(self.analytic.len() - 1);
+        index
+    }
+
+    /// The node each sphere hangs from (the root for world-space ones).
+    pub fn sphere_nodes(&self) -> Vec<NodeId> {
+        let mut at = vec![Self::ROOT; self.spheres.len()];
+        for leaf in &self.analytic {
+            if let AnalyticShape::Sphere { index, .. } = leaf.shape {
+                if let Some(n) = at.get_mut(index) {
+                    *n = leaf.node;
+                }
+            }
+        }
+        at
+    }
+
+    fn update_analytic_transforms(&mut self) {
+        for i in 0..self.analytic.len() {
+            self.place_analytic(i);
+        }
+    }
+
+    /// Writes leaf `i`'s world form from its node's world transform `W`: a
+    /// sphere's centre by `W`, its radius by `W`'s scale (the cube root of
+    /// |det|, exact for a similarity); a plane's point by `W`, its normal
+    /// by the inverse transpose.
+    fn place_analytic(&mut self, i: usize) {
+        let leaf = self.analytic[i];
+        if leaf.node >= self.nodes.len() {
+            return;
+        }
+        let w = self.world_from_node(leaf.node);
+        let linear = Mat3::from_mat4(w);
+        match leaf.shape {
+            AnalyticShape::Sphere {
+                index,
+                center,
+                radius,
+            } => {
+                if let Some(s) = self.spheres.get_mut(index) {
+                    s.center = w.transform_point3(center);
+                    s.radius = radius * linear.determinant().abs().cbrt();
+                }
+            }
+            AnalyticShape::Plane {
+                index,
+                point,
+                normal,
+            } => {
+                if let Some(p) = self.planes.get_mut(index) {
+                    p.point = w.transform_point3(point);
+                    p.normal = (linear.inverse().transpose() * normal).normalize_or_zero();
+                }
+            }
+        }
     }
 
     /// Moves `other` into this scene below `parent` (a scene within a
@@ -349,6 +490,7 @@ impl Scene {
             planes,
             lights,
             primitives,
+            analytic,
             ..
         } = other;
         // Ids first (a child may come before its parent in `other`'s
@@ -421,6 +563,16 @@ impl Scene {
             p.normal = (normal_matrix * p.normal).normalize_or(p.normal);
             p
         }));
+        // Leaves move with their nodes: their world forms are recomputed.
+        for mut leaf in analytic {
+            leaf.node = ids[leaf.node];
+            match &mut leaf.shape {
+                AnalyticShape::Sphere { index, .. } => *index += first_sphere,
+                AnalyticShape::Plane { index, .. } => *index += first_plane,
+            }
+            self.analytic.push(leaf);
+            self.place_analytic(self.analytic.len() - 1);
+        }
         let first_light = self.lights.len();
         let dir = |d: Vec3| (linear * d).normalize_or(d);
         self.lights.extend(lights.into_iter().map(|mut l| {
@@ -481,6 +633,25 @@ impl Scene {
     /// Checks the analytic primitives: finite, positive radii, non-zero
     /// normals.
     pub fn validate(&self) -> crate::Result<()> {
+        for leaf in &self.analytic {
+            let AnalyticShape::Sphere { index, .. } = leaf.shape else {
+                continue;
+            };
+            let node = self.nodes.get(leaf.node);
+            let name = self.spheres.get(index).map_or("?", |s| s.name.as_str());
+            let Some(node) = node.filter(|_| index < self.spheres.len()) else {
+                return Err(crate::Error::invalid(format!(
+                    "sphere leaf {index} ('{name}') names no sphere or no node ({})",
+                    leaf.node
+                )));
+            };
+            if uniform_scale(Mat3::from_mat4(self.world_from_node(leaf.node))).is_none() {
+                return Err(crate::Error::invalid(format!(
+                    "sphere '{name}' on node '{}': the node's world transform scales unevenly or shears, which would make the sphere an ellipsoid; use a mesh sphere (uv_sphere) there",
+                    node.name
+                )));
+            }
+        }
         for s in &self.spheres {
             if !(s.center.is_finite() && s.radius.is_finite() && s.radius > 0.0) {
                 return Err(crate::Error::invalid(format!(
