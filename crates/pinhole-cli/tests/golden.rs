@@ -67,6 +67,17 @@ const CASES: &[(&str, &[&str])] = &[
         "transparency.raster.bsp",
         &["tests/data/transparency.obj", "--visibility", "bsp"],
     ),
+    // The instanced field: the scene graph culled (the culled and the
+    // unculled frames are the same image, `tests/cull.rs`), and traced
+    // through per-mesh structures under the instance BVH.
+    (
+        "field.raster.culled",
+        &["--builtin", "field", "--cull-frustum", "on"],
+    ),
+    (
+        "field.trace.two-level",
+        &["--builtin", "field", "--renderer", "trace"],
+    ),
 ];
 
 const CYCLIC: [&str; 7] = [

@@ -418,4 +418,15 @@ fn spheres_on_nodes_move_and_are_culled_with_them() {
         e.contains("sphere 'r' on node 'R'") && e.contains("ellipsoid"),
         "{e}"
     );
+
+    // Uniform scales far from 1 are similarities still (their squares
+    // would overflow or underflow f32).
+    for k in [1e10f32, 1e-14] {
+        let mut far = Scene::default();
+        let a = far.add_node(Scene::ROOT, "a", Mat4::from_scale(Vec3::splat(k)));
+        let b = far.add_node(a, "b", Mat4::from_scale(Vec3::splat(k)));
+        let i = far.add_sphere(b, ball("far", 1.0));
+        far.validate().unwrap();
+        assert!((far.spheres[i].radius / (k * k) - 1.0).abs() < 1e-4);
+    }
 }

@@ -1440,8 +1440,8 @@ impl<'a> Builder<'a> {
             // A sphere under an uneven scale or a shear would be an
             // ellipsoid: refused here, where the node is known.
             self.scene
-                .validate()
-                .map_err(|e| ctx.wrap(sp.span(), "sphere", e))?;
+                .validate_leaf(self.scene.analytic.len() - 1)
+                .map_err(|e| ctx.err(sp.span(), e))?;
         } else if let Some(pl) = &raw.infinite_plane {
             let normal = pl
                 .get_ref()

@@ -148,12 +148,31 @@ pub struct Grafted {
 /// one: unequal scales or a shear, to 1e-4 relative).
 fn uniform_scale(m: Mat3) -> Option<f32> {
     let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
-    let s = a.length();
-    let tol = 1e-4 * s * s;
-    let same =
-        (b.length_squared() - s * s).abs() <= tol && (c.length_squared() - s * s).abs() <= tol;
-    let orthogonal = a.dot(b).abs() <= tol && b.dot(c).abs() <= tol && a.dot(c).abs() <= tol;
-    (s > 0.0 && s.is_finite() && same && orthogonal).then_some(s)
+    // Lengths without squaring the components (which would overflow past
+    // about 1e19 and underflow below 1e-19).
+    let length = |v: Vec3| {
+        let big = v.abs().max_element();
+        if big > 0.0 {
+            big * (v / big).length()
+        } else {
+            0.0
+        }
+    };
+    let (la, lb, lc) = (length(a), length(b), length(c));
+    let s = la;
+    if !(s > 0.0 && s.is_finite() && lb > 0.0 && lb.is_finite() && lc > 0.0 && lc.is_finite()) {
+        return None;
+    }
+    // Relative to the lengths (no squares: a scale of 1e20 or 1e-25 is
+    // still a similarity), unit columns' dot products for the angles.
+    let tol = 5e-5;
+    let same = (lb / s - 1.0).abs() <= tol && (lc / s - 1.0).abs() <= tol;
+    let unit = |v: Vec3| (v / v.abs().max_element()).normalize();
+    let (ua, ub, uc) = (unit(a), unit(b), unit(c));
+    let right = 1e-4;
+    let orthogonal =
+        ua.dot(ub).abs() <= right && ub.dot(uc).abs() <= right && ua.dot(uc).abs() <= right;
+    (same && orthogonal).then_some(s)
 }
 
 /// An analytic sphere or plane hung on a node of the graph: its shape in
@@ -328,15 +347,31 @@ impl Scene {
     fn propagate(&mut self, node: NodeId, world_from_parent: Mat4) {
         // An explicit stack: glTF files may nest deeply.
         let mut stack = vec![(node, world_from_parent)];
+        let mut moved = vec![
+            false;
+            if self.analytic.is_empty() {
+                0
+            } else {
+                self.nodes.len()
+            }
+        ];
         while let Some((n, parent)) = stack.pop() {
             let world = parent * self.nodes[n].local;
             for &o in &self.nodes[n].objects {
                 self.objects[o].world_from_object = world;
             }
+            if let Some(m) = moved.get_mut(n) {
+                *m = true;
+            }
             stack.extend(self.nodes[n].children.iter().map(|&c| (c, world)));
         }
         self.update_primitive_transforms();
-        self.update_analytic_transforms();
+        // The analytic leaves on the moved subtree.
+        for i in 0..self.analytic.len() {
+            if moved.get(self.analytic[i].node) == Some(&true) {
+                self.place_analytic(i);
+            }
+        }
     }
 
     /// Hangs an analytic sphere on `node`: `sphere`'s centre and radius are
@@ -395,16 +430,38 @@ impl Scene {
         at
     }
 
-    fn update_analytic_transforms(&mut self) {
-        for i in 0..self.analytic.len() {
-            self.place_analytic(i);
+    /// Checks analytic leaf `i`: it names a node and a shape, and a
+    /// sphere's node has a similarity for its world transform. The message
+    /// says what is wrong.
+    pub fn validate_leaf(&self, i: usize) -> std::result::Result<(), String> {
+        let Some(leaf) = self.analytic.get(i) else {
+            return Err(format!("no analytic leaf {i}"));
+        };
+        let (what, index, count) = match leaf.shape {
+            AnalyticShape::Sphere { index, .. } => ("sphere", index, self.spheres.len()),
+            AnalyticShape::Plane { index, .. } => ("plane", index, self.planes.len()),
+        };
+        let Some(node) = self.nodes.get(leaf.node).filter(|_| index < count) else {
+            return Err(format!(
+                "analytic leaf {i} names {what} {index} on node {}, which do not both exist",
+                leaf.node
+            ));
+        };
+        if let AnalyticShape::Sphere { index, .. } = leaf.shape {
+            if uniform_scale(Mat3::from_mat4(self.world_from_node(leaf.node))).is_none() {
+                return Err(format!(
+                    "sphere '{}' on node '{}': the node's world transform scales unevenly or shears, which would make the sphere an ellipsoid; use a mesh sphere (uv_sphere) there",
+                    self.spheres[index].name, node.name
+                ));
+            }
         }
+        Ok(())
     }
 
     /// Writes leaf `i`'s world form from its node's world transform `W`: a
-    /// sphere's centre by `W`, its radius by `W`'s scale (the cube root of
-    /// |det|, exact for a similarity); a plane's point by `W`, its normal
-    /// by the inverse transpose.
+    /// sphere's centre by `W`, its radius by `W`'s scale (a similarity's;
+    /// the cube root of |det| for others, which `validate` refuses); a
+    /// plane's point by `W`, its normal by the inverse transpose.
     fn place_analytic(&mut self, i: usize) {
         let leaf = self.analytic[i];
         if leaf.node >= self.nodes.len() {
@@ -420,7 +477,9 @@ impl Scene {
             } => {
                 if let Some(s) = self.spheres.get_mut(index) {
                     s.center = w.transform_point3(center);
-                    s.radius = radius * linear.determinant().abs().cbrt();
+                    let scale = uniform_scale(linear)
+                        .unwrap_or_else(|| linear.determinant().abs().cbrt());
+                    s.radius = radius * scale;
                 }
             }
             AnalyticShape::Plane {
@@ -565,7 +624,10 @@ impl Scene {
         }));
         // Leaves move with their nodes: their world forms are recomputed.
         for mut leaf in analytic {
-            leaf.node = ids[leaf.node];
+            let Some(&node) = ids.get(leaf.node) else {
+                continue; // Names no node of `other`: nothing to hang it on.
+            };
+            leaf.node = node;
             match &mut leaf.shape {
                 AnalyticShape::Sphere { index, .. } => *index += first_sphere,
                 AnalyticShape::Plane { index, .. } => *index += first_plane,
@@ -633,24 +695,8 @@ impl Scene {
     /// Checks the analytic primitives: finite, positive radii, non-zero
     /// normals.
     pub fn validate(&self) -> crate::Result<()> {
-        for leaf in &self.analytic {
-            let AnalyticShape::Sphere { index, .. } = leaf.shape else {
-                continue;
-            };
-            let node = self.nodes.get(leaf.node);
-            let name = self.spheres.get(index).map_or("?", |s| s.name.as_str());
-            let Some(node) = node.filter(|_| index < self.spheres.len()) else {
-                return Err(crate::Error::invalid(format!(
-                    "sphere leaf {index} ('{name}') names no sphere or no node ({})",
-                    leaf.node
-                )));
-            };
-            if uniform_scale(Mat3::from_mat4(self.world_from_node(leaf.node))).is_none() {
-                return Err(crate::Error::invalid(format!(
-                    "sphere '{name}' on node '{}': the node's world transform scales unevenly or shears, which would make the sphere an ellipsoid; use a mesh sphere (uv_sphere) there",
-                    node.name
-                )));
-            }
+        for i in 0..self.analytic.len() {
+            self.validate_leaf(i).map_err(crate::Error::invalid)?;
         }
         for s in &self.spheres {
             if !(s.center.is_finite() && s.radius.is_finite() && s.radius > 0.0) {
