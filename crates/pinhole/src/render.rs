@@ -150,6 +150,19 @@ impl CameraSpec {
                 (a.min(d), b.max(d))
             });
         let margin = 0.01 * (dmax - dmin).max(radius);
+        // Infinite planes have no bounds: one reaches from below the eye to
+        // the horizon. Far goes out twenty times the scene's radius plus
+        // the eye's height over the plane, near in to half that height
+        // (still at least 1e-4 of far, for the depth buffer's precision).
+        let (mut dmin, mut dmax) = (dmin, dmax);
+        for p in &scene.planes {
+            let n = p.normal.normalize_or_zero();
+            let height = n.dot(eye - p.point).abs();
+            if n != Vec3::ZERO && height.is_finite() {
+                dmax = dmax.max(dmin.max(0.0) + 20.0 * (radius + height));
+                dmin = dmin.min(0.5 * height);
+            }
+        }
         let far = self.far.unwrap_or(dmax + margin);
         let near = self.near.unwrap_or(if kind == ProjectionKind::Perspective {
             (dmin - margin).max(far * 1e-4)
@@ -510,6 +523,47 @@ mod tests {
     use super::*;
     use crate::scene::Material;
     use glam::Mat4;
+
+    /// An infinite floor under a framed sphere is seen from just below the
+    /// eye to far off: near and far reach past the sphere's bounds (the
+    /// floor showed as a band cut at both before).
+    #[test]
+    fn framing_reaches_an_infinite_floor_from_below_the_eye_to_far_off() {
+        let mut s = Scene::default();
+        s.spheres.push(crate::scene::Sphere {
+            name: "ball".into(),
+            center: Vec3::new(0.0, 0.5, 0.0),
+            radius: 0.5,
+            material: Material::default(),
+        });
+        let spec = CameraSpec {
+            eye: Some(Vec3::new(0.0, 2.0, 5.0)),
+            target: Some(Vec3::new(0.0, 0.5, 0.0)),
+            ..CameraSpec::default()
+        };
+        // (pixel row, whether the floor there lies within near..far)
+        let floor_seen = |s: &Scene| {
+            let cam = spec.resolve(s, 16.0 / 9.0).unwrap();
+            let rays = crate::trace::camera::CameraRays::new(&cam, 64, 36);
+            [35.5f32, 12.0].map(|y| {
+                let r = rays.ray(32.0, y, (0.5, 0.5));
+                let t = -r.origin.y / r.direction.y;
+                t > 0.0 && t <= 1.0
+            })
+        };
+        assert_eq!(
+            floor_seen(&s),
+            [false, false],
+            "no plane: fitted to the ball"
+        );
+        s.planes.push(crate::scene::Plane {
+            name: "floor".into(),
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+            material: Material::default(),
+        });
+        assert_eq!(floor_seen(&s), [true, true]);
+    }
 
     /// A closed room: a cube of edge 10 turned inside out (its faces point
     /// inwards), and no lights.

@@ -477,8 +477,8 @@ impl Scene {
             } => {
                 if let Some(s) = self.spheres.get_mut(index) {
                     s.center = w.transform_point3(center);
-                    let scale = uniform_scale(linear)
-                        .unwrap_or_else(|| linear.determinant().abs().cbrt());
+                    let scale =
+                        uniform_scale(linear).unwrap_or_else(|| linear.determinant().abs().cbrt());
                     s.radius = radius * scale;
                 }
             }
