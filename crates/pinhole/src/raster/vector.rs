@@ -14,7 +14,8 @@
 //! of faces turned away, which for a convex object is exact hidden-line
 //! removal; edges hidden behind other front faces are kept (removing them
 //! needs an object-precision hidden-line algorithm, not done). An edge
-//! shared by two drawn triangles is written once.
+//! shared by two drawn triangles is written once. The scene's own lines
+//! and points follow the edges, clipped the same way.
 
 use std::collections::HashSet;
 use std::fmt::Write;
@@ -120,6 +121,41 @@ pub fn wireframe_segments(
             out.push(Segment { a, b, color });
         }
     }
+    // The scene's own lines and points (`DrawList::primitives`), after the
+    // triangles' edges, as the rasterizer draws them over the triangles:
+    // a line clipped as an edge is, coloured the mean of its ends'
+    // colours; a point inside the view volume as a segment of length zero
+    // (a dot of the stroke's width, its cap round).
+    let prims = &draw.primitives;
+    let pclip = |i: u32| *clip_from_world * prims.positions[i as usize].extend(1.0);
+    let cut = |a: Vec2, b: Vec2| match &scissor {
+        Some(r) => liang_barsky(*r, a, b),
+        None => Some((a, b)),
+    };
+    for l in &prims.lines {
+        let Some((a, b)) = clip_edge_to_window(pclip(l[0]), pclip(l[1]), &vp) else {
+            continue;
+        };
+        let color = (prims.colors[l[0] as usize] + prims.colors[l[1] as usize]) * 0.5;
+        if let Some((a, b)) = cut(a, b) {
+            out.push(Segment { a, b, color });
+        }
+    }
+    for &p in &prims.points {
+        let c = pclip(p);
+        let inside = c.w > 0.0 && c.truncate().abs().cmple(Vec3::splat(c.w)).all();
+        if !inside {
+            continue;
+        }
+        let at = to_window(&vp, c).truncate();
+        if let Some((a, b)) = cut(at, at) {
+            out.push(Segment {
+                a,
+                b,
+                color: prims.colors[p as usize],
+            });
+        }
+    }
     Ok(out)
 }
 
@@ -176,6 +212,59 @@ pub fn svg(segments: &[Segment], width: u32, height: u32, background: Vec3) -> S
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scene's lines and points are in the SVG, clipped: a line half
+    /// outside is cut at the edge, a point inside is a dot where it
+    /// projects, one outside is left out; with a scissor, cut to it.
+    #[test]
+    fn scene_lines_and_points_are_written_clipped() {
+        let mut draw = DrawList::default();
+        let p = &mut draw.primitives;
+        p.positions = vec![
+            Vec3::new(-2.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.5, 0.5, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+        ];
+        p.colors = vec![Vec3::X, Vec3::Z, Vec3::Y, Vec3::ONE];
+        p.lines = vec![[0, 1]];
+        p.points = vec![2, 3];
+        // World coordinates are clip coordinates.
+        let m = glam::Mat4::IDENTITY;
+        let settings = RasterSettings::default();
+        let segs = wireframe_segments(&draw, &m, &settings, 100, 100).unwrap();
+        assert_eq!(
+            segs,
+            [
+                Segment {
+                    a: Vec2::new(0.0, 50.0),
+                    b: Vec2::new(50.0, 50.0),
+                    color: Vec3::new(0.5, 0.0, 0.5),
+                },
+                Segment {
+                    a: Vec2::new(75.0, 25.0),
+                    b: Vec2::new(75.0, 25.0),
+                    color: Vec3::Y,
+                },
+            ]
+        );
+        let scissored = RasterSettings {
+            scissor: Some(crate::raster::Scissor {
+                x: 10,
+                y: 40,
+                width: 20,
+                height: 20,
+            }),
+            ..RasterSettings::default()
+        };
+        let segs = wireframe_segments(&draw, &m, &scissored, 100, 100).unwrap();
+        assert_eq!(segs.len(), 1, "{segs:?}");
+        assert!(
+            segs[0].a.abs_diff_eq(Vec2::new(10.0, 50.0), 1e-4)
+                && segs[0].b.abs_diff_eq(Vec2::new(30.0, 50.0), 1e-4),
+            "{segs:?}"
+        );
+    }
 
     #[test]
     fn a_line_crossing_the_left_edge_is_cut_there() {
