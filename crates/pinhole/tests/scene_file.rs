@@ -922,3 +922,27 @@ sphere = { radius = 1 }
     assert_eq!(line, 2);
     assert!(message.contains("zero"), "{message}");
 }
+
+/// `docs/examples/spheres-on-nodes.toml` (the README's example of
+/// analytic leaves) parses: two balls on the arm's children, turned with
+/// it, and the floor plane on its node.
+#[test]
+fn the_spheres_on_nodes_example_parses() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/examples/spheres-on-nodes.toml");
+    let f = file::load(&path).unwrap();
+    let s = &f.scene;
+    assert_eq!(
+        (s.spheres.len(), s.planes.len(), s.analytic.len()),
+        (2, 1, 3)
+    );
+    let turn = rotation_y(30f32.to_radians());
+    let want = turn.transform_point3(Vec3::new(-1.2, 0.0, 0.0)) + Vec3::new(0.0, 0.6, 0.0);
+    assert!(
+        s.spheres[0].center.abs_diff_eq(want, 1e-5),
+        "{}",
+        s.spheres[0].center
+    );
+    assert!((s.spheres[1].radius - 0.5).abs() < 1e-6);
+    s.validate().unwrap();
+}
