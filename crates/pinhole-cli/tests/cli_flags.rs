@@ -4,14 +4,9 @@
 //! names the accepted values.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pinhole"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::run;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("pinhole-cli-flags-{}-{name}", std::process::id()));

@@ -3,22 +3,17 @@
 //! printed once, and bad files fail with one clear line and no output.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::{json, Value};
+
+mod common;
+use common::run;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("pinhole-cli-gltf-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pinhole"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
 }
 
 fn write(dir: &Path, name: &str, bytes: &[u8]) -> String {

@@ -2,20 +2,15 @@
 //! `--builtin`, `--stats` culling counts, and `pinhole bench cull`.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+
+mod common;
+use common::run;
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("pinhole-cull-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pinhole"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
 }
 
 fn ok(args: &[&str]) -> String {

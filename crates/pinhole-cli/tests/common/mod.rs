@@ -6,6 +6,15 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs the `pinhole` binary with `args`.
+pub fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pinhole"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
 
 /// `tests/golden`.
 pub fn golden_dir() -> PathBuf {

@@ -533,48 +533,76 @@ impl DepthMap {
     }
 }
 
-/// A light's maps.
+/// What one light's shadow is made of: the passes planned for it
+/// ([`Plan`]) or the maps they rendered ([`LightMap`]).
 #[derive(Clone, Debug)]
-enum LightMap {
-    /// No map: the light casts no shadow (nothing in its view).
+enum PerLight<T> {
+    /// Nothing: the light casts no shadow (nothing in its view).
     Unshadowed,
-    /// One map (directional or narrow spot).
-    Single(DepthMap),
+    /// One (directional or narrow spot, or a distant point light's aimed
+    /// map).
+    Single(T),
     /// Six faces +x, −x, +y, −y, +z, −z around `position`; `None` for a
     /// face that sees no part of the scene.
     Cube {
         position: Vec3,
-        faces: Box<[Option<DepthMap>; 6]>,
+        faces: Box<[Option<T>; 6]>,
     },
-    /// A directional light's cascades: map `k` for the points whose view
+    /// Cascades ([`cascade_slices`]): `maps[k]` for the points whose view
     /// depth `depth · (p, 1)` is at most `splits[k]` (and beyond the one
     /// before); the last for the rest. `None` for a slice with no
     /// receivers.
     Cascades {
         depth: Vec4,
         splits: Vec<f32>,
-        maps: Vec<Option<DepthMap>>,
+        maps: Vec<Option<T>>,
     },
 }
 
-impl LightMap {
-    /// Every map of the light.
-    fn maps(&self) -> Vec<&DepthMap> {
+/// A light's maps.
+type LightMap = PerLight<DepthMap>;
+/// The passes planned for one light.
+type Plan = PerLight<PassSpec>;
+
+impl<T> PerLight<T> {
+    /// Every map (or pass) of the light.
+    fn all(&self) -> Vec<&T> {
         match self {
-            LightMap::Unshadowed => Vec::new(),
-            LightMap::Single(m) => vec![m],
-            LightMap::Cube { faces, .. } => faces.iter().flatten().collect(),
-            LightMap::Cascades { maps, .. } => maps.iter().flatten().collect(),
+            PerLight::Unshadowed => Vec::new(),
+            PerLight::Single(m) => vec![m],
+            PerLight::Cube { faces, .. } => faces.iter().flatten().collect(),
+            PerLight::Cascades { maps, .. } => maps.iter().flatten().collect(),
         }
     }
 
-    /// Takes every map out of the light.
-    fn into_maps(self) -> Vec<DepthMap> {
+    /// Takes every map (or pass) out of the light.
+    fn into_all(self) -> Vec<T> {
         match self {
-            LightMap::Unshadowed => Vec::new(),
-            LightMap::Single(m) => vec![m],
-            LightMap::Cube { faces, .. } => faces.into_iter().flatten().collect(),
-            LightMap::Cascades { maps, .. } => maps.into_iter().flatten().collect(),
+            PerLight::Unshadowed => Vec::new(),
+            PerLight::Single(m) => vec![m],
+            PerLight::Cube { faces, .. } => faces.into_iter().flatten().collect(),
+            PerLight::Cascades { maps, .. } => maps.into_iter().flatten().collect(),
+        }
+    }
+
+    /// The same layout with each map (or pass) `f` of it, in order.
+    fn map<U>(self, mut f: impl FnMut(T) -> U) -> PerLight<U> {
+        match self {
+            PerLight::Unshadowed => PerLight::Unshadowed,
+            PerLight::Single(m) => PerLight::Single(f(m)),
+            PerLight::Cube { position, faces } => PerLight::Cube {
+                position,
+                faces: Box::new((*faces).map(|m| m.map(&mut f))),
+            },
+            PerLight::Cascades {
+                depth,
+                splits,
+                maps,
+            } => PerLight::Cascades {
+                depth,
+                splits,
+                maps: maps.into_iter().map(|m| m.map(&mut f)).collect(),
+            },
         }
     }
 }
@@ -1480,33 +1508,6 @@ struct MaskedChunks<'a> {
     sources: &'a [u32],
 }
 
-/// The passes planned for one light.
-enum Plan {
-    Unshadowed,
-    Single(PassSpec),
-    Cube {
-        position: Vec3,
-        faces: Box<[Option<PassSpec>; 6]>,
-    },
-    Cascades {
-        depth: Vec4,
-        splits: Vec<f32>,
-        passes: Vec<Option<PassSpec>>,
-    },
-}
-
-impl Plan {
-    /// Every pass of the plan.
-    fn passes(&self) -> Vec<&PassSpec> {
-        match self {
-            Plan::Unshadowed => Vec::new(),
-            Plan::Single(spec) => vec![spec],
-            Plan::Cube { faces, .. } => faces.iter().flatten().collect(),
-            Plan::Cascades { passes, .. } => passes.iter().flatten().collect(),
-        }
-    }
-}
-
 /// The slices of the view's depth range a directional light's shadow is
 /// split into, when `view` is a perspective camera's clip matrix whose
 /// receivers (in `bounds`) span a depth range wider than
@@ -1639,10 +1640,10 @@ fn plan_with(
                 })
                 .collect();
             match passes {
-                Some(passes) if passes.iter().any(Option::is_some) => Plan::Cascades {
+                Some(maps) if maps.iter().any(Option::is_some) => Plan::Cascades {
                     depth: *depth,
                     splits: splits.clone(),
-                    passes,
+                    maps,
                 },
                 _ => whole,
             }
@@ -1769,7 +1770,7 @@ pub fn pass_frusta(
     plan(lights, map_size.max(MIN_MAP_SIZE), view, bounds)
         .into_iter()
         .flat_map(|p| {
-            p.passes()
+            p.all()
                 .into_iter()
                 .map(|spec| spec.clip_from_world)
                 .collect::<Vec<_>>()
@@ -1897,7 +1898,7 @@ impl ShadowMaps {
         // Reuse the previous frame's depth buffers.
         let (mut spare, mut spare_ranges) = (Vec::new(), Vec::new());
         for l in self.lights.drain(..) {
-            for m in l.into_maps() {
+            for m in l.into_all() {
                 spare.push(m.depth);
                 spare_ranges.push(m.ranges);
             }
@@ -1957,29 +1958,10 @@ impl ShadowMaps {
             }
             map
         };
-        self.lights = plans
-            .into_iter()
-            .map(|p| match p {
-                Plan::Unshadowed => LightMap::Unshadowed,
-                Plan::Single(spec) => LightMap::Single(render(spec)),
-                Plan::Cube { position, faces } => LightMap::Cube {
-                    position,
-                    faces: Box::new((*faces).map(|f| f.map(&mut render))),
-                },
-                Plan::Cascades {
-                    depth,
-                    splits,
-                    passes,
-                } => LightMap::Cascades {
-                    depth,
-                    splits,
-                    maps: passes.into_iter().map(|f| f.map(&mut render)).collect(),
-                },
-            })
-            .collect();
+        self.lights = plans.into_iter().map(|p| p.map(&mut render)).collect();
         stats.fragments = fragments;
         for l in &self.lights {
-            let maps = l.maps();
+            let maps = l.all();
             stats.lights += !maps.is_empty() as u32;
             stats.passes += maps.len() as u32;
             stats.texels += maps
@@ -2166,7 +2148,7 @@ mod tests {
     fn texels(maps: &ShadowMaps) -> Vec<f32> {
         let mut out = Vec::new();
         for l in &maps.lights {
-            for m in l.maps() {
+            for m in l.all() {
                 out.extend(&m.depth);
             }
         }

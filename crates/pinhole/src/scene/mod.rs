@@ -381,18 +381,14 @@ impl Scene {
     /// # Panics
     /// If `node` is not a node of this scene (a programming error).
     pub fn add_sphere(&mut self, node: NodeId, sphere: Sphere) -> usize {
-        assert!(node < self.nodes.len(), "add_sphere: no node {node}");
         let index = self.spheres.len();
-        self.analytic.push(AnalyticLeaf {
-            node,
-            shape: AnalyticShape::Sphere {
-                index,
-                center: sphere.center,
-                radius: sphere.radius,
-            },
-        });
+        let shape = AnalyticShape::Sphere {
+            index,
+            center: sphere.center,
+            radius: sphere.radius,
+        };
         self.spheres.push(sphere);
-        self.place_analytic(self.analytic.len() - 1);
+        self.hang(AnalyticLeaf { node, shape });
         index
     }
 
@@ -402,19 +398,23 @@ impl Scene {
     /// # Panics
     /// If `node` is not a node of this scene (a programming error).
     pub fn add_plane(&mut self, node: NodeId, plane: Plane) -> usize {
-        assert!(node < self.nodes.len(), "add_plane: no node {node}");
         let index = self.planes.len();
-        self.analytic.push(AnalyticLeaf {
-            node,
-            shape: AnalyticShape::Plane {
-                index,
-                point: plane.point,
-                normal: plane.normal,
-            },
-        });
+        let shape = AnalyticShape::Plane {
+            index,
+            point: plane.point,
+            normal: plane.normal,
+        };
         self.planes.push(plane);
-        self.place_analytic(self.analytic.len() - 1);
+        self.hang(AnalyticLeaf { node, shape });
         index
+    }
+
+    /// Adds `leaf` (its shape already in the lists) and writes its world
+    /// form.
+    fn hang(&mut self, leaf: AnalyticLeaf) {
+        assert!(leaf.node < self.nodes.len(), "no node {}", leaf.node);
+        self.analytic.push(leaf);
+        self.place_analytic(self.analytic.len() - 1);
     }
 
     /// The node each sphere hangs from (the root for world-space ones).
@@ -632,8 +632,7 @@ impl Scene {
                 AnalyticShape::Sphere { index, .. } => *index += first_sphere,
                 AnalyticShape::Plane { index, .. } => *index += first_plane,
             }
-            self.analytic.push(leaf);
-            self.place_analytic(self.analytic.len() - 1);
+            self.hang(leaf);
         }
         let first_light = self.lights.len();
         let dir = |d: Vec3| (linear * d).normalize_or(d);
