@@ -20,4 +20,4 @@ pub mod scene;
 pub mod shade;
 pub mod trace;
 
-pub use error::{Error, Result};
+pub use error::{Error, ErrorGroup, Result};

@@ -27,11 +27,9 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
         .collect()
 }
 
+/// The error of a failed write to `path` (an output, never an input).
 pub(crate) fn io_error(path: &Path, source: std::io::Error) -> Error {
-    Error::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+    Error::output(path, source)
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename.
