@@ -7,7 +7,8 @@ use std::time::Instant;
 use clap::Subcommand;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{CullMode, FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::{Error, Result};
@@ -257,7 +258,7 @@ fn raster(
     crate::set_threads(*threads)?;
     let mut w = read_workload(workload)?;
     if let Some((width, height)) = *size {
-        pinhole::raster::framebuffer::check_size(width, height)?;
+        pinhole::frame::check_size(width, height)?;
         (w.width, w.height) = (width, height);
     }
     let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;

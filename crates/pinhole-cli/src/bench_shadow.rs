@@ -15,9 +15,8 @@ use std::time::Instant;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::raster::shadow::{depth_pass, DepthScratch, ShadowMaps};
-use pinhole::raster::{
-    FrameBuffer, RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings,
-};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, LightKind, Scene};
 use pinhole::{Error, Result};
 
@@ -65,7 +64,7 @@ pub fn run(
     }
     crate::set_threads(threads)?;
     let (width, height) = size;
-    pinhole::raster::framebuffer::check_size(width, height)?;
+    pinhole::frame::check_size(width, height)?;
     let map_size = map_size.resolve(width, height);
     let shadows = ShadowSettings {
         enabled: true,

@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use clap::ValueEnum;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use pinhole::scene::{DrawList, Scene};
 use pinhole::trace::accel::instance::Levels;
@@ -87,7 +88,7 @@ pub fn bench(
         return Err(Error::invalid("--frames must be at least 1"));
     }
     crate::set_threads(threads)?;
-    pinhole::raster::framebuffer::check_size(size.0, size.1)?;
+    pinhole::frame::check_size(size.0, size.1)?;
     let scene = pinhole::scene::field::instanced_field(n, 5)?;
     let camera = pinhole::scene::field::field_camera(
         ProjectionKind::Perspective,

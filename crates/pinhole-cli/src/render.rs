@@ -9,10 +9,8 @@ use clap::{ArgMatches, Args, ValueEnum};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{
-    framebuffer::check_size, CullMode, FrameBuffer, LineAlgorithm, RasterSettings, RenderStats,
-    Scissor, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility,
-};
+use pinhole::raster::{CullMode, LineAlgorithm, RasterSettings, RenderStats, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility};
+use pinhole::frame::{check_size, FrameBuffer, Scissor};
 use pinhole::render::{FrameStats, RenderOptions};
 use pinhole::scene::{Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -627,7 +625,7 @@ fn print_trace_stats(stats: &TraceStats) {
 }
 
 /// `--stats`' line for points and lines (none when the scene has neither).
-fn print_primitive_stats(p: &pinhole::raster::primitives::PrimitiveStats) {
+fn print_primitive_stats(p: &pinhole::frame::PrimitiveStats) {
     if p.lines + p.points > 0 {
         eprintln!(
             "points and lines: {} lines ({} drawn, the rest clipped away), {} points ({} drawn); {} fragments, {} passed the depth test",

@@ -8,7 +8,8 @@ use clap::Args;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::output::scanout::{write_vcd_file, ScanOut, VideoMode};
-use pinhole::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::DrawList;
 use pinhole::{Error, Result};
 

@@ -22,7 +22,7 @@ use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
 
 use pinhole::camera::{ProjectionKind, View};
 use pinhole::geometry::Mesh;
-use pinhole::raster::framebuffer::check_size;
+use pinhole::frame::check_size;
 use pinhole::render::{CameraSpec, FrameStats, RenderOptions, Renderer};
 use pinhole::scene::{Light, Material as RsMaterial, Plane, Scene as RsScene, Sphere};
 
@@ -1186,7 +1186,7 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
                     "setting scissor: expected (x, y, width, height) in whole pixels, got {v}"
                 ))
             })?;
-            let sc = pinhole::raster::Scissor {
+            let sc = pinhole::frame::Scissor {
                 x,
                 y,
                 width,

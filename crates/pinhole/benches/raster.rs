@@ -7,7 +7,8 @@ use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::uv_sphere;
 use pinhole::raster::triangle::{halfspace, scanline, FixedTriangle, PixelRect};
-use pinhole::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer, TriangleAlgorithm};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer, TriangleAlgorithm};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene};
 
 fn frame(c: &mut Criterion) {

@@ -11,6 +11,7 @@
 pub mod camera;
 pub mod color;
 pub mod error;
+pub mod frame;
 pub mod geometry;
 pub mod math;
 pub mod output;

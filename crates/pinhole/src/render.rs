@@ -16,11 +16,10 @@ use glam::Vec3;
 
 use crate::camera::{Camera, ProjectionKind};
 use crate::error::{Error, Result};
-use crate::output::aov::{self, AuxBuffers};
+use crate::frame::AuxBuffers;
 use crate::raster::vector::Segment;
-use crate::raster::{
-    FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings,
-};
+use crate::raster::{RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings};
+use crate::frame::FrameBuffer;
 use crate::scene::casters::{shadow_casters, CasterStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
@@ -396,7 +395,7 @@ pub fn render(
             let settings = &options.raster;
             if options.aux {
                 let (s, a) =
-                    aov::render_raster(&mut r, &draw, casters, &view, settings, &mut fb, progress)?;
+                    crate::raster::aov::render_raster(&mut r, &draw, casters, &view, settings, &mut fb, progress)?;
                 (FrameStats::Raster(s), Some(a))
             } else {
                 let s =
@@ -416,15 +415,34 @@ pub fn render(
                 trace_scene.measure_queries(&measured_rays(camera, width, height), 1.0);
             }
             let trace_scene = trace_scene;
-            let mut tracer = Tracer::new(&trace_scene, camera, ts)?
-                .with_line_algorithm(options.raster.line_algorithm);
-            if options.aux {
-                let (s, a) =
-                    aov::render_trace(&mut tracer, scene, &trace_scene, &draw, &mut fb, progress);
-                (FrameStats::Trace(s), Some(a))
+            let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
+            // Depth as grey comes after the points and lines are drawn.
+            tracer.depth_grey = false;
+            let (mut s, mut aux) = if options.aux {
+                let (s, a) = crate::trace::aov::render_trace(
+                    &mut tracer,
+                    scene,
+                    &trace_scene,
+                    &draw,
+                    &mut fb,
+                    progress,
+                );
+                (s, Some(a))
             } else {
-                (FrameStats::Trace(tracer.render(&mut fb, progress)), None)
+                (tracer.render(&mut fb, progress), None)
+            };
+            s.primitives = crate::raster::primitives::overlay(
+                &draw.primitives,
+                camera,
+                options.raster.line_algorithm,
+                ts.scissor,
+                &mut fb,
+                aux.as_mut(),
+            );
+            if ts.shading == ShadingMode::Depth {
+                crate::frame::depth_to_grey(&mut fb);
             }
+            (FrameStats::Trace(s), aux)
         }
     };
     Ok(Frame {

@@ -5,9 +5,8 @@
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::plane;
-use pinhole::raster::{
-    FrameBuffer, RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings,
-};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{light_kinds, DrawList, Light, Material, Scene};
 use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
 

@@ -4,7 +4,8 @@
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::{torus, uv_sphere};
-use pinhole::raster::{FrameBuffer, RasterSettings, RasterView, Rasterizer};
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene, Sphere};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};

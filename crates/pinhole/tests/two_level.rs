@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::ProjectionKind;
-use pinhole::raster::FrameBuffer;
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::field::{field_camera, instanced_field};
 use pinhole::scene::{DrawList, Material, Scene, Sphere};
 use pinhole::trace::accel::instance::{InstanceAccel, Levels};

@@ -7,10 +7,8 @@ use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::cube;
 use pinhole::geometry::Mesh;
 use pinhole::raster::visibility::reference::{image_precision, object_precision, ReferencePixel};
-use pinhole::raster::{
-    BspScene, CullMode, FrameBuffer, RasterSettings, RasterView, Rasterizer, RenderStats,
-    Visibility,
-};
+use pinhole::raster::{BspScene, CullMode, RasterSettings, RasterView, Rasterizer, RenderStats, Visibility};
+use pinhole::frame::FrameBuffer;
 use pinhole::scene::{AlphaMode, DrawList, Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 

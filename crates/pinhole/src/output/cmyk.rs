@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use super::{io_error, to_srgb8, write_atomically};
 use crate::color::cmyk::cmyk8_from_rgb8;
 use crate::error::{Error, Result};
-use crate::raster::FrameBuffer;
+use crate::frame::FrameBuffer;
 
 /// The ink letters, in the order of the separations and of a CMYK pixel.
 pub const INKS: [char; 4] = ['c', 'm', 'y', 'k'];

@@ -5,7 +5,6 @@
 //! beside the target and renames it into place, so a failure never leaves a
 //! partial output behind.
 
-pub mod aov;
 pub mod cmyk;
 pub mod scanout;
 pub mod svg;
@@ -16,7 +15,7 @@ use std::path::Path;
 
 use crate::color::SrgbEncoder;
 use crate::error::{Error, Result};
-use crate::raster::FrameBuffer;
+use crate::frame::FrameBuffer;
 
 /// The frame buffer's colours as sRGB 8-bit RGB bytes, row-major.
 pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {

@@ -1,14 +1,13 @@
 //! The rasterizer: clipping, culling, setup and binning, scan conversion,
 //! the z-buffer and fragment shading.
 
+pub mod aov;
 pub mod clip;
-pub mod framebuffer;
 pub mod line;
 pub mod line_clip;
 pub mod pipeline;
 pub mod primitives;
 pub mod rasterize;
-pub mod scissor;
 pub mod setup;
 pub mod shadow;
 pub mod transparency;
@@ -17,11 +16,9 @@ pub mod vector;
 pub mod visibility;
 pub mod wireframe;
 
-pub use framebuffer::FrameBuffer;
 pub use line::LineAlgorithm;
 
 pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
-pub use scissor::Scissor;
 pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};

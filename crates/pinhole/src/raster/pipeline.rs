@@ -12,13 +12,13 @@ use std::ops::{Add, Sub};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
-use super::framebuffer::MAX_DIMENSION;
+use crate::frame::{FrameBuffer, Scissor, MAX_DIMENSION};
 use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::shadow::{DepthScratch, ShadowMaps, ShadowSettings, ShadowStats};
 use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
 use super::visibility::{self, BspScene, Visibility, VisibilityStats};
-use super::{CullMode, FrameBuffer, LineAlgorithm};
+use super::{CullMode, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
@@ -76,7 +76,7 @@ pub struct RasterSettings {
     pub visibility: Visibility,
     /// The scissor rectangle: only pixels inside it are rasterized (the
     /// rest keep the background); the whole image when `None`.
-    pub scissor: Option<super::scissor::Scissor>,
+    pub scissor: Option<Scissor>,
 }
 
 /// How far a viewport may reach outside the image, in pixels: snapped
@@ -352,7 +352,7 @@ impl Rasterizer {
                 );
                 let shaded = shader.shade_tile(tile, width, buf, color, depth);
                 if let Some(c) = &self.capture {
-                    crate::output::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
+                    super::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
                 }
                 let composited = composer.as_ref().map_or(0, |(t, s)| {
                     s.composite_tile(
@@ -379,7 +379,7 @@ impl Rasterizer {
             );
         let primitives = self.draw_primitives(draw, view, settings, &map, fb);
         if settings.shading == ShadingMode::Depth {
-            depth_to_grey(fb);
+            crate::frame::depth_to_grey(fb);
         }
         Ok(RenderStats {
             setup: setup_stats,
@@ -462,28 +462,6 @@ fn to_eye(view: &RasterView, p: Vec3) -> Vec3 {
     }
 }
 
-/// Replaces colours by grey levels of view depth over the visible range:
-/// near white, far black.
-pub fn depth_to_grey(fb: &mut FrameBuffer) {
-    let (lo, hi) = fb
-        .depth
-        .iter()
-        .filter(|d| d.is_finite())
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
-            (a.min(d), b.max(d))
-        });
-    let span = (hi - lo).max(f32::MIN_POSITIVE);
-    fb.color
-        .par_iter_mut()
-        .zip(fb.depth.par_iter())
-        .for_each(|(c, &d)| {
-            if d.is_finite() {
-                let g = 1.0 - 0.85 * (d - lo) / span;
-                *c = Vec3::splat(srgb_to_linear(g));
-            }
-        });
-}
-
 /// The fragment stage: shades the visible pixel of each tile position.
 #[derive(Clone, Copy)]
 struct Shader<'a> {
@@ -536,7 +514,7 @@ impl Shader<'_> {
                 let texel_alpha = uv.as_ref().map_or(1.0, |at| material.diffuse_texel(at).w);
                 (
                     self.shade(it, b, p, uv),
-                    visibility::fragment_alpha(material, texel_alpha),
+                    crate::scene::material::fragment_alpha(material, texel_alpha),
                 )
             },
         )

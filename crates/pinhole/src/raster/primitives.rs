@@ -28,30 +28,14 @@ use super::line_clip::clip_line_homogeneous;
 use super::pipeline::RasterView;
 use super::setup::WindowMap;
 use super::triangle::PixelRect;
-use super::FrameBuffer;
+use crate::frame::FrameBuffer;
 use crate::scene::primitives::PrimitiveList;
 
 /// Set in an id-buffer entry when a point or line, not a triangle, is
 /// visible there; the low bits index the list's segments, then its points.
 pub(crate) const PRIMITIVE_ID: u32 = 1 << 30;
 
-/// Counters of the points-and-lines pass.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct PrimitiveStats {
-    /// Line segments submitted.
-    pub lines: u64,
-    /// Segments with a part inside the view volume (the rest were clipped
-    /// away entirely).
-    pub lines_drawn: u64,
-    /// Points submitted.
-    pub points: u64,
-    /// Points inside the view volume.
-    pub points_drawn: u64,
-    /// Pixels scan conversion produced inside the clip rectangle.
-    pub fragments: u64,
-    /// Of those, how many passed the depth test and were written.
-    pub depth_passed: u64,
-}
+pub use crate::frame::PrimitiveStats;
 
 /// Where a pass may draw: the viewport map and the writable rectangle.
 #[derive(Clone, Copy, Debug)]
@@ -64,7 +48,7 @@ pub struct Window {
 
 impl Window {
     /// The whole `width`×`height` image, optionally cut to a scissor.
-    pub fn full(width: u32, height: u32, scissor: Option<super::Scissor>) -> Window {
+    pub fn full(width: u32, height: u32, scissor: Option<crate::frame::Scissor>) -> Window {
         let full = PixelRect {
             x0: 0,
             y0: 0,
@@ -97,6 +81,35 @@ impl Window {
         let c = self.clip;
         x >= c.x0 && y >= c.y0 && x < c.x1 && y < c.y1
     }
+}
+
+/// Draws the scene's points and lines over a finished frame (the ray
+/// tracer's: no ray hits a line, which has no area), against its depth, as
+/// the rasterizer draws them over its triangles. With `aux`, the pixels
+/// they win take their ids (the numbering of `frame::AuxBuffers`) and a
+/// zero normal.
+pub fn overlay(
+    list: &PrimitiveList,
+    camera: &crate::camera::Camera,
+    algorithm: LineAlgorithm,
+    scissor: Option<crate::frame::Scissor>,
+    fb: &mut FrameBuffer,
+    aux: Option<&mut crate::frame::AuxBuffers>,
+) -> PrimitiveStats {
+    let window = Window::full(fb.width, fb.height, scissor);
+    let view = RasterView::from_camera(camera);
+    let Some(aux) = aux else {
+        return draw(list, &view, algorithm, &window, fb, None);
+    };
+    let mut ids = vec![u32::MAX; fb.color.len()];
+    let stats = draw(list, &view, algorithm, &window, fb, Some(&mut ids));
+    for (i, &entry) in ids.iter().enumerate() {
+        if entry != u32::MAX {
+            (aux.instance_id[i], aux.triangle_id[i]) = list.resolve(entry & !PRIMITIVE_ID);
+            aux.normal[i] = Vec3::ZERO;
+        }
+    }
+    stats
 }
 
 /// Draws every segment and point of `list` into `fb` as `view` sees it.

@@ -34,7 +34,7 @@ use wide::{f32x4, f32x8, i32x8};
 use super::pipeline::Weights;
 use super::setup::{setup, setup_each, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
-use super::visibility::fragment_alpha;
+use crate::scene::material::fragment_alpha;
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
@@ -1147,7 +1147,7 @@ struct Masks {
 
 impl Masks {
     fn of(draw: &DrawList) -> Masks {
-        use super::visibility::{classify, Class};
+        use crate::scene::material::{classify, AlphaClass};
         use crate::scene::AlphaMode;
         #[derive(Clone, Copy, PartialEq)]
         enum Cast {
@@ -1159,8 +1159,8 @@ impl Masks {
             .materials
             .iter()
             .map(|m| match (classify(m), m.alpha_mode) {
-                (Class::Hidden, _) => Cast::None,
-                (Class::Transparent, AlphaMode::Mask(_)) => Cast::Masked,
+                (AlphaClass::Hidden, _) => Cast::None,
+                (AlphaClass::Transparent, AlphaMode::Mask(_)) => Cast::Masked,
                 _ => Cast::Plain,
             })
             .collect();

@@ -14,6 +14,7 @@
 //! one setup triangle and a pixel rectangle (a tile) and receives the
 //! covered pixels with their depth.
 
+pub use crate::frame::PixelRect;
 use std::fmt;
 use std::str::FromStr;
 
@@ -67,19 +68,6 @@ pub struct FixedTriangle {
     pub y: [i32; 3],
     /// Window depth in [0, 1] (0 at the near plane).
     pub z: [f32; 3],
-}
-
-/// A pixel rectangle `[x0, x1) × [y0, y1)`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PixelRect {
-    /// First column.
-    pub x0: i32,
-    /// First row.
-    pub y0: i32,
-    /// One past the last column.
-    pub x1: i32,
-    /// One past the last row.
-    pub y1: i32,
 }
 
 /// An edge function `E(X, Y) = A·X + B·Y + C` in fixed point, positive

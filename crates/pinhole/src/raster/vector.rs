@@ -249,7 +249,7 @@ mod tests {
             ]
         );
         let scissored = RasterSettings {
-            scissor: Some(crate::raster::Scissor {
+            scissor: Some(crate::frame::Scissor {
                 x: 10,
                 y: 40,
                 width: 20,

@@ -14,7 +14,8 @@ use super::line::draw_line;
 use super::line_clip::clip_line_homogeneous;
 use super::pipeline::{RasterSettings, RasterView, RenderStats};
 use super::setup::WindowMap;
-use super::{CullMode, FrameBuffer};
+use super::CullMode;
+use crate::frame::FrameBuffer;
 use crate::scene::DrawList;
 
 /// What the wireframe does with one triangle.

@@ -284,6 +284,21 @@ fn flatten_split(o: &super::Object, oi: u32, with_tangents: bool) -> DrawList {
 }
 
 impl DrawList {
+    /// The index of each object's first triangle in the draw list, by object
+    /// (objects without triangles get the next one's start).
+    pub(crate) fn first_triangles(&self) -> Vec<u32> {
+        let mut first: Vec<u32> = Vec::new();
+        for (t, &o) in self.triangle_object[..self.mesh_triangles]
+            .iter()
+            .enumerate()
+        {
+            while first.len() <= o as usize {
+                first.push(t as u32);
+            }
+        }
+        first
+    }
+
     /// Flattens a scene.
     pub fn from_scene(scene: &Scene) -> DrawList {
         let objects: Vec<usize> = (0..scene.objects.len()).collect();

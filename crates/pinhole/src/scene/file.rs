@@ -1906,7 +1906,7 @@ fn settings(ctx: &Ctx, r: &RawRender) -> Result<Settings> {
     let size = match &r.size {
         Some(s) => {
             let Size(w, h) = *s.get_ref();
-            crate::raster::framebuffer::check_size(w, h)
+            crate::frame::check_size(w, h)
                 .map_err(|e| ctx.err(s.span(), e.to_string()))?;
             Some((w, h))
         }

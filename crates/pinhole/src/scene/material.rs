@@ -107,3 +107,53 @@ impl Material {
         self
     }
 }
+
+// The alpha policy both renderers follow: which pass a material's
+// triangles take, and what a fragment's alpha is.
+
+/// How a triangle's material takes part in the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlphaClass {
+    /// Drawn in the opaque pass.
+    Opaque,
+    /// Composited in the transparent pass.
+    Transparent,
+    /// Never drawn (alpha mask below its cutoff).
+    Hidden,
+}
+
+/// The alpha of a fragment: the material's opacity, times the diffuse
+/// map's texel alpha (`texel_alpha`, 1 without a map) unless the alpha mode
+/// is `Opaque`, as `Material::textured` does. Under `Mask(c)` the fragment
+/// is all or nothing: 1 when that alpha reaches `c`, else 0 (discarded).
+#[inline]
+pub fn fragment_alpha(material: &Material, texel_alpha: f32) -> f32 {
+    let alpha = match material.alpha_mode {
+        AlphaMode::Opaque => material.opacity,
+        _ => material.opacity * texel_alpha,
+    }
+    .clamp(0.0, 1.0);
+    match material.alpha_mode {
+        AlphaMode::Mask(cutoff) if alpha >= cutoff => 1.0,
+        AlphaMode::Mask(_) => 0.0,
+        _ => alpha,
+    }
+}
+
+/// Sorts a material into the opaque pass, the transparent pass or neither.
+/// `Blend`, or an opacity below 1, is transparent; an untextured `Mask(c)`
+/// is opaque when its opacity reaches `c` and hidden otherwise. A textured
+/// `Mask` is decided texel by texel, so it goes to the transparent pass,
+/// where [`fragment_alpha`] keeps (alpha 1) or discards (alpha 0) each
+/// fragment; its fragments do not write the depth buffer.
+pub fn classify(material: &Material) -> AlphaClass {
+    let alpha = fragment_alpha(material, 1.0);
+    match material.alpha_mode {
+        AlphaMode::Mask(_) if material.diffuse_map.is_some() => AlphaClass::Transparent,
+        AlphaMode::Mask(_) if alpha == 0.0 => AlphaClass::Hidden,
+        AlphaMode::Mask(_) => AlphaClass::Opaque,
+        AlphaMode::Blend => AlphaClass::Transparent,
+        AlphaMode::Opaque if alpha < 1.0 => AlphaClass::Transparent,
+        AlphaMode::Opaque => AlphaClass::Opaque,
+    }
+}

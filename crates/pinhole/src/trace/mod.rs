@@ -7,6 +7,7 @@
 //! Whitted renderer.
 
 pub mod accel;
+pub mod aov;
 pub mod camera;
 pub mod differentials;
 pub mod intersect;

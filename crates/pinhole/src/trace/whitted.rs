@@ -38,8 +38,8 @@ use super::{Hit, Ray};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
-use crate::raster::visibility::fragment_alpha;
-use crate::raster::FrameBuffer;
+use crate::scene::material::fragment_alpha;
+use crate::frame::FrameBuffer;
 use crate::scene::{AlphaMode, DrawList, Material, Plane, Scene, Sphere, UvFootprint};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
@@ -125,7 +125,7 @@ pub struct TraceSettings {
     /// The scissor rectangle: rays are cast only for pixels inside it (the
     /// rest keep the background); the whole image when `None`. A rectangle
     /// reaching outside the image is cut to it (`Scissor::validate` checks).
-    pub scissor: Option<crate::raster::Scissor>,
+    pub scissor: Option<crate::frame::Scissor>,
 }
 
 impl Default for TraceSettings {
@@ -278,9 +278,11 @@ pub struct TraceStats {
     pub shadow_rays: u64,
     /// Reflection and refraction rays cast.
     pub secondary_rays: u64,
-    /// Points and lines composited over the traced image (no ray hits
-    /// them: `raster::primitives` draws them against the traced depth).
-    pub primitives: crate::raster::primitives::PrimitiveStats,
+    /// Points and lines composited over the traced image: no ray hits
+    /// them, so the render facade draws them against the traced depth with
+    /// the rasterizer's line pass and counts them here (zero when the
+    /// tracer is used alone).
+    pub primitives: crate::frame::PrimitiveStats,
 }
 
 /// The built structure, kept by type: packets traverse the BVH directly,
@@ -368,10 +370,10 @@ enum Cutout {
 
 impl Cutout {
     fn of(m: &Material) -> Cutout {
-        use crate::raster::visibility::{classify, Class};
+        use crate::scene::material::{classify, AlphaClass};
         match (classify(m), m.alpha_mode) {
-            (Class::Hidden, _) => Cutout::Hidden,
-            (Class::Transparent, AlphaMode::Mask(_)) => Cutout::Masked,
+            (AlphaClass::Hidden, _) => Cutout::Hidden,
+            (AlphaClass::Transparent, AlphaMode::Mask(_)) => Cutout::Masked,
             _ => Cutout::Solid,
         }
     }
@@ -820,13 +822,12 @@ pub struct Tracer<'a> {
     shadow_rays: AtomicUsize,
     secondary_rays: AtomicUsize,
     /// When set, the first sample's ray and hit of every pixel are recorded
-    /// here (`output::aov`, the auxiliary outputs).
-    pub(crate) capture: Option<crate::output::aov::HitCapture>,
-    /// The line algorithm for compositing points and lines.
-    line_algorithm: crate::raster::LineAlgorithm,
-    /// When set, the pixels points and lines win are recorded here
-    /// (`raster::primitives`' id numbering, `u32::MAX` elsewhere).
-    pub(crate) primitive_capture: Option<std::sync::Mutex<Vec<u32>>>,
+    /// here (`trace::aov`, the auxiliary outputs).
+    pub(crate) capture: Option<super::aov::HitCapture>,
+    /// Whether [`Tracer::render`] turns depth into grey levels at the end
+    /// (the `depth` shading mode); the render facade defers it until the
+    /// scene's points and lines are drawn over the traced image.
+    pub(crate) depth_grey: bool,
 }
 
 impl<'a> Tracer<'a> {
@@ -850,16 +851,8 @@ impl<'a> Tracer<'a> {
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
             capture: None,
-            line_algorithm: crate::raster::LineAlgorithm::default(),
-            primitive_capture: None,
+            depth_grey: true,
         })
-    }
-
-    /// Sets the line algorithm that scan-converts the scene's lines (they
-    /// are composited over the traced image); midpoint unless set.
-    pub fn with_line_algorithm(mut self, algorithm: crate::raster::LineAlgorithm) -> Self {
-        self.line_algorithm = algorithm;
-        self
     }
 
     /// The colour seen along `ray` in `(t_min, t_max]` at recursion `depth`
@@ -1156,29 +1149,11 @@ impl<'a> Tracer<'a> {
                     );
                 }
             });
-        // Points and lines have no area: no ray hits them. They are drawn
-        // over the traced image against its depth, as the rasterizer does.
-        let primitives = {
-            let window = crate::raster::primitives::Window::full(fb.width, fb.height, scissor);
-            let view = crate::raster::RasterView::from_camera(self.camera);
-            let mut ids = self
-                .primitive_capture
-                .as_ref()
-                .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
-            crate::raster::primitives::draw(
-                &self.scene.draw.primitives,
-                &view,
-                self.line_algorithm,
-                &window,
-                fb,
-                ids.as_mut().map(|g| g.as_mut_slice()),
-            )
-        };
-        if self.settings.shading == ShadingMode::Depth {
-            crate::raster::pipeline::depth_to_grey(fb);
+        if self.depth_grey && self.settings.shading == ShadingMode::Depth {
+            crate::frame::depth_to_grey(fb);
         }
         TraceStats {
-            primitives,
+            primitives: Default::default(),
             accel: self.scene.report.clone(),
             primary_rays: scissor.map_or((w * h) as u64, |s| {
                 let cw = (s.x as u64 + s.width as u64)

@@ -39,7 +39,8 @@ use super::pipeline::RasterView;
 use super::setup::WindowMap;
 use super::CullMode;
 use crate::error::{Error, Result};
-use crate::scene::{AlphaMode, DrawList, Material};
+use crate::scene::material::{classify, AlphaClass};
+use crate::scene::DrawList;
 
 pub use bsp::{BspScene, BspTree};
 
@@ -311,74 +312,15 @@ pub(crate) fn eye_distance(eye: DVec4, p: Vec3, radius: f32) -> f64 {
     }
 }
 
-/// How a triangle's material takes part in the frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Class {
-    /// Drawn in the opaque pass.
-    Opaque,
-    /// Composited in the transparent pass.
-    Transparent,
-    /// Never drawn (alpha mask below its cutoff).
-    Hidden,
-}
-
-/// The alpha of a fragment: the material's opacity, times the diffuse
-/// map's texel alpha (`texel_alpha`, 1 without a map) unless the alpha mode
-/// is `Opaque`, as `Material::textured` does. Under `Mask(c)` the fragment
-/// is all or nothing: 1 when that alpha reaches `c`, else 0 (discarded).
-#[inline]
-pub fn fragment_alpha(material: &Material, texel_alpha: f32) -> f32 {
-    let alpha = match material.alpha_mode {
-        AlphaMode::Opaque => material.opacity,
-        _ => material.opacity * texel_alpha,
-    }
-    .clamp(0.0, 1.0);
-    match material.alpha_mode {
-        AlphaMode::Mask(cutoff) if alpha >= cutoff => 1.0,
-        AlphaMode::Mask(_) => 0.0,
-        _ => alpha,
-    }
-}
-
-/// Sorts a material into the opaque pass, the transparent pass or neither.
-/// `Blend`, or an opacity below 1, is transparent; an untextured `Mask(c)`
-/// is opaque when its opacity reaches `c` and hidden otherwise. A textured
-/// `Mask` is decided texel by texel, so it goes to the transparent pass,
-/// where [`fragment_alpha`] keeps (alpha 1) or discards (alpha 0) each
-/// fragment; its fragments do not write the depth buffer.
-pub fn classify(material: &Material) -> Class {
-    let alpha = fragment_alpha(material, 1.0);
-    match material.alpha_mode {
-        AlphaMode::Mask(_) if material.diffuse_map.is_some() => Class::Transparent,
-        AlphaMode::Mask(_) if alpha == 0.0 => Class::Hidden,
-        AlphaMode::Mask(_) => Class::Opaque,
-        AlphaMode::Blend => Class::Transparent,
-        AlphaMode::Opaque if alpha < 1.0 => Class::Transparent,
-        AlphaMode::Opaque => Class::Opaque,
-    }
-}
-
-/// True when some triangle of `draw` is transparent (the second pass runs).
-pub fn has_transparency(draw: &DrawList) -> bool {
-    let transparent: Vec<bool> = draw
-        .materials
-        .iter()
-        .map(|m| classify(m) != Class::Opaque)
-        .collect();
-    draw.triangle_material
-        .iter()
-        .any(|&m| transparent[m as usize])
-}
-
 /// The triangles of each class, in draw order.
 pub fn partition(draw: &DrawList) -> (Vec<u32>, Vec<u32>) {
-    let class: Vec<Class> = draw.materials.iter().map(classify).collect();
+    let class: Vec<AlphaClass> = draw.materials.iter().map(classify).collect();
     let (mut opaque, mut transparent) = (Vec::new(), Vec::new());
     for (t, &m) in draw.triangle_material.iter().enumerate() {
         match class[m as usize] {
-            Class::Opaque => opaque.push(t as u32),
-            Class::Transparent => transparent.push(t as u32),
-            Class::Hidden => {}
+            AlphaClass::Opaque => opaque.push(t as u32),
+            AlphaClass::Transparent => transparent.push(t as u32),
+            AlphaClass::Hidden => {}
         }
     }
     (opaque, transparent)
@@ -573,7 +515,7 @@ pub(crate) fn plan(
 ) -> Result<Passes> {
     use super::rasterize::DepthTest;
     use crate::shade::ShadingMode;
-    let mixed = draw.materials.iter().any(|m| classify(m) != Class::Opaque);
+    let mixed = draw.materials.iter().any(|m| classify(m) != AlphaClass::Opaque);
     if visibility == Visibility::ZBuffer && !mixed {
         return Ok(Passes {
             opaque: None,

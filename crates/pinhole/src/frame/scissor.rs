@@ -16,8 +16,20 @@
 use std::fmt;
 use std::str::FromStr;
 
-use super::triangle::PixelRect;
 use crate::error::{Error, Result};
+
+/// A pixel rectangle `[x0, x1) × [y0, y1)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelRect {
+    /// First column.
+    pub x0: i32,
+    /// First row.
+    pub y0: i32,
+    /// One past the last column.
+    pub x1: i32,
+    /// One past the last row.
+    pub y1: i32,
+}
 
 /// A window rectangle in whole pixels, `(x, y)` its top-left pixel (y
 /// down, as the image is stored); pixel (i, j) is inside when

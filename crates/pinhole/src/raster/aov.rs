@@ -1,0 +1,151 @@
+//! The rasterizer's auxiliary outputs: its visibility buffer (the winning
+//! source triangle of each pixel, recorded by the tile loop through
+//! [`capture_tile`]) resolved into the frame's [`AuxBuffers`] (definitions
+//! in `frame::AuxBuffers`' module).
+
+use std::sync::Mutex;
+
+use glam::{DMat3, DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::frame::{AuxBuffers, FrameBuffer};
+use crate::raster::pipeline::Rasterizer;
+use crate::raster::primitives::PRIMITIVE_ID;
+use crate::raster::rasterize::fragment;
+use crate::raster::setup::{Chunk, TILE_ROWS};
+use crate::raster::{RasterSettings, RasterView, RenderStats};
+use crate::scene::DrawList;
+
+/// A visibility-buffer entry: the source triangle, with [`BACK`] set when it
+/// is seen from behind; [`NONE`] for background.
+pub(crate) const NONE: u32 = u32::MAX;
+/// The back-facing flag of a visibility entry.
+const BACK: u32 = 1 << 31;
+
+/// Hook of the rasterizer's tile loop: stores tile `tile`'s visible source
+/// triangles (and whether each is back-facing) into the full-image `out`.
+pub(crate) fn capture_tile(
+    out: &Mutex<Vec<u32>>,
+    chunks: &[Chunk],
+    tile: usize,
+    width: usize,
+    ids: &[u32],
+) {
+    let mut all = out.lock().unwrap_or_else(|e| e.into_inner());
+    let start = tile * TILE_ROWS as usize * width;
+    let n = ids.len().min(all.len().saturating_sub(start));
+    for (dst, &packed) in all[start..start + n].iter_mut().zip(ids) {
+        *dst = match fragment(packed) {
+            None => NONE,
+            Some(id) => {
+                let t = &chunks[(id >> 16) as usize].triangles[(id & 0xffff) as usize];
+                t.source | if t.back_facing { BACK } else { 0 }
+            }
+        };
+    }
+}
+
+/// Rasterizes as [`Rasterizer::render_with_casters`] does (shadow maps
+/// drawn from `casters`; pass `draw` again when nothing is culled) and
+/// returns the auxiliary outputs as well. Errors as `render`, and for wireframe rendering, which
+/// has lines, not surfaces.
+pub fn render_raster(
+    rasterizer: &mut Rasterizer,
+    draw: &DrawList,
+    casters: &DrawList,
+    view: &RasterView,
+    settings: &RasterSettings,
+    fb: &mut FrameBuffer,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> Result<(RenderStats, AuxBuffers)> {
+    if settings.wireframe {
+        return Err(Error::Unsupported(
+            "instance_id, triangle_id and normal outputs of a wireframe rendering".into(),
+        ));
+    }
+    if settings.visibility != crate::raster::visibility::Visibility::ZBuffer {
+        // The list-priority algorithms draw without the visibility buffer.
+        return Err(Error::Unsupported(format!(
+            "instance_id, triangle_id and normal outputs with visibility {:?} (use the z-buffer)",
+            settings.visibility
+        )));
+    }
+    let (w, h) = (fb.width, fb.height);
+    rasterizer.capture = Some(Mutex::new(vec![NONE; w as usize * h as usize]));
+    let stats = rasterizer.render_with_casters(draw, casters, view, settings, fb, progress);
+    let visible = rasterizer
+        .capture
+        .take()
+        .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
+        .unwrap_or_default();
+    let stats = stats?;
+    let vp = settings
+        .viewport
+        .unwrap_or(crate::camera::Viewport::full(w, h));
+    let mut aux = AuxBuffers::new(w, h);
+    let first = draw.first_triangles();
+    let clip = view.clip_from_world;
+    let wu = w as usize;
+    // In parallel over rows; each pixel's result depends on its entry alone
+    // (the cache below only saves work), so threads do not change it.
+    aux.instance_id
+        .par_chunks_mut(wu)
+        .zip(aux.triangle_id.par_chunks_mut(wu))
+        .zip(aux.normal.par_chunks_mut(wu))
+        .zip(visible.par_chunks(wu))
+        .enumerate()
+        .for_each(|(y, (((ids, tris), normals_out), row))| {
+            // Neighbouring pixels mostly show the same triangle: its inverse
+            // clip-space matrix is made once per run.
+            let mut cached: Option<(u32, DMat3, [Vec3; 3], bool)> = None;
+            for (x, &entry) in row.iter().enumerate() {
+                if entry == NONE {
+                    continue;
+                }
+                if entry & (BACK | PRIMITIVE_ID) == PRIMITIVE_ID {
+                    // A point or line: ids from its set; no normal.
+                    (ids[x], tris[x]) = draw.primitives.resolve(entry & !PRIMITIVE_ID);
+                    continue;
+                }
+                let source = entry & !BACK;
+                let t = source as usize;
+                let object = draw.triangle_object[t];
+                ids[x] = object as i32;
+                tris[x] = if t < draw.mesh_triangles {
+                    (source - first[object as usize]) as i32
+                } else {
+                    0
+                };
+                let (inv, normals, back) = match &cached {
+                    Some((s, inv, n, b)) if *s == entry => (*inv, *n, *b),
+                    _ => {
+                        let tri = draw.triangles[t];
+                        // Columns (x, y, w) of the corners in clip space: a
+                        // point with weights b maps to M·b, and its NDC is
+                        // (M·b).xy / (M·b).z.
+                        let c = tri.map(|v| clip * draw.positions[v as usize].extend(1.0));
+                        let m = DMat3::from_cols(
+                            DVec3::new(c[0].x as f64, c[0].y as f64, c[0].w as f64),
+                            DVec3::new(c[1].x as f64, c[1].y as f64, c[1].w as f64),
+                            DVec3::new(c[2].x as f64, c[2].y as f64, c[2].w as f64),
+                        );
+                        let n = tri.map(|v| draw.normals[v as usize]);
+                        let v = (m.inverse(), n, entry & BACK != 0);
+                        cached = Some((entry, v.0, v.1, v.2));
+                        v
+                    }
+                };
+                // The pixel centre in NDC, the inverse of the front end's
+                // window map.
+                let ndc_x = ((x as f64 + 0.5 - vp.x as f64) / vp.width as f64) * 2.0 - 1.0;
+                let ndc_y = 1.0 - ((y as f64 + 0.5 - vp.y as f64) / vp.height as f64) * 2.0;
+                let q = inv * DVec3::new(ndc_x, ndc_y, 1.0);
+                let b = (q / (q.x + q.y + q.z)).as_vec3();
+                let n =
+                    (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z).normalize_or(Vec3::Z);
+                normals_out[x] = if back { -n } else { n };
+            }
+        });
+    Ok((stats, aux))
+}
