@@ -7,8 +7,8 @@ use std::time::Instant;
 use clap::Subcommand;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
 use pinhole::frame::FrameBuffer;
+use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::{Error, Result};
@@ -48,7 +48,7 @@ pub enum BenchCommand {
         threads: Option<usize>,
         /// Acceleration structure.
         #[arg(long, default_value = "bvh")]
-        accel: pinhole::trace::whitted::AccelKind,
+        accel: pinhole::trace::accel::AccelKind,
         /// Passes over all rays to time (after one warm-up pass).
         #[arg(long, default_value_t = 5)]
         passes: usize,

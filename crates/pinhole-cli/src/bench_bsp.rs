@@ -9,10 +9,10 @@ use std::time::Instant;
 
 use glam::{Mat4, Quat, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::cube;
 use pinhole::raster::visibility::DrawOrder;
 use pinhole::raster::{BspScene, CullMode, RasterSettings, RasterView, Rasterizer, Visibility};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene};
 use pinhole::{Error, Result};
 

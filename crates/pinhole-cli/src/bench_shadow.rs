@@ -14,9 +14,9 @@ use std::time::Instant;
 
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::raster::shadow::{depth_pass, DepthScratch, ShadowMaps};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, LightKind, Scene};
 use pinhole::{Error, Result};
 

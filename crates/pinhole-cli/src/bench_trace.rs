@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use glam::{Mat4, Vec3};
 use pinhole::scene::{DrawList, Material, Scene};
-use pinhole::trace::whitted::{AccelKind, TraceScene};
+use pinhole::trace::accel::AccelKind;
+use pinhole::trace::whitted::TraceScene;
 use pinhole::trace::Ray;
 use pinhole::{Error, Result};
 use rayon::prelude::*;

@@ -5,12 +5,13 @@ use std::time::Instant;
 
 use clap::ValueEnum;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
 use pinhole::frame::FrameBuffer;
+use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use pinhole::scene::{DrawList, Scene};
 use pinhole::trace::accel::instance::Levels;
-use pinhole::trace::whitted::{AccelKind, TraceScene};
+use pinhole::trace::accel::AccelKind;
+use pinhole::trace::whitted::TraceScene;
 use pinhole::{Error, Result};
 
 /// `--cull-frustum on|off`.
@@ -158,7 +159,7 @@ pub fn bench(
 
 /// The same comparison with shadow maps on, through `pinhole::render`:
 /// culled, the camera's objects and the casters culled per light
-/// (`scene::casters`); unculled, the whole scene for both. The images
+/// (`raster::casters`); unculled, the whole scene for both. The images
 /// must be identical.
 fn shadowed_frames(
     scene: &pinhole::scene::Scene,

@@ -9,12 +9,16 @@ use clap::{ArgMatches, Args, ValueEnum};
 use glam::Vec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::raster::{CullMode, LineAlgorithm, RasterSettings, RenderStats, ShadowFilter, ShadowSettings, TriangleAlgorithm, Visibility};
 use pinhole::frame::{check_size, FrameBuffer, Scissor};
+use pinhole::raster::{
+    CullMode, LineAlgorithm, RasterSettings, RenderStats, ShadowFilter, ShadowSettings,
+    TriangleAlgorithm, Visibility,
+};
 use pinhole::render::{FrameStats, RenderOptions};
 use pinhole::scene::{Material, Scene};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::{AccelKind, TraceSettings, TraceStats};
+use pinhole::trace::accel::AccelKind;
+use pinhole::trace::whitted::{TraceSettings, TraceStats};
 use pinhole::{Error, Result};
 
 #[derive(Args, Clone, Debug)]

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use clap::Args;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::output::scanout::{write_vcd_file, ScanOut, VideoMode};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::DrawList;
 use pinhole::{Error, Result};
 

@@ -21,8 +21,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
 
 use pinhole::camera::{ProjectionKind, View};
-use pinhole::geometry::Mesh;
 use pinhole::frame::check_size;
+use pinhole::geometry::Mesh;
 use pinhole::render::{CameraSpec, FrameStats, RenderOptions, Renderer};
 use pinhole::scene::{Light, Material as RsMaterial, Plane, Scene as RsScene, Sphere};
 

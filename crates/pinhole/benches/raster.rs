@@ -5,10 +5,10 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::uv_sphere;
 use pinhole::raster::triangle::{halfspace, scanline, FixedTriangle, PixelRect};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer, TriangleAlgorithm};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene};
 
 fn frame(c: &mut Criterion) {

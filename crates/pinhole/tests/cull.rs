@@ -7,9 +7,9 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::cube;
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use pinhole::scene::field::{field_camera, instanced_field};
 use pinhole::scene::{DrawList, Material, Plane, Scene, Sphere};

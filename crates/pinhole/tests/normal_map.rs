@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::plane;
 use pinhole::geometry::Mesh;
 use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Filter, Light, Material, Scene, Texture, TextureMap};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};

@@ -3,9 +3,9 @@
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::Mesh;
 use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer, TriangleAlgorithm};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 

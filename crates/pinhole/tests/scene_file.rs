@@ -9,13 +9,13 @@ use std::sync::Arc;
 
 use glam::{BVec3, Vec3, Vec4};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::math::transform::*;
 use pinhole::raster::{CullMode, LineAlgorithm, RasterView, Rasterizer, TriangleAlgorithm};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::file::{self, RendererKind, SceneFile};
 use pinhole::scene::{AlphaMode, DrawList, Filter, LightKind, Wrap};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::AccelKind;
+use pinhole::trace::accel::AccelKind;
 use pinhole::Error;
 
 fn doc() -> String {

@@ -4,10 +4,10 @@
 
 use glam::{Mat4, Vec2, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::{FrameBuffer, Scissor};
 use pinhole::geometry::procedural::cube;
 use pinhole::raster::vector::{svg, wireframe_segments};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::{FrameBuffer, Scissor};
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};

@@ -4,9 +4,9 @@
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::plane;
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{light_kinds, DrawList, Light, Material, Scene};
 use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
 

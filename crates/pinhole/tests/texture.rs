@@ -6,9 +6,9 @@ use std::sync::Arc;
 
 use glam::{Affine2, Mat4, Vec2, Vec3, Vec4};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::plane;
 use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Filter, Light, Material, Plane, Scene, Texture, TextureMap, Wrap};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::camera::CameraRays;

@@ -3,12 +3,13 @@
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::{torus, uv_sphere};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::frame::FrameBuffer;
 use pinhole::scene::{DrawList, Light, Material, Scene, Sphere};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
+use pinhole::trace::accel::AccelKind;
+use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
 
 fn raster(scene: &Scene, cam: &Camera, w: u32, h: u32, shading: ShadingMode) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);

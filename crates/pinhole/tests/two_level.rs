@@ -8,7 +8,8 @@ use pinhole::frame::FrameBuffer;
 use pinhole::scene::field::{field_camera, instanced_field};
 use pinhole::scene::{DrawList, Material, Scene, Sphere};
 use pinhole::trace::accel::instance::{InstanceAccel, Levels};
-use pinhole::trace::whitted::{AccelKind, TraceScene, TraceSettings, Tracer};
+use pinhole::trace::accel::AccelKind;
+use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
 
 const SIZE: (u32, u32) = (120, 68);
 

@@ -4,11 +4,13 @@
 
 use glam::{Mat4, Quat, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::cube;
 use pinhole::geometry::Mesh;
 use pinhole::raster::visibility::reference::{image_precision, object_precision, ReferencePixel};
-use pinhole::raster::{BspScene, CullMode, RasterSettings, RasterView, Rasterizer, RenderStats, Visibility};
-use pinhole::frame::FrameBuffer;
+use pinhole::raster::{
+    BspScene, CullMode, RasterSettings, RasterView, Rasterizer, RenderStats, Visibility,
+};
 use pinhole::scene::{AlphaMode, DrawList, Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 

@@ -2,6 +2,7 @@
 //! the z-buffer and fragment shading.
 
 pub mod aov;
+pub mod casters;
 pub mod clip;
 pub mod line;
 pub mod line_clip;

@@ -12,7 +12,6 @@ use std::ops::{Add, Sub};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
-use crate::frame::{FrameBuffer, Scissor, MAX_DIMENSION};
 use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
 use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
 use super::shadow::{DepthScratch, ShadowMaps, ShadowSettings, ShadowStats};
@@ -22,6 +21,7 @@ use super::{CullMode, LineAlgorithm};
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
+use crate::frame::{FrameBuffer, Scissor, MAX_DIMENSION};
 use crate::scene::{DrawList, UvFootprint};
 use crate::shade::lanes::{illuminate8_shadowed, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
@@ -116,7 +116,7 @@ pub struct Rasterizer {
     shadow: ShadowSettings,
     shadow_maps: ShadowMaps,
     /// The bounds the shadow maps are fitted to, when the casters are a
-    /// culled part of the scene (`scene::casters`); else their own.
+    /// culled part of the scene (`raster::casters`); else their own.
     shadow_bounds: Option<crate::geometry::Aabb>,
 }
 
@@ -137,7 +137,7 @@ impl Rasterizer {
     /// Fits the shadow maps of the frames to come to `bounds` instead of
     /// the casters' own bounds: set it to the whole scene's bounds when the
     /// casters are only the part of it that can reach a map (see
-    /// `scene::casters`), and the maps are the whole scene's. `None` (the
+    /// `raster::casters`), and the maps are the whole scene's. `None` (the
     /// default) fits to the casters. The maps are fitted to the union of
     /// `bounds` and both draw lists' own, so bounds that do not hold a
     /// frame's geometry (left from another scene) cost texels, not
@@ -257,7 +257,7 @@ impl Rasterizer {
             let view = Some(&view.clip_from_world);
             match &self.shadow_bounds {
                 // With both lists inside the given bounds (as
-                // `scene::casters` makes them) the union is those bounds;
+                // `raster::casters` makes them) the union is those bounds;
                 // bounds left from another scene cannot lose a caster.
                 Some(b) => {
                     let b = b

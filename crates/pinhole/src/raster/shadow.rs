@@ -34,10 +34,10 @@ use wide::{f32x4, f32x8, i32x8};
 use super::pipeline::Weights;
 use super::setup::{setup, setup_each, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
-use crate::scene::material::fragment_alpha;
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
+use crate::scene::material::fragment_alpha;
 use crate::scene::{DrawList, Light, LightKind};
 use crate::shade::lanes::V3x8;
 

@@ -40,7 +40,7 @@ use crate::math::transform;
 use crate::raster::{CullMode, LineAlgorithm, TriangleAlgorithm};
 use crate::scene::texture::{Filter, Wrap};
 use crate::shade::ShadingMode;
-use crate::trace::whitted::AccelKind;
+use crate::trace::accel::AccelKind;
 
 /// The built-in scene, as a scene file (`pinhole scene --print-default`).
 pub const DEFAULT_SCENE: &str = include_str!("default.toml");
@@ -1906,8 +1906,7 @@ fn settings(ctx: &Ctx, r: &RawRender) -> Result<Settings> {
     let size = match &r.size {
         Some(s) => {
             let Size(w, h) = *s.get_ref();
-            crate::frame::check_size(w, h)
-                .map_err(|e| ctx.err(s.span(), e.to_string()))?;
+            crate::frame::check_size(w, h).map_err(|e| ctx.err(s.span(), e.to_string()))?;
             Some((w, h))
         }
         None => None,

@@ -15,7 +15,6 @@
 //! world coordinates and belong to the root.
 
 pub mod builtin;
-pub mod casters;
 pub mod cull;
 pub mod default;
 pub mod draw;

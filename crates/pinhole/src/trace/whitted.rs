@@ -14,11 +14,10 @@
 //! frame buffer with colour and the same view depth the rasterizer writes.
 //! `max_depth = 1` is ray casting: primary rays and shadow rays only.
 
-use std::fmt;
-use std::str::FromStr;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
+use crate::trace::accel::AccelKind;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -37,69 +36,11 @@ use super::intersect::{ray_plane, ray_sphere, ray_triangle_watertight, PreparedR
 use super::{Hit, Ray};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::frame::FrameBuffer;
 use crate::geometry::Aabb;
 use crate::scene::material::fragment_alpha;
-use crate::frame::FrameBuffer;
 use crate::scene::{AlphaMode, DrawList, Material, Plane, Scene, Sphere, UvFootprint};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
-
-/// Which acceleration structure finds the closest hit.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum AccelKind {
-    /// Test every primitive (the oracle).
-    None,
-    /// A uniform grid, 3D-DDA traversal.
-    Grid,
-    /// A hierarchical grid (nested grids in crowded cells).
-    Hgrid,
-    /// An octree.
-    Octree,
-    /// A kd-tree built with the surface-area heuristic.
-    Kdtree,
-    /// A bounding volume hierarchy built with a binned SAH.
-    #[default]
-    Bvh,
-}
-
-impl AccelKind {
-    /// Every kind, in the CLI's order.
-    pub const ALL: [AccelKind; 6] = [
-        AccelKind::None,
-        AccelKind::Grid,
-        AccelKind::Hgrid,
-        AccelKind::Octree,
-        AccelKind::Kdtree,
-        AccelKind::Bvh,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            AccelKind::None => "none",
-            AccelKind::Grid => "grid",
-            AccelKind::Hgrid => "hgrid",
-            AccelKind::Octree => "octree",
-            AccelKind::Kdtree => "kdtree",
-            AccelKind::Bvh => "bvh",
-        }
-    }
-}
-
-impl fmt::Display for AccelKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for AccelKind {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        AccelKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown acceleration structure '{s}' (expected none, grid, hgrid, octree, kdtree or bvh)"))
-    }
-}
 
 /// How to ray trace.
 #[derive(Clone, Copy, Debug, PartialEq)]

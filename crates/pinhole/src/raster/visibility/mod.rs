@@ -515,7 +515,10 @@ pub(crate) fn plan(
 ) -> Result<Passes> {
     use super::rasterize::DepthTest;
     use crate::shade::ShadingMode;
-    let mixed = draw.materials.iter().any(|m| classify(m) != AlphaClass::Opaque);
+    let mixed = draw
+        .materials
+        .iter()
+        .any(|m| classify(m) != AlphaClass::Opaque);
     if visibility == Visibility::ZBuffer && !mixed {
         return Ok(Passes {
             opaque: None,

@@ -38,9 +38,9 @@ use super::{closer, Accel, Primitives};
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Mesh};
 use crate::scene::Scene;
+use crate::trace::accel::AccelKind;
 use crate::trace::intersect::{ray_sphere, PreparedRay};
 use crate::trace::triangles::TriangleSoup;
-use crate::trace::whitted::AccelKind;
 use crate::trace::{Hit, Ray};
 
 /// How the ray tracer organises a scene's meshes.

@@ -14,6 +14,9 @@
 pub mod brute;
 pub mod bvh;
 
+use std::fmt;
+use std::str::FromStr;
+
 use crate::geometry::Aabb;
 use crate::trace::intersect::PreparedRay;
 use crate::trace::{Hit, Ray};
@@ -93,6 +96,64 @@ pub trait Accel: Sync + Send {
     /// True when anything is hit with `t_min < t ≤ t_max` (shadow rays).
     fn occluded(&self, prims: &dyn Primitives, ray: &Ray, t_min: f32, t_max: f32) -> bool {
         self.intersect(prims, ray, t_min, t_max).is_some()
+    }
+}
+
+/// Which acceleration structure finds the closest hit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AccelKind {
+    /// Test every primitive (the oracle).
+    None,
+    /// A uniform grid, 3D-DDA traversal.
+    Grid,
+    /// A hierarchical grid (nested grids in crowded cells).
+    Hgrid,
+    /// An octree.
+    Octree,
+    /// A kd-tree built with the surface-area heuristic.
+    Kdtree,
+    /// A bounding volume hierarchy built with a binned SAH.
+    #[default]
+    Bvh,
+}
+
+impl AccelKind {
+    /// Every kind, in the CLI's order.
+    pub const ALL: [AccelKind; 6] = [
+        AccelKind::None,
+        AccelKind::Grid,
+        AccelKind::Hgrid,
+        AccelKind::Octree,
+        AccelKind::Kdtree,
+        AccelKind::Bvh,
+    ];
+
+    /// The name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            AccelKind::None => "none",
+            AccelKind::Grid => "grid",
+            AccelKind::Hgrid => "hgrid",
+            AccelKind::Octree => "octree",
+            AccelKind::Kdtree => "kdtree",
+            AccelKind::Bvh => "bvh",
+        }
+    }
+}
+
+impl fmt::Display for AccelKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for AccelKind {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        AccelKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| format!("unknown acceleration structure '{s}' (expected none, grid, hgrid, octree, kdtree or bvh)"))
     }
 }
 

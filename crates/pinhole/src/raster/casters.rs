@@ -121,8 +121,8 @@ pub fn shadow_casters(scene: &Scene, view: &Mat4, map_size: u32) -> Casters {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{RasterSettings, RasterView, Rasterizer, ShadowSettings};
     use crate::frame::FrameBuffer;
+    use crate::raster::{RasterSettings, RasterView, Rasterizer, ShadowSettings};
 
     /// The bounds found without flattening are the flattened list's, bit
     /// for bit, on scenes with rotated instances, analytic spheres and
