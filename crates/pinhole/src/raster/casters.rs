@@ -14,10 +14,10 @@
 use glam::{Mat4, Vec3};
 use rayon::prelude::*;
 
-use super::cull::{FrustumCuller, SceneBounds};
-use super::{DrawList, Scene};
 use crate::geometry::Aabb;
 use crate::raster::shadow::pass_frusta;
+use crate::scene::cull::{FrustumCuller, SceneBounds};
+use crate::scene::{DrawList, Scene};
 
 /// The casters of a frame and what culling them counted.
 #[derive(Clone, Debug)]
