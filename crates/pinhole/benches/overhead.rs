@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use glam::Vec3;
-use pinhole::render::{light_if_unlit, load_model_scene, render, CameraSpec, RenderOptions};
+use pinhole::render::{light_if_unlit, render, CameraSpec, RenderOptions};
 
 fn main() {
     // cargo bench passes "--bench"; everything else is ours.
@@ -26,7 +26,9 @@ fn main() {
     };
     let num = |i: usize, default: u32| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(default);
     let (width, height, runs) = (num(1, 640), num(2, 480), num(3, 21));
-    let (scene, _) = load_model_scene(&PathBuf::from(model)).expect("the model loads");
+    let scene = pinhole::scene::load::load_scene(&PathBuf::from(model))
+        .expect("the model loads")
+        .scene;
     let spec = CameraSpec {
         eye: Some(Vec3::new(0.0, 1.6, 3.0)),
         target: Some(Vec3::ZERO),

@@ -47,6 +47,16 @@ pub enum Error {
     /// A parameter (camera, size, setting) is impossible or out of range.
     #[error("{0}")]
     InvalidParameter(String),
+    /// A render setting (a name of `render::settings::SETTINGS`) has an
+    /// impossible value. Shown as "NAME MESSAGE" ("max_depth must be at
+    /// least 1"); a front end shows the name its own way (the CLI as a flag).
+    #[error("{name} {message}")]
+    Setting {
+        /// The setting's name.
+        name: &'static str,
+        /// What is wrong, continuing the name ("must be at least 1").
+        message: String,
+    },
     /// A request exceeds a documented limit (image size, triangle count).
     #[error("{0}")]
     Limits(String),
@@ -83,6 +93,85 @@ pub enum ErrorGroup {
     Output,
 }
 
+/// A closed set of named values: the words a setting accepts. Each enum
+/// that a user names by a word implements it once, beside its definition;
+/// its `FromStr`, its help text and the settings table's accepted values
+/// all come from here (`crate::render::settings`).
+pub trait Named: Copy + PartialEq + 'static {
+    /// What one value is called in messages ("shading mode").
+    const WHAT: &'static str;
+    /// Every value, in the order help texts list them.
+    fn all() -> &'static [Self];
+    /// The value's word.
+    fn word(self) -> &'static str;
+}
+
+/// The words of `T`, as a sentence's list: "a, b or c".
+pub fn named_list<T: Named>() -> String {
+    let words: Vec<&str> = T::all().iter().map(|v| v.word()).collect();
+    match words.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        Some((only, _)) => (*only).to_string(),
+        None => String::new(),
+    }
+}
+
+/// The value of `T` that `s` names; otherwise "unknown shading mode 'x'
+/// (expected flat, gouraud, … or depth)".
+pub fn parse_named<T: Named>(s: &str) -> std::result::Result<T, String> {
+    T::all()
+        .iter()
+        .copied()
+        .find(|v| v.word() == s)
+        .ok_or_else(|| format!("unknown {} '{s}' (expected {})", T::WHAT, named_list::<T>()))
+}
+
+/// Declares the words of an enum once: implements [`Named`], `FromStr`
+/// (through [`parse_named`]) and `Display` (the word).
+#[macro_export]
+#[doc(hidden)]
+macro_rules! named_words {
+    (@unit $word:literal) => {
+        ()
+    };
+    ($ty:ty, $what:literal, [$(($word:literal, $value:expr)),+ $(,)?]) => {
+        impl $ty {
+            /// Every value, in the order help texts list them.
+            pub const ALL: [Self; <[()]>::len(&[$($crate::named_words!(@unit $word)),+])] =
+                [$($value),+];
+
+            /// The value's word (on the command line, in scene files and
+            /// in Python).
+            pub fn name(self) -> &'static str {
+                $crate::error::Named::word(self)
+            }
+        }
+        impl $crate::error::Named for $ty {
+            const WHAT: &'static str = $what;
+            fn all() -> &'static [Self] {
+                &Self::ALL
+            }
+            fn word(self) -> &'static str {
+                match self {
+                    $(v if v == $value => $word,)+
+                    _ => unreachable!("every value has a word"),
+                }
+            }
+        }
+        impl ::std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> ::std::result::Result<Self, String> {
+                $crate::error::parse_named(s)
+            }
+        }
+        impl ::std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                f.write_str($crate::error::Named::word(*self))
+            }
+        }
+    };
+}
+
 /// Shorthand for `Result<T, pinhole::Error>`.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -99,6 +188,14 @@ impl Error {
     /// An invalid-parameter error.
     pub fn invalid(message: impl Into<String>) -> Self {
         Error::InvalidParameter(message.into())
+    }
+
+    /// A setting error: `name` continued by `message`.
+    pub fn setting(name: &'static str, message: impl Into<String>) -> Self {
+        Error::Setting {
+            name,
+            message: message.into(),
+        }
     }
 
     /// The output error for `path`.
@@ -119,7 +216,7 @@ impl Error {
             Error::Parse { .. } | Error::ParseAt { .. } | Error::Unsupported(_) => {
                 ErrorGroup::BadData
             }
-            Error::InvalidParameter(_) => ErrorGroup::Settings,
+            Error::InvalidParameter(_) | Error::Setting { .. } => ErrorGroup::Settings,
             Error::Limits(_) => ErrorGroup::Limits,
             Error::Output { .. } => ErrorGroup::Output,
         }

@@ -8,7 +8,7 @@ use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::AuxBuffers;
 use pinhole::geometry::procedural::{cube, torus, uv_sphere};
-use pinhole::raster::{CullMode, RasterSettings};
+use pinhole::raster::CullMode;
 use pinhole::render::{render, CameraSpec, Frame, RenderOptions, Renderer};
 use pinhole::scene::{Light, Material, Scene, Sphere};
 use pinhole::trace::whitted::TraceSettings;
@@ -68,7 +68,14 @@ fn camera(s: &Scene) -> Camera {
 fn frame(s: &Scene, cam: &Camera, renderer: Renderer, trace: TraceSettings) -> Frame {
     let options = RenderOptions {
         renderer,
-        trace,
+        shading: trace.shading,
+        max_depth: trace.max_depth,
+        samples: trace.samples,
+        aperture: trace.aperture,
+        focus_distance: trace.focus_distance,
+        accel: trace.accel,
+        shadows: trace.shadows,
+        scissor: trace.scissor,
         aux: true,
         ..RenderOptions::default()
     };
@@ -223,10 +230,7 @@ fn back_faces_report_the_normal_facing_the_viewer() {
     let cam = camera(&s);
     let options = |renderer| RenderOptions {
         renderer,
-        raster: RasterSettings {
-            cull: CullMode::None,
-            ..Default::default()
-        },
+        cull: CullMode::None,
         aux: true,
         ..RenderOptions::default()
     };
@@ -307,10 +311,7 @@ fn wireframe_aux_is_a_clear_error() {
     let s = scene();
     let cam = camera(&s);
     let options = RenderOptions {
-        raster: RasterSettings {
-            wireframe: true,
-            ..Default::default()
-        },
+        wireframe: true,
         aux: true,
         ..RenderOptions::default()
     };

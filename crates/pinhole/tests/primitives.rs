@@ -11,12 +11,11 @@ use base64::Engine as _;
 use glam::Vec3;
 use pinhole::camera::{Camera, Projection, View};
 use pinhole::raster::line::draw_line;
-use pinhole::raster::{CullMode, LineAlgorithm, RasterSettings};
+use pinhole::raster::{CullMode, LineAlgorithm};
 use pinhole::render::{render, Frame, FrameStats, RenderOptions, Renderer};
 use pinhole::scene::load::gltf;
 use pinhole::scene::Scene;
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::TraceSettings;
 use pinhole::Error;
 use serde_json::{json, Value};
 
@@ -167,16 +166,9 @@ fn perspective() -> Camera {
 fn options(renderer: Renderer, algorithm: LineAlgorithm) -> RenderOptions {
     RenderOptions {
         renderer,
-        raster: RasterSettings {
-            shading: ShadingMode::Unlit,
-            cull: CullMode::None,
-            line_algorithm: algorithm,
-            ..RasterSettings::default()
-        },
-        trace: TraceSettings {
-            shading: ShadingMode::Unlit,
-            ..TraceSettings::default()
-        },
+        shading: ShadingMode::Unlit,
+        cull: CullMode::None,
+        line_algorithm: algorithm,
         aux: true,
         ..RenderOptions::default()
     }

@@ -37,6 +37,18 @@ pub enum ProjectionKind {
     Isometric,
 }
 
+crate::named_words!(
+    ProjectionKind,
+    "projection",
+    [
+        ("perspective", ProjectionKind::Perspective),
+        ("orthographic", ProjectionKind::Orthographic),
+        ("cavalier", ProjectionKind::Cavalier),
+        ("cabinet", ProjectionKind::Cabinet),
+        ("isometric", ProjectionKind::Isometric),
+    ]
+);
+
 /// A complete camera: where it is ([`View`]) and how it projects
 /// ([`Projection`]).
 #[derive(Clone, Copy, Debug, PartialEq)]

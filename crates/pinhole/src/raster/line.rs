@@ -47,8 +47,6 @@
 //! `1 / (2 |dx|)` gap between a non-tie and a tie while coordinates and
 //! lengths stay within ±2^16 pixels, so DDA is nearest-pixel there.
 
-use std::fmt;
-use std::str::FromStr;
 
 use glam::Vec2;
 
@@ -64,38 +62,15 @@ pub enum LineAlgorithm {
     Midpoint,
 }
 
-impl LineAlgorithm {
-    /// Every algorithm, in the order the notes present them.
-    pub const ALL: [LineAlgorithm; 3] = [Self::Dda, Self::Integer, Self::Midpoint];
-
-    /// The name used by [`FromStr`] and [`fmt::Display`].
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Dda => "dda",
-            Self::Integer => "integer",
-            Self::Midpoint => "midpoint",
-        }
-    }
-}
-
-impl fmt::Display for LineAlgorithm {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for LineAlgorithm {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|a| a.name() == s)
-            .ok_or_else(|| {
-                format!("unknown line algorithm '{s}' (expected dda, integer or midpoint)")
-            })
-    }
-}
+crate::named_words!(
+    LineAlgorithm,
+    "line algorithm",
+    [
+        ("dda", LineAlgorithm::Dda),
+        ("integer", LineAlgorithm::Integer),
+        ("midpoint", LineAlgorithm::Midpoint),
+    ]
+);
 
 /// Scan-converts a point: the pixel whose centre is nearest to `(x, y)`.
 ///

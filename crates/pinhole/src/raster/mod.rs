@@ -24,8 +24,6 @@ pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
 
-use std::fmt;
-use std::str::FromStr;
 
 /// Which faces back-face culling removes (notes: "Back Face Culling").
 /// Front faces are counter-clockwise on screen.
@@ -40,26 +38,13 @@ pub enum CullMode {
     None,
 }
 
-impl fmt::Display for CullMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            CullMode::Back => "back",
-            CullMode::Front => "front",
-            CullMode::None => "none",
-        })
-    }
-}
+crate::named_words!(
+    CullMode,
+    "cull mode",
+    [
+        ("back", CullMode::Back),
+        ("front", CullMode::Front),
+        ("none", CullMode::None),
+    ]
+);
 
-impl FromStr for CullMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "back" => Ok(CullMode::Back),
-            "front" => Ok(CullMode::Front),
-            "none" => Ok(CullMode::None),
-            _ => Err(format!(
-                "unknown cull mode '{s}' (expected back, front or none)"
-            )),
-        }
-    }
-}

@@ -152,27 +152,11 @@ pub enum ShadowFilter {
     Pcf,
 }
 
-impl fmt::Display for ShadowFilter {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            ShadowFilter::None => "none",
-            ShadowFilter::Pcf => "pcf",
-        })
-    }
-}
-
-impl FromStr for ShadowFilter {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "none" => Ok(ShadowFilter::None),
-            "pcf" => Ok(ShadowFilter::Pcf),
-            _ => Err(format!(
-                "unknown shadow filter '{s}' (expected none or pcf)"
-            )),
-        }
-    }
-}
+crate::named_words!(
+    ShadowFilter,
+    "shadow filter",
+    [("none", ShadowFilter::None), ("pcf", ShadowFilter::Pcf)]
+);
 
 /// Shadow settings of the rasterizer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -15,8 +15,6 @@
 //! covered pixels with their depth.
 
 pub use crate::frame::PixelRect;
-use std::fmt;
-use std::str::FromStr;
 
 /// Sub-pixel precision of snapped vertex positions: 8 bits (1/256 pixel).
 /// Window coordinates are limited to ±2^22 / 256 = ±16384 pixels so that
@@ -36,27 +34,14 @@ pub enum TriangleAlgorithm {
     Scanline,
 }
 
-impl fmt::Display for TriangleAlgorithm {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            TriangleAlgorithm::Halfspace => "halfspace",
-            TriangleAlgorithm::Scanline => "scanline",
-        })
-    }
-}
-
-impl FromStr for TriangleAlgorithm {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "halfspace" => Ok(TriangleAlgorithm::Halfspace),
-            "scanline" => Ok(TriangleAlgorithm::Scanline),
-            _ => Err(format!(
-                "unknown triangle algorithm '{s}' (expected halfspace or scanline)"
-            )),
-        }
-    }
-}
+crate::named_words!(
+    TriangleAlgorithm,
+    "triangle algorithm",
+    [
+        ("halfspace", TriangleAlgorithm::Halfspace),
+        ("scanline", TriangleAlgorithm::Scanline),
+    ]
+);
 
 /// A triangle in snapped window coordinates (y down), positively oriented:
 /// `(x1−x0)(y2−y0) − (x2−x0)(y1−y0) > 0`, with window depth per vertex.

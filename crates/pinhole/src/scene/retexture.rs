@@ -4,7 +4,6 @@
 //! `texture`, `texture_filter`, `texture_wrap` do.
 
 use std::path::Path;
-use std::str::FromStr;
 use std::sync::Arc;
 
 use glam::Vec3;
@@ -23,30 +22,19 @@ pub enum FilterChoice {
     Trilinear,
 }
 
-impl FromStr for FilterChoice {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "nearest" => Ok(FilterChoice::Nearest),
-            "bilinear" => Ok(FilterChoice::Bilinear),
-            "trilinear" => Ok(FilterChoice::Trilinear),
-            _ => Err(format!(
-                "unknown texture filter '{s}' (expected nearest, bilinear or trilinear)"
-            )),
-        }
-    }
-}
+crate::named_words!(
+    FilterChoice,
+    "texture filter",
+    [
+        ("nearest", FilterChoice::Nearest),
+        ("bilinear", FilterChoice::Bilinear),
+        ("trilinear", FilterChoice::Trilinear),
+    ]
+);
 
 /// Parses a wrap mode name: repeat, clamp or mirror.
 pub fn parse_wrap(s: &str) -> std::result::Result<Wrap, String> {
-    match s {
-        "repeat" => Ok(Wrap::Repeat),
-        "clamp" => Ok(Wrap::Clamp),
-        "mirror" => Ok(Wrap::Mirror),
-        _ => Err(format!(
-            "unknown texture wrap '{s}' (expected repeat, clamp or mirror)"
-        )),
-    }
+    s.parse()
 }
 
 /// What to override; `None` leaves the scene's own choice.

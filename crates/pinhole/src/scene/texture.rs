@@ -446,6 +446,16 @@ pub enum Wrap {
     Mirror,
 }
 
+crate::named_words!(
+    Wrap,
+    "texture wrap",
+    [
+        ("repeat", Wrap::Repeat),
+        ("clamp", Wrap::Clamp),
+        ("mirror", Wrap::Mirror),
+    ]
+);
+
 /// Filtering and wrapping of one texture use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sampler {

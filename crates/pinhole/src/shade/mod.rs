@@ -8,8 +8,6 @@ pub mod lanes;
 
 pub use illumination::{illuminate, light_contribution, SurfacePoint};
 
-use std::fmt;
-use std::str::FromStr;
 
 /// Where and how the illumination equation is evaluated (notes: "Shading").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -30,44 +28,16 @@ pub enum ShadingMode {
     Depth,
 }
 
-impl ShadingMode {
-    /// Every mode, in the order of the CLI's help.
-    pub const ALL: [ShadingMode; 6] = [
-        ShadingMode::Flat,
-        ShadingMode::Gouraud,
-        ShadingMode::Phong,
-        ShadingMode::Unlit,
-        ShadingMode::Normals,
-        ShadingMode::Depth,
-    ];
+crate::named_words!(
+    ShadingMode,
+    "shading mode",
+    [
+        ("flat", ShadingMode::Flat),
+        ("gouraud", ShadingMode::Gouraud),
+        ("phong", ShadingMode::Phong),
+        ("unlit", ShadingMode::Unlit),
+        ("normals", ShadingMode::Normals),
+        ("depth", ShadingMode::Depth),
+    ]
+);
 
-    /// The mode's name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            ShadingMode::Flat => "flat",
-            ShadingMode::Gouraud => "gouraud",
-            ShadingMode::Phong => "phong",
-            ShadingMode::Unlit => "unlit",
-            ShadingMode::Normals => "normals",
-            ShadingMode::Depth => "depth",
-        }
-    }
-}
-
-impl fmt::Display for ShadingMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for ShadingMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        ShadingMode::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                format!("unknown shading mode '{s}' (expected flat, gouraud, phong, unlit, normals or depth)")
-            })
-    }
-}

@@ -30,8 +30,6 @@ pub mod newell;
 pub mod painter;
 pub mod reference;
 
-use std::fmt;
-use std::str::FromStr;
 
 use glam::{DMat4, DVec4, Mat4, Vec3, Vec4};
 
@@ -58,31 +56,16 @@ pub enum Visibility {
     Bsp,
 }
 
-impl fmt::Display for Visibility {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Visibility::ZBuffer => "zbuffer",
-            Visibility::Painter => "painter",
-            Visibility::Newell => "newell",
-            Visibility::Bsp => "bsp",
-        })
-    }
-}
-
-impl FromStr for Visibility {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "zbuffer" => Ok(Visibility::ZBuffer),
-            "painter" => Ok(Visibility::Painter),
-            "newell" => Ok(Visibility::Newell),
-            "bsp" => Ok(Visibility::Bsp),
-            _ => Err(format!(
-                "unknown visibility '{s}' (expected zbuffer, painter, newell or bsp)"
-            )),
-        }
-    }
-}
+crate::named_words!(
+    Visibility,
+    "visibility",
+    [
+        ("zbuffer", Visibility::ZBuffer),
+        ("painter", Visibility::Painter),
+        ("newell", Visibility::Newell),
+        ("bsp", Visibility::Bsp),
+    ]
+);
 
 /// Counters of the ordering algorithms for `--stats`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -57,18 +57,18 @@ pub enum Levels {
     Two,
 }
 
-impl Levels {
-    /// Every choice, in the CLI's order.
-    pub const ALL: [Levels; 3] = [Levels::Auto, Levels::One, Levels::Two];
+crate::named_words!(
+    Levels,
+    "level choice",
+    [
+        ("auto", Levels::Auto),
+        ("one", Levels::One),
+        ("two", Levels::Two),
+    ]
+);
 
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Levels::Auto => "auto",
-            Levels::One => "one",
-            Levels::Two => "two",
-        }
-    }
+impl Levels {
+
 
     /// Whether `scene` gets two levels under this choice.
     pub fn two_level_for(self, scene: &Scene) -> bool {
@@ -83,22 +83,6 @@ impl Levels {
                     .any(|o| !seen.insert(Arc::as_ptr(&o.mesh) as usize))
             }
         }
-    }
-}
-
-impl std::fmt::Display for Levels {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Levels {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        Levels::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown level choice '{s}' (expected auto, one or two)"))
     }
 }
 

@@ -14,8 +14,6 @@
 pub mod brute;
 pub mod bvh;
 
-use std::fmt;
-use std::str::FromStr;
 
 use crate::geometry::Aabb;
 use crate::trace::intersect::PreparedRay;
@@ -117,45 +115,18 @@ pub enum AccelKind {
     Bvh,
 }
 
-impl AccelKind {
-    /// Every kind, in the CLI's order.
-    pub const ALL: [AccelKind; 6] = [
-        AccelKind::None,
-        AccelKind::Grid,
-        AccelKind::Hgrid,
-        AccelKind::Octree,
-        AccelKind::Kdtree,
-        AccelKind::Bvh,
-    ];
-
-    /// The name on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            AccelKind::None => "none",
-            AccelKind::Grid => "grid",
-            AccelKind::Hgrid => "hgrid",
-            AccelKind::Octree => "octree",
-            AccelKind::Kdtree => "kdtree",
-            AccelKind::Bvh => "bvh",
-        }
-    }
-}
-
-impl fmt::Display for AccelKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for AccelKind {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        AccelKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| format!("unknown acceleration structure '{s}' (expected none, grid, hgrid, octree, kdtree or bvh)"))
-    }
-}
+crate::named_words!(
+    AccelKind,
+    "acceleration structure",
+    [
+        ("none", AccelKind::None),
+        ("grid", AccelKind::Grid),
+        ("hgrid", AccelKind::Hgrid),
+        ("octree", AccelKind::Octree),
+        ("kdtree", AccelKind::Kdtree),
+        ("bvh", AccelKind::Bvh),
+    ]
+);
 
 pub mod common;
 pub mod grid;

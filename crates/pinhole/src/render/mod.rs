@@ -1,15 +1,21 @@
 //! One render, end to end: a scene and a camera description in, colour,
 //! depth and (on request) the auxiliary outputs out.
 //!
-//! The facade the command line and the Python package share, so both reach
-//! the same library calls: camera framing from a partial description
+//! The facade every front end shares (the command line, the Python
+//! package, the benches), and the only module that knows both renderers:
+//! the settings table ([`settings`]) and the options it fills
+//! ([`RenderOptions`]), camera framing from a partial description
 //! ([`CameraSpec::resolve`]), default lights for an unlit model
-//! ([`light_if_unlit`]), a model file as a scene ([`load_model_scene`]), and
-//! the choice of renderer ([`render`]), the clipped wireframe as vector
-//! segments ([`wireframe`]).
+//! ([`light_if_unlit`]), the scene edits some settings ask for
+//! ([`prepare_scene`]), the choice of renderer with the points and lines
+//! composited over a traced frame ([`render`]), and the clipped wireframe
+//! as vector segments ([`wireframe`]).
 
-use std::path::Path;
-use std::str::FromStr;
+mod options;
+pub mod settings;
+
+pub use options::{RenderOptions, Renderer};
+
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
@@ -20,37 +26,15 @@ use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
 use crate::raster::casters::{shadow_casters, CasterStats};
 use crate::raster::vector::Segment;
-use crate::raster::{RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings};
+use crate::raster::{RasterView, Rasterizer, RenderStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
 use crate::shade::ShadingMode;
-use crate::trace::accel::instance::Levels;
-use crate::trace::whitted::{TraceScene, TraceSettings, TraceStats, Tracer};
+use crate::trace::whitted::{TraceScene, TraceStats, Tracer};
 
 /// Where the camera looks from when no eye is given: in front, a little to
 /// the right and above, the classic three-quarter view.
 pub const DEFAULT_VIEW_DIRECTION: Vec3 = Vec3::new(0.55, 0.45, 1.0);
-
-/// The two renderers.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Renderer {
-    /// The rasterization pipeline.
-    #[default]
-    Raster,
-    /// The Whitted ray tracer.
-    Trace,
-}
-
-impl FromStr for Renderer {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "raster" => Ok(Renderer::Raster),
-            "trace" => Ok(Renderer::Trace),
-            _ => Err(format!("unknown renderer '{s}' (expected raster or trace)")),
-        }
-    }
-}
 
 /// A camera as a user describes it: any of eye, target, near and far may
 /// be left to automatic framing of the scene.
@@ -222,31 +206,16 @@ pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
     }
 }
 
-/// A file as a scene, with the loader's warnings: a model (`.obj`, `.ply`,
-/// `.stl`: one object on its own node, with the file's materials; `.gltf`,
-/// `.glb`: its node graph, lights and materials) or a scene description
-/// file (`.toml`: its scene; its cameras and settings are the CLI's
-/// business).
-pub fn load_model_scene(path: &Path) -> Result<(Scene, Vec<String>)> {
-    let (scene, _, warnings) = load_model_scene_with_cameras(path)?;
-    Ok((scene, warnings))
-}
-
-/// [`load_model_scene`] with the file's named cameras (glTF; none for the
-/// other formats), in world coordinates, for a camera index.
-pub fn load_model_scene_with_cameras(path: &Path) -> Result<(Scene, NamedCameras, Vec<String>)> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    if ext.as_deref() == Some("toml") {
-        return Ok((
-            crate::scene::file::load(path)?.scene,
-            Vec::new(),
-            Vec::new(),
-        ));
+/// Edits `scene` as the texture and normal-map settings ask (a diffuse map
+/// on every material, every texture's filter and wrap, normal maps off);
+/// returns the warnings of the texture override. Front ends call it once
+/// after loading, before [`render`], which draws the scene as it is.
+pub fn prepare_scene(scene: &mut Scene, options: &RenderOptions) -> Result<Vec<String>> {
+    let warnings = crate::scene::retexture::apply(scene, &options.texture_override())?;
+    if !options.normal_maps {
+        crate::scene::normal_map::strip_normal_maps(scene);
     }
-    let loaded = crate::scene::load::load_scene(path)?;
-    Ok((loaded.scene, loaded.cameras, loaded.warnings))
+    Ok(warnings)
 }
 
 /// A file's cameras: (name, camera) pairs.
@@ -273,53 +242,6 @@ pub fn file_camera(
         }));
     };
     crate::scene::load::gltf::fit_aspect(camera, aspect)
-}
-
-/// How to render. The default is the command line's: shadows on in both
-/// renderers, frustum culling off, acceleration levels chosen by the scene.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RenderOptions {
-    /// Which renderer.
-    pub renderer: Renderer,
-    /// The rasterizer's settings (used when `renderer` is `Raster`).
-    pub raster: RasterSettings,
-    /// The rasterizer's shadow maps (used when `renderer` is `Raster`; the
-    /// ray tracer's shadow rays are `trace.shadows`).
-    pub shadows: ShadowSettings,
-    /// The rasterizer draws only the objects whose bounding volumes meet
-    /// the view volume (hierarchical culling over the scene graph).
-    pub cull_frustum: bool,
-    /// The ray tracer's structure: one level, or per-mesh structures under
-    /// an instance BVH.
-    pub levels: Levels,
-    /// The ray tracer's settings (used when `renderer` is `Trace`).
-    pub trace: TraceSettings,
-    /// Also produce the auxiliary outputs ([`crate::output::aov`]).
-    pub aux: bool,
-    /// The ray tracer also measures its work per primary ray (nodes or
-    /// cells visited, primitives tested) on every 4th pixel of every 4th
-    /// row, into the frame's `TraceStats::accel.per_ray`: one more pass of
-    /// closest-hit queries, for statistics (the command line's `--stats`).
-    pub measure_rays: bool,
-}
-
-impl Default for RenderOptions {
-    fn default() -> Self {
-        RenderOptions {
-            renderer: Renderer::default(),
-            raster: RasterSettings::default(),
-            // The command line's `--shadow-map-size auto`.
-            shadows: ShadowSettings {
-                map_size: crate::raster::shadow::AUTO_MAP_SIZE,
-                ..ShadowSettings::on()
-            },
-            cull_frustum: false,
-            levels: Levels::default(),
-            trace: TraceSettings::default(),
-            aux: false,
-            measure_rays: false,
-        }
-    }
 }
 
 /// The counters of whichever renderer ran.
@@ -362,8 +284,29 @@ pub fn render(
     options: &RenderOptions,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Frame> {
+    match options.threads {
+        None => render_here(scene, camera, width, height, options, progress),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::invalid(format!("cannot start {n} threads: {e}")))?
+            .install(|| render_here(scene, camera, width, height, options, progress)),
+    }
+}
+
+/// [`render`] on the current thread pool.
+fn render_here(
+    scene: &Scene,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    options: &RenderOptions,
+    progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+) -> Result<Frame> {
     scene.validate()?;
     let mut fb = FrameBuffer::new(width, height)?;
+    let raster = options.raster_settings();
+    let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
     let mut caster_stats = None;
     let (stats, aux) = match options.renderer {
@@ -371,20 +314,17 @@ pub fn render(
             let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
             (cull, cull_time) = (stats, time);
             let mut r = Rasterizer::new();
-            r.set_shadows(options.shadows)?;
+            r.set_shadows(shadows)?;
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps
             // fitted to the whole scene's bounds (`raster::casters`).
-            let shaded = !options.raster.wireframe
-                && matches!(
-                    options.raster.shading,
-                    ShadingMode::Phong | ShadingMode::Flat
-                );
+            let shaded = !options.wireframe
+                && matches!(options.shading, ShadingMode::Phong | ShadingMode::Flat);
             let culled_casters =
-                (options.shadows.enabled && options.cull_frustum && shaded).then(|| {
+                (shadows.enabled && options.cull_frustum && shaded).then(|| {
                     let start = Instant::now();
-                    let map_size = options.shadows.resolved(width, height).map_size;
+                    let map_size = shadows.map_size;
                     let c = shadow_casters(scene, &camera.clip_from_world(), map_size);
                     r.set_shadow_bounds(Some(c.bounds));
                     (c, start.elapsed())
@@ -392,7 +332,7 @@ pub fn render(
             let casters = culled_casters.as_ref().map_or(&draw, |c| &c.0.draw);
             caster_stats = culled_casters.as_ref().map(|c| (c.0.stats, c.1));
             let view = RasterView::from_camera(camera);
-            let settings = &options.raster;
+            let settings = &raster;
             if options.aux {
                 let (s, a) = crate::raster::aov::render_raster(
                     &mut r, &draw, casters, &view, settings, &mut fb, progress,
@@ -405,7 +345,7 @@ pub fn render(
             }
         }
         Renderer::Trace => {
-            let ts = options.trace;
+            let ts = options.trace_settings();
             ts.validate()?;
             if let Some(s) = &ts.scissor {
                 s.validate(width, height)?;
@@ -435,7 +375,7 @@ pub fn render(
             s.primitives = crate::raster::primitives::overlay(
                 &draw.primitives,
                 camera,
-                options.raster.line_algorithm,
+                options.line_algorithm,
                 ts.scissor,
                 &mut fb,
                 aux.as_mut(),
@@ -484,7 +424,7 @@ pub struct Wireframe {
 /// The rasterizer's clipped wireframe of `scene` as `camera` sees it at
 /// `width`×`height` (the vector output: [`crate::raster::vector`]): the
 /// same draw list as [`render`]'s rasterizer (`options.cull_frustum`),
-/// and `options.raster`'s culling, viewport and scissor. The renderer,
+/// and the options' culling, viewport and scissor. The renderer,
 /// shadows and the ray tracer's options are not used.
 pub fn wireframe(
     scene: &Scene,
@@ -497,7 +437,7 @@ pub fn wireframe(
     let segments = crate::raster::vector::wireframe_segments(
         &draw,
         &camera.clip_from_world(),
-        &options.raster,
+        &options.raster_settings(),
         width,
         height,
     )?;
@@ -620,7 +560,7 @@ mod tests {
                 renderer,
                 ..RenderOptions::default()
             };
-            assert!(options.shadows.enabled && options.trace.shadows);
+            assert!(options.shadows);
             let frame = render(&scene, &camera, 32, 32, &options, None).unwrap();
             let centre = frame.fb.color[16 * 32 + 16];
             // The far wall faces the eye: Lambert with n·l near 1, far
@@ -641,7 +581,7 @@ mod tests {
         let per_ray = |measure_rays| {
             let o = RenderOptions {
                 measure_rays,
-                ..options
+                ..options.clone()
             };
             let frame = render(&scene, &camera, 32, 32, &o, None).unwrap();
             let FrameStats::Trace(t) = frame.stats else {

@@ -1,0 +1,736 @@
+//! The settings table: every render setting declared once, with its name,
+//! the values it accepts, its default, a one-line help and the renderer
+//! that reads it.
+//!
+//! Every front end parses through it: the CLI's flags (`--NAME` with `-`
+//! for `_`), a scene file's `[render]` keys and Python's keyword arguments
+//! all call [`Setting::apply`] on a [`RenderOptions`], and every "expected
+//! …" of an error comes from [`Kind::describe`]. The README's flag table
+//! and `docs/SCENE-FORMAT.md`'s `[render]` section are checked against it
+//! by a test. A new setting is one entry here and one field in
+//! [`RenderOptions`].
+
+use crate::camera::{ProjectionKind, Viewport};
+use crate::error::{named_list, parse_named, Error, Named, Result};
+use crate::frame::Scissor;
+use crate::raster::shadow::{MapSize, MAX_MAP_SIZE, MIN_MAP_SIZE};
+use crate::raster::{CullMode, LineAlgorithm, ShadowFilter, TriangleAlgorithm, Visibility};
+use crate::scene::retexture::FilterChoice;
+use crate::scene::texture::Wrap;
+use crate::shade::ShadingMode;
+use crate::trace::accel::instance::Levels;
+use crate::trace::accel::AccelKind;
+
+use super::options::{RenderOptions, Renderer};
+
+/// The most worker threads accepted: far more than any machine's cores,
+/// few enough that starting them is cheap.
+pub const MAX_THREADS: usize = 1024;
+
+/// Which renderer reads a setting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UsedBy {
+    /// Both renderers.
+    Both,
+    /// The rasterizer only.
+    Raster,
+    /// The ray tracer only.
+    Trace,
+}
+
+impl UsedBy {
+    /// Whether `renderer` reads the setting.
+    pub fn includes(self, renderer: Renderer) -> bool {
+        matches!(
+            (self, renderer),
+            (UsedBy::Both, _) | (UsedBy::Raster, Renderer::Raster) | (UsedBy::Trace, Renderer::Trace)
+        )
+    }
+
+    /// "both", "raster" or "trace".
+    pub fn name(self) -> &'static str {
+        match self {
+            UsedBy::Both => "both",
+            UsedBy::Raster => "raster",
+            UsedBy::Trace => "trace",
+        }
+    }
+}
+
+/// The values a setting accepts.
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    /// One word of a closed list.
+    Choice(fn() -> Vec<&'static str>),
+    /// On or off (`on`/`off`, or a boolean where the front end has them).
+    Switch,
+    /// A whole number in `min..=max`.
+    Count {
+        /// The least value.
+        min: u32,
+        /// The greatest value.
+        max: u32,
+    },
+    /// A finite number, at least `min` (`strict`: greater than `min`).
+    Number {
+        /// The bound.
+        min: f32,
+        /// Whether `min` itself is refused.
+        strict: bool,
+    },
+    /// `auto` or a whole number in `min..=max`.
+    AutoCount {
+        /// The least number.
+        min: u32,
+        /// The greatest number.
+        max: u32,
+    },
+    /// A rectangle `x,y,w,h` (`whole`: in whole pixels).
+    Rect {
+        /// Whole pixels only.
+        whole: bool,
+    },
+    /// Free text (a file name or a word).
+    Text,
+}
+
+impl Kind {
+    /// The accepted values in words, as help texts and errors give them.
+    pub fn describe(&self) -> String {
+        match self {
+            Kind::Choice(words) => or_list(&words()),
+            Kind::Switch => "on or off".into(),
+            Kind::Count { min, max } if *max == u32::MAX => format!("a whole number ≥ {min}"),
+            Kind::Count { min, max } => format!("a whole number in {min}..={max}"),
+            Kind::Number { min, strict: true } => format!("a number > {min}"),
+            Kind::Number { min, strict: false } => format!("a number ≥ {min}"),
+            Kind::AutoCount { min, max } => format!("auto or a whole number in {min}..={max}"),
+            Kind::Rect { whole: true } => "x,y,w,h in whole pixels".into(),
+            Kind::Rect { whole: false } => "x,y,w,h in pixels".into(),
+            Kind::Text => "text".into(),
+        }
+    }
+
+    /// The words of a choice (empty for other kinds).
+    pub fn words(&self) -> Vec<&'static str> {
+        match self {
+            Kind::Choice(words) => words(),
+            Kind::Switch => vec!["on", "off"],
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// "a, b or c".
+fn or_list(words: &[&str]) -> String {
+    match words.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        Some((only, _)) => (*only).to_string(),
+        None => String::new(),
+    }
+}
+
+/// A setting's value as a front end has it: the CLI and `[render]` words
+/// as text, scene files and Python booleans and numbers as themselves.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// Text: a word, a number, `x,y,w,h`.
+    Text(String),
+    /// A boolean.
+    Bool(bool),
+    /// A whole number.
+    Int(i64),
+    /// A number.
+    Real(f64),
+    /// A list of numbers (a rectangle).
+    List(Vec<f64>),
+}
+
+impl Value {
+    /// The value as a user wrote it, for messages.
+    fn shown(&self) -> String {
+        match self {
+            Value::Text(s) => format!("'{s}'"),
+            Value::Bool(b) => b.to_string(),
+            Value::Int(i) => i.to_string(),
+            Value::Real(x) => x.to_string(),
+            Value::List(v) => format!("{v:?}"),
+        }
+    }
+}
+
+/// One entry of the table.
+pub struct Setting {
+    /// The name: the scene file's key and Python's keyword; the CLI's flag
+    /// is `--` and the name with `-` for `_`.
+    pub name: &'static str,
+    /// The values it accepts.
+    pub kind: Kind,
+    /// The default, as text in the table's words ("none": unset).
+    pub default: &'static str,
+    /// One line of help.
+    pub help: &'static str,
+    /// Which renderer reads it.
+    pub used_by: UsedBy,
+    set: fn(&mut RenderOptions, Parsed),
+}
+
+/// A value checked against its setting's kind.
+enum Parsed {
+    Word(&'static str),
+    Switch(bool),
+    Count(u32),
+    Number(f32),
+    MapSize(MapSize),
+    Rect([f64; 4]),
+    Text(String),
+}
+
+impl Setting {
+    /// The CLI's flag: `--shadow-map-size` for `shadow_map_size`.
+    pub fn flag(&self) -> String {
+        format!("--{}", self.name.replace('_', "-"))
+    }
+
+    /// Sets this setting of `options` to `value`; errors name the setting
+    /// and say what it accepts.
+    pub fn apply(&self, options: &mut RenderOptions, value: &Value) -> Result<()> {
+        let parsed = self.parse(value)?;
+        (self.set)(options, parsed);
+        if self.name == "viewport" {
+            if let Some(v) = options.viewport {
+                // Viewport::new checks its own invariants.
+                Viewport::new(v.x, v.y, v.width, v.height)
+                    .map_err(|e| Error::setting(self.name, format!("{e}")))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks `text` (as the CLI gives it) without keeping it: the message
+    /// of the error, for a front end that reports parse errors itself.
+    pub fn check_text(&self, text: &str) -> std::result::Result<(), String> {
+        self.parse(&Value::Text(text.to_string()))
+            .map(|_| ())
+            .map_err(|e| match e {
+                Error::Setting { message, .. } => message,
+                other => other.to_string(),
+            })
+    }
+
+    fn parse(&self, value: &Value) -> Result<Parsed> {
+        let bad = |what: String| Error::setting(self.name, what);
+        let expected = || bad(format!("expects {}, got {}", self.kind.describe(), value.shown()));
+        match (&self.kind, value) {
+            (Kind::Choice(words), Value::Text(s)) => words()
+                .into_iter()
+                .find(|w| w == s)
+                .map(Parsed::Word)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "'{s}' is not one of {}",
+                        self.kind.describe()
+                    ))
+                }),
+            (Kind::Switch, Value::Bool(b)) => Ok(Parsed::Switch(*b)),
+            (Kind::Switch, Value::Text(s)) => match s.as_str() {
+                "on" | "true" => Ok(Parsed::Switch(true)),
+                "off" | "false" => Ok(Parsed::Switch(false)),
+                _ => Err(expected()),
+            },
+            (Kind::Count { min, max }, v) => {
+                let n = whole(v).ok_or_else(expected)?;
+                if n < *min as i64 || n > *max as i64 {
+                    return Err(bad(if *max == u32::MAX {
+                        format!("must be at least {min}, got {n}")
+                    } else {
+                        format!("must lie in {min}..={max}, got {n}")
+                    }));
+                }
+                Ok(Parsed::Count(n as u32))
+            }
+            (Kind::Number { min, strict }, v) => {
+                let x = number(v).ok_or_else(expected)?;
+                let ok = x.is_finite() && if *strict { x > *min as f64 } else { x >= *min as f64 };
+                if !ok {
+                    return Err(bad(format!(
+                        "must be {}, got {x}",
+                        if *strict { format!("greater than {min}") } else { format!("at least {min}") }
+                    )));
+                }
+                Ok(Parsed::Number(x as f32))
+            }
+            (Kind::AutoCount { min, max }, v) => {
+                if *v == Value::Text("auto".into()) {
+                    return Ok(Parsed::MapSize(MapSize::Auto));
+                }
+                let n = whole(v).ok_or_else(expected)?;
+                if n < *min as i64 || n > *max as i64 {
+                    return Err(bad(format!("must be auto or lie in {min}..={max}, got {n}")));
+                }
+                Ok(Parsed::MapSize(MapSize::Texels(n as u32)))
+            }
+            (Kind::Rect { whole: w }, v) => {
+                let r = rect(v).ok_or_else(expected)?;
+                if *w && r.iter().any(|c| c.fract() != 0.0 || *c < 0.0 || *c > u32::MAX as f64) {
+                    return Err(expected());
+                }
+                if !r.iter().all(|c| c.is_finite()) {
+                    return Err(expected());
+                }
+                Ok(Parsed::Rect(r))
+            }
+            (Kind::Text, Value::Text(s)) => Ok(Parsed::Text(s.clone())),
+            _ => Err(expected()),
+        }
+    }
+}
+
+/// A whole number from text or a number (not from a boolean).
+fn whole(v: &Value) -> Option<i64> {
+    match v {
+        Value::Int(i) => Some(*i),
+        Value::Text(s) => s.trim().parse().ok(),
+        _ => None,
+    }
+}
+
+/// A number from text or a number (not from a boolean).
+fn number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Int(i) => Some(*i as f64),
+        Value::Real(x) => Some(*x),
+        Value::Text(s) => s.trim().parse().ok(),
+        _ => None,
+    }
+}
+
+/// Four numbers from `x,y,w,h` or a list.
+fn rect(v: &Value) -> Option<[f64; 4]> {
+    let list: Vec<f64> = match v {
+        Value::List(l) => l.clone(),
+        Value::Text(s) => s
+            .split(',')
+            .map(|c| c.trim().parse::<f64>())
+            .collect::<std::result::Result<_, _>>()
+            .ok()?,
+        _ => return None,
+    };
+    list.try_into().ok()
+}
+
+/// The words of a [`Named`] enum, for [`Kind::Choice`].
+fn words<T: Named>() -> Vec<&'static str> {
+    T::all().iter().map(|v| v.word()).collect()
+}
+
+/// The value of `T` a checked word names.
+fn named<T: Named>(p: Parsed) -> T {
+    match p {
+        Parsed::Word(w) => parse_named(w).expect("the word was checked against T's words"),
+        _ => unreachable!("a choice parses to a word"),
+    }
+}
+
+fn switch(p: Parsed) -> bool {
+    matches!(p, Parsed::Switch(true))
+}
+
+fn count(p: Parsed) -> u32 {
+    match p {
+        Parsed::Count(n) => n,
+        _ => unreachable!("a count parses to a count"),
+    }
+}
+
+fn real(p: Parsed) -> f32 {
+    match p {
+        Parsed::Number(x) => x,
+        _ => unreachable!("a number parses to a number"),
+    }
+}
+
+fn four(p: Parsed) -> [f64; 4] {
+    match p {
+        Parsed::Rect(r) => r,
+        _ => unreachable!("a rectangle parses to four numbers"),
+    }
+}
+
+fn text(p: Parsed) -> String {
+    match p {
+        Parsed::Text(s) => s,
+        _ => unreachable!("text parses to text"),
+    }
+}
+
+/// Every render setting.
+pub static SETTINGS: &[Setting] = &[
+    Setting {
+        name: "renderer",
+        kind: Kind::Choice(words::<Renderer>),
+        default: "raster",
+        help: "The renderer: raster (the pipeline) or trace (the Whitted ray tracer).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.renderer = named(p),
+    },
+    Setting {
+        name: "shading",
+        kind: Kind::Choice(words::<ShadingMode>),
+        default: "phong",
+        help: "The shading mode.",
+        used_by: UsedBy::Both,
+        set: |o, p| o.shading = named(p),
+    },
+    Setting {
+        name: "projection",
+        kind: Kind::Choice(words::<ProjectionKind>),
+        default: "perspective",
+        help: "The projection (a scene file's camera may choose its own).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.projection = Some(named(p)),
+    },
+    Setting {
+        name: "cull",
+        kind: Kind::Choice(words::<CullMode>),
+        default: "back",
+        help: "Back-face culling: which faces are removed.",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.cull = named(p),
+    },
+    Setting {
+        name: "wireframe",
+        kind: Kind::Switch,
+        default: "off",
+        help: "Draw triangle edges only.",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.wireframe = switch(p),
+    },
+    Setting {
+        name: "line_algorithm",
+        kind: Kind::Choice(words::<LineAlgorithm>),
+        default: "midpoint",
+        help: "The line scan converter (the wireframe; the scene's lines in both renderers).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.line_algorithm = named(p),
+    },
+    Setting {
+        name: "triangle_algorithm",
+        kind: Kind::Choice(words::<TriangleAlgorithm>),
+        default: "halfspace",
+        help: "The triangle scan converter.",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.triangle_algorithm = named(p),
+    },
+    Setting {
+        name: "visibility",
+        kind: Kind::Choice(words::<Visibility>),
+        default: "zbuffer",
+        help: "The visible-surface algorithm (newell: list priority with splitting).",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.visibility = named(p),
+    },
+    Setting {
+        name: "viewport",
+        kind: Kind::Rect { whole: false },
+        default: "none",
+        help: "The viewport x,y,w,h from the top-left (glViewport's); the whole image if unset.",
+        used_by: UsedBy::Raster,
+        set: |o, p| {
+            let [x, y, w, h] = four(p).map(|c| c as f32);
+            o.viewport = Some(Viewport {
+                x,
+                y,
+                width: w,
+                height: h,
+            });
+        },
+    },
+    Setting {
+        name: "scissor",
+        kind: Kind::Rect { whole: true },
+        default: "none",
+        help: "Render only the pixel rectangle x,y,w,h (top-left origin); the rest keeps the background.",
+        used_by: UsedBy::Both,
+        set: |o, p| {
+            let [x, y, width, height] = four(p).map(|c| c as u32);
+            o.scissor = Some(Scissor {
+                x,
+                y,
+                width,
+                height,
+            });
+        },
+    },
+    Setting {
+        name: "cull_frustum",
+        kind: Kind::Switch,
+        default: "on",
+        help: "Hierarchical view-frustum culling of the scene graph.",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.cull_frustum = switch(p),
+    },
+    Setting {
+        name: "shadows",
+        kind: Kind::Switch,
+        default: "on",
+        help: "Shadows: shadow maps in the rasterizer, shadow rays in the ray tracer.",
+        used_by: UsedBy::Both,
+        set: |o, p| o.shadows = switch(p),
+    },
+    Setting {
+        name: "shadow_filter",
+        kind: Kind::Choice(words::<ShadowFilter>),
+        default: "pcf",
+        help: "The shadow maps' filter: none, or pcf (3×3 percentage-closer).",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.shadow_filter = named(p),
+    },
+    Setting {
+        name: "shadow_map_size",
+        kind: Kind::AutoCount {
+            min: MIN_MAP_SIZE,
+            max: MAX_MAP_SIZE,
+        },
+        default: "auto",
+        help: "Shadow map texels per side (each cube face too); auto: the frame's longer side.",
+        used_by: UsedBy::Raster,
+        set: |o, p| match p {
+            Parsed::MapSize(m) => o.shadow_map_size = m,
+            _ => unreachable!("a map size parses to a map size"),
+        },
+    },
+    Setting {
+        name: "accel",
+        kind: Kind::Choice(words::<AccelKind>),
+        default: "bvh",
+        help: "The acceleration structure.",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.accel = named(p),
+    },
+    Setting {
+        name: "levels",
+        kind: Kind::Choice(words::<Levels>),
+        default: "auto",
+        help: "One structure over all triangles, or per-mesh structures under an instance BVH (auto: two when a mesh is instanced).",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.levels = named(p),
+    },
+    Setting {
+        name: "max_depth",
+        kind: Kind::Count {
+            min: 1,
+            max: u32::MAX,
+        },
+        default: "5",
+        help: "Recursion depth (1 is ray casting).",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.max_depth = count(p),
+    },
+    Setting {
+        name: "samples",
+        kind: Kind::Count {
+            min: 1,
+            max: u32::MAX,
+        },
+        default: "1",
+        help: "Samples per pixel (stratified, deterministic).",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.samples = count(p),
+    },
+    Setting {
+        name: "aperture",
+        kind: Kind::Number {
+            min: 0.0,
+            strict: false,
+        },
+        default: "0",
+        help: "Lens radius of a thin-lens camera (0: a pinhole).",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.aperture = real(p),
+    },
+    Setting {
+        name: "focus_distance",
+        kind: Kind::Number {
+            min: 0.0,
+            strict: true,
+        },
+        default: "none",
+        help: "Distance of the sharp plane (unset: the surface at the image centre).",
+        used_by: UsedBy::Trace,
+        set: |o, p| o.focus_distance = Some(real(p)),
+    },
+    Setting {
+        name: "texture",
+        kind: Kind::Text,
+        default: "none",
+        help: "A diffuse map on every material: checker, grid, or a PNG/JPEG file.",
+        used_by: UsedBy::Both,
+        set: |o, p| o.texture = Some(text(p)),
+    },
+    Setting {
+        name: "texture_filter",
+        kind: Kind::Choice(words::<FilterChoice>),
+        default: "none",
+        help: "How every texture is filtered (unset: trilinear, bilinear when magnified).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.texture_filter = Some(named(p)),
+    },
+    Setting {
+        name: "texture_wrap",
+        kind: Kind::Choice(words::<Wrap>),
+        default: "none",
+        help: "How every texture wraps outside [0, 1] (unset: each texture's own, repeat).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.texture_wrap = Some(named(p)),
+    },
+    Setting {
+        name: "normal_maps",
+        kind: Kind::Switch,
+        default: "on",
+        help: "Normal maps (glTF normalTexture); off shades with the interpolated normals.",
+        used_by: UsedBy::Both,
+        set: |o, p| o.normal_maps = switch(p),
+    },
+    Setting {
+        name: "threads",
+        kind: Kind::Count {
+            min: 1,
+            max: MAX_THREADS as u32,
+        },
+        default: "none",
+        help: "Worker threads (unset: one per core).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.threads = Some(count(p) as usize),
+    },
+];
+
+/// The setting called `name`.
+pub fn setting(name: &str) -> Option<&'static Setting> {
+    SETTINGS.iter().find(|s| s.name == name)
+}
+
+/// The names of every setting, comma-separated (for "unknown setting"
+/// errors).
+pub fn names() -> String {
+    SETTINGS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+}
+
+impl RenderOptions {
+    /// Sets the setting `name` to `value` (the settings table's words);
+    /// errors for an unknown name, listing the known ones, or a value the
+    /// setting does not accept.
+    pub fn set(&mut self, name: &str, value: &Value) -> Result<()> {
+        let s = setting(name).ok_or_else(|| {
+            Error::invalid(format!("unknown setting '{name}' (known: {})", names()))
+        })?;
+        s.apply(self, value)
+    }
+
+    /// The value of setting `name` in the table's words ("none" when unset).
+    pub fn get(&self, name: &str) -> Option<String> {
+        let on = |b: bool| if b { "on" } else { "off" }.to_string();
+        let opt = |v: Option<String>| v.unwrap_or_else(|| "none".into());
+        Some(match name {
+            "renderer" => self.renderer.to_string(),
+            "shading" => self.shading.to_string(),
+            "projection" => self
+                .projection
+                .unwrap_or(ProjectionKind::Perspective)
+                .to_string(),
+            "cull" => self.cull.to_string(),
+            "wireframe" => on(self.wireframe),
+            "line_algorithm" => self.line_algorithm.to_string(),
+            "triangle_algorithm" => self.triangle_algorithm.to_string(),
+            "visibility" => self.visibility.to_string(),
+            "viewport" => opt(self
+                .viewport
+                .map(|v| format!("{},{},{},{}", v.x, v.y, v.width, v.height))),
+            "scissor" => opt(self.scissor.map(|s| s.to_string())),
+            "cull_frustum" => on(self.cull_frustum),
+            "shadows" => on(self.shadows),
+            "shadow_filter" => self.shadow_filter.to_string(),
+            "shadow_map_size" => self.shadow_map_size.to_string(),
+            "accel" => self.accel.to_string(),
+            "levels" => self.levels.to_string(),
+            "max_depth" => self.max_depth.to_string(),
+            "samples" => self.samples.to_string(),
+            "aperture" => self.aperture.to_string(),
+            "focus_distance" => opt(self.focus_distance.map(|f| f.to_string())),
+            "texture" => opt(self.texture.clone()),
+            "texture_filter" => opt(self.texture_filter.map(|f| f.to_string())),
+            "texture_wrap" => opt(self.texture_wrap.map(|w| w.to_string())),
+            "normal_maps" => on(self.normal_maps),
+            "threads" => opt(self.threads.map(|t| t.to_string())),
+            _ => return None,
+        })
+    }
+}
+
+/// The accepted words of `T` in a sentence ("a, b or c").
+pub fn accepted<T: Named>() -> String {
+    named_list::<T>()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_default_is_what_the_default_options_hold() {
+        let o = RenderOptions::default();
+        for s in SETTINGS {
+            assert_eq!(o.get(s.name).as_deref(), Some(s.default), "{}", s.name);
+        }
+    }
+
+    #[test]
+    fn every_default_that_is_a_value_parses_and_changes_nothing() {
+        for s in SETTINGS.iter().filter(|s| s.default != "none") {
+            let mut o = RenderOptions::default();
+            s.apply(&mut o, &Value::Text(s.default.into())).unwrap();
+            assert_eq!(o, RenderOptions::default(), "{}", s.name);
+        }
+    }
+
+    #[test]
+    fn every_choice_word_round_trips_through_get() {
+        for s in SETTINGS {
+            for w in s.kind.words() {
+                let mut o = RenderOptions::default();
+                s.apply(&mut o, &Value::Text(w.into())).unwrap();
+                assert_eq!(o.get(s.name).as_deref(), Some(w), "{}", s.name);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_setting_and_what_it_accepts() {
+        let mut o = RenderOptions::default();
+        let e = o.set("shading", &Value::Text("glossy".into())).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "shading 'glossy' is not one of flat, gouraud, phong, unlit, normals or depth"
+        );
+        let e = o.set("max_depth", &Value::Int(0)).unwrap_err();
+        assert_eq!(e.to_string(), "max_depth must be at least 1, got 0");
+        let e = o.set("threads", &Value::Int(5000)).unwrap_err();
+        assert_eq!(e.to_string(), "threads must lie in 1..=1024, got 5000");
+        let e = o.set("shadows", &Value::Int(1)).unwrap_err();
+        assert_eq!(e.to_string(), "shadows expects on or off, got 1");
+        let e = o.set("colour", &Value::Bool(true)).unwrap_err();
+        assert!(e.to_string().starts_with("unknown setting 'colour' (known: renderer, shading"));
+        assert_eq!(o, RenderOptions::default(), "nothing changed by a refused value");
+    }
+
+    #[test]
+    fn rectangles_parse_from_text_and_lists() {
+        let mut o = RenderOptions::default();
+        o.set("scissor", &Value::Text("1,2,3,4".into())).unwrap();
+        assert_eq!(o.get("scissor").as_deref(), Some("1,2,3,4"));
+        o.set("viewport", &Value::List(vec![0.5, 0.0, 10.0, 20.0])).unwrap();
+        assert_eq!(o.get("viewport").as_deref(), Some("0.5,0,10,20"));
+        assert!(o.set("scissor", &Value::List(vec![0.5, 0.0, 1.0, 1.0])).is_err());
+        assert!(o.set("viewport", &Value::List(vec![0.0, 0.0, -1.0, 1.0])).is_err());
+    }
+}
