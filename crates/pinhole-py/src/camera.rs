@@ -15,7 +15,7 @@ use pinhole::render::CameraSpec;
 use pinhole::scene::Scene as RsScene;
 
 use crate::convert::vec3;
-use crate::errors::{err, value_error};
+use crate::errors::{err, settings_error};
 use crate::scene::Scene;
 
 pub(crate) fn projection_kind(name: &str) -> PyResult<ProjectionKind> {
@@ -26,7 +26,7 @@ pub(crate) fn projection_kind(name: &str) -> PyResult<ProjectionKind> {
         "cabinet" => ProjectionKind::Cabinet,
         "isometric" => ProjectionKind::Isometric,
         _ => {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "unknown projection '{name}' (expected perspective, orthographic, cavalier, cabinet or isometric)"
             )))
         }
@@ -74,13 +74,15 @@ impl Camera {
             View::look_at(e, t, up).map_err(err)?;
         }
         if !(fov > 0.0 && fov < 180.0) {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "fov {fov} is outside (0, 180) degrees"
             )));
         }
         let plane = |v: Option<f64>, what: &str| -> PyResult<Option<f32>> {
             match v {
-                Some(x) if !x.is_finite() => Err(value_error(format!("{what} {x} must be finite"))),
+                Some(x) if !x.is_finite() => {
+                    Err(settings_error(format!("{what} {x} must be finite")))
+                }
                 other => Ok(other.map(|x| x as f32)),
             }
         };
@@ -130,14 +132,14 @@ impl Camera {
             return Ok(40.0);
         };
         if !(h.is_finite() && h > 0.0) {
-            return Err(value_error(format!("height {h} must be positive")));
+            return Err(settings_error(format!("height {h} must be positive")));
         }
         let d = (0..3)
             .map(|i| (target[i] - eye[i]).powi(2))
             .sum::<f64>()
             .sqrt();
         if d == 0.0 {
-            return Err(value_error("eye and target must differ"));
+            return Err(settings_error("eye and target must differ"));
         }
         Ok((2.0 * (0.5 * h / d).atan()).to_degrees())
     }
@@ -227,7 +229,7 @@ impl Camera {
     ) -> PyResult<Camera> {
         let k = projection_kind(kind)?;
         if !matches!(k, ProjectionKind::Cavalier | ProjectionKind::Cabinet) {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "oblique kind '{kind}' must be cavalier or cabinet"
             )));
         }

@@ -10,7 +10,7 @@ use numpy::{PyArrayDescrMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use crate::errors::value_error;
+use crate::errors::{limits_error, settings_error};
 
 /// `obj` as a C-contiguous numpy array of `dtype` with shape (n, cols),
 /// checking the kind of its elements first (no silent float → int casts).
@@ -40,7 +40,7 @@ pub(crate) fn array2<'py, T: numpy::Element>(
     }
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 2 || shape[1] != cols {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "{what}: expected an array of shape (N, {cols}), got shape {shape:?}"
         )));
     }
@@ -53,7 +53,7 @@ pub(crate) fn vec3(v: [f64; 3], what: &str) -> PyResult<Vec3> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(value_error(format!("{what} {v} must be finite")))
+        Err(settings_error(format!("{what} {v} must be finite")))
     }
 }
 
@@ -66,7 +66,7 @@ pub(crate) fn transform(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<
     let a: PyReadonlyArray2<f64> = array2(obj, what, 4, "fiu", "float64")?;
     let a = a.as_array();
     if a.shape()[0] != 4 {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "{what}: expected a 4x4 matrix, got shape {:?}",
             a.shape()
         )));
@@ -74,10 +74,10 @@ pub(crate) fn transform(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<
     let rows: [[f32; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| a[[r, c]] as f32));
     let m = Mat4::from_cols_array_2d(&rows).transpose();
     if !m.is_finite() {
-        return Err(value_error(format!("{what}: has a non-finite entry")));
+        return Err(settings_error(format!("{what}: has a non-finite entry")));
     }
     if rows[3] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "{what}: the last row must be (0, 0, 0, 1) (an affine transform), got {:?}",
             rows[3]
         )));
@@ -95,7 +95,7 @@ pub(crate) fn rgb8_image(
     let arr = np.call_method1("asarray", (image,))?;
     let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
     if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "image: expected an array of shape (H, W, 3), got {shape:?}"
         )));
     }
@@ -116,8 +116,8 @@ pub(crate) fn rgb8_image(
         a.as_slice()?.iter().map(|&c| enc.encode(c)).collect()
     };
     let (wu, hu) = (
-        u32::try_from(w).map_err(|_| value_error("image too wide"))?,
-        u32::try_from(h).map_err(|_| value_error("image too tall"))?,
+        u32::try_from(w).map_err(|_| limits_error("image too wide"))?,
+        u32::try_from(h).map_err(|_| limits_error("image too tall"))?,
     );
     Ok((bytes, wu, hu))
 }

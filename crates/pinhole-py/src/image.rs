@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::convert::rgb8_image;
-use crate::errors::{err, value_error};
+use crate::errors::{err, PinholeError};
 
 /// PNG bytes of an H×W×3 image: uint8 sRGB, or float32/float64 linear RGB
 /// (encoded to sRGB as `render` does).
@@ -22,7 +22,7 @@ pub(crate) fn encode_png<'py>(
     let mut png = Vec::new();
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image_rgb(&bytes, wu, hu)
-        .map_err(|e| value_error(format!("PNG encoding failed: {e}")))?;
+        .map_err(|e| PinholeError::new_err(format!("PNG encoding failed: {e}")))?;
     Ok(PyBytes::new(py, &png))
 }
 

@@ -5,7 +5,8 @@
 //! time where parts are left out, as the command line does), `render` calls
 //! `pinhole::render::render` with the GIL released and turns the frame
 //! buffer and the auxiliary outputs into numpy arrays. Library errors become
-//! `pinhole.PinholeError` (a `ValueError`) with the library's message.
+//! subclasses of `pinhole.PinholeError` (a `ValueError`) by group, with the
+//! library's message.
 //! The Python package `pinhole` (python/pinhole) re-exports all of it and
 //! wraps the result of `render` in a displayable `Render` dict.
 //!
@@ -46,7 +47,7 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "SHAPES",
         pinhole::geometry::procedural::SHAPE_NAMES.to_vec(),
     )?;
-    m.add("PinholeError", m.py().get_type::<errors::PinholeError>())?;
+    errors::register(m)?;
     m.add("SETTINGS", settings::SETTINGS.to_vec())?;
     m.add("OUTPUTS", render::OUTPUTS.to_vec())?;
     Ok(())

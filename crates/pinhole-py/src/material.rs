@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pinhole::scene::Material as RsMaterial;
 
 use crate::convert::vec3;
-use crate::errors::value_error;
+use crate::errors::settings_error;
 
 /// A surface's coefficients in the illumination equation of the notes:
 /// `I = I_a k_a O_a + Σ f_att I_p [k_d O_d (N·L) + k_s O_s (R·V)^n] + emission`.
@@ -49,15 +49,17 @@ impl Material {
         m.emissive = vec3(emissive, "emissive")?;
         m.reflectivity = vec3(reflectivity, "reflectivity")?;
         if !(shininess.is_finite() && shininess >= 0.0) {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "shininess {shininess} must be zero or positive"
             )));
         }
         if !(0.0..=1.0).contains(&opacity) {
-            return Err(value_error(format!("opacity {opacity} must lie in [0, 1]")));
+            return Err(settings_error(format!(
+                "opacity {opacity} must lie in [0, 1]"
+            )));
         }
         if !(ior.is_finite() && ior > 0.0) {
-            return Err(value_error(format!("ior {ior} must be positive")));
+            return Err(settings_error(format!("ior {ior} must be positive")));
         }
         m.shininess = shininess as f32;
         m.opacity = opacity as f32;

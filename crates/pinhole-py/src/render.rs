@@ -12,7 +12,7 @@ use pinhole::raster::framebuffer::check_size;
 use pinhole::render::{CameraSpec, FrameStats, Renderer};
 
 use crate::camera::Camera;
-use crate::errors::{err, value_error};
+use crate::errors::{err, settings_error};
 use crate::scene::Scene;
 use crate::settings::parse_settings;
 
@@ -52,13 +52,13 @@ pub(crate) fn render<'py>(
     let (width, height) = match (u32::try_from(width), u32::try_from(height)) {
         (Ok(w), Ok(h)) => (w, h),
         _ => {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "image size {width}x{height}: width and height must be positive"
             )))
         }
     };
     check_size(width, height).map_err(err)?;
-    let renderer: Renderer = renderer.parse().map_err(|e: String| value_error(e))?;
+    let renderer: Renderer = renderer.parse().map_err(|e: String| settings_error(e))?;
     let wanted: Vec<String> = match outputs {
         None => OUTPUTS.iter().map(|s| s.to_string()).collect(),
         Some(o) if o.is_instance_of::<PyString>() => vec![o.extract()?],
@@ -67,14 +67,14 @@ pub(crate) fn render<'py>(
         })?,
     };
     if wanted.is_empty() {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "outputs is empty: ask for some of {}",
             OUTPUTS.join(", ")
         )));
     }
     for w in &wanted {
         if !OUTPUTS.contains(&w.as_str()) {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "unknown output '{w}' (expected {})",
                 OUTPUTS.join(", ")
             )));

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::rgb8_image;
-use crate::errors::{err, value_error};
+use crate::errors::{err, settings_error};
 
 /// The raster scan-out of an H×W×3 image under a video `mode` (`640x480@60`,
 /// `800x600@60`, `1280x720@60`, `1920x1080@60` or `custom:…` as `pinhole
@@ -28,7 +28,7 @@ pub(crate) fn scanout<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (rgb, w, h) = rgb8_image(py, image)?;
     let mode: pinhole::output::scanout::VideoMode =
-        mode.parse().map_err(|e: String| value_error(e))?;
+        mode.parse().map_err(|e: String| settings_error(e))?;
     let scan = pinhole::output::scanout::ScanOut::new(mode, w, h, &rgb, frames).map_err(err)?;
     let n = scan.len();
     let (mut tick, mut x, mut y) = (
@@ -75,7 +75,7 @@ pub(crate) fn write_vcd(
 ) -> PyResult<()> {
     let (rgb, w, h) = rgb8_image(py, image)?;
     let mode: pinhole::output::scanout::VideoMode =
-        mode.parse().map_err(|e: String| value_error(e))?;
+        mode.parse().map_err(|e: String| settings_error(e))?;
     let scan = pinhole::output::scanout::ScanOut::new(mode, w, h, &rgb, frames).map_err(err)?;
     py.detach(|| pinhole::output::scanout::write_vcd_file(scan, &path))
         .map_err(err)

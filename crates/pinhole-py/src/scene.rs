@@ -15,7 +15,7 @@ use pinhole::geometry::Mesh;
 use pinhole::scene::{Light, Plane, Scene as RsScene, Sphere};
 
 use crate::convert::{array2, vec3};
-use crate::errors::{err, value_error};
+use crate::errors::{err, settings_error};
 use crate::material::Material;
 
 /// A scene: a graph of nodes with local transforms, mesh instances hanging
@@ -34,7 +34,7 @@ fn check_node(scene: &RsScene, node: usize, what: &str) -> PyResult<()> {
     if node < scene.nodes.len() {
         Ok(())
     } else {
-        Err(value_error(format!(
+        Err(settings_error(format!(
             "{what} {node} is not a node of this scene (it has {} nodes)",
             scene.nodes.len()
         )))
@@ -186,7 +186,7 @@ impl Scene {
         let f = f.as_slice()?;
         if let Some(&bad) = f.iter().find(|&&i| i < 0 || i as u64 >= n as u64) {
             let t = f.iter().position(|&i| i == bad).unwrap_or(0) / 3;
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "{name}: face {t} uses vertex index {bad}, but there are only {n} vertices"
             )));
         }
@@ -197,7 +197,7 @@ impl Scene {
         if let Some(nr) = normals {
             let a: PyReadonlyArray2<f32> = array2(nr, "normals", 3, "fiu", "float32")?;
             if a.shape()[0] != n {
-                return Err(value_error(format!(
+                return Err(settings_error(format!(
                     "normals: {} rows for {n} vertices",
                     a.shape()[0]
                 )));
@@ -208,7 +208,7 @@ impl Scene {
                 .map(Vec3::from_slice)
                 .collect();
             if let Some(i) = mesh.normals.iter().position(|n| !n.is_finite()) {
-                return Err(value_error(format!(
+                return Err(settings_error(format!(
                     "normals: row {i} has a non-finite entry"
                 )));
             }
@@ -216,7 +216,7 @@ impl Scene {
         if let Some(uv) = uvs {
             let a: PyReadonlyArray2<f32> = array2(uv, "uvs", 2, "fiu", "float32")?;
             if a.shape()[0] != n {
-                return Err(value_error(format!(
+                return Err(settings_error(format!(
                     "uvs: {} rows for {n} vertices",
                     a.shape()[0]
                 )));
@@ -259,7 +259,7 @@ impl Scene {
         material: Option<Material>,
     ) -> PyResult<usize> {
         let Some(o) = self.inner.objects.get(instance) else {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "instance {instance} does not exist (the scene has {} objects)",
                 self.inner.objects.len()
             )));
@@ -294,14 +294,14 @@ impl Scene {
         let need = |v: Option<[f64; 3]>, what: &str| -> PyResult<Vec3> {
             match v {
                 Some(v) => vec3(v, what),
-                None => Err(value_error(format!("a {kind} light needs a {what}"))),
+                None => Err(settings_error(format!("a {kind} light needs a {what}"))),
             }
         };
         let nonzero = |v: Vec3| -> PyResult<Vec3> {
             if v.length() > 0.0 {
                 Ok(v)
             } else {
-                Err(value_error("direction must not be zero"))
+                Err(settings_error("direction must not be zero"))
             }
         };
         let light = match kind {
@@ -309,12 +309,12 @@ impl Scene {
             "directional" => Light::directional(nonzero(need(direction, "direction")?)?, color),
             "spot" => {
                 if !(cone_angle > 0.0 && cone_angle <= 180.0) {
-                    return Err(value_error(format!(
+                    return Err(settings_error(format!(
                         "cone_angle {cone_angle} must lie in (0, 180] degrees"
                     )));
                 }
                 if !(falloff.is_finite() && falloff >= 0.0) {
-                    return Err(value_error(format!(
+                    return Err(settings_error(format!(
                         "falloff {falloff} must be zero or positive"
                     )));
                 }
@@ -327,14 +327,14 @@ impl Scene {
                 )
             }
             _ => {
-                return Err(value_error(format!(
+                return Err(settings_error(format!(
                     "unknown light kind '{kind}' (expected point, directional or spot)"
                 )))
             }
         };
         let a = vec3(attenuation, "attenuation")?;
         if a.min_element() < 0.0 || a == Vec3::ZERO {
-            return Err(value_error(format!(
+            return Err(settings_error(format!(
                 "attenuation {a} must be non-negative and not all zero"
             )));
         }
@@ -360,7 +360,7 @@ impl Scene {
             material: material.map(|m| m.inner).unwrap_or_default(),
         };
         if !(s.radius.is_finite() && s.radius > 0.0) {
-            return Err(value_error(format!("radius {radius} must be positive")));
+            return Err(settings_error(format!("radius {radius} must be positive")));
         }
         self.inner.spheres.push(s);
         Ok(self.inner.spheres.len() - 1)
@@ -377,7 +377,7 @@ impl Scene {
     ) -> PyResult<usize> {
         let n = vec3(normal, "normal")?;
         let Some(n) = n.try_normalize() else {
-            return Err(value_error("normal must not be zero"));
+            return Err(settings_error("normal must not be zero"));
         };
         self.inner.planes.push(Plane {
             name: name.into(),

@@ -12,7 +12,7 @@ use pinhole::camera::ProjectionKind;
 use pinhole::render::RenderOptions;
 
 use crate::camera::projection_kind;
-use crate::errors::{err, value_error};
+use crate::errors::{err, settings_error};
 
 /// The most threads a render may ask for (as the command line).
 const MAX_THREADS: usize = 1024;
@@ -21,19 +21,19 @@ const MAX_THREADS: usize = 1024;
 fn parse<T: std::str::FromStr<Err = String>>(name: &str, v: &Bound<'_, PyAny>) -> PyResult<T> {
     let s: String = v
         .extract()
-        .map_err(|_| value_error(format!("setting {name}: expected a string, got {v}")))?;
+        .map_err(|_| settings_error(format!("setting {name}: expected a string, got {v}")))?;
     s.parse()
-        .map_err(|e: String| value_error(format!("setting {name}: {e}")))
+        .map_err(|e: String| settings_error(format!("setting {name}: {e}")))
 }
 
 fn int(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
     if v.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(value_error(format!(
+        return Err(settings_error(format!(
             "setting {name}: expected an integer, got {v}"
         )));
     }
     v.extract().map_err(|_| {
-        value_error(format!(
+        settings_error(format!(
             "setting {name}: expected a non-negative integer, got {v}"
         ))
     })
@@ -42,12 +42,12 @@ fn int(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
 fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f32> {
     v.extract::<f64>()
         .map(|x| x as f32)
-        .map_err(|_| value_error(format!("setting {name}: expected a number, got {v}")))
+        .map_err(|_| settings_error(format!("setting {name}: expected a number, got {v}")))
 }
 
 fn flag(name: &str, v: &Bound<'_, PyAny>) -> PyResult<bool> {
     v.extract()
-        .map_err(|_| value_error(format!("setting {name}: expected True or False, got {v}")))
+        .map_err(|_| settings_error(format!("setting {name}: expected True or False, got {v}")))
 }
 
 /// Everything a render can be told, beside scene, camera and size.
@@ -118,7 +118,7 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         "triangle_algorithm" => r.triangle_algorithm = parse(name, v)?,
         "viewport" => {
             let [x, y, w, h]: [f32; 4] = v.extract().map_err(|_| {
-                value_error(format!(
+                settings_error(format!(
                     "setting viewport: expected (x, y, width, height), got {v}"
                 ))
             })?;
@@ -136,13 +136,13 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
             s.options
                 .shadows
                 .validate()
-                .map_err(|e| value_error(format!("setting {name}: {e}")))?;
+                .map_err(|e| settings_error(format!("setting {name}: {e}")))?;
         }
         "cull_frustum" => s.options.cull_frustum = flag(name, v)?,
         "levels" => s.options.levels = parse(name, v)?,
         "texture" => {
             let t: String = v.extract().map_err(|_| {
-                value_error(format!(
+                settings_error(format!(
                     "setting texture: expected checker, grid or an image path, got {v}"
                 ))
             })?;
@@ -151,17 +151,17 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         "texture_filter" => s.textures.filter = Some(parse(name, v)?),
         "texture_wrap" => {
             let w: String = v.extract().map_err(|_| {
-                value_error(format!("setting texture_wrap: expected a string, got {v}"))
+                settings_error(format!("setting texture_wrap: expected a string, got {v}"))
             })?;
             let w = pinhole::scene::retexture::parse_wrap(&w)
-                .map_err(|e| value_error(format!("setting {name}: {e}")))?;
+                .map_err(|e| settings_error(format!("setting {name}: {e}")))?;
             s.textures.wrap = Some(w);
         }
         "normal_maps" => s.normal_maps = flag(name, v)?,
         "threads" => {
             let n = int(name, v)? as usize;
             if n == 0 || n > MAX_THREADS {
-                return Err(value_error(format!(
+                return Err(settings_error(format!(
                     "setting threads: {n} must lie in 1..={MAX_THREADS}"
                 )));
             }
@@ -169,13 +169,13 @@ fn apply_setting(s: &mut Settings, name: &str, v: &Bound<'_, PyAny>) -> PyResult
         }
         "projection" => {
             let p: String = v.extract().map_err(|_| {
-                value_error(format!("setting projection: expected a string, got {v}"))
+                settings_error(format!("setting projection: expected a string, got {v}"))
             })?;
             s.projection = Some(projection_kind(&p)?);
         }
         "scissor" => {
             let [x, y, width, height]: [u32; 4] = v.extract().map_err(|_| {
-                value_error(format!(
+                settings_error(format!(
                     "setting scissor: expected (x, y, width, height) in whole pixels, got {v}"
                 ))
             })?;

@@ -13,6 +13,13 @@ no GPU and no system libraries.
 
 `render` returns a `Render`: a dict of numpy arrays that shows its colour
 image in Jupyter (`_repr_png_`) and can `save(path)` it as a PNG.
+
+Errors are `PinholeError`s (each a ValueError), of a class by what is to
+fix, each also the built-in that fits: `MissingInputError` (an input file
+does not exist; also a FileNotFoundError), `InputError` (it cannot be
+read; an OSError), `ParseError` (its content is malformed), `SettingsError`
+(a setting or parameter is impossible), `LimitsError` (a request exceeds a
+limit) and `OutputError` (a file cannot be written; an OSError).
 """
 
 from __future__ import annotations
@@ -22,9 +29,15 @@ from typing import Any, Iterable, Optional, Union
 from . import _pinhole
 from ._pinhole import (
     Camera,
+    InputError,
+    LimitsError,
     Material,
+    MissingInputError,
+    OutputError,
+    ParseError,
     PinholeError,
     Scene,
+    SettingsError,
     cmyk,
     encode_png,
     render_svg,
@@ -37,13 +50,19 @@ from ._pinhole import (
 __all__ = [
     "BUILTIN_SCENES",
     "Camera",
+    "InputError",
+    "LimitsError",
     "Material",
+    "MissingInputError",
     "OUTPUTS",
+    "OutputError",
+    "ParseError",
     "PinholeError",
     "Render",
     "SETTINGS",
     "SHAPES",
     "Scene",
+    "SettingsError",
     "cmyk",
     "encode_png",
     "render",
@@ -145,9 +164,11 @@ def render(
     those are rendered, the rest is background) and ``normal_maps``
     (False: materials' normal maps are ignored). The result does not depend on ``threads``.
 
-    The GIL is released while rendering. Errors of the library raise
-    `PinholeError` (a ValueError) with the library's message; an unknown
-    setting raises TypeError.
+    The GIL is released while rendering. Errors raise a subclass of
+    `PinholeError` (a ValueError) by group, with the library's message:
+    `SettingsError` for a bad setting or camera, `LimitsError` for an
+    image too large, `MissingInputError` (a FileNotFoundError) for a
+    texture file that does not exist; an unknown setting raises TypeError.
     """
     arrays = _pinhole.render(
         scene, camera, width, height, renderer, outputs, linear, **settings

@@ -16,6 +16,24 @@ SHAPES: Tuple[str, ...]
 class PinholeError(ValueError):
     """An error of the pinhole library, with the library's message."""
 
+class InputError(PinholeError, OSError):
+    """An input file exists but cannot be read (permissions, a folder)."""
+
+class MissingInputError(InputError, FileNotFoundError):
+    """An input file does not exist."""
+
+class ParseError(PinholeError, ValueError):
+    """An input file's content is malformed or uses what pinhole does not do."""
+
+class SettingsError(PinholeError, ValueError):
+    """A setting or parameter is impossible or out of range."""
+
+class LimitsError(PinholeError, ValueError):
+    """A request exceeds a documented limit (image size, triangle count)."""
+
+class OutputError(PinholeError, OSError):
+    """An output file could not be created or written."""
+
 class Material:
     def __init__(
         self,
