@@ -48,13 +48,14 @@ pub enum Error {
     #[error("{0}")]
     InvalidParameter(String),
     /// A render setting (a name of `render::settings::SETTINGS`) has an
-    /// impossible value. Shown as "NAME MESSAGE" ("max_depth must be at
-    /// least 1"); a front end shows the name its own way (the CLI as a flag).
-    #[error("{name} {message}")]
+    /// impossible value. Shown as "NAME: MESSAGE" ("max_depth: must be at
+    /// least 1, got 0"); a front end shows the name its own way (the CLI as
+    /// a flag).
+    #[error("{name}: {message}")]
     Setting {
         /// The setting's name.
         name: &'static str,
-        /// What is wrong, continuing the name ("must be at least 1").
+        /// What is wrong ("must be at least 1, got 0").
         message: String,
     },
     /// A request exceeds a documented limit (image size, triangle count).
@@ -190,7 +191,7 @@ impl Error {
         Error::InvalidParameter(message.into())
     }
 
-    /// A setting error: `name` continued by `message`.
+    /// A setting error: what is wrong with setting `name`.
     pub fn setting(name: &'static str, message: impl Into<String>) -> Self {
         Error::Setting {
             name,

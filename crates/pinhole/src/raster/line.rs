@@ -47,7 +47,6 @@
 //! `1 / (2 |dx|)` gap between a non-tie and a tie while coordinates and
 //! lengths stay within ±2^16 pixels, so DDA is nearest-pixel there.
 
-
 use glam::Vec2;
 
 /// Which of the notes' line scan-conversion algorithms to run.

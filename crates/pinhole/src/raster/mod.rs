@@ -24,7 +24,6 @@ pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
 pub use triangle::TriangleAlgorithm;
 pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
 
-
 /// Which faces back-face culling removes (notes: "Back Face Culling").
 /// Front faces are counter-clockwise on screen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -47,4 +46,3 @@ crate::named_words!(
         ("none", CullMode::None),
     ]
 );
-

@@ -321,14 +321,13 @@ fn render_here(
             // fitted to the whole scene's bounds (`raster::casters`).
             let shaded = !options.wireframe
                 && matches!(options.shading, ShadingMode::Phong | ShadingMode::Flat);
-            let culled_casters =
-                (shadows.enabled && options.cull_frustum && shaded).then(|| {
-                    let start = Instant::now();
-                    let map_size = shadows.map_size;
-                    let c = shadow_casters(scene, &camera.clip_from_world(), map_size);
-                    r.set_shadow_bounds(Some(c.bounds));
-                    (c, start.elapsed())
-                });
+            let culled_casters = (shadows.enabled && options.cull_frustum && shaded).then(|| {
+                let start = Instant::now();
+                let map_size = shadows.map_size;
+                let c = shadow_casters(scene, &camera.clip_from_world(), map_size);
+                r.set_shadow_bounds(Some(c.bounds));
+                (c, start.elapsed())
+            });
             let casters = culled_casters.as_ref().map_or(&draw, |c| &c.0.draw);
             caster_stats = culled_casters.as_ref().map(|c| (c.0.stats, c.1));
             let view = RasterView::from_camera(camera);

@@ -11,7 +11,7 @@
 //! [`RenderOptions`].
 
 use crate::camera::{ProjectionKind, Viewport};
-use crate::error::{named_list, parse_named, Error, Named, Result};
+use crate::error::{parse_named, Error, Named, Result};
 use crate::frame::Scissor;
 use crate::raster::shadow::{MapSize, MAX_MAP_SIZE, MIN_MAP_SIZE};
 use crate::raster::{CullMode, LineAlgorithm, ShadowFilter, TriangleAlgorithm, Visibility};
@@ -43,7 +43,9 @@ impl UsedBy {
     pub fn includes(self, renderer: Renderer) -> bool {
         matches!(
             (self, renderer),
-            (UsedBy::Both, _) | (UsedBy::Raster, Renderer::Raster) | (UsedBy::Trace, Renderer::Trace)
+            (UsedBy::Both, _)
+                | (UsedBy::Raster, Renderer::Raster)
+                | (UsedBy::Trace, Renderer::Trace)
         )
     }
 
@@ -60,8 +62,9 @@ impl UsedBy {
 /// The values a setting accepts.
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {
-    /// One word of a closed list.
-    Choice(fn() -> Vec<&'static str>),
+    /// One word of a closed list: what a value is called ("shading
+    /// mode") and the words.
+    Choice(fn() -> (&'static str, Vec<&'static str>)),
     /// On or off (`on`/`off`, or a boolean where the front end has them).
     Switch,
     /// A whole number in `min..=max`.
@@ -98,7 +101,7 @@ impl Kind {
     /// The accepted values in words, as help texts and errors give them.
     pub fn describe(&self) -> String {
         match self {
-            Kind::Choice(words) => or_list(&words()),
+            Kind::Choice(words) => or_list(&words().1),
             Kind::Switch => "on or off".into(),
             Kind::Count { min, max } if *max == u32::MAX => format!("a whole number ≥ {min}"),
             Kind::Count { min, max } => format!("a whole number in {min}..={max}"),
@@ -114,7 +117,7 @@ impl Kind {
     /// The words of a choice (empty for other kinds).
     pub fn words(&self) -> Vec<&'static str> {
         match self {
-            Kind::Choice(words) => words(),
+            Kind::Choice(words) => words().1,
             Kind::Switch => vec!["on", "off"],
             _ => Vec::new(),
         }
@@ -220,18 +223,27 @@ impl Setting {
 
     fn parse(&self, value: &Value) -> Result<Parsed> {
         let bad = |what: String| Error::setting(self.name, what);
-        let expected = || bad(format!("expects {}, got {}", self.kind.describe(), value.shown()));
+        let expected = || {
+            bad(format!(
+                "expects {}, got {}",
+                self.kind.describe(),
+                value.shown()
+            ))
+        };
         match (&self.kind, value) {
-            (Kind::Choice(words), Value::Text(s)) => words()
-                .into_iter()
-                .find(|w| w == s)
-                .map(Parsed::Word)
-                .ok_or_else(|| {
-                    bad(format!(
-                        "'{s}' is not one of {}",
-                        self.kind.describe()
-                    ))
-                }),
+            (Kind::Choice(words), Value::Text(s)) => {
+                let (what, words) = words();
+                words
+                    .into_iter()
+                    .find(|w| w == s)
+                    .map(Parsed::Word)
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "unknown {what} '{s}' (expected {})",
+                            self.kind.describe()
+                        ))
+                    })
+            }
             (Kind::Switch, Value::Bool(b)) => Ok(Parsed::Switch(*b)),
             (Kind::Switch, Value::Text(s)) => match s.as_str() {
                 "on" | "true" => Ok(Parsed::Switch(true)),
@@ -251,11 +263,20 @@ impl Setting {
             }
             (Kind::Number { min, strict }, v) => {
                 let x = number(v).ok_or_else(expected)?;
-                let ok = x.is_finite() && if *strict { x > *min as f64 } else { x >= *min as f64 };
+                let ok = x.is_finite()
+                    && if *strict {
+                        x > *min as f64
+                    } else {
+                        x >= *min as f64
+                    };
                 if !ok {
                     return Err(bad(format!(
                         "must be {}, got {x}",
-                        if *strict { format!("greater than {min}") } else { format!("at least {min}") }
+                        if *strict {
+                            format!("greater than {min}")
+                        } else {
+                            format!("at least {min}")
+                        }
                     )));
                 }
                 Ok(Parsed::Number(x as f32))
@@ -266,13 +287,18 @@ impl Setting {
                 }
                 let n = whole(v).ok_or_else(expected)?;
                 if n < *min as i64 || n > *max as i64 {
-                    return Err(bad(format!("must be auto or lie in {min}..={max}, got {n}")));
+                    return Err(bad(format!(
+                        "must be auto or lie in {min}..={max}, got {n}"
+                    )));
                 }
                 Ok(Parsed::MapSize(MapSize::Texels(n as u32)))
             }
             (Kind::Rect { whole: w }, v) => {
                 let r = rect(v).ok_or_else(expected)?;
-                if *w && r.iter().any(|c| c.fract() != 0.0 || *c < 0.0 || *c > u32::MAX as f64) {
+                if *w
+                    && r.iter()
+                        .any(|c| c.fract() != 0.0 || *c < 0.0 || *c > u32::MAX as f64)
+                {
                     return Err(expected());
                 }
                 if !r.iter().all(|c| c.is_finite()) {
@@ -319,9 +345,10 @@ fn rect(v: &Value) -> Option<[f64; 4]> {
     list.try_into().ok()
 }
 
-/// The words of a [`Named`] enum, for [`Kind::Choice`].
-fn words<T: Named>() -> Vec<&'static str> {
-    T::all().iter().map(|v| v.word()).collect()
+/// What a value of a [`Named`] enum is called and its words, for
+/// [`Kind::Choice`].
+fn words<T: Named>() -> (&'static str, Vec<&'static str>) {
+    (T::WHAT, T::all().iter().map(|v| v.word()).collect())
 }
 
 /// The value of `T` a checked word names.
@@ -385,8 +412,8 @@ pub static SETTINGS: &[Setting] = &[
     Setting {
         name: "projection",
         kind: Kind::Choice(words::<ProjectionKind>),
-        default: "perspective",
-        help: "The projection (a scene file's camera may choose its own).",
+        default: "none",
+        help: "The projection (unset: the camera's own; perspective when framed automatically).",
         used_by: UsedBy::Both,
         set: |o, p| o.projection = Some(named(p)),
     },
@@ -613,7 +640,11 @@ pub fn setting(name: &str) -> Option<&'static Setting> {
 /// The names of every setting, comma-separated (for "unknown setting"
 /// errors).
 pub fn names() -> String {
-    SETTINGS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+    SETTINGS
+        .iter()
+        .map(|s| s.name)
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl RenderOptions {
@@ -634,10 +665,7 @@ impl RenderOptions {
         Some(match name {
             "renderer" => self.renderer.to_string(),
             "shading" => self.shading.to_string(),
-            "projection" => self
-                .projection
-                .unwrap_or(ProjectionKind::Perspective)
-                .to_string(),
+            "projection" => opt(self.projection.map(|p| p.to_string())),
             "cull" => self.cull.to_string(),
             "wireframe" => on(self.wireframe),
             "line_algorithm" => self.line_algorithm.to_string(),
@@ -665,11 +693,6 @@ impl RenderOptions {
             _ => return None,
         })
     }
-}
-
-/// The accepted words of `T` in a sentence ("a, b or c").
-pub fn accepted<T: Named>() -> String {
-    named_list::<T>()
 }
 
 #[cfg(test)]
@@ -710,17 +733,23 @@ mod tests {
         let e = o.set("shading", &Value::Text("glossy".into())).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "shading 'glossy' is not one of flat, gouraud, phong, unlit, normals or depth"
+            "shading: unknown shading mode 'glossy' (expected flat, gouraud, phong, unlit, normals or depth)"
         );
         let e = o.set("max_depth", &Value::Int(0)).unwrap_err();
-        assert_eq!(e.to_string(), "max_depth must be at least 1, got 0");
+        assert_eq!(e.to_string(), "max_depth: must be at least 1, got 0");
         let e = o.set("threads", &Value::Int(5000)).unwrap_err();
-        assert_eq!(e.to_string(), "threads must lie in 1..=1024, got 5000");
+        assert_eq!(e.to_string(), "threads: must lie in 1..=1024, got 5000");
         let e = o.set("shadows", &Value::Int(1)).unwrap_err();
-        assert_eq!(e.to_string(), "shadows expects on or off, got 1");
+        assert_eq!(e.to_string(), "shadows: expects on or off, got 1");
         let e = o.set("colour", &Value::Bool(true)).unwrap_err();
-        assert!(e.to_string().starts_with("unknown setting 'colour' (known: renderer, shading"));
-        assert_eq!(o, RenderOptions::default(), "nothing changed by a refused value");
+        assert!(e
+            .to_string()
+            .starts_with("unknown setting 'colour' (known: renderer, shading"));
+        assert_eq!(
+            o,
+            RenderOptions::default(),
+            "nothing changed by a refused value"
+        );
     }
 
     #[test]
@@ -728,9 +757,14 @@ mod tests {
         let mut o = RenderOptions::default();
         o.set("scissor", &Value::Text("1,2,3,4".into())).unwrap();
         assert_eq!(o.get("scissor").as_deref(), Some("1,2,3,4"));
-        o.set("viewport", &Value::List(vec![0.5, 0.0, 10.0, 20.0])).unwrap();
+        o.set("viewport", &Value::List(vec![0.5, 0.0, 10.0, 20.0]))
+            .unwrap();
         assert_eq!(o.get("viewport").as_deref(), Some("0.5,0,10,20"));
-        assert!(o.set("scissor", &Value::List(vec![0.5, 0.0, 1.0, 1.0])).is_err());
-        assert!(o.set("viewport", &Value::List(vec![0.0, 0.0, -1.0, 1.0])).is_err());
+        assert!(o
+            .set("scissor", &Value::List(vec![0.5, 0.0, 1.0, 1.0]))
+            .is_err());
+        assert!(o
+            .set("viewport", &Value::List(vec![0.0, 0.0, -1.0, 1.0]))
+            .is_err());
     }
 }

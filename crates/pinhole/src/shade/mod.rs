@@ -8,7 +8,6 @@ pub mod lanes;
 
 pub use illumination::{illuminate, light_contribution, SurfacePoint};
 
-
 /// Where and how the illumination equation is evaluated (notes: "Shading").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ShadingMode {
@@ -40,4 +39,3 @@ crate::named_words!(
         ("depth", ShadingMode::Depth),
     ]
 );
-

@@ -30,7 +30,6 @@ pub mod newell;
 pub mod painter;
 pub mod reference;
 
-
 use glam::{DMat4, DVec4, Mat4, Vec3, Vec4};
 
 use super::pipeline::RasterView;

@@ -81,13 +81,23 @@ pub struct LoadedScene {
     pub warnings: Vec<String>,
 }
 
-/// Loads any supported file as a scene, by extension: `.gltf` and `.glb`
-/// through [`gltf::load`], the one-mesh formats through [`load`] wrapped in
-/// a one-node scene.
+/// Loads any supported file as a scene, by extension: the one entry point
+/// of every front end. A scene file (`.toml`) through
+/// [`crate::scene::file::load`] (its cameras and `[render]` table stay
+/// with [`crate::scene::file`]), `.gltf` and `.glb` through [`gltf::load`],
+/// the one-mesh formats through [`load`] wrapped in a one-node scene.
 pub fn load_scene(path: &Path) -> Result<LoadedScene> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if ext.as_deref() == Some("toml") {
+        let f = crate::scene::file::load(path)?;
+        return Ok(LoadedScene {
+            scene: f.scene,
+            cameras: Vec::new(),
+            warnings: f.warnings,
+        });
+    }
     if matches!(ext.as_deref(), Some("gltf" | "glb")) {
         let g = gltf::load(path)?;
         return Ok(LoadedScene {

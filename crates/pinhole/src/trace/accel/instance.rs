@@ -68,8 +68,6 @@ crate::named_words!(
 );
 
 impl Levels {
-
-
     /// Whether `scene` gets two levels under this choice.
     pub fn two_level_for(self, scene: &Scene) -> bool {
         match self {

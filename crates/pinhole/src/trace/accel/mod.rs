@@ -14,7 +14,6 @@
 pub mod brute;
 pub mod bvh;
 
-
 use crate::geometry::Aabb;
 use crate::trace::intersect::PreparedRay;
 use crate::trace::{Hit, Ray};
