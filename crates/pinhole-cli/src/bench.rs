@@ -30,7 +30,7 @@ pub enum BenchCommand {
         frames: usize,
         /// Render at this size instead of the workload's (same vertical
         /// field of view), to measure how time grows with pixels.
-        #[arg(long, value_parser = crate::render::parse_size)]
+        #[arg(long, value_parser = crate::args::parse_size)]
         size: Option<(u32, u32)>,
     },
     /// The Embree workload: build the acceleration structure over the mesh,
@@ -75,7 +75,7 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 50)]
         grid: usize,
         /// Image size.
-        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        #[arg(long, default_value = "1280x720", value_parser = crate::args::parse_size)]
         size: (u32, u32),
         /// Frames to time of each.
         #[arg(long, default_value_t = 5)]
@@ -109,7 +109,7 @@ pub enum BenchCommand {
         #[arg(long, value_enum, default_value_t = crate::cull::Builtin::Default)]
         builtin: crate::cull::Builtin,
         /// Image size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "1280x720", value_parser = crate::render::parse_size)]
+        #[arg(long, default_value = "1280x720", value_parser = crate::args::parse_size)]
         size: (u32, u32),
         /// Shadow map size, texels per side, or auto (the frame's longer side).
         #[arg(long, default_value = "auto")]
@@ -255,7 +255,7 @@ fn raster(
     if *frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
-    crate::set_threads(*threads)?;
+    crate::args::set_threads(*threads)?;
     let mut w = read_workload(workload)?;
     if let Some((width, height)) = *size {
         pinhole::frame::check_size(width, height)?;

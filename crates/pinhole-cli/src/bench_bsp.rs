@@ -44,7 +44,7 @@ fn cubes(n: usize) -> Result<Scene> {
 }
 
 pub fn run(threads: Option<usize>, frames: usize, base: usize) -> Result<()> {
-    crate::set_threads(threads)?;
+    crate::args::set_threads(threads)?;
     if frames == 0 || base == 0 {
         return Err(Error::invalid("--frames and --cubes must be at least 1"));
     }

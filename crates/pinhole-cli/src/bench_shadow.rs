@@ -62,7 +62,7 @@ pub fn run(
     if frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
-    crate::set_threads(threads)?;
+    crate::args::set_threads(threads)?;
     let (width, height) = size;
     pinhole::frame::check_size(width, height)?;
     let map_size = map_size.resolve(width, height);

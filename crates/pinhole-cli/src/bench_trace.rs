@@ -92,7 +92,7 @@ pub fn run(
     if passes == 0 {
         return Err(Error::invalid("--passes must be at least 1"));
     }
-    crate::set_threads(threads)?;
+    crate::args::set_threads(threads)?;
     let w = read_workload(workload)?;
     let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
     let mut scene = Scene::default();
@@ -180,7 +180,7 @@ pub fn run(
 pub fn accel_table(threads: Option<usize>, with_brute_force: bool) -> Result<()> {
     use pinhole::camera::{Camera, ProjectionKind};
     use pinhole::trace::camera::CameraRays;
-    crate::set_threads(threads)?;
+    crate::args::set_threads(threads)?;
     let scene = pinhole::scene::default::teapot_in_stadium();
     let draw = DrawList::from_scene(&scene);
     // Few rays: the uniform grid tests tens of thousands of triangles for

@@ -88,7 +88,7 @@ pub fn bench(
     if frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
-    crate::set_threads(threads)?;
+    crate::args::set_threads(threads)?;
     pinhole::frame::check_size(size.0, size.1)?;
     let scene = pinhole::scene::field::instanced_field(n, 5)?;
     let camera = pinhole::scene::field::field_camera(

@@ -1,6 +1,7 @@
 //! The `pinhole` command line: argument parsing, progress and error
 //! reporting around the library. All rendering lives in the `pinhole` crate.
 
+mod args;
 mod bench;
 mod bench_bsp;
 mod bench_shadow;
@@ -98,27 +99,4 @@ fn one_line_error(e: &clap::Error) -> String {
         Some((only, _)) => format!("{first} (expected {only})"),
         None => first.to_string(),
     }
-}
-
-/// The most worker threads accepted: far more than any machine's cores,
-/// few enough that starting them is cheap.
-const MAX_THREADS: usize = 1024;
-
-/// Sets the size of rayon's global pool (all cores when `None`).
-pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), pinhole::Error> {
-    if let Some(n) = threads {
-        if n == 0 {
-            return Err(pinhole::Error::invalid("--threads must be at least 1"));
-        }
-        if n > MAX_THREADS {
-            return Err(pinhole::Error::Limits(format!(
-                "--threads {n} is too many: at most {MAX_THREADS}"
-            )));
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| pinhole::Error::invalid(format!("cannot start {n} threads: {e}")))?;
-    }
-    Ok(())
 }

@@ -21,6 +21,8 @@ use pinhole::trace::accel::AccelKind;
 use pinhole::trace::whitted::{TraceSettings, TraceStats};
 use pinhole::{Error, Result};
 
+use crate::args::{parse_size, parse_vec3};
+
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     /// The model (.obj, .ply, .stl, .gltf, .glb) or scene file (.toml) to
@@ -249,30 +251,6 @@ fn check_output(path: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
-pub(crate) fn parse_size(s: &str) -> std::result::Result<(u32, u32), String> {
-    let bad = || format!("size '{s}' is not WIDTHxHEIGHT, e.g. 1280x720");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let dim = |v: &str| -> std::result::Result<u32, String> {
-        let n: u64 = v.trim().parse().map_err(|_| bad())?;
-        u32::try_from(n)
-            .map_err(|_| format!("size '{s}' is too large: at most 16384 pixels per side"))
-    };
-    Ok((dim(w)?, dim(h)?))
-}
-
-fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|c| c.trim().parse::<f32>())
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|_| format!("'{s}' is not three numbers x,y,z"))?;
-    match v[..] {
-        [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
-        [_, _, _] => Err(format!("'{s}' has a non-finite component")),
-        _ => Err(format!("'{s}' is not three numbers x,y,z")),
-    }
-}
-
 /// Loads the model (or builds the built-in scene) with the file's lights
 /// and cameras; prints the loader's warnings.
 fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
@@ -324,12 +302,12 @@ fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera>
 pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
     let (args, file_scene) = crate::scene_cmd::with_scene_file(args, matches)?;
     let args = &args;
-    for w in ignored_flags(args.renderer, |id| crate::scene_cmd::given(matches, id)) {
+    for w in ignored_flags(args.renderer, |id| crate::args::given(matches, id)) {
         eprintln!("warning: {w}");
     }
     let (width, height) = args.size;
     check_size(width, height)?;
-    crate::set_threads(args.threads)?;
+    crate::args::set_threads(args.threads)?;
     let vector = args
         .output
         .extension()

@@ -5,7 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::parser::ValueSource;
 use clap::{ArgMatches, Args};
 use pinhole::camera::ProjectionKind;
 use pinhole::scene::file::{self, RendererKind, SceneFile};
@@ -81,7 +80,7 @@ pub fn with_scene_file(
         None => {
             let mut args = args.clone();
             apply(&mut args, &file::default_scene_file(), |id| {
-                given(matches, id)
+                crate::args::given(matches, id)
             });
             return Ok((args, None));
         }
@@ -92,13 +91,8 @@ pub fn with_scene_file(
         eprintln!("warning: {w}");
     }
     let mut args = args.clone();
-    apply(&mut args, &file, |id| given(matches, id));
+    apply(&mut args, &file, |id| crate::args::given(matches, id));
     Ok((args, Some(file.scene)))
-}
-
-/// Whether the user gave the flag `id` on the command line.
-pub(crate) fn given(matches: Option<&ArgMatches>, id: &str) -> bool {
-    matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
 }
 
 /// Fills the flags `given` says were not given from the file.
