@@ -3,10 +3,6 @@
 
 mod args;
 mod bench;
-mod bench_bsp;
-mod bench_shadow;
-mod bench_trace;
-mod cull;
 mod render;
 mod scanout;
 mod scene_cmd;

@@ -1,6 +1,7 @@
 //! `pinhole bench trace`: the Embree comparison. Loads the workload's mesh,
 //! times the acceleration-structure build, then finds the closest hit of
 //! every ray (distance and triangle id into output arrays, no shading).
+//! And `pinhole bench accel`: every structure on the teapot in a stadium.
 
 use std::path::Path;
 use std::time::Instant;
@@ -13,7 +14,17 @@ use pinhole::trace::Ray;
 use pinhole::{Error, Result};
 use rayon::prelude::*;
 
-use crate::bench::{read_workload, round3, RaySet};
+use super::measure::{median, round3};
+use super::workload::{read_workload, Workload};
+
+/// The two ray sets of the peers' workload.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RaySet {
+    /// One ray per pixel centre from the eye, row 0 at the top.
+    Coherent,
+    /// The workload's random rays (origins and directions in .npy files).
+    Incoherent,
+}
 
 /// Reads a float32 (N, 3) `.npy` array.
 fn read_npy_vec3(path: &Path) -> Result<Vec<Vec3>> {
@@ -57,7 +68,7 @@ fn read_npy_vec3(path: &Path) -> Result<Vec<Vec3>> {
 /// normalised, listed tile by tile (8×8 pixels, tiles in raster order) as
 /// a renderer traces them (Embree's native harness likewise reorders rays
 /// into its trace order).
-fn coherent_rays(w: &crate::bench::Workload) -> Result<Vec<Ray>> {
+fn coherent_rays(w: &Workload) -> Result<Vec<Ray>> {
     let c = &w.camera;
     let view = pinhole::camera::View::look_at(c.eye.into(), c.target.into(), c.up.into())?;
     let tan = (c.fovy_deg.to_radians() * 0.5).tan();
@@ -131,7 +142,6 @@ pub fn run(
         built = Some(s);
     }
     let ts = built.expect("three builds ran");
-    builds.sort_by(f64::total_cmp);
     let mut t_out = vec![f32::INFINITY; rays.len()];
     let mut id_out = vec![-1i32; rays.len()];
     let mut rates = Vec::new();
@@ -143,20 +153,13 @@ pub fn run(
             rates.push(rays.len() as f64 / secs / 1e6);
         }
     }
-    rates.sort_by(f64::total_cmp);
     let hits = id_out.par_iter().filter(|&&i| i >= 0).count();
     let name = w
         .mesh
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let median = |v: &[f64]| {
-        if v.len() % 2 == 1 {
-            v[v.len() / 2]
-        } else {
-            0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-        }
-    };
+    let (build_median, rate_median) = (median(&mut builds), median(&mut rates));
     let line = serde_json::json!({
         "work": "trace",
         "mesh": name,
@@ -165,8 +168,8 @@ pub fn run(
         "accel": kind.name(),
         "levels": levels.name(),
         "threads": rayon::current_num_threads(),
-        "build_ms": {"median": round3(median(&builds)), "min": round3(builds[0]), "max": round3(builds[builds.len() - 1]), "n": builds.len()},
-        "mrays_per_s": {"median": round3(median(&rates)), "min": round3(rates[0]), "max": round3(rates[rates.len() - 1]), "n": rates.len()},
+        "build_ms": {"median": round3(build_median), "min": round3(builds[0]), "max": round3(builds[builds.len() - 1]), "n": builds.len()},
+        "mrays_per_s": {"median": round3(rate_median), "min": round3(rates[0]), "max": round3(rates[rates.len() - 1]), "n": rates.len()},
         "hit_fraction": round3(hits as f64 / rays.len() as f64),
     });
     println!("{line}");

@@ -1,84 +1,28 @@
-//! View frustum culling for `pinhole render` (`--cull-frustum`), the
-//! built-in scenes named by `--builtin`, and `pinhole bench cull`.
+//! `pinhole bench cull`: view frustum culling on the instanced field, culled
+//! against unculled frames (without and with shadows, images checked
+//! identical), and optionally the ray tracer's two-level structure against
+//! the flat one.
 
 use std::time::Instant;
 
-use clap::ValueEnum;
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::FrameBuffer;
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
+use pinhole::scene::cull::{FrustumCuller, SceneBounds};
 use pinhole::scene::{DrawList, Scene};
 use pinhole::trace::accel::instance::Levels;
 use pinhole::trace::accel::AccelKind;
 use pinhole::trace::whitted::TraceScene;
 use pinhole::{Error, Result};
 
-/// `--cull-frustum on|off`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum FrustumCulling {
-    /// Draw only the objects whose bounding volumes meet the view volume.
-    On,
-    /// Draw every object (the rasterizer's clipper still rejects what is
-    /// outside, triangle by triangle).
-    Off,
-}
-
-/// `--builtin NAME`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Builtin {
-    /// The default scene (shapes on a floor).
-    Default,
-    /// 50×50 instanced shapes in blocks of 5×5 (the culling demo).
-    Field,
-    /// The teapot in a stadium.
-    Stadium,
-    /// Shapes under one light of each kind: directional, spot, point (for
-    /// shadows).
-    Lights,
-}
-
-/// The built-in scene `b` (`pinhole::scene::builtin`).
-pub fn builtin_scene(b: Builtin) -> Result<Scene> {
-    let name = b
-        .to_possible_value()
-        .expect("every built-in has a name")
-        .get_name()
-        .to_owned();
-    pinhole::scene::builtin::builtin(&name)
-}
-
-/// The `--stats` line of a culling pass.
-pub fn describe(s: &CullStats) -> String {
-    format!(
-        "cull: {} nodes tested: {} outside, {} inside, {} intersecting; {} objects and {} spheres culled, {} of {} triangles culled",
-        s.nodes_tested,
-        s.nodes_outside,
-        s.nodes_inside,
-        s.nodes_intersecting,
-        s.objects_culled,
-        s.spheres_culled,
-        s.triangles_culled,
-        s.triangles_culled + s.triangles_kept
-    )
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
+use super::measure::{median, round3};
 
 /// `pinhole bench cull`: the field of `n × n` instances seen from over a
 /// corner; per frame, culled (cull + visible draw list + render) against
 /// unculled (full draw list + render), end to end, after checking the two
 /// images are identical; with `trace`, the ray tracer's two-level
 /// structure against the flat one on the same scene and view.
-pub fn bench(
+pub fn run(
     n: usize,
     size: (u32, u32),
     frames: usize,
@@ -140,10 +84,10 @@ pub fn bench(
         "size": format!("{}x{}", size.0, size.1),
         "threads": rayon::current_num_threads(),
         "frames": frames,
-        "bounds_ms": crate::bench::round3(bounds_ms),
-        "culled_frame_ms": crate::bench::round3(c),
-        "unculled_frame_ms": crate::bench::round3(f),
-        "speedup": crate::bench::round3(f / c),
+        "bounds_ms": round3(bounds_ms),
+        "culled_frame_ms": round3(c),
+        "unculled_frame_ms": round3(f),
+        "speedup": round3(f / c),
         "nodes": {"tested": s.nodes_tested, "outside": s.nodes_outside, "inside": s.nodes_inside, "intersecting": s.nodes_intersecting},
         "objects_drawn": visible.objects.len(),
         "triangles_drawn": s.triangles_kept,
@@ -193,9 +137,9 @@ fn shadowed_frames(
     let (c, f) = (median(&mut culled), median(&mut full));
     let casters = a.casters.map(|(s, _)| s).unwrap_or_default();
     Ok(serde_json::json!({
-        "culled_frame_ms": crate::bench::round3(c),
-        "unculled_frame_ms": crate::bench::round3(f),
-        "speedup": crate::bench::round3(f / c),
+        "culled_frame_ms": round3(c),
+        "unculled_frame_ms": round3(f),
+        "speedup": round3(f / c),
         "caster_passes": casters.passes,
         "casters_kept": casters.kept,
         "casters_culled": casters.culled,
@@ -229,8 +173,8 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
             rates.push(rays.len() as f64 / t.elapsed().as_secs_f64() / 1e6);
         }
         let mut entry = serde_json::json!({
-            "build_ms": crate::bench::round3(build),
-            "mrays_per_s": crate::bench::round3(median(&mut rates)),
+            "build_ms": round3(build),
+            "mrays_per_s": round3(median(&mut rates)),
         });
         if let Some(mut inst) = ts.into_instances() {
             // Move one block and update: the top level only.
@@ -243,10 +187,10 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
             );
             let t = Instant::now();
             inst.refit(&moved)?;
-            entry["refit_ms"] = crate::bench::round3(t.elapsed().as_secs_f64() * 1e3).into();
+            entry["refit_ms"] = round3(t.elapsed().as_secs_f64() * 1e3).into();
             let t = Instant::now();
             inst.rebuild_top(&moved)?;
-            entry["top_rebuild_ms"] = crate::bench::round3(t.elapsed().as_secs_f64() * 1e3).into();
+            entry["top_rebuild_ms"] = round3(t.elapsed().as_secs_f64() * 1e3).into();
             entry["mesh_builds"] = inst.mesh_builds().into();
         }
         out.insert(levels.name().to_string(), entry);
@@ -255,7 +199,7 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
     let same = ids[0].iter().zip(&ids[1]).filter(|(a, b)| a == b).count();
     out.insert(
         "same_hit_fraction".into(),
-        crate::bench::round3(same as f64 / rays.len() as f64).into(),
+        round3(same as f64 / rays.len() as f64).into(),
     );
     Ok(serde_json::Value::Object(out))
 }

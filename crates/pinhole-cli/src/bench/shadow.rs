@@ -20,7 +20,7 @@ use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, Shad
 use pinhole::scene::{DrawList, LightKind, Scene};
 use pinhole::{Error, Result};
 
-use crate::bench::round3;
+use super::measure::{median, round3};
 
 /// CPU time of all the process's threads so far, nanoseconds; `None`
 /// where the kernel does not report it.
@@ -46,13 +46,12 @@ fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
             _ => s.elapsed().as_secs_f64() * 1e3,
         });
     }
-    t.sort_by(f64::total_cmp);
-    Ok(t[t.len() / 2])
+    Ok(median(&mut t))
 }
 
 /// Runs the shadow benchmark and prints a table (and one JSON line).
 pub fn run(
-    builtin: crate::cull::Builtin,
+    builtin: &str,
     size: (u32, u32),
     map_size: pinhole::raster::shadow::MapSize,
     filter: ShadowFilter,
@@ -72,7 +71,7 @@ pub fn run(
         filter,
     };
     shadows.validate()?;
-    let scene: Scene = crate::cull::builtin_scene(builtin)?;
+    let scene: Scene = pinhole::scene::builtin::builtin(builtin)?;
     let (center, radius) = scene.framing_bounds().bounding_sphere();
     let camera = Camera::frame_sphere(
         center,

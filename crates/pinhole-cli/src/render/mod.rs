@@ -1,0 +1,183 @@
+//! `pinhole render`: load or build a scene, place the camera, render
+//! through the library's facade (`pinhole::render`), write the PNG (and
+//! the depth array) or the SVG, print the statistics.
+//!
+//! `flags` holds the command's arguments; `scene_file` fills the flags not
+//! given from a scene file; `scene` builds the scene and camera; `output`
+//! checks and writes the files; `stats` prints `--stats`. Only `run`, here,
+//! uses them all; none of them uses another command.
+
+mod flags;
+mod output;
+mod scene;
+mod scene_file;
+mod stats;
+
+use std::time::{Duration, Instant};
+
+use clap::ArgMatches;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use pinhole::frame::check_size;
+use pinhole::raster::{RasterSettings, ShadowSettings};
+use pinhole::render::{FrameStats, RenderOptions};
+use pinhole::trace::whitted::TraceSettings;
+use pinhole::{Error, Result};
+
+pub use flags::RenderArgs;
+use flags::{ignored_flags, FrustumCulling, OnOff};
+
+/// Renders as the flags say; `matches` (the render subcommand's) tells
+/// which flags were given, so a scene file fills in the others.
+pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
+    let (args, file_scene) = scene_file::with_scene_file(args, matches)?;
+    let args = &args;
+    for w in ignored_flags(args.renderer, |id| crate::args::given(matches, id)) {
+        eprintln!("warning: {w}");
+    }
+    let (width, height) = args.size;
+    check_size(width, height)?;
+    crate::args::set_threads(args.threads)?;
+    let vector = args
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if let Some(ext) = args.output.extension() {
+        if !ext.eq_ignore_ascii_case("png") && !vector {
+            return Err(Error::invalid(format!(
+                "{}: the output must be a .png or .svg file",
+                args.output.display()
+            )));
+        }
+    }
+    output::check_output(&args.output)?;
+    if let Some(s) = &args.scissor {
+        s.validate(width, height)?;
+    }
+    output::check_vector_and_cmyk(args, vector)?;
+    let shadows = ShadowSettings {
+        enabled: args.shadows == OnOff::On,
+        map_size: args.shadow_map_size.resolve(width, height),
+        filter: args.shadow_filter,
+    };
+    shadows.validate()?;
+    if let Some(depth) = &args.depth_out {
+        if !depth
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+        {
+            return Err(Error::invalid(format!(
+                "{}: the depth output must be a .npy file",
+                depth.display()
+            )));
+        }
+        output::check_output(depth)?;
+    }
+    let start = Instant::now();
+    let (mut scene, cameras) = match file_scene {
+        Some(scene) => (scene, Vec::new()),
+        None => scene::build_scene(args)?,
+    };
+    crate::texture::apply(
+        &mut scene,
+        args.texture.as_deref(),
+        args.texture_filter.map(Into::into),
+        args.texture_wrap.map(Into::into),
+    )?;
+    if args.normal_maps == OnOff::Off {
+        pinhole::scene::normal_map::strip_normal_maps(&mut scene);
+    }
+    let aspect = width as f32 / height as f32;
+    let camera = match args.camera_index {
+        Some(i) => pinhole::render::file_camera(&cameras, i, aspect, "--camera-index")?,
+        None => scene::build_camera(args, &scene, aspect)?,
+    };
+    pinhole::render::light_if_unlit(&mut scene, &camera);
+    let options = RenderOptions {
+        renderer: args.renderer.into(),
+        raster: RasterSettings {
+            shading: args.shading,
+            cull: args.cull,
+            triangle_algorithm: args.triangle_algorithm,
+            wireframe: args.wireframe,
+            line_algorithm: args.line_algorithm,
+            viewport: None,
+            visibility: args.visibility,
+            scissor: args.scissor,
+        },
+        shadows,
+        cull_frustum: args.cull_frustum == FrustumCulling::On,
+        levels: args.levels,
+        trace: TraceSettings {
+            shading: args.shading,
+            max_depth: args.max_depth,
+            samples: args.samples,
+            aperture: args.aperture,
+            focus_distance: args.focus_distance,
+            accel: args.accel,
+            shadows: shadows.enabled,
+            scissor: args.scissor,
+        },
+        aux: false,
+        measure_rays: args.stats,
+    };
+    if vector {
+        return output::write_vector(args, &scene, &camera, &options, start);
+    }
+    let bar = ProgressBar::with_draw_target(Some(100), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% tiles")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let render_start = Instant::now();
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    let progress = |done: usize, total: usize| {
+        // Only renders that last longer than about a second get a bar.
+        if render_start.elapsed() > Duration::from_secs(1)
+            && !shown.swap(true, std::sync::atomic::Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+        bar.set_position((done * 100 / total.max(1)) as u64);
+    };
+    let frame = pinhole::render::render(&scene, &camera, width, height, &options, Some(&progress));
+    bar.finish_and_clear();
+    let frame = frame?;
+    if args.stats {
+        stats::print_cull_stats(frame.cull.as_ref(), frame.cull_time);
+        if let Some((c, time)) = &frame.casters {
+            eprintln!(
+                "shadow casters: culled against {} depth passes: {} objects kept ({} triangles), {} culled ({:.1} ms with the bounds and the draw list)",
+                c.passes,
+                c.kept,
+                c.triangles,
+                c.culled,
+                time.as_secs_f64() * 1e3
+            );
+        }
+        match &frame.stats {
+            FrameStats::Raster(s) => stats::print_raster_stats(s, args.visibility),
+            FrameStats::Trace(s) => stats::print_trace_stats(s),
+        }
+    }
+    let drawn = match &frame.stats {
+        FrameStats::Raster(s) => format!("{} drawn", s.setup.binned),
+        FrameStats::Trace(_) => format!("traced with {}", args.accel),
+    };
+    let fb = frame.fb;
+    // Culling is not counted: `--stats` gives its time on its own line.
+    let render_time = render_start
+        .elapsed()
+        .saturating_sub(frame.cull_time.unwrap_or_default());
+    output::write_raster(args, &fb)?;
+    eprintln!(
+        "{}x{}, {} triangles ({drawn}), render {:.1} ms, total {:.1} ms -> {}",
+        width,
+        height,
+        scene.triangle_count(),
+        render_time.as_secs_f64() * 1e3,
+        start.elapsed().as_secs_f64() * 1e3,
+        args.output.display()
+    );
+    Ok(())
+}

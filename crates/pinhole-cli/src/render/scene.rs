@@ -1,0 +1,56 @@
+//! The scene and camera of `pinhole render`: the model loaded, a
+//! procedural shape or a built-in scene built, the camera from the flags
+//! or framed on the scene. Called by `render::run`.
+
+use clap::ValueEnum;
+use glam::Vec3;
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::scene::{builtin, Material, Scene};
+use pinhole::Result;
+
+use super::flags::RenderArgs;
+
+/// Loads the model (or builds the built-in scene) with the file's lights
+/// and cameras; prints the loader's warnings.
+pub fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
+    if let Some(shape) = args.shape {
+        let name = shape
+            .to_possible_value()
+            .expect("every shape has a name")
+            .get_name()
+            .to_owned();
+        let mesh = pinhole::geometry::procedural::named_shape(&name)?;
+        let mut scene = Scene::default();
+        let colour = Vec3::new(0.85, 0.45, 0.2);
+        scene.add(
+            &format!("{shape:?}"),
+            mesh,
+            glam::Mat4::IDENTITY,
+            Material::plastic(colour),
+        );
+        return Ok((scene, Vec::new()));
+    }
+    let Some(path) = &args.model else {
+        let scene = builtin::builtin(args.builtin.as_deref().unwrap_or("default"))?;
+        return Ok((scene, Vec::new()));
+    };
+    let loaded = pinhole::scene::load::load_scene(path)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok((loaded.scene, loaded.cameras))
+}
+
+/// The camera from the flags, or framed on the scene's bounding sphere.
+pub fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera> {
+    let spec = pinhole::render::CameraSpec {
+        eye: args.eye,
+        target: args.target,
+        up: args.up,
+        fov_degrees: args.fov,
+        near: args.near,
+        far: args.far,
+        projection: ProjectionKind::from(args.projection),
+    };
+    spec.resolve(scene, aspect)
+}
