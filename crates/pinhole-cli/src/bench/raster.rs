@@ -67,12 +67,14 @@ pub fn run(
     let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
     let draw = DrawList::from_scene(&scene);
     if draw.triangles.len() != w.triangles {
-        return Err(Error::invalid(format!(
-            "{}: the workload says {} triangles, the mesh has {}",
-            workload.display(),
-            w.triangles,
-            draw.triangles.len()
-        )));
+        return Err(Error::parse(
+            workload,
+            format!(
+                "the workload says {} triangles, the mesh has {}",
+                w.triangles,
+                draw.triangles.len()
+            ),
+        ));
     }
     let settings = RasterSettings {
         shading: ShadingMode::Phong,

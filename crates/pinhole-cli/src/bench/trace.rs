@@ -112,22 +112,22 @@ pub fn run(
     let rays = match set {
         RaySet::Coherent => coherent_rays(&w)?,
         RaySet::Incoherent => {
-            let files = w.rays.as_ref().ok_or_else(|| {
-                Error::invalid(format!(
-                    "{}: no incoherent rays in the workload",
-                    workload.display()
-                ))
-            })?;
+            let files = w
+                .rays
+                .as_ref()
+                .ok_or_else(|| Error::parse(workload, "no incoherent rays in the workload"))?;
             let o = read_npy_vec3(&files.incoherent.origins)?;
             let d = read_npy_vec3(&files.incoherent.directions)?;
             if o.len() != d.len() || o.len() != files.incoherent.count {
-                return Err(Error::invalid(format!(
-                    "{}: {} origins, {} directions, {} rays announced",
-                    workload.display(),
-                    o.len(),
-                    d.len(),
-                    files.incoherent.count
-                )));
+                return Err(Error::parse(
+                    workload,
+                    format!(
+                        "{} origins, {} directions, {} rays announced",
+                        o.len(),
+                        d.len(),
+                        files.incoherent.count
+                    ),
+                ));
             }
             o.into_iter().zip(d).map(|(o, d)| Ray::new(o, d)).collect()
         }

@@ -2,6 +2,7 @@
 //! work, then the PNG with its depth array and CMYK files (all or none),
 //! or the SVG wireframe. Called by `render::run`.
 
+use std::io;
 use std::path::Path;
 use std::time::Instant;
 
@@ -14,24 +15,27 @@ use pinhole::{Error, Result};
 use super::flags::{RenderArgs, Renderer};
 
 /// Fails early, before any work, when `path` cannot be an output file: a
-/// directory, or in a folder that does not exist.
+/// directory, or in a folder that does not exist (an output error, whose
+/// message names the path and the problem).
 pub fn check_output(path: &Path) -> Result<()> {
     if path.is_dir() {
-        return Err(Error::invalid(format!(
-            "{}: is a directory, not an output file",
-            path.display()
-        )));
+        return Err(Error::output(
+            path,
+            io::Error::other("is a directory, not an output file"),
+        ));
     }
     let parent = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     if !parent.is_dir() {
-        return Err(Error::invalid(format!(
-            "{}: the folder {} does not exist",
-            path.display(),
-            parent.display()
-        )));
+        return Err(Error::output(
+            path,
+            io::Error::new(
+                io::ErrorKind::NotFound,
+                format!("the folder {} does not exist", parent.display()),
+            ),
+        ));
     }
     Ok(())
 }
