@@ -1,8 +1,14 @@
 //! The `pinhole` command line: argument parsing, progress and error
 //! reporting around the library. All rendering lives in the `pinhole` crate.
+//!
+//! Modules, lowest first: `args` (shared argument helpers) and `exit`
+//! (exit statuses); `texture`; the commands `render/`, `bench/`,
+//! `scene_cmd`, `scanout`, which use the modules below them and never each
+//! other; this file, which parses and dispatches.
 
 mod args;
 mod bench;
+mod exit;
 mod render;
 mod scanout;
 mod scene_cmd;
@@ -54,25 +60,18 @@ fn main() -> ExitCode {
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
                 // No subcommand: the help, and the exit status of a usage error.
                 let _ = e.print();
-                return ExitCode::from(2);
+                return ExitCode::from(exit::USAGE);
             }
             eprintln!("{}", one_line_error(&e));
-            return ExitCode::from(2);
+            return ExitCode::from(exit::USAGE);
         }
     };
-    let result = match cli.command {
+    ExitCode::from(exit::guarded(|| match cli.command {
         Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
         Command::Scanout(args) => scanout::run(&args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    }))
 }
 
 /// A clap error as one line: clap's first line, which names the argument

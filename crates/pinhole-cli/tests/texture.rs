@@ -210,14 +210,14 @@ fn texture_flags_and_their_bad_inputs() {
     fails(
         &["render", "-o", o, "--texture", missing.to_str().unwrap()],
         "missing.png",
-        1,
+        66,
     );
     let corrupt = d.join("corrupt.png");
     std::fs::write(&corrupt, b"\x89PNG\r\n\x1a\nthen garbage").unwrap();
     fails(
         &["render", "-o", o, "--texture", corrupt.to_str().unwrap()],
         "corrupt.png",
-        1,
+        65,
     );
     fails(
         &["render", "-o", o, "--texture-filter", "cubic"],
