@@ -1,11 +1,14 @@
 //! The `pinhole` command line: argument parsing, progress and error
 //! reporting around the library. All rendering lives in the `pinhole` crate.
+//!
+//! Modules, lowest first: `args` (shared argument helpers) and `exit`
+//! (exit statuses); `texture`; the commands `render/`, `bench/`,
+//! `scene_cmd`, `scanout`, which use the modules below them and never each
+//! other; this file, which parses and dispatches.
 
+mod args;
 mod bench;
-mod bench_bsp;
-mod bench_shadow;
-mod bench_trace;
-mod cull;
+mod exit;
 mod render;
 mod scanout;
 mod scene_cmd;
@@ -57,25 +60,18 @@ fn main() -> ExitCode {
             if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
                 // No subcommand: the help, and the exit status of a usage error.
                 let _ = e.print();
-                return ExitCode::from(2);
+                return ExitCode::from(exit::USAGE);
             }
             eprintln!("{}", one_line_error(&e));
-            return ExitCode::from(2);
+            return ExitCode::from(exit::USAGE);
         }
     };
-    let result = match cli.command {
+    ExitCode::from(exit::guarded(|| match cli.command {
         Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
         Command::Scanout(args) => scanout::run(&args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    }))
 }
 
 /// A clap error as one line: clap's first line, which names the argument
@@ -98,27 +94,4 @@ fn one_line_error(e: &clap::Error) -> String {
         Some((only, _)) => format!("{first} (expected {only})"),
         None => first.to_string(),
     }
-}
-
-/// The most worker threads accepted: far more than any machine's cores,
-/// few enough that starting them is cheap.
-const MAX_THREADS: usize = 1024;
-
-/// Sets the size of rayon's global pool (all cores when `None`).
-pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), pinhole::Error> {
-    if let Some(n) = threads {
-        if n == 0 {
-            return Err(pinhole::Error::invalid("--threads must be at least 1"));
-        }
-        if n > MAX_THREADS {
-            return Err(pinhole::Error::Limits(format!(
-                "--threads {n} is too many: at most {MAX_THREADS}"
-            )));
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| pinhole::Error::invalid(format!("cannot start {n} threads: {e}")))?;
-    }
-    Ok(())
 }
