@@ -12,7 +12,6 @@ mod exit;
 mod render;
 mod scanout;
 mod scene_cmd;
-mod texture;
 
 use std::process::ExitCode;
 
@@ -47,6 +46,7 @@ fn main() -> ExitCode {
     // The matches too: `render` asks which flags were given, so that a scene
     // file's settings fill in only the others.
     let parsed = Cli::command()
+        .mut_subcommand("render", |c| c.args(render::setting_args()))
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m).map(|cli| (cli, m)));
     let (cli, matches) = match parsed {

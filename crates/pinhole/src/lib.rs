@@ -23,6 +23,4 @@ pub mod trace;
 
 pub use error::{Error, ErrorGroup, Result};
 
-/// The most worker threads a front end accepts: far more than any
-/// machine's cores, few enough that starting them is cheap.
-pub const MAX_THREADS: usize = 1024;
+pub use render::settings::MAX_THREADS;

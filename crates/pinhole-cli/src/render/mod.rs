@@ -18,25 +18,27 @@ use std::time::{Duration, Instant};
 use clap::ArgMatches;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use pinhole::frame::check_size;
-use pinhole::raster::{RasterSettings, ShadowSettings};
 use pinhole::render::{FrameStats, RenderOptions};
-use pinhole::trace::whitted::TraceSettings;
 use pinhole::{Error, Result};
 
-pub use flags::RenderArgs;
-use flags::{ignored_flags, FrustumCulling, OnOff};
+pub use flags::{setting_args, RenderArgs};
 
 /// Renders as the flags say; `matches` (the render subcommand's) tells
 /// which flags were given, so a scene file fills in the others.
 pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
-    let (args, file_scene) = scene_file::with_scene_file(args, matches)?;
+    // The table's defaults, then the scene file's camera and [render]
+    // table, then the flags given.
+    let mut options = RenderOptions::default();
+    let (args, file_scene) = scene_file::with_scene_file(args, &mut options, matches)?;
     let args = &args;
-    for w in ignored_flags(args.renderer, |id| crate::args::given(matches, id)) {
+    flags::apply_settings(&mut options, matches)?;
+    options.measure_rays = args.stats;
+    for w in flags::ignored_flags(options.renderer, matches) {
         eprintln!("warning: {w}");
     }
     let (width, height) = args.size;
     check_size(width, height)?;
-    crate::args::set_threads(args.threads)?;
+    crate::args::set_threads(options.threads)?;
     let vector = args
         .output
         .extension()
@@ -50,16 +52,11 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         }
     }
     output::check_output(&args.output)?;
-    if let Some(s) = &args.scissor {
+    if let Some(s) = &options.scissor {
         s.validate(width, height)?;
     }
-    output::check_vector_and_cmyk(args, vector)?;
-    let shadows = ShadowSettings {
-        enabled: args.shadows == OnOff::On,
-        map_size: args.shadow_map_size.resolve(width, height),
-        filter: args.shadow_filter,
-    };
-    shadows.validate()?;
+    output::check_vector_and_cmyk(args, &options, vector)?;
+    options.shadow_settings(width, height)?;
     if let Some(depth) = &args.depth_out {
         if !depth
             .extension()
@@ -77,49 +74,15 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         Some(scene) => (scene, Vec::new()),
         None => scene::build_scene(args)?,
     };
-    crate::texture::apply(
-        &mut scene,
-        args.texture.as_deref(),
-        args.texture_filter.map(Into::into),
-        args.texture_wrap.map(Into::into),
-    )?;
-    if args.normal_maps == OnOff::Off {
-        pinhole::scene::normal_map::strip_normal_maps(&mut scene);
+    for w in pinhole::render::prepare_scene(&mut scene, &options)? {
+        eprintln!("warning: {w} (--texture)");
     }
     let aspect = width as f32 / height as f32;
     let camera = match args.camera_index {
         Some(i) => pinhole::render::file_camera(&cameras, i, aspect, "--camera-index")?,
-        None => scene::build_camera(args, &scene, aspect)?,
+        None => scene::build_camera(args, options.projection, &scene, aspect)?,
     };
     pinhole::render::light_if_unlit(&mut scene, &camera);
-    let options = RenderOptions {
-        renderer: args.renderer.into(),
-        raster: RasterSettings {
-            shading: args.shading,
-            cull: args.cull,
-            triangle_algorithm: args.triangle_algorithm,
-            wireframe: args.wireframe,
-            line_algorithm: args.line_algorithm,
-            viewport: None,
-            visibility: args.visibility,
-            scissor: args.scissor,
-        },
-        shadows,
-        cull_frustum: args.cull_frustum == FrustumCulling::On,
-        levels: args.levels,
-        trace: TraceSettings {
-            shading: args.shading,
-            max_depth: args.max_depth,
-            samples: args.samples,
-            aperture: args.aperture,
-            focus_distance: args.focus_distance,
-            accel: args.accel,
-            shadows: shadows.enabled,
-            scissor: args.scissor,
-        },
-        aux: false,
-        measure_rays: args.stats,
-    };
     if vector {
         return output::write_vector(args, &scene, &camera, &options, start);
     }
@@ -156,13 +119,13 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
             );
         }
         match &frame.stats {
-            FrameStats::Raster(s) => stats::print_raster_stats(s, args.visibility),
+            FrameStats::Raster(s) => stats::print_raster_stats(s, options.visibility),
             FrameStats::Trace(s) => stats::print_trace_stats(s),
         }
     }
     let drawn = match &frame.stats {
         FrameStats::Raster(s) => format!("{} drawn", s.setup.binned),
-        FrameStats::Trace(_) => format!("traced with {}", args.accel),
+        FrameStats::Trace(_) => format!("traced with {}", options.accel),
     };
     let fb = frame.fb;
     // Culling is not counted: `--stats` gives its time on its own line.

@@ -12,7 +12,8 @@ use pinhole::render::RenderOptions;
 use pinhole::scene::Scene;
 use pinhole::{Error, Result};
 
-use super::flags::{RenderArgs, Renderer};
+use super::flags::RenderArgs;
+use pinhole::render::Renderer;
 
 /// Fails early, before any work, when `path` cannot be an output file: a
 /// directory, or in a folder that does not exist (an output error, whose
@@ -41,9 +42,13 @@ pub fn check_output(path: &Path) -> Result<()> {
 }
 
 /// The vector output's and the CMYK outputs' flags, checked before any work.
-pub fn check_vector_and_cmyk(args: &RenderArgs, vector: bool) -> Result<()> {
+pub fn check_vector_and_cmyk(
+    args: &RenderArgs,
+    options: &pinhole::render::RenderOptions,
+    vector: bool,
+) -> Result<()> {
     if vector {
-        if args.renderer != Renderer::Raster {
+        if options.renderer != Renderer::Raster {
             return Err(Error::invalid(
                 "an .svg output is the rasterizer's clipped wireframe: it needs --renderer raster",
             ));

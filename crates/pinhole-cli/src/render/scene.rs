@@ -2,7 +2,6 @@
 //! procedural shape or a built-in scene built, the camera from the flags
 //! or framed on the scene. Called by `render::run`.
 
-use clap::ValueEnum;
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::scene::{builtin, Material, Scene};
@@ -13,17 +12,15 @@ use super::flags::RenderArgs;
 /// Loads the model (or builds the built-in scene) with the file's lights
 /// and cameras; prints the loader's warnings.
 pub fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> {
-    if let Some(shape) = args.shape {
-        let name = shape
-            .to_possible_value()
-            .expect("every shape has a name")
-            .get_name()
-            .to_owned();
-        let mesh = pinhole::geometry::procedural::named_shape(&name)?;
+    if let Some(name) = &args.shape {
+        let mesh = pinhole::geometry::procedural::named_shape(name)?;
         let mut scene = Scene::default();
         let colour = Vec3::new(0.85, 0.45, 0.2);
+        // The object's name: the shape's, capitalised ("Cube").
+        let mut title = name.clone();
+        title[..1].make_ascii_uppercase();
         scene.add(
-            &format!("{shape:?}"),
+            &title,
             mesh,
             glam::Mat4::IDENTITY,
             Material::plastic(colour),
@@ -41,8 +38,14 @@ pub fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> 
     Ok((loaded.scene, loaded.cameras))
 }
 
-/// The camera from the flags, or framed on the scene's bounding sphere.
-pub fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Camera> {
+/// The camera from the flags (`projection`: the setting's, perspective
+/// when unset), or framed on the scene's bounding sphere.
+pub fn build_camera(
+    args: &RenderArgs,
+    projection: Option<ProjectionKind>,
+    scene: &Scene,
+    aspect: f32,
+) -> Result<Camera> {
     let spec = pinhole::render::CameraSpec {
         eye: args.eye,
         target: args.target,
@@ -50,7 +53,7 @@ pub fn build_camera(args: &RenderArgs, scene: &Scene, aspect: f32) -> Result<Cam
         fov_degrees: args.fov,
         near: args.near,
         far: args.far,
-        projection: ProjectionKind::from(args.projection),
+        projection: projection.unwrap_or_default(),
     };
     spec.resolve(scene, aspect)
 }
