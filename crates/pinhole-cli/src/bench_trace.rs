@@ -8,8 +8,8 @@ use std::time::Instant;
 use glam::{Mat4, Vec3};
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::TraceScene;
 use pinhole::trace::Ray;
+use pinhole::trace::TraceScene;
 use pinhole::{Error, Result};
 use rayon::prelude::*;
 

@@ -11,7 +11,7 @@ use pinhole::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use pinhole::scene::{DrawList, Scene};
 use pinhole::trace::accel::instance::Levels;
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::TraceScene;
+use pinhole::trace::TraceScene;
 use pinhole::{Error, Result};
 
 /// `--cull-frustum on|off`.

@@ -18,7 +18,7 @@ use pinhole::render::{FrameStats, RenderOptions};
 use pinhole::scene::{Material, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::{TraceSettings, TraceStats};
+use pinhole::trace::{TraceSettings, TraceStats};
 use pinhole::{Error, Result};
 
 #[derive(Args, Clone, Debug)]

@@ -25,7 +25,7 @@ use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
 use crate::shade::ShadingMode;
 use crate::trace::accel::instance::Levels;
-use crate::trace::whitted::{TraceScene, TraceSettings, TraceStats, Tracer};
+use crate::trace::{TraceScene, TraceSettings, TraceStats, Tracer};
 
 /// Where the camera looks from when no eye is given: in front, a little to
 /// the right and above, the classic three-quarter view.

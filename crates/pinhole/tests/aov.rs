@@ -11,7 +11,7 @@ use pinhole::geometry::procedural::{cube, torus, uv_sphere};
 use pinhole::raster::{CullMode, RasterSettings};
 use pinhole::render::{render, CameraSpec, Frame, RenderOptions, Renderer};
 use pinhole::scene::{Light, Material, Scene, Sphere};
-use pinhole::trace::whitted::TraceSettings;
+use pinhole::trace::TraceSettings;
 
 const W: u32 = 160;
 const H: u32 = 120;

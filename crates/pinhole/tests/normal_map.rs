@@ -13,7 +13,7 @@ use pinhole::geometry::Mesh;
 use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Filter, Light, Material, Scene, Texture, TextureMap};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 fn raster(scene: &Scene, cam: &Camera, w: u32, h: u32) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);

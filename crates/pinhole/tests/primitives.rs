@@ -16,7 +16,7 @@ use pinhole::render::{render, Frame, FrameStats, RenderOptions, Renderer};
 use pinhole::scene::load::gltf;
 use pinhole::scene::Scene;
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::TraceSettings;
+use pinhole::trace::TraceSettings;
 use pinhole::Error;
 use serde_json::{json, Value};
 

@@ -10,7 +10,7 @@ use pinhole::raster::vector::{svg, wireframe_segments};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 const W: u32 = 96;
 const H: u32 = 64;

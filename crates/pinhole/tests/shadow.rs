@@ -8,7 +8,7 @@ use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::plane;
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
 use pinhole::scene::{light_kinds, DrawList, Light, Material, Scene};
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 const W: u32 = 320;
 const H: u32 = 180;

@@ -12,7 +12,7 @@ use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Filter, Light, Material, Plane, Scene, Texture, TextureMap, Wrap};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::camera::CameraRays;
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 fn raster(scene: &Scene, cam: &Camera, w: u32, h: u32, shading: ShadingMode) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);

@@ -9,7 +9,7 @@ use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Light, Material, Scene, Sphere};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 fn raster(scene: &Scene, cam: &Camera, w: u32, h: u32, shading: ShadingMode) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);

@@ -9,7 +9,7 @@ use pinhole::scene::field::{field_camera, instanced_field};
 use pinhole::scene::{DrawList, Material, Scene, Sphere};
 use pinhole::trace::accel::instance::{InstanceAccel, Levels};
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::{TraceScene, TraceSettings, Tracer};
+use pinhole::trace::{TraceScene, TraceSettings, Tracer};
 
 const SIZE: (u32, u32) = (120, 68);
 

@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 use crate::frame::{AuxBuffers, FrameBuffer};
 use crate::scene::{DrawList, Scene};
-use crate::trace::whitted::{TraceScene, TraceStats, Tracer};
 use crate::trace::{Hit, Ray};
+use crate::trace::{TraceScene, TraceStats, Tracer};
 
 /// The ray tracer's record of every pixel's first-sample ray and hit.
 pub(crate) type HitCapture = Mutex<Vec<Option<(Ray, Hit)>>>;

@@ -11,7 +11,7 @@
 //! frustum does. Perspective rays all pass through the centre of projection;
 //! parallel projections give parallel rays.
 
-use glam::{DMat4, DVec3, DVec4, Vec3};
+use glam::{DMat4, DVec3, DVec4};
 
 use super::Ray;
 use crate::camera::Camera;
@@ -109,16 +109,11 @@ fn concentric_disc(a: f64, b: f64) -> (f64, f64) {
     (r * theta.cos(), r * theta.sin())
 }
 
-/// Distance from the eye plane along the view axis of a world point: the
-/// user-facing depth of DESIGN.md.
-pub fn view_depth(camera: &Camera, p: Vec3) -> f32 {
-    -camera.view.view_from_world().transform_point3(p).z
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::camera::{ProjectionKind, Viewport};
+    use glam::Vec3;
 
     fn cameras() -> Vec<Camera> {
         [

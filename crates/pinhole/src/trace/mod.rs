@@ -1,19 +1,28 @@
 //! The ray tracer (notes: "Ray Tracing", "To find intersections",
-//! "Acceleration Techniques"): rays, intersection tests, and the
-//! acceleration structures that find the closest hit.
+//! "Acceleration Techniques", "Shading with Ray Tracing"): rays,
+//! intersection tests, the acceleration structures that find the closest
+//! hit, the scene queries over them, the surface at a hit, the Whitted
+//! recursion and the frame loop that casts the primary rays.
 //!
 //! Consumes world-space primitives (the draw list's triangles, analytic
-//! spheres and planes); produces closest hits and occlusion answers for the
-//! Whitted renderer.
+//! spheres and planes), a camera and [`TraceSettings`]; produces closest
+//! hits, occlusion answers and a traced frame buffer.
 
 pub mod accel;
 pub mod aov;
 pub mod camera;
 pub mod differentials;
+mod frame;
 pub mod intersect;
 pub mod packet;
 pub mod ray;
+mod scene;
+mod settings;
+mod surface;
 pub mod triangles;
 pub mod whitted;
 
 pub use ray::{Hit, Ray};
+pub use scene::{ScenePrimitives, TraceScene};
+pub use settings::{AccelReport, TraceSettings, TraceStats};
+pub use whitted::Tracer;

@@ -1,9 +1,10 @@
-//! Triangle sets for the ray tracer: an indexed mesh borrowed from the draw
-//! list, and a flat "soup" with the three vertices of each triangle stored
-//! together (one cache line per triangle test, no index lookup).
+//! Triangle sets for the ray tracer: an indexed mesh borrowing its vertex
+//! and index arrays, and a flat "soup" with the three vertices of each
+//! triangle stored together (one cache line per triangle test, no index
+//! lookup).
 //!
-//! Produced from `scene::DrawList` (world positions and index triples) or
-//! from raw vertex arrays; consumed by the acceleration structures of
+//! Produced from world positions and index triples (a mesh's, or the
+//! `scene::DrawList`'s); consumed by the acceleration structures of
 //! `trace::accel` through the [`Primitives`] trait, with the watertight
 //! ray–triangle test of `trace::intersect`.
 
@@ -11,13 +12,12 @@ use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::geometry::Aabb;
-use crate::scene::DrawList;
 use crate::trace::accel::{closer, Primitives};
 use crate::trace::intersect::{PreparedRay, WatertightRay};
 use crate::trace::{Hit, Ray};
 
 /// An indexed triangle mesh in world space, borrowed: positions and
-/// counter-clockwise index triples (as in [`DrawList`]). Intersected with
+/// counter-clockwise index triples (as in [`DrawList`](crate::scene::DrawList)). Intersected with
 /// the watertight test, so rays through shared edges never slip through.
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleMesh<'a> {
@@ -53,12 +53,6 @@ impl<'a> TriangleMesh<'a> {
             positions,
             triangles,
         })
-    }
-
-    /// The draw list's world triangles (indices validated as in
-    /// [`TriangleMesh::new`]).
-    pub fn from_draw_list(draw: &'a DrawList) -> Result<Self> {
-        Self::new(&draw.positions, &draw.triangles)
     }
 
     /// The three vertices of triangle `i`.

@@ -313,11 +313,6 @@ impl HGrid {
         self.levels.len()
     }
 
-    /// The top level's cells per axis.
-    pub fn top_resolution(&self) -> [u32; 3] {
-        self.levels.first().map_or([1, 1, 1], |l| l.grid.res)
-    }
-
     fn query<C: Counter>(
         &self,
         prims: &dyn Primitives,

@@ -4,7 +4,7 @@
 //! analytic spheres).
 //!
 //! Produced from a [`Scene`]'s graph (objects sharing an `Arc<Mesh>` share
-//! one bottom-level structure); consumed by `trace::whitted::TraceScene`,
+//! one bottom-level structure); consumed by `trace::TraceScene`,
 //! which maps the hits back to its draw list's triangles.
 //!
 //! A ray reaching an instance's leaf is carried into object space by the

@@ -1,0 +1,193 @@
+//! The ray tracer's frame loop: [`Tracer::render`] casts primary rays in
+//! 8×8-pixel tiles (one packet per sample), stratified and jittered samples,
+//! the thin lens, the scissor rectangle, progress reports, and the per-pixel
+//! colour and view depth written into the frame buffer, with the stats.
+//!
+//! Consumes a [`Tracer`] (scene, camera, settings); each primary hit is
+//! shaded by the Whitted recursion (`trace::whitted`); produces a
+//! [`FrameBuffer`] and [`TraceStats`].
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::camera::CameraRays;
+use super::differentials::RayDiff;
+use super::settings::TraceStats;
+use super::whitted::Tracer;
+use super::{Hit, Ray};
+use crate::frame::FrameBuffer;
+use crate::shade::ShadingMode;
+
+impl Tracer<'_> {
+    /// Renders into `fb`. `progress` gets (rows done, rows).
+    pub fn render(
+        &self,
+        fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> TraceStats {
+        let (w, h) = (fb.width as usize, fb.height as usize);
+        let mut rays_gen = CameraRays::new(self.camera, fb.width, fb.height);
+        if self.settings.aperture > 0.0 {
+            let focus = self
+                .settings
+                .focus_distance
+                .unwrap_or_else(|| self.default_focus());
+            rays_gen = rays_gen.with_lens(self.settings.aperture, focus);
+        }
+        let n = self.settings.samples;
+        let grid = (n as f32).sqrt().ceil() as u32;
+        let view_row = self.camera.view.view_from_world().row(2);
+        let done = AtomicUsize::new(0);
+        let scissor = self.settings.scissor;
+        let inside = |x: usize, y: usize| match scissor {
+            Some(s) => s.contains(x as u32, y as u32),
+            None => true,
+        };
+        // Bands of TILE rows, cut into TILE×TILE tiles: each sample of a
+        // tile's pixels is one packet of primary rays.
+        const TILE: usize = 8;
+        fb.color
+            .par_chunks_mut(w * TILE)
+            .zip(fb.depth.par_chunks_mut(w * TILE))
+            .enumerate()
+            .for_each(|(band, (colors, depths))| {
+                let rows = colors.len() / w;
+                let mut sum = vec![Vec3::ZERO; w * rows];
+                let mut first_t: Vec<Option<(Ray, Hit)>> = vec![None; w * rows];
+                let mut rays: Vec<Ray> = Vec::with_capacity(TILE * TILE);
+                let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
+                let mut diffs: Vec<RayDiff> = Vec::new();
+                let mut hits = [None; TILE * TILE];
+                for x0 in (0..w).step_by(TILE) {
+                    if let Some(sc) = scissor {
+                        // A tile wholly outside the scissor casts nothing.
+                        let (sx0, sx1) = (sc.x as usize, sc.x as usize + sc.width as usize);
+                        let (sy0, sy1) = (sc.y as usize, sc.y as usize + sc.height as usize);
+                        let y0 = band * TILE;
+                        if x0 >= sx1 || x0 + TILE <= sx0 || y0 >= sy1 || y0 + rows <= sy0 {
+                            continue;
+                        }
+                    }
+                    for s in 0..n {
+                        rays.clear();
+                        slots.clear();
+                        diffs.clear();
+                        for r in 0..rows {
+                            for x in x0..(x0 + TILE).min(w) {
+                                let y = band * TILE + r;
+                                if !inside(x, y) {
+                                    continue; // Scissored: no ray.
+                                }
+                                // Stratified: sample s in cell (s mod g, s div g)
+                                // of a g×g grid, jittered by a hash of pixel and
+                                // sample; a single sample is the pixel centre.
+                                let (jx, jy) = if n == 1 {
+                                    (0.5, 0.5)
+                                } else {
+                                    let (hx, hy) = hash2(x as u32, y as u32, s);
+                                    (
+                                        ((s % grid) as f32 + hx) / grid as f32,
+                                        ((s / grid) as f32 + hy) / grid as f32,
+                                    )
+                                };
+                                let lens = if self.settings.aperture > 0.0 {
+                                    hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
+                                } else {
+                                    (0.5, 0.5)
+                                };
+                                let (sx, sy) = (x as f32 + jx, y as f32 + jy);
+                                rays.push(rays_gen.ray(sx, sy, lens));
+                                if self.textured {
+                                    // The neighbours one pixel right and down.
+                                    diffs.push(RayDiff {
+                                        dx: rays_gen.ray(sx + 1.0, sy, lens),
+                                        dy: rays_gen.ray(sx, sy + 1.0, lens),
+                                    });
+                                }
+                                slots.push(r * w + x);
+                            }
+                        }
+                        let hits = &mut hits[..rays.len()];
+                        self.scene.intersect_many(&rays, 0.0, 1.0, hits);
+                        for (k, ((ray, hit), &slot)) in
+                            rays.iter().zip(hits.iter()).zip(&slots).enumerate()
+                        {
+                            let (colour, _) = self.shade_hit(ray, *hit, 1, diffs.get(k));
+                            sum[slot] += colour;
+                            if s == 0 {
+                                first_t[slot] = hit.map(|h| (*ray, h));
+                            }
+                        }
+                    }
+                }
+                for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                    if !inside(k % w, band * TILE + k / w) {
+                        *c = self.scene.draw.background;
+                        *d = f32::INFINITY;
+                        continue;
+                    }
+                    *c = sum[k] / n as f32;
+                    *d = first_t[k].map_or(f32::INFINITY, |(ray, h)| {
+                        -view_row.dot(ray.at(h.t).extend(1.0))
+                    });
+                }
+                if let Some(c) = &self.capture {
+                    let mut all = c.lock().unwrap_or_else(|e| e.into_inner());
+                    all[band * TILE * w..][..first_t.len()].copy_from_slice(&first_t);
+                }
+                if let Some(p) = progress {
+                    p(
+                        ((done.fetch_add(1, Ordering::Relaxed) + 1) * TILE).min(h),
+                        h,
+                    );
+                }
+            });
+        if self.depth_grey && self.settings.shading == ShadingMode::Depth {
+            crate::frame::depth_to_grey(fb);
+        }
+        TraceStats {
+            primitives: Default::default(),
+            accel: self.scene.report.clone(),
+            primary_rays: scissor.map_or((w * h) as u64, |s| {
+                let cw = (s.x as u64 + s.width as u64)
+                    .min(w as u64)
+                    .saturating_sub(s.x as u64);
+                let ch = (s.y as u64 + s.height as u64)
+                    .min(h as u64)
+                    .saturating_sub(s.y as u64);
+                cw * ch
+            }) * n as u64,
+            shadow_rays: self.shadow_rays.load(Ordering::Relaxed) as u64,
+            secondary_rays: self.secondary_rays.load(Ordering::Relaxed) as u64,
+        }
+    }
+
+    /// The focus distance when none is given: where the view axis meets the
+    /// scene's nearest surface, else the middle of the near–far range.
+    fn default_focus(&self) -> f32 {
+        let rays = CameraRays::new(self.camera, 2, 2);
+        let ray = rays.ray(1.0, 1.0, (0.5, 0.5));
+        let view_row = self.camera.view.view_from_world().row(2);
+        match self.scene.intersect(&ray, 0.0, 1.0) {
+            Some(hit) => -view_row.dot(ray.at(hit.t).extend(1.0)),
+            None => 0.5 * (self.camera.projection.near() + self.camera.projection.far()),
+        }
+    }
+}
+
+/// Two numbers in [0, 1) from a pixel and a sample index (a PCG-style
+/// integer hash): deterministic jitter, the same whatever the thread count.
+fn hash2(x: u32, y: u32, s: u32) -> (f32, f32) {
+    let mut h =
+        x.wrapping_mul(0x8da6_b343) ^ y.wrapping_mul(0xd816_3841) ^ s.wrapping_mul(0xcb1a_b31f);
+    let mut next = || {
+        h = h.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+        let w = ((h >> ((h >> 28) + 4)) ^ h).wrapping_mul(277_803_737);
+        ((w >> 22) ^ w) >> 8
+    };
+    let a = next() as f32 / (1u32 << 24) as f32;
+    let b = next() as f32 / (1u32 << 24) as f32;
+    (a, b)
+}
