@@ -1,0 +1,189 @@
+//! Scene description files (`.toml`): cameras, lights, materials, meshes
+//! (model files or procedural shapes) on a tree of nodes with the notes'
+//! modelling transforms, analytic spheres and planes, and render settings.
+//! The format is documented, key by key, in `docs/SCENE-FORMAT.md`.
+//!
+//! Produced from text (a file, or the built-in scene [`DEFAULT_SCENE`]
+//! compiled into the library); consumed by the CLI (`pinhole render
+//! scene.toml`), which takes the file's camera and settings as defaults its
+//! flags override, and by `scene::default::scene`.
+//!
+//! Parsing is serde over the `toml` crate with every structure closed
+//! (`deny_unknown_fields`): an unknown key is an error that names it and the
+//! keys allowed there. Values the types cannot check (ranges, references to
+//! materials and meshes, files) are checked after deserialization at the
+//! value's span. Every error is [`Error::ParseAt`]: the file, the 1-based
+//! line and column (in characters), and one line of text.
+//!
+//! A node's `transform` is a list of operations applied to the node's
+//! geometry in the order written: `[A, B, C]` is the matrix `C · B · A`
+//! (column vectors, so `A` acts first). Nodes nest (`children`), so the
+//! world transform of a node is its ancestors' transforms times its own,
+//! root first.
+//!
+//! This file holds the API ([`SceneFile`], [`load`], [`parse`]) and the
+//! parse context that turns spans into errors. The rest, in the order the
+//! data flows: `values` (self-checking value types), `schema` (the `Raw*`
+//! tables), `transform` (the operations and their matrix), `build` (the
+//! raw tables to a [`Scene`]: meshes, nodes, spheres, planes) with its
+//! helpers `material`, `light` and `camera`, and `render` (the `[render]`
+//! table and its [`Settings`]).
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+mod build;
+mod camera;
+mod light;
+mod material;
+mod render;
+mod schema;
+mod transform;
+mod values;
+
+pub use camera::CameraSpec;
+pub use render::{RendererKind, Settings, VISIBILITY_NAMES};
+
+use crate::error::{Error, Result};
+use crate::scene::Scene;
+use build::Builder;
+use schema::RawFile;
+
+/// The built-in scene, as a scene file (`pinhole scene --print-default`).
+pub const DEFAULT_SCENE: &str = include_str!("../default.toml");
+
+/// The name the built-in scene's messages give as its file.
+pub const DEFAULT_SCENE_NAME: &str = "<built-in scene>";
+
+/// The most triangles all mesh instances of a file may add up to (an
+/// instance counts its mesh again): the loaders' limit, since the renderers
+/// flatten instances into world-space arrays.
+pub const MAX_TRIANGLES: usize = crate::scene::load::MAX_TRIANGLES;
+
+/// A parsed scene file: the scene, its cameras and its render settings.
+#[derive(Clone, Debug)]
+pub struct SceneFile {
+    /// The scene graph, lights, ambient and background.
+    pub scene: Scene,
+    /// The cameras, in file order.
+    pub cameras: Vec<CameraSpec>,
+    /// The index in `cameras` of the active camera (`active_camera`, else
+    /// the first); `None` when the file has no camera.
+    pub active_camera: Option<usize>,
+    /// The `[render]` settings; unset keys are `None`.
+    pub settings: Settings,
+    /// Problems that did not stop the load (from model files), one sentence
+    /// each, for the caller to show.
+    pub warnings: Vec<String>,
+}
+
+impl SceneFile {
+    /// The active camera, if the file has one.
+    pub fn camera(&self) -> Option<&CameraSpec> {
+        self.active_camera.map(|i| &self.cameras[i])
+    }
+}
+
+/// Reads and parses a scene file; relative paths inside it (model files,
+/// textures) are relative to the file's folder.
+pub fn load(path: &Path) -> Result<SceneFile> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text, path)
+}
+
+/// Parses scene-file text; `file` names it in errors and its folder is
+/// where relative paths start.
+pub fn parse(text: &str, file: &Path) -> Result<SceneFile> {
+    let ctx = Ctx {
+        file,
+        text,
+        dir: file.parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    let raw: RawFile = toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        ctx.err(span, e.message().trim_end().replace('\n', "; "))
+    })?;
+    Builder::new(&ctx).build(raw)
+}
+
+/// The built-in scene file, parsed.
+pub fn default_scene_file() -> SceneFile {
+    parse(DEFAULT_SCENE, Path::new(DEFAULT_SCENE_NAME))
+        .expect("the built-in scene file parses (tested)")
+}
+
+/// The 1-based line and column (in characters) of byte `offset` of `text`.
+pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[start..].chars().count() + 1)
+}
+
+pub(super) struct Ctx<'a> {
+    file: &'a Path,
+    text: &'a str,
+    dir: PathBuf,
+}
+
+impl Ctx<'_> {
+    pub(super) fn err(&self, span: Range<usize>, message: impl Into<String>) -> Error {
+        let (line, column) = line_column(self.text, span.start);
+        Error::ParseAt {
+            file: self.file.to_path_buf(),
+            line,
+            column,
+            message: message.into(),
+        }
+    }
+
+    /// A library error (an invalid parameter, a bad file) as a parse error
+    /// at `span`, prefixed with what was being built.
+    pub(super) fn wrap(&self, span: Range<usize>, what: &str, e: Error) -> Error {
+        self.err(span, format!("{what}: {e}"))
+    }
+
+    pub(super) fn path(&self, relative: &str) -> PathBuf {
+        let p = Path::new(relative);
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.dir.join(p)
+        }
+    }
+}
+
+/// `'a', 'b'` for the names, or `none`: the known names a message lists.
+pub(super) fn list<'s>(names: impl Iterator<Item = &'s str>) -> String {
+    let v: Vec<_> = names.map(|n| format!("'{n}'")).collect();
+    if v.is_empty() {
+        "none".to_string()
+    } else {
+        v.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_and_column_count_lines_and_characters_from_one() {
+        let text = "ab\né€x\n\ny";
+        assert_eq!(line_column(text, 0), (1, 1));
+        assert_eq!(line_column(text, 2), (1, 3));
+        assert_eq!(line_column(text, 3), (2, 1));
+        // 'x' follows two multi-byte characters: byte 3 + 2 + 3.
+        assert_eq!(line_column(text, 8), (2, 3));
+        // Inside a character: its start. Past the end: the end.
+        assert_eq!(line_column(text, 4), (2, 1));
+        assert_eq!(line_column(text, 99), (4, 2));
+    }
+}
