@@ -23,8 +23,9 @@
 //!   not a number, too few coordinates) is reported at the line where `tobj`
 //!   stopped.
 //! - **Our own MTL parser.** `tobj` 4.0 panics on a colour with fewer than
-//!   three numbers (`Kd 0.5 0.5`), so MTL files are read by [`parse_mtl`]
-//!   and handed to `tobj` through its material-loader hook.
+//!   three numbers (`Kd 0.5 0.5`), so MTL files are read by
+//!   [`parse_mtl_with_warnings`] and handed to `tobj` through its
+//!   material-loader hook.
 //! - **Finite numbers.** `tobj` parses `nan` and `inf` like Rust does; any
 //!   non-finite position, normal or texture coordinate is an error, at the
 //!   line that holds it.
@@ -385,7 +386,7 @@ struct MaterialLibs {
 
 impl MaterialLibs {
     /// The material-loader hook for `tobj`: reads `name` (relative to the
-    /// OBJ's folder) with [`parse_mtl`].
+    /// OBJ's folder) with [`parse_mtl_with_warnings`].
     fn load(&mut self, dir: &Path, name: &Path) -> tobj::MTLLoadResult {
         let full = dir.join(name);
         // tobj passes the whole rest of an `mtllib` line, which may list
@@ -447,15 +448,9 @@ impl MaterialLibs {
 /// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke` (r g b, or one
 /// grey value), `Ns`, `Ni` (index of refraction), `d`, `Tr` and `map_Kd`;
 /// other statements (other maps, `illum`, …) are skipped. `#` starts a
-/// comment anywhere on a line. Errors name the line. A `map_Kd` file that
-/// does not exist, and numbers beyond those a statement takes, are let
-/// pass silently here ([`parse_mtl_with_warnings`] reports them).
-pub fn parse_mtl(path: &Path, reader: impl BufRead) -> Result<Vec<Material>> {
-    parse_mtl_with_warnings(path, reader, &mut Vec::new())
-}
-
-/// [`parse_mtl`], recording problems that do not stop the load (a
-/// `map_Kd` file that does not exist, extra numbers) in `warnings`.
+/// comment anywhere on a line. Errors name the line. Problems that do
+/// not stop the load (a `map_Kd` file that does not exist, extra numbers)
+/// are recorded in `warnings`.
 ///
 /// Numbers: `Ns`, `Ni`, `d` and `Tr` take one, a colour three (or one).
 /// Real files carry more (McGuire's teapot has `Tr 0  0`): further numbers
