@@ -35,6 +35,13 @@ enum Command {
     /// Send an image down a virtual display cable (VESA/CEA timing) and
     /// write the signal as a VCD waveform.
     Scanout(scanout::ScanoutArgs),
+    /// Print the render settings (every flag of `render`, every `[render]`
+    /// key of a scene file, every Python keyword) as a Markdown table.
+    Settings {
+        /// Name them as flags (`--max-depth`) or as keys (`max_depth`).
+        #[arg(long, value_parser = ["flag", "key"], default_value = "flag")]
+        names: String,
+    },
     /// Measure the renderer on the peers' workloads.
     Bench {
         #[command(subcommand)]
@@ -71,6 +78,16 @@ fn main() -> ExitCode {
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
         Command::Scanout(args) => scanout::run(&args),
+        Command::Settings { names } => {
+            use pinhole::render::settings::{markdown_table, Naming};
+            let naming = if names == "key" {
+                Naming::Key
+            } else {
+                Naming::Flag
+            };
+            print!("{}", markdown_table(naming));
+            Ok(())
+        }
     }))
 }
 

@@ -1,6 +1,6 @@
 //! `pinhole scene`: print the built-in scene file, or check one (parsed,
-//! built and summarised). Uses the library's scene file only; `render`
-//! reads scene files through `render::scene_file`.
+//! built, its `[render]` table checked against the settings table, and
+//! summarised). `render` reads scene files through `render::scene_file`.
 
 use std::path::PathBuf;
 
@@ -25,6 +25,8 @@ pub fn run(args: &SceneArgs) -> Result<()> {
         }
         (Some(path), false) => {
             let f = file::load(path)?;
+            // The [render] table is checked against the settings table.
+            pinhole::render::settings::file_settings(&f)?;
             for w in &f.warnings {
                 eprintln!("warning: {w}");
             }

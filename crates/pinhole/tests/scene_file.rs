@@ -12,7 +12,8 @@ use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::FrameBuffer;
 use pinhole::math::transform::*;
 use pinhole::raster::{CullMode, LineAlgorithm, RasterView, Rasterizer, TriangleAlgorithm};
-use pinhole::scene::file::{self, RendererKind, SceneFile};
+use pinhole::render::{RenderOptions, Renderer};
+use pinhole::scene::file::{self, SceneFile};
 use pinhole::scene::{AlphaMode, DrawList, Filter, LightKind, Wrap};
 use pinhole::shade::ShadingMode;
 use pinhole::trace::accel::AccelKind;
@@ -23,8 +24,12 @@ fn doc() -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// Parses `text` and checks its `[render]` table against the settings
+/// table, as the front ends do.
 fn parse(text: &str) -> pinhole::Result<SceneFile> {
-    file::parse(text, Path::new("test.toml"))
+    let f = file::parse(text, Path::new("test.toml"))?;
+    pinhole::render::settings::file_settings(&f)?;
+    Ok(f)
 }
 
 /// The (line, column, message) of the error parsing `text` must give.
@@ -341,19 +346,22 @@ fn a_file_using_every_key_builds_the_scene_it_describes() {
         (Vec3::new(-1.0, -2.0, -3.0), Vec3::new(1.0, 2.0, 3.0))
     );
 
-    let r = &f.settings;
-    assert_eq!(r.renderer, Some(RendererKind::Trace));
-    assert_eq!(r.accel, Some(AccelKind::Kdtree));
-    assert_eq!(r.shading, Some(ShadingMode::Gouraud));
-    assert_eq!(r.cull, Some(CullMode::Front));
-    assert_eq!(r.wireframe, Some(true));
-    assert_eq!(r.triangle_algorithm, Some(TriangleAlgorithm::Scanline));
-    assert_eq!(r.line_algorithm, Some(LineAlgorithm::Dda));
-    assert_eq!(r.size, Some((640, 360)));
-    assert_eq!((r.samples, r.max_depth), (Some(4), Some(3)));
-    assert_eq!((r.aperture, r.focus_distance), (Some(0.05), Some(4.5)));
-    assert_eq!(r.shadows, Some(false));
-    assert_eq!(r.visibility.as_deref(), Some("painter"));
+    let mut r = RenderOptions::default();
+    for (setting, value) in pinhole::render::settings::file_settings(&f).unwrap() {
+        setting.apply(&mut r, &value).unwrap();
+    }
+    assert_eq!(r.renderer, Renderer::Trace);
+    assert_eq!(r.accel, AccelKind::Kdtree);
+    assert_eq!(r.shading, ShadingMode::Gouraud);
+    assert_eq!(r.cull, CullMode::Front);
+    assert!(r.wireframe);
+    assert_eq!(r.triangle_algorithm, TriangleAlgorithm::Scanline);
+    assert_eq!(r.line_algorithm, LineAlgorithm::Dda);
+    assert_eq!(f.render.size, Some((640, 360)));
+    assert_eq!((r.samples, r.max_depth), (4, 3));
+    assert_eq!((r.aperture, r.focus_distance), (0.05, Some(4.5)));
+    assert!(!r.shadows);
+    assert_eq!(r.visibility, pinhole::raster::Visibility::Painter);
 
     assert_eq!(f.cameras.len(), 2);
     assert_eq!(f.active_camera, Some(1));
@@ -588,7 +596,7 @@ fn errors_name_the_line_and_column() {
         (
             "[render]\nsamples = 0\n",
             (2, 11),
-            "samples must be at least 1",
+            "samples: must be at least 1, got 0",
         ),
         (
             "[render]\nshading = \"shiny\"\n",
@@ -598,7 +606,7 @@ fn errors_name_the_line_and_column() {
         (
             "[render]\nvisibility = \"raycast\"\n",
             (2, 14),
-            "unknown visibility 'raycast' (expected zbuffer, painter, newell, bsp)",
+            "visibility: unknown visibility 'raycast' (expected zbuffer, painter, newell or bsp)",
         ),
         (
             "[[camera]]\nprojection = \"fisheye\"\n",
@@ -767,7 +775,7 @@ fn the_documented_hierarchy_example_parses_and_renders() {
         centre.abs_diff_eq(Vec3::new(1.5 * a.cos(), 1.3, -1.5 * a.sin()), 1e-5),
         "{centre}"
     );
-    assert_eq!(f.settings.size, Some((320, 180)));
+    assert_eq!(f.render.size, Some((320, 180)));
     let fb = render(&f, 160, 90);
     let background = s.background;
     let covered = (0..90)

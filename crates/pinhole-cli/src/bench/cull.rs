@@ -12,7 +12,7 @@ use pinhole::scene::cull::{FrustumCuller, SceneBounds};
 use pinhole::scene::{DrawList, Scene};
 use pinhole::trace::accel::instance::Levels;
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::whitted::TraceScene;
+use pinhole::trace::TraceScene;
 use pinhole::{Error, Result};
 
 use super::measure::{median, round3};

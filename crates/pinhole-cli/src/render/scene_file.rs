@@ -67,12 +67,10 @@ fn apply(
             }
         };
     }
-    fill!(size, file.size);
-    for (name, value) in &file.render {
-        if !given(name) {
-            pinhole::render::settings::setting(name)
-                .expect("the scene file checked its [render] keys against the table")
-                .apply(options, value)?;
+    fill!(size, file.render.size);
+    for (setting, value) in pinhole::render::settings::file_settings(file)? {
+        if !given(setting.name) {
+            setting.apply(options, &value)?;
         }
     }
     if let Some(c) = file.camera() {

@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use pinhole::raster::{RenderStats, Visibility};
 use pinhole::scene::cull::CullStats;
-use pinhole::trace::whitted::TraceStats;
+use pinhole::trace::TraceStats;
 
 /// `--stats`' culling line, when culling ran.
 pub fn print_cull_stats(cull: Option<&pinhole::scene::cull::CullStats>, time: Option<Duration>) {

@@ -30,7 +30,7 @@ use crate::raster::{RasterView, Rasterizer, RenderStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
 use crate::shade::ShadingMode;
-use crate::trace::whitted::{TraceScene, TraceStats, Tracer};
+use crate::trace::{TraceScene, TraceStats, Tracer};
 
 /// Where the camera looks from when no eye is given: in front, a little to
 /// the right and above, the classic three-quarter view.

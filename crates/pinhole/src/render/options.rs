@@ -15,7 +15,7 @@ use crate::scene::texture::Wrap;
 use crate::shade::ShadingMode;
 use crate::trace::accel::instance::Levels;
 use crate::trace::accel::AccelKind;
-use crate::trace::whitted::TraceSettings;
+use crate::trace::TraceSettings;
 
 /// The two renderers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -22,6 +22,7 @@ use crate::trace::accel::instance::Levels;
 use crate::trace::accel::AccelKind;
 
 use super::options::{RenderOptions, Renderer};
+use crate::scene::file::{RawValue, SceneFile};
 
 /// The most worker threads accepted: far more than any machine's cores,
 /// few enough that starting them is cheap.
@@ -647,6 +648,54 @@ pub fn names() -> String {
         .join(", ")
 }
 
+/// A scene file's `[render]` entries checked against the table: each
+/// entry's setting and value, in the file's key order. An unknown key or a
+/// value its setting refuses is a parse error at its line and column.
+pub fn file_settings(file: &SceneFile) -> Result<Vec<(&'static Setting, Value)>> {
+    let path = file.path.clone();
+    let at = |(line, column): (usize, usize), message: String| Error::ParseAt {
+        file: path.clone(),
+        line,
+        column,
+        message,
+    };
+    let mut out = Vec::new();
+    for e in &file.render.entries {
+        let s = setting(&e.key).ok_or_else(|| {
+            let known: Vec<String> = SETTINGS
+                .iter()
+                .map(|s| format!("`{}`", s.name))
+                .chain(["`size`".to_string()])
+                .collect();
+            at(
+                e.key_at,
+                format!(
+                    "unknown field `{}`, expected one of {}",
+                    e.key,
+                    known.join(", ")
+                ),
+            )
+        })?;
+        let value = match &e.value {
+            RawValue::Text(t) => Value::Text(t.clone()),
+            RawValue::Bool(b) => Value::Bool(*b),
+            RawValue::Int(i) => Value::Int(*i),
+            RawValue::Real(x) => Value::Real(*x),
+            RawValue::List(l) => Value::List(l.clone()),
+            RawValue::Other(kind) => {
+                return Err(at(
+                    e.value_at,
+                    format!("{}: expects {}, got a {kind}", s.name, s.kind.describe()),
+                ))
+            }
+        };
+        s.apply(&mut RenderOptions::default(), &value)
+            .map_err(|err| at(e.value_at, err.to_string()))?;
+        out.push((s, value));
+    }
+    Ok(out)
+}
+
 impl RenderOptions {
     /// Sets the setting `name` to `value` (the settings table's words);
     /// errors for an unknown name, listing the known ones, or a value the
@@ -693,6 +742,52 @@ impl RenderOptions {
             _ => return None,
         })
     }
+}
+
+/// How [`markdown_table`] names a setting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Naming {
+    /// As a scene file's `[render]` key (and Python keyword): `max_depth`.
+    Key,
+    /// As the CLI's flag: `--max-depth`.
+    Flag,
+}
+
+/// The settings table as a Markdown table (the README's and
+/// `docs/SCENE-FORMAT.md`'s, which a test keeps equal to it): name,
+/// accepted values, default, the renderer that reads it, help.
+pub fn markdown_table(naming: Naming) -> String {
+    let mut out = String::from(match naming {
+        Naming::Key => "| key | accepts | default | used by | meaning |\n",
+        Naming::Flag => "| flag | accepts | default | used by | meaning |\n",
+    });
+    out.push_str("| --- | --- | --- | --- | --- |\n");
+    for s in SETTINGS {
+        let name = match naming {
+            Naming::Key => s.name.to_string(),
+            Naming::Flag => s.flag(),
+        };
+        let accepts = match &s.kind {
+            Kind::Choice(_) | Kind::Switch => s
+                .kind
+                .words()
+                .iter()
+                .map(|w| format!("`{w}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            other => other.describe(),
+        };
+        let default = match s.default {
+            "none" => "unset".to_string(),
+            d => format!("`{d}`"),
+        };
+        out.push_str(&format!(
+            "| `{name}` | {accepts} | {default} | {} | {} |\n",
+            s.used_by.name(),
+            s.help.replace('|', "\\|")
+        ));
+    }
+    out
 }
 
 #[cfg(test)]
