@@ -13,8 +13,9 @@ use crate::frame::{AuxBuffers, FrameBuffer};
 use crate::raster::pipeline::Rasterizer;
 use crate::raster::primitives::PRIMITIVE_ID;
 use crate::raster::rasterize::fragment;
+use crate::raster::settings::{RasterSettings, RasterView};
 use crate::raster::setup::{Chunk, TILE_ROWS};
-use crate::raster::{RasterSettings, RasterView, RenderStats};
+use crate::raster::stats::RenderStats;
 use crate::scene::DrawList;
 
 /// A visibility-buffer entry: the source triangle, with [`BACK`] set when it

@@ -4,13 +4,16 @@
 pub mod aov;
 pub mod casters;
 pub mod clip;
+pub mod interpolate;
 pub mod line;
 pub mod line_clip;
 pub mod pipeline;
 pub mod primitives;
 pub mod rasterize;
+pub mod settings;
 pub mod setup;
 pub mod shadow;
+pub mod stats;
 pub mod transparency;
 pub mod triangle;
 pub mod vector;
@@ -19,10 +22,12 @@ pub mod wireframe;
 
 pub use line::LineAlgorithm;
 
-pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use pipeline::Rasterizer;
+pub use settings::{RasterSettings, RasterView, Visibility, VIEWPORT_REACH};
 pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
+pub use stats::RenderStats;
 pub use triangle::TriangleAlgorithm;
-pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
+pub use visibility::{BspScene, BspTree, VisibilityStats};
 
 use std::fmt;
 use std::str::FromStr;

@@ -9,98 +9,25 @@
 
 use std::ops::{Add, Sub};
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
+use super::interpolate::Weights;
 use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
-use super::setup::{setup, transform_vertices, Chunk, Corners, SetupStats, WindowMap, TILE_ROWS};
+use super::settings::{RasterSettings, RasterView, VIEWPORT_REACH};
+use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::shadow::{DepthScratch, ShadowMaps, ShadowSettings, ShadowStats};
-use super::triangle::{PixelRect, TriangleAlgorithm, SUBPIXEL_ONE};
-use super::visibility::{self, BspScene, Visibility, VisibilityStats};
-use super::{CullMode, LineAlgorithm};
+use super::stats::RenderStats;
+use super::triangle::{PixelRect, TriangleAlgorithm};
+use super::visibility::{self, BspScene};
+use super::CullMode;
 use crate::camera::Viewport;
 use crate::color::srgb_to_linear;
 use crate::error::{Error, Result};
-use crate::frame::{FrameBuffer, Scissor, MAX_DIMENSION};
+use crate::frame::FrameBuffer;
 use crate::scene::{DrawList, UvFootprint};
 use crate::shade::lanes::{illuminate8_shadowed, Materials8, V3x8};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
-
-/// What the pipeline needs to know of the camera.
-#[derive(Clone, Copy, Debug)]
-pub struct RasterView {
-    /// `clip_from_view · view_from_world`.
-    pub clip_from_world: Mat4,
-    /// The viewing transform (the notes' `A⁻¹`).
-    pub view_from_world: Mat4,
-    /// The eye in world coordinates (the centre of projection).
-    pub eye: Vec3,
-    /// False for parallel projections, whose view vector `V` is the same at
-    /// every point: `backward`.
-    pub perspective: bool,
-    /// The unit vector from the scene towards the camera (the notes' `n`).
-    pub backward: Vec3,
-}
-
-impl RasterView {
-    /// The view of a camera.
-    pub fn from_camera(camera: &crate::camera::Camera) -> RasterView {
-        RasterView {
-            clip_from_world: camera.clip_from_world(),
-            view_from_world: camera.view.view_from_world(),
-            eye: camera.view.eye,
-            perspective: camera.projection.is_perspective(),
-            backward: camera.view.n,
-        }
-    }
-}
-
-/// How to rasterize.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RasterSettings {
-    /// Shading mode.
-    pub shading: ShadingMode,
-    /// Back-face culling.
-    pub cull: CullMode,
-    /// Triangle scan converter.
-    pub triangle_algorithm: TriangleAlgorithm,
-    /// Draw triangle edges as lines instead of filling.
-    pub wireframe: bool,
-    /// Line scan converter for the wireframe.
-    pub line_algorithm: LineAlgorithm,
-    /// The viewport (glViewport's x, y, w, h, measured from the top-left
-    /// here); the whole image when `None`. Pixels outside it keep the
-    /// background.
-    pub viewport: Option<Viewport>,
-    /// The visible-surface algorithm (`raster::visibility`).
-    pub visibility: Visibility,
-    /// The scissor rectangle: only pixels inside it are rasterized (the
-    /// rest keep the background); the whole image when `None`.
-    pub scissor: Option<Scissor>,
-}
-
-/// How far a viewport may reach outside the image, in pixels: snapped
-/// window coordinates must stay within the rasterizer's fixed-point range.
-pub const VIEWPORT_REACH: f32 = 2.0 * MAX_DIMENSION as f32;
-
-/// Counters of one frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RenderStats {
-    /// Front-end counters.
-    pub setup: SetupStats,
-    /// Back-end counters.
-    pub raster: RasterStats,
-    /// Pixels shaded (visible pixels).
-    pub shaded: u64,
-    /// Counters of the visible-surface ordering and transparency.
-    pub visibility: VisibilityStats,
-    /// Transparent fragments composited.
-    pub composited: u64,
-    /// Shadow-map passes of the frame (zero with shadows off).
-    pub shadow: ShadowStats,
-    /// The points-and-lines pass (`raster::primitives`).
-    pub primitives: super::primitives::PrimitiveStats,
-}
 
 /// A rasterizer that keeps its buffers between frames.
 #[derive(Default)]
@@ -866,82 +793,5 @@ impl Interpolant {
     #[inline]
     fn uv_footprint(&self, x: usize, y: usize) -> UvFootprint {
         self.weights.uv_footprint(&self.uv, x, y)
-    }
-}
-
-/// A setup triangle's source-vertex weights before the divide, as planes
-/// over the window: `q = k + dx·(x − x0) + dy·(y − y0)`; the
-/// perspective-correct weights are `q / Σq`.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Weights {
-    /// Corner 0 in window pixels.
-    origin: (f32, f32),
-    k: Vec3,
-    dx: Vec3,
-    dy: Vec3,
-}
-
-impl Weights {
-    /// The planes of setup triangle `t` of `chunk`.
-    pub(crate) fn of(chunk: &Chunk, t: &super::setup::SetupTriangle) -> Weights {
-        let f = &t.fixed;
-        let s = 1.0 / SUBPIXEL_ONE as f32;
-        // Screen barycentrics of corners 1 and 2 as planes over the window,
-        // relative to corner 0 to keep precision at large coordinates:
-        // b1 = c11·dx + c12·dy, b2 = c21·dx + c22·dy, b0 = 1 − b1 − b2.
-        let (x1, y1) = ((f.x[1] - f.x[0]) as f32 * s, (f.y[1] - f.y[0]) as f32 * s);
-        let (x2, y2) = ((f.x[2] - f.x[0]) as f32 * s, (f.y[2] - f.y[0]) as f32 * s);
-        let inv_area = 1.0 / (x1 * y2 - x2 * y1);
-        let (c11, c12) = (y2 * inv_area, -x2 * inv_area);
-        let (c21, c22) = (-y1 * inv_area, x1 * inv_area);
-        // Divided by w they stay linear in the window (perspective-correct
-        // interpolation): q_i = b_i / w_i; the weights are q / Σq.
-        let w = t.inv_w;
-        let k = Vec3::new(w[0], 0.0, 0.0);
-        let dx = Vec3::new(-w[0] * (c11 + c21), w[1] * c11, w[2] * c21);
-        let dy = Vec3::new(-w[0] * (c12 + c22), w[1] * c12, w[2] * c22);
-        // Map corner weights to source-vertex weights. Each column of the
-        // map sums to one, so Σq is unchanged.
-        let m = match t.corners {
-            Corners::Identity => glam::Mat3::IDENTITY,
-            Corners::Swapped => glam::Mat3::from_cols(Vec3::X, Vec3::Z, Vec3::Y),
-            Corners::Clipped(k) => {
-                let c = &chunk.clipped_bary[k as usize];
-                glam::Mat3::from_cols(c[0], c[1], c[2])
-            }
-        };
-        Weights {
-            origin: (f.x[0] as f32 * s, f.y[0] as f32 * s),
-            k: m * k,
-            dx: m * dx,
-            dy: m * dy,
-        }
-    }
-
-    /// The weights before the divide at the centre of pixel (x, y) (their
-    /// sum is the divisor).
-    #[inline]
-    fn q(&self, x: usize, y: usize) -> Vec3 {
-        let px = x as f32 + 0.5 - self.origin.0;
-        let py = y as f32 + 0.5 - self.origin.1;
-        self.k + self.dx * px + self.dy * py
-    }
-
-    /// Perspective-correct texture coordinates at the centre of pixel
-    /// (x, y) from the source vertices' `uv`, and their exact derivatives
-    /// along x and y: with `N = Σ q_i uv_i` and `D = Σ q_i` both linear in
-    /// the window, `uv = N / D` and `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
-    #[inline]
-    pub(crate) fn uv_footprint(&self, uv: &[Vec2; 3], x: usize, y: usize) -> UvFootprint {
-        let q = self.q(x, y);
-        let d = q.element_sum();
-        let mix = |w: Vec3| uv[0] * w.x + uv[1] * w.y + uv[2] * w.z;
-        let at = mix(q) / d;
-        let grad = |g: Vec3| (mix(g) - at * g.element_sum()) / d;
-        UvFootprint {
-            uv: at,
-            duv_dx: grad(self.dx),
-            duv_dy: grad(self.dy),
-        }
     }
 }

@@ -25,7 +25,7 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::line::{draw_line, point, LineAlgorithm};
 use super::line_clip::clip_line_homogeneous;
-use super::pipeline::RasterView;
+use super::settings::RasterView;
 use super::setup::WindowMap;
 use super::triangle::PixelRect;
 use crate::frame::FrameBuffer;

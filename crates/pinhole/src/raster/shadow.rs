@@ -31,7 +31,7 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 use wide::{f32x4, f32x8, i32x8};
 
-use super::pipeline::Weights;
+use super::interpolate::Weights;
 use super::setup::{setup, setup_each, tile_rect, transform_vertices, Chunk, WindowMap, TILE_ROWS};
 use super::triangle::{halfspace, halfspace_spans, PixelRect, RowDepth, SUBPIXEL_BITS};
 use super::CullMode;

@@ -23,7 +23,7 @@ use std::fmt::Write;
 use glam::{Vec2, Vec3, Vec4};
 
 use super::line_clip::{clip_segment_homogeneous, liang_barsky, ClipRect};
-use super::pipeline::RasterSettings;
+use super::settings::RasterSettings;
 use super::wireframe::{classify, Facing};
 use crate::camera::Viewport;
 use crate::color::linear_to_srgb;

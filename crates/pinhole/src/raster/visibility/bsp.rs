@@ -24,7 +24,7 @@ use super::{
     DrawOrder, HalfSpace, Polygon, Side, VisibilityStats,
 };
 use crate::error::Result;
-use crate::raster::pipeline::RasterView;
+use crate::raster::settings::RasterView;
 use crate::raster::CullMode;
 use crate::scene::DrawList;
 

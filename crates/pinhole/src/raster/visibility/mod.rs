@@ -30,59 +30,17 @@ pub mod newell;
 pub mod painter;
 pub mod reference;
 
-use std::fmt;
-use std::str::FromStr;
-
 use glam::{DMat4, DVec4, Mat4, Vec3, Vec4};
 
-use super::pipeline::RasterView;
+use super::settings::RasterView;
 use super::setup::WindowMap;
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::scene::material::{classify, AlphaClass};
 use crate::scene::DrawList;
 
+pub use super::settings::Visibility;
 pub use bsp::{BspScene, BspTree};
-
-/// The visible-surface algorithm of the rasterizer (`--visibility`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Visibility {
-    /// The z-buffer (notes: "Z-Buffer | Depth Buffer").
-    #[default]
-    ZBuffer,
-    /// Painter's algorithm: sort by farthest depth, draw back to front.
-    Painter,
-    /// List priority with the Newell–Newell–Sancha tests and splitting.
-    Newell,
-    /// A BSP tree traversed back to front from the eye.
-    Bsp,
-}
-
-impl fmt::Display for Visibility {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Visibility::ZBuffer => "zbuffer",
-            Visibility::Painter => "painter",
-            Visibility::Newell => "newell",
-            Visibility::Bsp => "bsp",
-        })
-    }
-}
-
-impl FromStr for Visibility {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        match s {
-            "zbuffer" => Ok(Visibility::ZBuffer),
-            "painter" => Ok(Visibility::Painter),
-            "newell" => Ok(Visibility::Newell),
-            "bsp" => Ok(Visibility::Bsp),
-            _ => Err(format!(
-                "unknown visibility '{s}' (expected zbuffer, painter, newell or bsp)"
-            )),
-        }
-    }
-}
 
 /// Counters of the ordering algorithms for `--stats`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -31,7 +31,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::raster::clip::outcode;
-use crate::raster::pipeline::RasterView;
+use crate::raster::settings::RasterView;
 use crate::raster::setup::WindowMap;
 use crate::raster::CullMode;
 use crate::scene::DrawList;

@@ -13,7 +13,7 @@ use super::{
     clearly_culled, eye_distance, eye_point, eye_side, DrawOrder, Polygon, VisibilityStats,
 };
 use crate::raster::clip::outcode;
-use crate::raster::pipeline::RasterView;
+use crate::raster::settings::RasterView;
 use crate::raster::CullMode;
 use crate::scene::DrawList;
 

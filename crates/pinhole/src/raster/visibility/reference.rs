@@ -21,7 +21,7 @@ use glam::{DVec2, DVec3, DVec4};
 
 use super::window_from_world;
 use crate::error::{Error, Result};
-use crate::raster::pipeline::RasterView;
+use crate::raster::settings::RasterView;
 use crate::raster::setup::WindowMap;
 use crate::raster::triangle::PixelRect;
 use crate::raster::CullMode;
