@@ -1568,7 +1568,7 @@ fn render_svg(
     py.detach(|| -> pinhole::Result<String> {
         let cam = camera.resolve(scene, width, height, s.projection)?;
         let wire = pinhole::render::wireframe(scene, &cam, width, height, &s.options)?;
-        Ok(pinhole::raster::vector::svg(
+        Ok(pinhole::raster::lines::vector::svg(
             &wire.segments,
             width,
             height,

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
 use crate::raster::casters::{shadow_casters, CasterStats};
-use crate::raster::vector::Segment;
+use crate::raster::lines::vector::Segment;
 use crate::raster::{RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
@@ -432,7 +432,7 @@ pub fn render(
             } else {
                 (tracer.render(&mut fb, progress), None)
             };
-            s.primitives = crate::raster::primitives::overlay(
+            s.primitives = crate::raster::lines::overlay::overlay(
                 &draw.primitives,
                 camera,
                 options.raster.line_algorithm,
@@ -482,7 +482,7 @@ pub struct Wireframe {
 }
 
 /// The rasterizer's clipped wireframe of `scene` as `camera` sees it at
-/// `width`×`height` (the vector output: [`crate::raster::vector`]): the
+/// `width`×`height` (the vector output: [`crate::raster::lines::vector`]): the
 /// same draw list as [`render`]'s rasterizer (`options.cull_frustum`),
 /// and `options.raster`'s culling, viewport and scissor. The renderer,
 /// shadows and the ray tracer's options are not used.
@@ -494,7 +494,7 @@ pub fn wireframe(
     options: &RenderOptions,
 ) -> Result<Wireframe> {
     let (draw, cull, cull_time) = timed_draw_list(scene, camera, options.cull_frustum);
-    let segments = crate::raster::vector::wireframe_segments(
+    let segments = crate::raster::lines::vector::wireframe_segments(
         &draw,
         &camera.clip_from_world(),
         &options.raster,

@@ -10,7 +10,7 @@ use std::path::Path;
 use base64::Engine as _;
 use glam::Vec3;
 use pinhole::camera::{Camera, Projection, View};
-use pinhole::raster::line::draw_line;
+use pinhole::raster::lines::algorithms::draw_line;
 use pinhole::raster::{CullMode, LineAlgorithm, RasterSettings};
 use pinhole::render::{render, Frame, FrameStats, RenderOptions, Renderer};
 use pinhole::scene::load::gltf;

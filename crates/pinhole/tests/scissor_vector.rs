@@ -6,7 +6,7 @@ use glam::{Mat4, Vec2, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::{FrameBuffer, Scissor};
 use pinhole::geometry::procedural::cube;
-use pinhole::raster::vector::{svg, wireframe_segments};
+use pinhole::raster::lines::vector::{svg, wireframe_segments};
 use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::shade::ShadingMode;
@@ -250,7 +250,7 @@ fn the_svg_of_a_cube_seen_head_on_is_its_front_face() {
         assert_eq!(s.color, Vec3::new(1.0, 0.0, 0.0));
     }
     // Every side of the square once; the fifth is a diagonal.
-    let len = |s: &&pinhole::raster::vector::Segment| (s.b - s.a).length();
+    let len = |s: &&pinhole::raster::lines::vector::Segment| (s.b - s.a).length();
     let side = (corners[1] - corners[0]).length();
     assert_eq!(
         segs.iter().filter(|s| (len(s) - side).abs() < 1e-3).count(),

@@ -1,4 +1,4 @@
-//! The SVG writer: the clipped wireframe of [`crate::raster::vector`] as a
+//! The SVG writer: the clipped wireframe of [`crate::raster::lines::vector`] as a
 //! file, written atomically like every writer here.
 
 use std::io::Write;
@@ -8,7 +8,7 @@ use glam::Vec3;
 
 use super::{io_error, write_atomically};
 use crate::error::Result;
-use crate::raster::vector::{svg, Segment};
+use crate::raster::lines::vector::{svg, Segment};
 
 /// Writes `segments` over a `width × height` background as SVG to `path`.
 pub fn write_svg(

@@ -10,8 +10,8 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::frame::{AuxBuffers, FrameBuffer};
+use crate::raster::lines::overlay::PRIMITIVE_ID;
 use crate::raster::pipeline::Rasterizer;
-use crate::raster::primitives::PRIMITIVE_ID;
 use crate::raster::rasterize::fragment;
 use crate::raster::settings::{RasterSettings, RasterView};
 use crate::raster::setup::{Chunk, TILE_ROWS};

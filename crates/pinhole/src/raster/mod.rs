@@ -5,10 +5,8 @@ pub mod aov;
 pub mod casters;
 pub mod clip;
 pub mod interpolate;
-pub mod line;
-pub mod line_clip;
+pub mod lines;
 pub mod pipeline;
-pub mod primitives;
 pub mod rasterize;
 pub mod settings;
 pub mod setup;
@@ -16,11 +14,9 @@ pub mod shadow;
 pub mod stats;
 pub mod transparency;
 pub mod triangle;
-pub mod vector;
 pub mod visibility;
-pub mod wireframe;
 
-pub use line::LineAlgorithm;
+pub use lines::LineAlgorithm;
 
 pub use pipeline::Rasterizer;
 pub use settings::{RasterSettings, RasterView, Visibility, VIEWPORT_REACH};

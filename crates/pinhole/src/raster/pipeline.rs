@@ -202,7 +202,8 @@ impl Rasterizer {
         };
         transform_vertices(&draw.positions, &view.clip_from_world, &mut self.clip);
         if settings.wireframe {
-            let mut stats = super::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
+            let mut stats =
+                super::lines::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
             stats.primitives = self.draw_primitives(draw, view, settings, &map, fb);
             return Ok(stats);
         }
@@ -328,14 +329,14 @@ impl Rasterizer {
         settings: &RasterSettings,
         map: &WindowMap,
         fb: &mut FrameBuffer,
-    ) -> super::primitives::PrimitiveStats {
-        let window = super::primitives::Window::from_map(map);
+    ) -> super::lines::overlay::PrimitiveStats {
+        let window = super::lines::overlay::Window::from_map(map);
         let mut ids = self
             .capture
             .as_ref()
             .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
         let ids = ids.as_mut().map(|g| g.as_mut_slice());
-        super::primitives::draw(
+        super::lines::overlay::draw(
             &draw.primitives,
             view,
             settings.line_algorithm,

@@ -12,7 +12,7 @@ use std::str::FromStr;
 
 use glam::{Mat4, Vec3};
 
-use super::line::LineAlgorithm;
+use super::lines::LineAlgorithm;
 use super::triangle::TriangleAlgorithm;
 use super::CullMode;
 use crate::camera::Viewport;

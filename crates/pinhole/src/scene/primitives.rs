@@ -5,7 +5,7 @@
 //!
 //! Produced by the glTF loader (`scene::load::gltf`) and by code calling
 //! [`Scene::add_primitives`]; flattened by [`PrimitiveList::from_scene`]
-//! into [`super::DrawList::primitives`]; drawn by `raster::primitives`
+//! into [`super::DrawList::primitives`]; drawn by `raster::lines::overlay`
 //! after the triangles (the ray tracer's image gets them composited the
 //! same way: they have no area, so no ray can hit them).
 //!
@@ -245,7 +245,7 @@ impl PrimitiveList {
 
     /// The `(instance_id, triangle_id)` of segment `k`, or of point
     /// `k − lines.len()` when `k` is past the segments (the numbering of
-    /// `raster::primitives`' id buffer): the set's instance and the
+    /// `raster::lines::overlay`' id buffer): the set's instance and the
     /// segment's or point's index within the set.
     pub fn resolve(&self, k: u32) -> (i32, i32) {
         let k = k as usize;

@@ -9,14 +9,14 @@
 
 use glam::{Vec3, Vec4};
 
-use super::clip::{clip_triangle, outcode};
-use super::line::draw_line;
-use super::line_clip::clip_line_homogeneous;
-use super::settings::{RasterSettings, RasterView};
-use super::setup::WindowMap;
-use super::stats::RenderStats;
-use super::CullMode;
+use super::algorithms::draw_line;
+use super::clip::clip_line_homogeneous;
 use crate::frame::FrameBuffer;
+use crate::raster::clip::{clip_triangle, outcode};
+use crate::raster::settings::{RasterSettings, RasterView};
+use crate::raster::setup::WindowMap;
+use crate::raster::stats::RenderStats;
+use crate::raster::CullMode;
 use crate::scene::DrawList;
 
 /// What the wireframe does with one triangle.
@@ -117,8 +117,8 @@ pub fn draw(
             let a = ca + (cb - ca) * t0;
             let b = ca + (cb - ca) * t1;
             let (wa, wb) = (to_window(a), to_window(b));
-            let (x0, y0) = super::line::point(wa.x, wa.y);
-            let (x1, y1) = super::line::point(wb.x, wb.y);
+            let (x0, y0) = super::algorithms::point(wa.x, wa.y);
+            let (x1, y1) = super::algorithms::point(wb.x, wb.y);
             let steps = (x1 - x0).abs().max((y1 - y0).abs()).max(1) as f32;
             let mut k = 0.0f32;
             draw_line(settings.line_algorithm, x0, y0, x1, y1, |x, y| {

@@ -1,7 +1,7 @@
 //! Scan conversion of lines: DDA, integer incremental, midpoint.
 //!
 //! Produces pixels for a caller's `plot` callback from two endpoint pixels
-//! (window coordinates, after clipping in [`super::line_clip`]); consumed by
+//! (window coordinates, after clipping in [`super::clip`]); consumed by
 //! whatever draws wireframes and debug overlays into a framebuffer.
 //!
 //! The notes ("Scan Conversion of a Line") derive all three algorithms for

@@ -6,7 +6,7 @@
 //! [`Segment`]s and SVG text for [`crate::output`]'s callers. The same
 //! stages as the raster wireframe ([`super::wireframe`]): the triangle's
 //! facing from its clipped polygon, back-face culling, each edge clipped in
-//! homogeneous space by Liang–Barsky ([`super::line_clip`]) before the
+//! homogeneous space by Liang–Barsky ([`super::clip`]) before the
 //! divide; then, instead of a line algorithm, the endpoints themselves, and
 //! with a scissor a second, 2D Liang–Barsky against its rectangle.
 //!
@@ -22,12 +22,12 @@ use std::fmt::Write;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::line_clip::{clip_segment_homogeneous, liang_barsky, ClipRect};
-use super::settings::RasterSettings;
+use super::clip::{clip_segment_homogeneous, liang_barsky, ClipRect};
 use super::wireframe::{classify, Facing};
 use crate::camera::Viewport;
 use crate::color::linear_to_srgb;
 use crate::error::Result;
+use crate::raster::settings::RasterSettings;
 use crate::scene::DrawList;
 
 /// A line segment in window coordinates (pixels, y down), with its colour

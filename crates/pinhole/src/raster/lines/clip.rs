@@ -3,7 +3,7 @@
 //!
 //! Reads segments from the vertex stage (clip-space `Vec4`s) or window
 //! coordinates; its output goes to the perspective divide and to line scan
-//! conversion in [`super::line`]. The notes only say that lines can be
+//! conversion in [`super::algorithms`]. The notes only say that lines can be
 //! clipped to the viewport "by using line equations to find intersections"
 //! after the window transform; clipping in homogeneous space *before* the
 //! divide is what makes segments that cross the near plane or pass behind

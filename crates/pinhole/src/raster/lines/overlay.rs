@@ -1,7 +1,7 @@
 //! Drawing points and lines (`scene::primitives`) into a finished frame:
 //! clip-space transform, homogeneous line clipping
-//! ([`super::line_clip::clip_line_homogeneous`]), the viewport map, scan
-//! conversion by the chosen line algorithm ([`super::line::draw_line`]),
+//! ([`super::clip::clip_line_homogeneous`]), the viewport map, scan
+//! conversion by the chosen line algorithm ([`super::algorithms::draw_line`]),
 //! and a depth test against the frame's depth buffer.
 //!
 //! Consumes a [`PrimitiveList`] and a frame buffer whose colour and view
@@ -9,7 +9,7 @@
 //! produces the same buffer with the points and lines drawn over it where
 //! they are nearer. Lines are one pixel wide (one pixel per step of the
 //! major axis); a point is the one pixel its window position falls in
-//! ([`super::line::point`]). Each pixel's depth is the view depth of the
+//! ([`super::algorithms::point`]). Each pixel's depth is the view depth of the
 //! line's world point there, found perspective-correctly: the pixel centre
 //! is projected onto the window segment (parameter `s`), which becomes the
 //! clip-space parameter `u = (s / w_b) / ((1 − s) / w_a + s / w_b)` (linear
@@ -23,12 +23,12 @@
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
 
-use super::line::{draw_line, point, LineAlgorithm};
-use super::line_clip::clip_line_homogeneous;
-use super::settings::RasterView;
-use super::setup::WindowMap;
-use super::triangle::PixelRect;
+use super::algorithms::{draw_line, point, LineAlgorithm};
+use super::clip::clip_line_homogeneous;
 use crate::frame::FrameBuffer;
+use crate::raster::settings::RasterView;
+use crate::raster::setup::WindowMap;
+use crate::raster::triangle::PixelRect;
 use crate::scene::primitives::PrimitiveList;
 
 /// Set in an id-buffer entry when a point or line, not a triangle, is
