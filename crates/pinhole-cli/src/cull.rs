@@ -159,7 +159,7 @@ pub fn bench(
 
 /// The same comparison with shadow maps on, through `pinhole::render`:
 /// culled, the camera's objects and the casters culled per light
-/// (`raster::casters`); unculled, the whole scene for both. The images
+/// (`raster::shadow::casters`); unculled, the whole scene for both. The images
 /// must be identical.
 fn shadowed_frames(
     scene: &pinhole::scene::Scene,

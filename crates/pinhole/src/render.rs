@@ -18,8 +18,8 @@ use crate::camera::{Camera, ProjectionKind};
 use crate::error::{Error, Result};
 use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
-use crate::raster::casters::{shadow_casters, CasterStats};
 use crate::raster::lines::vector::Segment;
+use crate::raster::shadow::{shadow_casters, CasterStats};
 use crate::raster::{RasterSettings, RasterView, Rasterizer, RenderStats, ShadowSettings};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
@@ -346,7 +346,7 @@ pub struct Frame {
     /// list, when it ran.
     pub cull_time: Option<Duration>,
     /// With frustum culling and shadow maps: what culling the shadow
-    /// casters per light counted (`raster::casters`), and how long it took
+    /// casters per light counted (`raster::shadow::casters`), and how long it took
     /// with their draw list.
     pub casters: Option<(CasterStats, Duration)>,
 }
@@ -375,7 +375,7 @@ pub fn render(
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps
-            // fitted to the whole scene's bounds (`raster::casters`).
+            // fitted to the whole scene's bounds (`raster::shadow::casters`).
             let shaded = !options.raster.wireframe
                 && matches!(
                     options.raster.shading,

@@ -1,5 +1,5 @@
 //! Perspective-correct interpolation over a setup triangle: the source
-//! vertices' weights as planes over the window ([`Weights`]), and the
+//! vertices' weights as planes over the window (`Weights`), and the
 //! texture coordinates and their derivatives at a pixel.
 //!
 //! Made from `raster::setup`'s setup triangles; read by the shading pass

@@ -2,7 +2,6 @@
 //! the z-buffer and fragment shading.
 
 pub mod aov;
-pub mod casters;
 pub mod clip;
 pub mod interpolate;
 pub mod lines;

@@ -43,7 +43,7 @@ pub struct Rasterizer {
     shadow: ShadowSettings,
     shadow_maps: ShadowMaps,
     /// The bounds the shadow maps are fitted to, when the casters are a
-    /// culled part of the scene (`raster::casters`); else their own.
+    /// culled part of the scene (`raster::shadow::casters`); else their own.
     shadow_bounds: Option<crate::geometry::Aabb>,
 }
 
@@ -64,7 +64,7 @@ impl Rasterizer {
     /// Fits the shadow maps of the frames to come to `bounds` instead of
     /// the casters' own bounds: set it to the whole scene's bounds when the
     /// casters are only the part of it that can reach a map (see
-    /// `raster::casters`), and the maps are the whole scene's. `None` (the
+    /// `raster::shadow::casters`), and the maps are the whole scene's. `None` (the
     /// default) fits to the casters. The maps are fitted to the union of
     /// `bounds` and both draw lists' own, so bounds that do not hold a
     /// frame's geometry (left from another scene) cost texels, not
@@ -184,7 +184,7 @@ impl Rasterizer {
             let view = Some(&view.clip_from_world);
             match &self.shadow_bounds {
                 // With both lists inside the given bounds (as
-                // `raster::casters` makes them) the union is those bounds;
+                // `raster::shadow::casters` makes them) the union is those bounds;
                 // bounds left from another scene cannot lose a caster.
                 Some(b) => {
                     let b = b
