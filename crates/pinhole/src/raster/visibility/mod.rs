@@ -115,14 +115,6 @@ impl DrawOrder {
         self.sources.is_empty()
     }
 
-    /// The cuts of piece `i`.
-    pub fn cuts_of(&self, i: usize) -> &[HalfSpace] {
-        if self.cut_start.is_empty() {
-            return &[];
-        }
-        &self.cuts[self.cut_start[i] as usize..self.cut_start[i + 1] as usize]
-    }
-
     /// The source triangles' vertex indices, in order (what setup consumes).
     pub fn triangles(&self, draw: &DrawList) -> Vec<[u32; 3]> {
         self.sources
