@@ -1,5 +1,16 @@
 //! The rasterizer: clipping, culling, setup and binning, scan conversion,
-//! the z-buffer and fragment shading.
+//! the z-buffer and fragment shading, the other visible-surface
+//! algorithms, transparency, lines and shadow maps.
+//!
+//! Lowest first: [`settings`] (what a frame is drawn with, and the view)
+//! and [`stats`]; [`clip`], [`setup`] (vertex stage, clipping, culling,
+//! binning), [`triangle`] and [`rasterize`] (scan conversion and the
+//! z-buffer per tile), [`interpolate`] (perspective-correct weights);
+//! [`visibility`] and [`transparency`]; [`lines`] (line algorithms,
+//! clipping, wireframe, overlay, vector output); [`shadow`] (the shadow
+//! maps and their casters); [`pipeline`], the orchestrator that runs them
+//! for a frame and shades it; [`aov`], the auxiliary outputs drawn through
+//! it. Nothing here imports `pipeline` but `aov`, which runs it.
 
 pub mod aov;
 pub mod clip;

@@ -132,7 +132,7 @@ pub(super) const FRONT_ONLY: u8 = 1;
 const LEFT_OUT: u8 = 2;
 
 /// How the triangles of a draw list cast shadows, by their material
-/// (`visibility::classify`): as the camera sees them. A hidden material
+/// (`scene::material::classify`): as the camera sees them. A hidden material
 /// (an untextured mask below its cutoff) casts none; a textured mask
 /// casts where its texels pass the cutoff, tested per fragment of the
 /// light's pass; everything else casts with its whole area (a transparent
