@@ -209,7 +209,7 @@ pub(crate) fn render_svg(
     py.detach(|| -> pinhole::Result<String> {
         let cam = camera.resolve(scene, width, height, options.projection)?;
         let wire = pinhole::render::wireframe(scene, &cam, width, height, &options)?;
-        Ok(pinhole::raster::vector::svg(
+        Ok(pinhole::raster::lines::vector::svg(
             &wire.segments,
             width,
             height,

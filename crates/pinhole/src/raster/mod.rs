@@ -1,28 +1,39 @@
 //! The rasterizer: clipping, culling, setup and binning, scan conversion,
-//! the z-buffer and fragment shading.
+//! the z-buffer and fragment shading, the other visible-surface
+//! algorithms, transparency, lines and shadow maps.
+//!
+//! Lowest first: [`settings`] (what a frame is drawn with, and the view)
+//! and [`stats`]; [`clip`], [`setup`] (vertex stage, clipping, culling,
+//! binning), [`triangle`] and [`rasterize`] (scan conversion and the
+//! z-buffer per tile), [`interpolate`] (perspective-correct weights);
+//! [`visibility`] and [`transparency`]; [`lines`] (line algorithms,
+//! clipping, wireframe, overlay, vector output); [`shadow`] (the shadow
+//! maps and their casters); [`pipeline`], the orchestrator that runs them
+//! for a frame and shades it; [`aov`], the auxiliary outputs drawn through
+//! it. Nothing here imports `pipeline` but `aov`, which runs it.
 
 pub mod aov;
-pub mod casters;
 pub mod clip;
-pub mod line;
-pub mod line_clip;
+pub mod interpolate;
+pub mod lines;
 pub mod pipeline;
-pub mod primitives;
 pub mod rasterize;
+pub mod settings;
 pub mod setup;
 pub mod shadow;
+pub mod stats;
 pub mod transparency;
 pub mod triangle;
-pub mod vector;
 pub mod visibility;
-pub mod wireframe;
 
-pub use line::LineAlgorithm;
+pub use lines::LineAlgorithm;
 
-pub use pipeline::{RasterSettings, RasterView, Rasterizer, RenderStats};
+pub use pipeline::Rasterizer;
+pub use settings::{RasterSettings, RasterView, Visibility, VIEWPORT_REACH};
 pub use shadow::{ShadowFilter, ShadowSettings, ShadowStats};
+pub use stats::RenderStats;
 pub use triangle::TriangleAlgorithm;
-pub use visibility::{BspScene, BspTree, Visibility, VisibilityStats};
+pub use visibility::{BspScene, BspTree, VisibilityStats};
 
 /// Which faces back-face culling removes (notes: "Back Face Culling").
 /// Front faces are counter-clockwise on screen.

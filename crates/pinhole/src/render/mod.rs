@@ -24,8 +24,8 @@ use crate::camera::{Camera, ProjectionKind};
 use crate::error::{Error, Result};
 use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
-use crate::raster::casters::{shadow_casters, CasterStats};
-use crate::raster::vector::Segment;
+use crate::raster::lines::vector::Segment;
+use crate::raster::shadow::{shadow_casters, CasterStats};
 use crate::raster::{RasterView, Rasterizer, RenderStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
@@ -268,7 +268,7 @@ pub struct Frame {
     /// list, when it ran.
     pub cull_time: Option<Duration>,
     /// With frustum culling and shadow maps: what culling the shadow
-    /// casters per light counted (`raster::casters`), and how long it took
+    /// casters per light counted (`raster::shadow::casters`), and how long it took
     /// with their draw list.
     pub casters: Option<(CasterStats, Duration)>,
 }
@@ -318,7 +318,7 @@ fn render_here(
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps
-            // fitted to the whole scene's bounds (`raster::casters`).
+            // fitted to the whole scene's bounds (`raster::shadow::casters`).
             let shaded = !options.wireframe
                 && matches!(options.shading, ShadingMode::Phong | ShadingMode::Flat);
             let culled_casters = (shadows.enabled && options.cull_frustum && shaded).then(|| {
@@ -371,7 +371,7 @@ fn render_here(
             } else {
                 (tracer.render(&mut fb, progress), None)
             };
-            s.primitives = crate::raster::primitives::overlay(
+            s.primitives = crate::raster::lines::overlay::overlay(
                 &draw.primitives,
                 camera,
                 options.line_algorithm,
@@ -421,7 +421,7 @@ pub struct Wireframe {
 }
 
 /// The rasterizer's clipped wireframe of `scene` as `camera` sees it at
-/// `width`×`height` (the vector output: [`crate::raster::vector`]): the
+/// `width`×`height` (the vector output: [`crate::raster::lines::vector`]): the
 /// same draw list as [`render`]'s rasterizer (`options.cull_frustum`),
 /// and the options' culling, viewport and scissor. The renderer,
 /// shadows and the ray tracer's options are not used.
@@ -433,7 +433,7 @@ pub fn wireframe(
     options: &RenderOptions,
 ) -> Result<Wireframe> {
     let (draw, cull, cull_time) = timed_draw_list(scene, camera, options.cull_frustum);
-    let segments = crate::raster::vector::wireframe_segments(
+    let segments = crate::raster::lines::vector::wireframe_segments(
         &draw,
         &camera.clip_from_world(),
         &options.raster_settings(),

@@ -32,39 +32,15 @@ pub mod reference;
 
 use glam::{DMat4, DVec4, Mat4, Vec3, Vec4};
 
-use super::pipeline::RasterView;
+use super::settings::RasterView;
 use super::setup::WindowMap;
 use super::CullMode;
 use crate::error::{Error, Result};
 use crate::scene::material::{classify, AlphaClass};
 use crate::scene::DrawList;
 
+pub use super::settings::Visibility;
 pub use bsp::{BspScene, BspTree};
-
-/// The visible-surface algorithm of the rasterizer (`--visibility`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum Visibility {
-    /// The z-buffer (notes: "Z-Buffer | Depth Buffer").
-    #[default]
-    ZBuffer,
-    /// Painter's algorithm: sort by farthest depth, draw back to front.
-    Painter,
-    /// List priority with the Newell–Newell–Sancha tests and splitting.
-    Newell,
-    /// A BSP tree traversed back to front from the eye.
-    Bsp,
-}
-
-crate::named_words!(
-    Visibility,
-    "visibility",
-    [
-        ("zbuffer", Visibility::ZBuffer),
-        ("painter", Visibility::Painter),
-        ("newell", Visibility::Newell),
-        ("bsp", Visibility::Bsp),
-    ]
-);
 
 /// Counters of the ordering algorithms for `--stats`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -137,14 +113,6 @@ impl DrawOrder {
     /// True when there is no piece.
     pub fn is_empty(&self) -> bool {
         self.sources.is_empty()
-    }
-
-    /// The cuts of piece `i`.
-    pub fn cuts_of(&self, i: usize) -> &[HalfSpace] {
-        if self.cut_start.is_empty() {
-            return &[];
-        }
-        &self.cuts[self.cut_start[i] as usize..self.cut_start[i + 1] as usize]
     }
 
     /// The source triangles' vertex indices, in order (what setup consumes).
