@@ -1,16 +1,12 @@
 //! `pinhole scanout`: an image (a PNG, or the built-in scene rendered at
-//! the mode's size) read out as a display cable carries it, written as a
-//! VCD waveform.
+//! the mode's size exactly as `pinhole render` renders it) read out as a
+//! display cable carries it, written as a VCD waveform.
 
 use std::path::PathBuf;
 
-use clap::Args;
-use glam::Vec3;
-use pinhole::camera::{Camera, ProjectionKind};
+use clap::{Args, FromArgMatches};
 use pinhole::frame::FrameBuffer;
 use pinhole::output::scanout::{write_vcd_file, ScanOut, VideoMode};
-use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::scene::DrawList;
 use pinhole::{Error, Result};
 
 #[derive(Args, Debug)]
@@ -18,7 +14,8 @@ pub struct ScanoutArgs {
     /// The image to send (a PNG of exactly the mode's active size).
     #[arg(conflicts_with = "scene")]
     pub image: Option<PathBuf>,
-    /// Send the built-in scene, rendered at the mode's active size.
+    /// Send the built-in scene as `pinhole render --size WxH` renders it, at
+    /// the mode's active size.
     #[arg(long)]
     pub scene: bool,
     /// Video mode: 640x480@60, 800x600@60, 1280x720@60, 1920x1080@60, or
@@ -90,27 +87,20 @@ pub fn run(args: &ScanoutArgs) -> Result<()> {
     Ok(())
 }
 
-/// The built-in scene from the render command's default view.
+/// The built-in scene as `pinhole render --size WxH` shows it: the same
+/// flags through the same preparation (the built-in scene file's camera
+/// and settings, the default lights) and the same facade.
 fn render_scene(w: u32, h: u32) -> Result<FrameBuffer> {
-    let scene = pinhole::scene::default::scene();
-    let (center, radius) = scene.framing_bounds().bounding_sphere();
-    let camera = Camera::frame_sphere(
-        center,
-        radius,
-        Vec3::new(0.55, 0.45, 1.0),
-        Vec3::Y,
-        ProjectionKind::Perspective,
-        40f32.to_radians(),
-        w as f32 / h as f32,
-    )?;
-    let draw = DrawList::from_scene(&scene);
-    let mut fb = FrameBuffer::new(w, h)?;
-    Rasterizer::new().render(
-        &draw,
-        &RasterView::from_camera(&camera),
-        &RasterSettings::default(),
-        &mut fb,
-        None,
-    )?;
-    Ok(fb)
+    let size = format!("{w}x{h}");
+    let command = crate::render::setting_args().into_iter().fold(
+        crate::render::RenderArgs::augment_args(clap::Command::new("render")),
+        |c, a| c.arg(a),
+    );
+    let matches = command
+        .try_get_matches_from(["render", "--size", &size])
+        .map_err(|e| Error::invalid(e.to_string()))?;
+    let args = crate::render::RenderArgs::from_arg_matches(&matches)
+        .map_err(|e| Error::invalid(e.to_string()))?;
+    let p = crate::render::prepare(&args, Some(&matches))?;
+    Ok(pinhole::render::render(&p.scene, &p.camera, w, h, &p.options, None)?.fb)
 }

@@ -374,3 +374,23 @@ fn scanout_writes_a_vcd() {
     let txt = d.join("x.txt");
     assert_fails(&["scanout", "--scene", "-o", s(&txt)], &[".vcd"], &[&txt]);
 }
+
+/// `scanout --scene` shows exactly the image `render` shows at the mode's
+/// size: the VCD of the scene equals the VCD of `render`'s PNG, byte for
+/// byte (a small custom mode keeps the waveform short).
+#[test]
+fn scanout_of_the_scene_is_the_render_commands_image() {
+    let d = scratch("scanout-scene");
+    let png = d.join("scene.png");
+    ok(&["render", "--size", "48x32", "-o", s(&png)]);
+    let mode = "custom:48,2,3,1,32,1,2,1,1000000,-,-";
+    let (from_png, from_scene) = (d.join("png.vcd"), d.join("scene.vcd"));
+    ok(&["scanout", s(&png), "--mode", mode, "-o", s(&from_png)]);
+    ok(&["scanout", "--scene", "--mode", mode, "-o", s(&from_scene)]);
+    let (a, b) = (
+        std::fs::read(&from_png).unwrap(),
+        std::fs::read(&from_scene).unwrap(),
+    );
+    assert!(a.len() > 1000, "a waveform was written");
+    assert!(a == b, "scanout --scene differs from render's image");
+}

@@ -26,63 +26,16 @@ pub use flags::{setting_args, RenderArgs};
 /// Renders as the flags say; `matches` (the render subcommand's) tells
 /// which flags were given, so a scene file fills in the others.
 pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
-    // The table's defaults, then the scene file's camera and [render]
-    // table, then the flags given.
-    let mut options = RenderOptions::default();
-    let (args, file_scene) = scene_file::with_scene_file(args, &mut options, matches)?;
+    let Prepared {
+        args,
+        options,
+        scene,
+        camera,
+        vector,
+        start,
+    } = prepare(args, matches)?;
     let args = &args;
-    flags::apply_settings(&mut options, matches)?;
-    options.measure_rays = args.stats;
-    for w in flags::ignored_flags(options.renderer, matches) {
-        eprintln!("warning: {w}");
-    }
     let (width, height) = args.size;
-    check_size(width, height)?;
-    crate::args::set_threads(options.threads)?;
-    let vector = args
-        .output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    if let Some(ext) = args.output.extension() {
-        if !ext.eq_ignore_ascii_case("png") && !vector {
-            return Err(Error::invalid(format!(
-                "{}: the output must be a .png or .svg file",
-                args.output.display()
-            )));
-        }
-    }
-    output::check_output(&args.output)?;
-    if let Some(s) = &options.scissor {
-        s.validate(width, height)?;
-    }
-    output::check_vector_and_cmyk(args, &options, vector)?;
-    options.shadow_settings(width, height)?;
-    if let Some(depth) = &args.depth_out {
-        if !depth
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
-        {
-            return Err(Error::invalid(format!(
-                "{}: the depth output must be a .npy file",
-                depth.display()
-            )));
-        }
-        output::check_output(depth)?;
-    }
-    let start = Instant::now();
-    let (mut scene, cameras) = match file_scene {
-        Some(scene) => (scene, Vec::new()),
-        None => scene::build_scene(args)?,
-    };
-    for w in pinhole::render::prepare_scene(&mut scene, &options)? {
-        eprintln!("warning: {w} (--texture)");
-    }
-    let aspect = width as f32 / height as f32;
-    let camera = match args.camera_index {
-        Some(i) => pinhole::render::file_camera(&cameras, i, aspect, "--camera-index")?,
-        None => scene::build_camera(args, options.projection, &scene, aspect)?,
-    };
-    pinhole::render::light_if_unlit(&mut scene, &camera);
     if vector {
         return output::write_vector(args, &scene, &camera, &options, start);
     }
@@ -143,4 +96,93 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// What `render` draws, from its flags: the scene (lit), the camera, the
+/// settings, and the flags with a scene file's filled in. Every command
+/// that renders a scene as `render` does (`scanout --scene`) goes through
+/// it, so both show the same image.
+pub struct Prepared {
+    /// The flags, a scene file's camera and size filled in.
+    pub args: RenderArgs,
+    /// The settings: the table's defaults, a scene file's, the flags'.
+    pub options: RenderOptions,
+    /// The scene, lit when the model has no lights.
+    pub scene: pinhole::scene::Scene,
+    /// The camera.
+    pub camera: pinhole::camera::Camera,
+    /// Whether the output is the SVG wireframe.
+    pub vector: bool,
+    /// When the work began.
+    pub start: Instant,
+}
+
+/// Checks the flags and builds the scene, camera and settings of a render:
+/// everything before the render itself.
+pub fn prepare(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<Prepared> {
+    // The table's defaults, then the scene file's camera and [render]
+    // table, then the flags given.
+    let mut options = RenderOptions::default();
+    let (args, file_scene) = scene_file::with_scene_file(args, &mut options, matches)?;
+    let args = &args;
+    flags::apply_settings(&mut options, matches)?;
+    options.measure_rays = args.stats;
+    for w in flags::ignored_flags(options.renderer, matches) {
+        eprintln!("warning: {w}");
+    }
+    let (width, height) = args.size;
+    check_size(width, height)?;
+    crate::args::set_threads(options.threads)?;
+    let vector = args
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if let Some(ext) = args.output.extension() {
+        if !ext.eq_ignore_ascii_case("png") && !vector {
+            return Err(Error::invalid(format!(
+                "{}: the output must be a .png or .svg file",
+                args.output.display()
+            )));
+        }
+    }
+    output::check_output(&args.output)?;
+    if let Some(s) = &options.scissor {
+        s.validate(width, height)?;
+    }
+    output::check_vector_and_cmyk(args, &options, vector)?;
+    options.shadow_settings(width, height)?;
+    if let Some(depth) = &args.depth_out {
+        if !depth
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+        {
+            return Err(Error::invalid(format!(
+                "{}: the depth output must be a .npy file",
+                depth.display()
+            )));
+        }
+        output::check_output(depth)?;
+    }
+    let start = Instant::now();
+    let (mut scene, cameras) = match file_scene {
+        Some(scene) => (scene, Vec::new()),
+        None => scene::build_scene(args)?,
+    };
+    for w in pinhole::render::prepare_scene(&mut scene, &options)? {
+        eprintln!("warning: {w} (--texture)");
+    }
+    let aspect = width as f32 / height as f32;
+    let camera = match args.camera_index {
+        Some(i) => pinhole::render::file_camera(&cameras, i, aspect, "--camera-index")?,
+        None => scene::build_camera(args, options.projection, &scene, aspect)?,
+    };
+    pinhole::render::light_if_unlit(&mut scene, &camera);
+    Ok(Prepared {
+        args: args.clone(),
+        options,
+        scene,
+        camera,
+        vector,
+        start,
+    })
 }

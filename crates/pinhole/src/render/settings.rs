@@ -164,6 +164,7 @@ impl Value {
 }
 
 /// One entry of the table.
+#[derive(Debug)]
 pub struct Setting {
     /// The name: the scene file's key and Python's keyword; the CLI's flag
     /// is `--` and the name with `-` for `_`.
@@ -180,6 +181,7 @@ pub struct Setting {
 }
 
 /// A value checked against its setting's kind.
+#[derive(Debug)]
 enum Parsed {
     Word(&'static str),
     Switch(bool),
@@ -755,7 +757,9 @@ pub enum Naming {
 
 /// The settings table as a Markdown table (the README's and
 /// `docs/SCENE-FORMAT.md`'s, which a test keeps equal to it): name,
-/// accepted values, default, the renderer that reads it, help.
+/// accepted values, default, the renderer that reads it, help. Named as
+/// keys, it ends with `size`, the one `[render]` key that is not a render
+/// setting (the CLI's `--size`, Python's `width` and `height`).
 pub fn markdown_table(naming: Naming) -> String {
     let mut out = String::from(match naming {
         Naming::Key => "| key | accepts | default | used by | meaning |\n",
@@ -786,6 +790,11 @@ pub fn markdown_table(naming: Naming) -> String {
             s.used_by.name(),
             s.help.replace('|', "\\|")
         ));
+    }
+    if naming == Naming::Key {
+        out.push_str(
+            "| `size` | `\"WIDTHxHEIGHT\"` or `[width, height]`, each side 1 to 16384 | `\"1280x720\"` | both | The image size in pixels (not a render setting: the CLI's `--size`). |\n",
+        );
     }
     out
 }
