@@ -62,16 +62,48 @@ pub fn guarded(command: impl FnOnce() -> pinhole::Result<()>) -> u8 {
     match panic::catch_unwind(AssertUnwindSafe(command)) {
         Ok(Ok(())) => OK,
         Ok(Err(e)) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", in_flags(&e));
             status(e.group())
         }
         Err(_) => INTERNAL,
     }
 }
 
+/// The camera parameters whose names the library's messages start with,
+/// each the CLI's flag of the same name.
+const CAMERA_WORDS: [&str; 6] = ["fov", "near", "far", "eye", "target", "up"];
+
+/// The library's error in the CLI's words: a setting's or camera
+/// parameter's name as its flag (`max_depth: …` as `--max-depth: …`,
+/// `fov 200 is …` as `--fov 200 is …`).
+pub fn in_flags(e: &pinhole::Error) -> String {
+    match e {
+        pinhole::Error::Setting { name, message } => {
+            format!("--{}: {message}", name.replace('_', "-"))
+        }
+        pinhole::Error::InvalidParameter(m) => {
+            match CAMERA_WORDS.iter().find(|w| m.starts_with(&format!("{w} "))) {
+                Some(_) => format!("--{m}"),
+                None => m.clone(),
+            }
+        }
+        other => other.to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn library_names_become_flags() {
+        let e = pinhole::Error::setting("max_depth", "must be at least 1, got 0");
+        assert_eq!(in_flags(&e), "--max-depth: must be at least 1, got 0");
+        let e = pinhole::Error::invalid("fov 200 is outside (0, 180) degrees");
+        assert_eq!(in_flags(&e), "--fov 200 is outside (0, 180) degrees");
+        let e = pinhole::Error::invalid("fovea is not a flag");
+        assert_eq!(in_flags(&e), "fovea is not a flag");
+    }
 
     #[test]
     fn a_panic_is_an_internal_error_and_groups_are_distinct() {

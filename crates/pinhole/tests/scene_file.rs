@@ -367,21 +367,21 @@ fn a_file_using_every_key_builds_the_scene_it_describes() {
     assert_eq!(f.active_camera, Some(1));
     let front = &f.cameras[0];
     assert_eq!(
-        (front.eye, front.target, front.near, front.far),
+        (front.spec.eye, front.spec.target, front.spec.near, front.spec.far),
         (None, None, None, None)
     );
     assert_eq!(
-        (front.up, front.fov_degrees, front.projection),
+        (front.spec.up, front.spec.fov_degrees, front.spec.projection),
         (Vec3::Y, 40.0, ProjectionKind::Perspective)
     );
     let c = f.camera().unwrap();
     assert_eq!(c.name, "side");
     assert_eq!(
-        (c.eye, c.target, c.up),
+        (c.spec.eye, c.spec.target, c.spec.up),
         (Some(Vec3::new(5.0, 1.0, 0.0)), Some(Vec3::Y), Vec3::Z)
     );
     assert_eq!(
-        (c.fov_degrees, c.near, c.far, c.projection),
+        (c.spec.fov_degrees, c.spec.near, c.spec.far, c.spec.projection),
         (30.0, Some(0.5), Some(50.0), ProjectionKind::Cabinet)
     );
 
@@ -724,14 +724,14 @@ fn doc_example(doc: &str, name: &str) -> String {
 fn render(f: &SceneFile, w: u32, h: u32) -> FrameBuffer {
     let c = f.camera().unwrap();
     let camera = Camera::from_parts(
-        c.eye.unwrap(),
-        c.target.unwrap(),
-        c.up,
-        c.projection,
-        c.fov_degrees.to_radians(),
+        c.spec.eye.unwrap(),
+        c.spec.target.unwrap(),
+        c.spec.up,
+        c.spec.projection,
+        c.spec.fov_degrees.to_radians(),
         w as f32 / h as f32,
-        c.near.unwrap_or(0.1),
-        c.far.unwrap_or(100.0),
+        c.spec.near.unwrap_or(0.1),
+        c.spec.far.unwrap_or(100.0),
     )
     .unwrap();
     let draw = DrawList::from_scene(&f.scene);
@@ -817,7 +817,7 @@ fn the_documented_default_scene_is_the_built_in_file() {
     );
     let f = file::default_scene_file();
     assert_eq!(f.cameras.len(), 1);
-    assert_eq!(f.camera().unwrap().eye, None);
+    assert_eq!(f.camera().unwrap().spec.eye, None);
     assert_eq!(f.scene.objects.len(), 7);
     assert_eq!(f.scene.spheres.len(), 1);
     assert_eq!(f.scene.lights.len(), 3);

@@ -57,17 +57,9 @@ fn ignores_case(dir: &Path) -> bool {
     yes
 }
 
-/// The scene file's active camera as the facade's description.
-fn spec(c: &file::CameraSpec) -> CameraSpec {
-    CameraSpec {
-        eye: c.eye,
-        target: c.target,
-        up: c.up,
-        fov_degrees: c.fov_degrees,
-        near: c.near,
-        far: c.far,
-        projection: c.projection,
-    }
+/// The scene file's active camera's description.
+fn spec(c: &file::FileCamera) -> CameraSpec {
+    c.spec
 }
 
 /// Colour of `scene` seen by `camera` at w×h, rasterized, as f32 bits.
@@ -308,19 +300,20 @@ transform = [{ translate = [0, -10, 0] }]
     assert_eq!(f.cameras.len(), 3);
     let p = &f.cameras[0];
     assert_eq!(p.name, "persp");
-    assert_eq!(p.projection, ProjectionKind::Perspective);
-    assert!(p.eye.unwrap().abs_diff_eq(Vec3::new(15.0, 0.0, 0.0), 1e-5));
-    let look = (p.target.unwrap() - p.eye.unwrap()).normalize();
+    assert_eq!(p.spec.projection, ProjectionKind::Perspective);
+    assert!(p.spec.eye.unwrap().abs_diff_eq(Vec3::new(15.0, 0.0, 0.0), 1e-5));
+    let look = (p.spec.target.unwrap() - p.spec.eye.unwrap()).normalize();
     assert!(look.abs_diff_eq(-Vec3::X, 1e-5), "{look}");
-    assert!(p.up.abs_diff_eq(Vec3::Y, 1e-5));
-    assert!((p.fov_degrees - 0.7f32.to_degrees()).abs() < 1e-4);
-    assert_eq!((p.near, p.far), (Some(0.1), Some(50.0)));
+    assert!(p.spec.up.abs_diff_eq(Vec3::Y, 1e-5));
+    assert!((p.spec.fov_degrees - 0.7f32.to_degrees()).abs() < 1e-4);
+    assert_eq!((p.spec.near, p.spec.far), (Some(0.1), Some(50.0)));
     // The active camera is the orthographic one; resolved, its box is the
     // file's ±ymag (the width follows the image, as --camera-index does).
     assert_eq!(f.camera().unwrap().name, "ortho");
     let o = f.camera().unwrap();
-    assert_eq!(o.projection, ProjectionKind::Orthographic);
+    assert_eq!(o.spec.projection, ProjectionKind::Orthographic);
     assert!(o
+        .spec
         .eye
         .unwrap()
         .abs_diff_eq(w.transform_point3(Vec3::new(1.0, 0.0, 3.0)), 1e-5));
@@ -348,8 +341,8 @@ transform = [{ translate = [0, -10, 0] }]
     // Under a scale of 2 the camera's distances double; its name is the
     // model's own.
     let b = &f.cameras[2];
-    assert!(b.eye.unwrap().abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-5));
-    assert_eq!((b.near, b.far), (Some(0.2), Some(100.0)));
+    assert!(b.spec.eye.unwrap().abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-5));
+    assert_eq!((b.spec.near, b.spec.far), (Some(0.2), Some(100.0)));
     let model = gltf::load(&dir.join("lamp.gltf")).unwrap();
     assert_eq!(b.name, model.cameras[0].0);
     // The same model under an instance: the scene's meshes are shared.
@@ -602,7 +595,7 @@ fn the_documented_ducks_example_is_the_example_file_and_builds() {
     let own = &f.cameras[1];
     let left = f.scene.objects[1].world_from_object;
     let centre = left.transform_point3(f.scene.objects[1].mesh.bounds().center());
-    let look = (own.target.unwrap() - own.eye.unwrap()).normalize();
-    let to_duck = (centre - own.eye.unwrap()).normalize();
+    let look = (own.spec.target.unwrap() - own.spec.eye.unwrap()).normalize();
+    let to_duck = (centre - own.spec.eye.unwrap()).normalize();
     assert!(look.dot(to_duck) > 0.97, "{look} vs {to_duck}");
 }

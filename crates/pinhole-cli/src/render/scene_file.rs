@@ -74,14 +74,14 @@ fn apply(
         }
     }
     if let Some(c) = file.camera() {
-        fill!(eye, c.eye.map(Some));
-        fill!(target, c.target.map(Some));
-        fill!(up, Some(c.up));
-        fill!(fov, Some(c.fov_degrees));
-        fill!(near, c.near.map(Some));
-        fill!(far, c.far.map(Some));
+        fill!(eye, c.spec.eye.map(Some));
+        fill!(target, c.spec.target.map(Some));
+        fill!(up, Some(c.spec.up));
+        fill!(fov, Some(c.spec.fov_degrees));
+        fill!(near, c.spec.near.map(Some));
+        fill!(far, c.spec.far.map(Some));
         if !given("projection") {
-            options.projection = Some(c.projection);
+            options.projection = Some(c.spec.projection);
         }
     }
     Ok(())

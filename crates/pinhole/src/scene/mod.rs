@@ -15,6 +15,7 @@
 //! world coordinates and belong to the root.
 
 pub mod builtin;
+pub mod camera;
 pub mod cull;
 pub mod default;
 pub mod draw;

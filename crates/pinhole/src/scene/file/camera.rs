@@ -1,4 +1,4 @@
-//! The scene file's cameras: [`CameraSpec`] as the file describes one,
+//! The scene file's cameras: [`FileCamera`], a name and a [`CameraSpec`],
 //! checked from a `[[camera]]` table ([`camera`]), or taken from a glTF
 //! file a node instances and placed by that node's world transform
 //! (`Builder::model_camera`, [`placed_camera`]).
@@ -15,34 +15,24 @@ use super::build::{Builder, ModelNode};
 use super::schema::RawCamera;
 use super::{list, Ctx};
 use crate::camera::{ProjectionKind, View};
+use crate::scene::camera::CameraSpec;
 use crate::error::{Error, Result};
 
-/// A camera as the file describes it. The eye and target may be absent:
-/// the user of the file then frames the scene (the CLI frames its bounds).
+/// A camera as the file describes it: its name and the description
+/// (eye and target may be absent: the user of the file then frames the
+/// scene).
 #[derive(Clone, Debug, PartialEq)]
-pub struct CameraSpec {
+pub struct FileCamera {
     /// Its name (`name`, else `camera N`, 1-based).
     pub name: String,
-    /// The eye, if given.
-    pub eye: Option<Vec3>,
-    /// The look point, if given.
-    pub target: Option<Vec3>,
-    /// The up vector (default +y).
-    pub up: Vec3,
-    /// The vertical field of view, degrees (default 40).
-    pub fov_degrees: f32,
-    /// The near plane distance, if given.
-    pub near: Option<f32>,
-    /// The far plane distance, if given.
-    pub far: Option<f32>,
-    /// The projection (default perspective).
-    pub projection: ProjectionKind,
+    /// The camera.
+    pub spec: CameraSpec,
 }
 
 impl Builder<'_> {
     /// A `[[camera]]` with `from`: camera `index` of the glTF file that the
     /// node named `from` instances, placed by that node's world transform.
-    pub(super) fn model_camera(&self, c: &RawCamera, from: &Spanned<String>) -> Result<CameraSpec> {
+    pub(super) fn model_camera(&self, c: &RawCamera, from: &Spanned<String>) -> Result<FileCamera> {
         let ctx = self.ctx;
         let own: [(&str, Option<Range<usize>>); 7] = [
             ("eye", c.eye.as_ref().map(Spanned::span)),
@@ -128,7 +118,7 @@ pub(super) fn placed_camera(
     name: String,
     cam: &crate::camera::Camera,
     world: Mat4,
-) -> Result<CameraSpec> {
+) -> Result<FileCamera> {
     use crate::camera::Projection;
     let v = &cam.view;
     let eye = world.transform_point3(v.eye);
@@ -168,19 +158,21 @@ pub(super) fn placed_camera(
             ))
         }
     };
-    Ok(CameraSpec {
+    Ok(FileCamera {
         name,
-        eye: Some(eye),
-        target: Some(eye + dir * distance),
-        up,
-        fov_degrees: fov,
-        near: Some(near * along),
-        far: Some(far * along),
-        projection,
+        spec: CameraSpec {
+            eye: Some(eye),
+            target: Some(eye + dir * distance),
+            up,
+            fov_degrees: fov,
+            near: Some(near * along),
+            far: Some(far * along),
+            projection,
+        },
     })
 }
 
-pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<CameraSpec> {
+pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<FileCamera> {
     let projection: ProjectionKind = c
         .projection
         .as_ref()
@@ -226,17 +218,19 @@ pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<CameraSpe
     if let (Some(e), Some(t), Some(span)) = (eye, target, c.eye.as_ref().map(Spanned::span)) {
         View::look_at(e, t, up).map_err(|err| ctx.wrap(span, "camera", err))?;
     }
-    Ok(CameraSpec {
+    Ok(FileCamera {
         name: c
             .name
             .as_ref()
             .map_or_else(|| format!("camera {}", index + 1), |n| n.get_ref().clone()),
-        eye,
-        target,
-        up,
-        fov_degrees: fov,
-        near: near.map(|n| n.0),
-        far: far.map(|f| f.0),
-        projection,
+        spec: CameraSpec {
+            eye,
+            target,
+            up,
+            fov_degrees: fov,
+            near: near.map(|n| n.0),
+            far: far.map(|f| f.0),
+            projection,
+        },
     })
 }

@@ -41,7 +41,7 @@ mod schema;
 mod transform;
 mod values;
 
-pub use camera::CameraSpec;
+pub use camera::FileCamera;
 pub use render::{RawValue, RenderEntry, RenderTable};
 
 use crate::error::{Error, Result};
@@ -66,7 +66,7 @@ pub struct SceneFile {
     /// The scene graph, lights, ambient and background.
     pub scene: Scene,
     /// The cameras, in file order.
-    pub cameras: Vec<CameraSpec>,
+    pub cameras: Vec<FileCamera>,
     /// The index in `cameras` of the active camera (`active_camera`, else
     /// the first); `None` when the file has no camera.
     pub active_camera: Option<usize>,
@@ -81,7 +81,7 @@ pub struct SceneFile {
 
 impl SceneFile {
     /// The active camera, if the file has one.
-    pub fn camera(&self) -> Option<&CameraSpec> {
+    pub fn camera(&self) -> Option<&FileCamera> {
         self.active_camera.map(|i| &self.cameras[i])
     }
 }
