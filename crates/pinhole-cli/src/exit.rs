@@ -82,7 +82,10 @@ pub fn in_flags(e: &pinhole::Error) -> String {
             format!("--{}: {message}", name.replace('_', "-"))
         }
         pinhole::Error::InvalidParameter(m) => {
-            match CAMERA_WORDS.iter().find(|w| m.starts_with(&format!("{w} "))) {
+            match CAMERA_WORDS
+                .iter()
+                .find(|w| m.starts_with(&format!("{w} ")))
+            {
                 Some(_) => format!("--{m}"),
                 None => m.clone(),
             }

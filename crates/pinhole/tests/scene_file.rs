@@ -367,7 +367,12 @@ fn a_file_using_every_key_builds_the_scene_it_describes() {
     assert_eq!(f.active_camera, Some(1));
     let front = &f.cameras[0];
     assert_eq!(
-        (front.spec.eye, front.spec.target, front.spec.near, front.spec.far),
+        (
+            front.spec.eye,
+            front.spec.target,
+            front.spec.near,
+            front.spec.far
+        ),
         (None, None, None, None)
     );
     assert_eq!(
@@ -381,7 +386,12 @@ fn a_file_using_every_key_builds_the_scene_it_describes() {
         (Some(Vec3::new(5.0, 1.0, 0.0)), Some(Vec3::Y), Vec3::Z)
     );
     assert_eq!(
-        (c.spec.fov_degrees, c.spec.near, c.spec.far, c.spec.projection),
+        (
+            c.spec.fov_degrees,
+            c.spec.near,
+            c.spec.far,
+            c.spec.projection
+        ),
         (30.0, Some(0.5), Some(50.0), ProjectionKind::Cabinet)
     );
 

@@ -301,7 +301,11 @@ transform = [{ translate = [0, -10, 0] }]
     let p = &f.cameras[0];
     assert_eq!(p.name, "persp");
     assert_eq!(p.spec.projection, ProjectionKind::Perspective);
-    assert!(p.spec.eye.unwrap().abs_diff_eq(Vec3::new(15.0, 0.0, 0.0), 1e-5));
+    assert!(p
+        .spec
+        .eye
+        .unwrap()
+        .abs_diff_eq(Vec3::new(15.0, 0.0, 0.0), 1e-5));
     let look = (p.spec.target.unwrap() - p.spec.eye.unwrap()).normalize();
     assert!(look.abs_diff_eq(-Vec3::X, 1e-5), "{look}");
     assert!(p.spec.up.abs_diff_eq(Vec3::Y, 1e-5));
@@ -341,7 +345,11 @@ transform = [{ translate = [0, -10, 0] }]
     // Under a scale of 2 the camera's distances double; its name is the
     // model's own.
     let b = &f.cameras[2];
-    assert!(b.spec.eye.unwrap().abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-5));
+    assert!(b
+        .spec
+        .eye
+        .unwrap()
+        .abs_diff_eq(Vec3::new(0.0, 0.0, 10.0), 1e-5));
     assert_eq!((b.spec.near, b.spec.far), (Some(0.2), Some(100.0)));
     let model = gltf::load(&dir.join("lamp.gltf")).unwrap();
     assert_eq!(b.name, model.cameras[0].0);

@@ -651,8 +651,9 @@ pub fn names() -> String {
 }
 
 /// A scene file's `[render]` entries checked against the table: each
-/// entry's setting and value, in the file's key order. An unknown key or a
-/// value its setting refuses is a parse error at its line and column.
+/// entry's setting and value, in the file's key order. An unknown key, a
+/// value its setting refuses or a size beyond the frame's limits is a parse
+/// error at its line and column.
 pub fn file_settings(file: &SceneFile) -> Result<Vec<(&'static Setting, Value)>> {
     let path = file.path.clone();
     let at = |(line, column): (usize, usize), message: String| Error::ParseAt {
@@ -661,6 +662,9 @@ pub fn file_settings(file: &SceneFile) -> Result<Vec<(&'static Setting, Value)>>
         column,
         message,
     };
+    if let Some((w, h)) = file.render.size {
+        crate::frame::check_size(w, h).map_err(|e| at(file.render.size_at, e.to_string()))?;
+    }
     let mut out = Vec::new();
     for e in &file.render.entries {
         let s = setting(&e.key).ok_or_else(|| {

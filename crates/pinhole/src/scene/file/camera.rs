@@ -15,8 +15,8 @@ use super::build::{Builder, ModelNode};
 use super::schema::RawCamera;
 use super::{list, Ctx};
 use crate::camera::{ProjectionKind, View};
-use crate::scene::camera::CameraSpec;
 use crate::error::{Error, Result};
+use crate::scene::camera::CameraSpec;
 
 /// A camera as the file describes it: its name and the description
 /// (eye and target may be absent: the user of the file then frames the

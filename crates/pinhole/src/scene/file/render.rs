@@ -1,5 +1,5 @@
 //! The scene file's `[render]` table, returned as data: the image size
-//! (a frame parameter, checked here) and every other key with its value
+//! (a frame parameter) and every other key with its value
 //! and its place in the file. The settings table (`render::settings`)
 //! checks and applies the entries; the scene layer names no renderer
 //! setting.
@@ -22,8 +22,11 @@ use crate::error::Result;
 /// settings table.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderTable {
-    /// Image width and height in pixels (`size`), checked.
+    /// Image width and height in pixels (`size`), unchecked against the
+    /// frame's limits (`render::settings::file_settings` checks them).
     pub size: Option<(u32, u32)>,
+    /// The 1-based line and column of the size's value.
+    pub size_at: (usize, usize),
     /// Every other key, in key order, unchecked.
     pub entries: Vec<RenderEntry>,
 }
@@ -128,15 +131,15 @@ impl<'de> Deserialize<'de> for Size {
     }
 }
 
-/// The table's entries with their places; `size` checked.
+/// The table's entries with their places.
 pub(super) fn render_table(ctx: &Ctx, r: &RawRender) -> Result<RenderTable> {
     let mut table = RenderTable::default();
     for (key, value) in r {
         if key.get_ref() == "size" {
             let Size(w, h) = Size::deserialize(value.get_ref().clone())
                 .map_err(|e| ctx.err(value.span(), e.message().to_string()))?;
-            crate::frame::check_size(w, h).map_err(|e| ctx.err(value.span(), e.to_string()))?;
             table.size = Some((w, h));
+            table.size_at = super::line_column(ctx.text, value.span().start);
             continue;
         }
         table.entries.push(RenderEntry {
