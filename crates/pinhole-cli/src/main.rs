@@ -2,7 +2,7 @@
 //! reporting around the library. All rendering lives in the `pinhole` crate.
 //!
 //! Modules, lowest first: `args` (shared argument helpers) and `exit`
-//! (exit statuses); `texture`; the commands `render/`, `bench/`,
+//! (exit statuses); the commands `render/`, `bench/`, `settings`,
 //! `scene_cmd`, `scanout`, which use the modules below them and never each
 //! other; this file, which parses and dispatches.
 

@@ -49,6 +49,7 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     errors::register(m)?;
     m.add("SETTINGS", settings::names())?;
+    m.add("SETTING_TABLE", settings::table(m.py())?)?;
     m.add("OUTPUTS", render::OUTPUTS.to_vec())?;
     Ok(())
 }

@@ -73,3 +73,24 @@ pub(crate) fn parse_settings(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Ren
     }
     Ok(options)
 }
+
+/// The settings table as Python sees it: one dict per keyword setting
+/// (`name`, `accepts` in words, `words` for a choice or switch, `default`
+/// in the table's words, `"none"` when unset, `used_by`: `both`, `raster`
+/// or `trace`, `help`).
+pub(crate) fn table(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    settings::SETTINGS
+        .iter()
+        .filter(|s| s.name != "renderer")
+        .map(|s| {
+            let d = PyDict::new(py);
+            d.set_item("name", s.name)?;
+            d.set_item("accepts", s.kind.describe())?;
+            d.set_item("words", s.kind.words())?;
+            d.set_item("default", s.default)?;
+            d.set_item("used_by", s.used_by.name())?;
+            d.set_item("help", s.help)?;
+            Ok(d)
+        })
+        .collect()
+}

@@ -74,7 +74,7 @@ def test_bad_setting_values_are_settings_errors():
     with pytest.raises(pinhole.SettingsError, match="setting shading: unknown shading mode 'shiny'") as e:
         pinhole.render(s, None, 16, 16, shading="shiny")
     assert isinstance(e.value, ValueError)
-    with pytest.raises(pinhole.SettingsError, match="threads: 0 must lie in"):
+    with pytest.raises(pinhole.SettingsError, match="setting threads: must lie in 1..=1024, got 0"):
         pinhole.render(s, None, 16, 16, threads=0)
     with pytest.raises(pinhole.SettingsError, match="empty"):
         pinhole.render(s, None, 0, 16)

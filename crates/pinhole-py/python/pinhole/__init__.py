@@ -60,6 +60,7 @@ __all__ = [
     "PinholeError",
     "Render",
     "SETTINGS",
+    "SETTING_TABLE",
     "SHAPES",
     "Scene",
     "SettingsError",
@@ -80,8 +81,13 @@ SHAPES = tuple(_pinhole.SHAPES)
 
 #: The names `render` accepts in `outputs`.
 OUTPUTS = tuple(_pinhole.OUTPUTS)
-#: The keyword settings `render` accepts (the command line's flags).
+#: The keyword settings `render` accepts: the library's settings table (the
+#: command line's flags, a scene file's ``[render]`` keys).
 SETTINGS = tuple(_pinhole.SETTINGS)
+#: The settings table itself: one dict per setting, with its ``name``,
+#: what it ``accepts``, its ``words`` (choices), its ``default`` (``"none"``
+#: when unset), the renderer it is ``used_by`` and its ``help``.
+SETTING_TABLE = tuple(_pinhole.SETTING_TABLE)
 
 
 class Render(dict):

@@ -10,6 +10,7 @@ Vec3 = Sequence[float]
 
 OUTPUTS: Tuple[str, ...]
 SETTINGS: Tuple[str, ...]
+SETTING_TABLE: Tuple[dict, ...]
 BUILTIN_SCENES: Tuple[str, ...]
 SHAPES: Tuple[str, ...]
 

@@ -1,7 +1,7 @@
 //! The frame buffer (notes: "Frame Buffer"): a colour buffer and a depth
 //! buffer, row 0 at the top.
 //!
-//! Written by the rasterizer's shading pass (and the ray tracer to come);
+//! Written by the rasterizer's shading pass and the ray tracer's frame loop;
 //! read by the output writers. Colours are linear; depth is the view depth
 //! of DESIGN.md: distance from the eye plane along the view axis, in scene
 //! units, +inf where nothing was drawn.

@@ -1,7 +1,7 @@
 //! Shading: the illumination equation shared by both renderers, and the
 //! shading modes that decide where it is evaluated.
 //!
-//! Consumed by the rasterizer's fragment stage (and the ray tracer to come).
+//! Consumed by the rasterizer's fragment stage and the ray tracer's shading.
 
 pub mod illumination;
 pub mod lanes;

@@ -58,24 +58,26 @@ impl TraceSettings {
     /// Rejects impossible settings with a message naming the setting.
     pub fn validate(&self) -> Result<()> {
         if self.max_depth == 0 {
-            return Err(Error::invalid(
-                "--max-depth must be at least 1 (1 is ray casting)",
+            return Err(Error::setting(
+                "max_depth",
+                "must be at least 1 (1 is ray casting)",
             ));
         }
         if self.samples == 0 {
-            return Err(Error::invalid("--samples must be at least 1"));
+            return Err(Error::setting("samples", "must be at least 1"));
         }
         if !(self.aperture >= 0.0 && self.aperture.is_finite()) {
-            return Err(Error::invalid(format!(
-                "--aperture {} must be zero or positive",
-                self.aperture
-            )));
+            return Err(Error::setting(
+                "aperture",
+                format!("{} must be zero or positive", self.aperture),
+            ));
         }
         if let Some(f) = self.focus_distance {
             if !(f > 0.0 && f.is_finite()) {
-                return Err(Error::invalid(format!(
-                    "--focus-distance {f} must be positive"
-                )));
+                return Err(Error::setting(
+                    "focus_distance",
+                    format!("{f} must be positive"),
+                ));
             }
         }
         Ok(())

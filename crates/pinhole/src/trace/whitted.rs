@@ -68,8 +68,9 @@ impl<'a> Tracer<'a> {
     ) -> Result<Tracer<'a>> {
         settings.validate()?;
         if settings.aperture > 0.0 && !camera.projection.is_perspective() {
-            return Err(Error::invalid(
-                "--aperture needs a perspective camera (a thin lens has a centre of projection)",
+            return Err(Error::setting(
+                "aperture",
+                "needs a perspective camera (a thin lens has a centre of projection)",
             ));
         }
         Ok(Tracer {
