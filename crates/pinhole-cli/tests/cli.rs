@@ -791,8 +791,8 @@ fn shadow_flags_work_and_bad_values_fail() {
     for (flags, needle) in [
         (&["--shadows", "maybe"][..], "--shadows"),
         (&["--shadow-filter", "soft"], "shadow filter"),
-        (&["--shadow-map-size", "8"], "too small"),
-        (&["--shadow-map-size", "100000"], "too large"),
+        (&["--shadow-map-size", "8"], "16..=4096, got 8"),
+        (&["--shadow-map-size", "100000"], "16..=4096, got 100000"),
         (&["--shadow-map-size", "-4"], "--shadow-map-size"),
         (&["--shadow-map-size", "big"], "--shadow-map-size"),
         (&["--builtin", "nowhere"], "--builtin"),

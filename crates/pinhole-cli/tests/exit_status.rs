@@ -137,10 +137,12 @@ fn an_absurd_size_exits_69() {
             &out,
         );
     }
+    // A thread count outside the settings table's range is refused while
+    // the flags are parsed: a usage error, as every refused flag value.
     fails_with(
         &["render", "--threads", "5000", "-o", s(&out)],
-        69,
-        &["--threads 5000"],
+        2,
+        &["--threads", "1..=1024, got 5000"],
         &out,
     );
 }

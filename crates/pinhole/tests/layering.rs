@@ -40,6 +40,18 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
+/// The top-level module a source file belongs to: its first path
+/// component, `.rs` dropped (`scene/file/mod.rs` → `scene`).
+fn top_module(rel: &Path) -> String {
+    rel.components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy()
+        .trim_end_matches(".rs")
+        .to_string()
+}
+
 /// The code of a file without its comments (doc links name modules the
 /// code does not use).
 fn code(path: &Path) -> String {
@@ -96,14 +108,7 @@ fn each_library_module_uses_only_the_layers_below_it() {
     let mut seen = BTreeSet::new();
     for path in sources(&src) {
         let rel = path.strip_prefix(&src).unwrap();
-        let top = rel
-            .components()
-            .next()
-            .unwrap()
-            .as_os_str()
-            .to_string_lossy()
-            .trim_end_matches(".rs")
-            .to_string();
+        let top = top_module(rel);
         if top == "lib" {
             continue;
         }
@@ -163,14 +168,7 @@ fn the_cli_modules_import_each_other_in_no_cycle() {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for path in sources(&src) {
         let rel = path.strip_prefix(&src).unwrap();
-        let top = rel
-            .components()
-            .next()
-            .unwrap()
-            .as_os_str()
-            .to_string_lossy()
-            .trim_end_matches(".rs")
-            .to_string();
+        let top = top_module(rel);
         if top == "main" {
             continue;
         }

@@ -92,7 +92,10 @@ fn setting_arg(s: &'static Setting) -> Arg {
         .long(long)
         .help(help)
         .action(ArgAction::Set)
-        .allow_hyphen_values(true)
+        // A value starting with '-' (a negative number) is the flag's value
+        // and is refused by the table with a message, except after a
+        // switch, whose value is optional: there it is the next flag.
+        .allow_hyphen_values(!matches!(s.kind, Kind::Switch))
         .value_name(s.name.to_uppercase())
         .value_parser(move |v: &str| s.check_text(v).map(|()| v.to_string()));
     if matches!(s.kind, Kind::Switch) {
