@@ -136,38 +136,58 @@ fn the_rasterizer_scissors_without_changing_the_projection() {
                         ..base
                     },
                 );
-                if s.width * s.height > 1 {
-                    check_scissored(
-                        &full,
-                        &cut,
-                        s,
-                        bg,
-                        &format!("raster {shading:?} wire {wireframe} {s}"),
-                    );
-                }
+                check_scissored(
+                    &full,
+                    &cut,
+                    s,
+                    bg,
+                    &format!("raster {shading:?} wire {wireframe} {s}"),
+                );
             }
         }
     }
 }
 
+/// Each scissor, one sample and four: the image inside is the full
+/// image's, and the tracer counts as many primary rays as it casts (the
+/// counter is incremented per ray cast, not derived from the rectangle):
+/// the scissor's area times the samples.
 #[test]
 fn the_ray_tracer_casts_no_ray_outside_the_scissor() {
     let (scene, cam) = default_view();
-    let base = TraceSettings {
-        max_depth: 3,
-        ..Default::default()
-    };
-    let full = trace(&scene, &cam, base);
-    let s = SCISSORS[0];
-    let cut = trace(
-        &scene,
-        &cam,
-        TraceSettings {
-            scissor: Some(s),
-            ..base
-        },
-    );
-    check_scissored(&full, &cut, s, scene.background, "trace");
+    for samples in [1, 4] {
+        let base = TraceSettings {
+            max_depth: 3,
+            samples,
+            ..Default::default()
+        };
+        let (full, rays) = trace_counted(&scene, &cam, base);
+        assert_eq!(rays, (W * H * samples) as u64, "full frame");
+        for s in SCISSORS {
+            let (cut, rays) = trace_counted(
+                &scene,
+                &cam,
+                TraceSettings {
+                    scissor: Some(s),
+                    ..base
+                },
+            );
+            let what = format!("trace {s}, {samples} samples");
+            check_scissored(&full, &cut, s, scene.background, &what);
+            assert_eq!(rays, (s.width * s.height * samples) as u64, "{what}");
+        }
+    }
+}
+
+/// [`trace`] with the number of primary rays cast.
+fn trace_counted(scene: &Scene, cam: &Camera, settings: TraceSettings) -> (FrameBuffer, u64) {
+    let draw = DrawList::from_scene(scene);
+    let ts = TraceScene::new(scene, &draw, settings.accel).unwrap();
+    let mut fb = FrameBuffer::new(W, H).unwrap();
+    let stats = Tracer::new(&ts, cam, settings)
+        .unwrap()
+        .render(&mut fb, None);
+    (fb, stats.primary_rays)
 }
 
 #[test]
@@ -175,34 +195,50 @@ fn a_scissor_outside_the_image_is_an_error() {
     let (scene, cam) = default_view();
     let draw = DrawList::from_scene(&scene);
     let mut fb = FrameBuffer::new(W, H).unwrap();
-    for s in [
-        Scissor {
-            x: 90,
-            y: 0,
-            width: 7,
-            height: 4,
-        },
-        Scissor {
-            x: 0,
-            y: 0,
-            width: 0,
-            height: 4,
-        },
+    for (s, words) in [
+        (
+            Scissor {
+                x: 90,
+                y: 0,
+                width: 7,
+                height: 4,
+            },
+            ["reaches outside", "96x64"],
+        ),
+        (
+            Scissor {
+                x: 0,
+                y: 0,
+                width: 0,
+                height: 4,
+            },
+            ["is empty", "at least 1"],
+        ),
     ] {
         let settings = RasterSettings {
             scissor: Some(s),
             ..Default::default()
         };
-        assert!(Rasterizer::new()
-            .render(
-                &draw,
-                &RasterView::from_camera(&cam),
-                &settings,
-                &mut fb,
-                None
-            )
-            .is_err());
-        assert!(wireframe_segments(&draw, &cam.clip_from_world(), &settings, W, H).is_err());
+        let errors = [
+            Rasterizer::new()
+                .render(
+                    &draw,
+                    &RasterView::from_camera(&cam),
+                    &settings,
+                    &mut fb,
+                    None,
+                )
+                .map(|_| ())
+                .expect_err("the rasterizer refuses it")
+                .to_string(),
+            wireframe_segments(&draw, &cam.clip_from_world(), &settings, W, H)
+                .map(|_| ())
+                .expect_err("the SVG refuses it")
+                .to_string(),
+        ];
+        for e in errors {
+            assert!(words.iter().all(|w| e.contains(w)), "{s}: {e}");
+        }
     }
 }
 
@@ -279,7 +315,7 @@ fn the_svg_of_a_cube_seen_head_on_is_its_front_face() {
 }
 
 #[test]
-fn the_svg_is_well_formed_clipped_and_deterministic() {
+fn the_svg_is_well_formed_clipped_and_holds_the_segments() {
     let (scene, cam) = default_view();
     let draw = DrawList::from_scene(&scene);
     let settings = RasterSettings::default();
@@ -317,7 +353,15 @@ fn the_svg_is_well_formed_clipped_and_deterministic() {
         })
         .count();
     assert!(on_border > 0);
-    assert_eq!(svg(&segs, W, H, scene.background), text);
+    // Each <line> is its segment, in order, to the text's 3 decimals.
+    for (l, seg) in lines.iter().zip(&segs) {
+        let at = |a: &str| l.attribute(a).unwrap().parse::<f32>().unwrap();
+        let got = [at("x1"), at("y1"), at("x2"), at("y2")];
+        let want = [seg.a.x, seg.a.y, seg.b.x, seg.b.y];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 5e-4, "{got:?} vs {want:?}");
+        }
+    }
     // The scissor cuts the segments to its rectangle.
     let s = SCISSORS[0];
     let cut = wireframe_segments(

@@ -1052,6 +1052,7 @@ impl<'a> Tracer<'a> {
         let grid = (n as f32).sqrt().ceil() as u32;
         let view_row = self.camera.view.view_from_world().row(2);
         let done = AtomicUsize::new(0);
+        let primary = AtomicUsize::new(0); // Counted as cast, not derived.
         let scissor = self.settings.scissor;
         let inside = |x: usize, y: usize| match scissor {
             Some(s) => s.contains(x as u32, y as u32),
@@ -1122,6 +1123,7 @@ impl<'a> Tracer<'a> {
                             }
                         }
                         let hits = &mut hits[..rays.len()];
+                        primary.fetch_add(rays.len(), Ordering::Relaxed);
                         self.scene.intersect_many(&rays, 0.0, 1.0, hits);
                         for (k, ((ray, hit), &slot)) in
                             rays.iter().zip(hits.iter()).zip(&slots).enumerate()
@@ -1180,15 +1182,7 @@ impl<'a> Tracer<'a> {
         TraceStats {
             primitives,
             accel: self.scene.report.clone(),
-            primary_rays: scissor.map_or((w * h) as u64, |s| {
-                let cw = (s.x as u64 + s.width as u64)
-                    .min(w as u64)
-                    .saturating_sub(s.x as u64);
-                let ch = (s.y as u64 + s.height as u64)
-                    .min(h as u64)
-                    .saturating_sub(s.y as u64);
-                cw * ch
-            }) * n as u64,
+            primary_rays: primary.into_inner() as u64,
             shadow_rays: self.shadow_rays.load(Ordering::Relaxed) as u64,
             secondary_rays: self.secondary_rays.load(Ordering::Relaxed) as u64,
         }
