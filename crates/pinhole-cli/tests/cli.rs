@@ -218,10 +218,57 @@ fn ray_tracer_flags_work() {
             "{m}"
         );
     }
-    render_ok(
+    // The isometric trace against its raster twin, on the cube (the
+    // built-in scene's glass ball has a traced depth but none in the
+    // rasterizer, which composites transparency over the opaque depth):
+    // the same view depth at every pixel both cover (to 1e-3, relative),
+    // coverage differing only along silhouettes, and not the perspective
+    // frame.
+    let iso_depth = |renderer: &str| {
+        let path = d.join(format!("iso-{renderer}.npy"));
+        let p = path.to_str().unwrap();
+        let flags = [
+            "--shape",
+            "cube",
+            "--renderer",
+            renderer,
+            "--projection",
+            "isometric",
+            "--depth-out",
+            p,
+        ];
+        let img = render_ok(&d, &format!("iso-{renderer}"), &flags);
+        (img, read_depth(&path))
+    };
+    let (iso, t_iso) = iso_depth("trace");
+    let (_, r_iso) = iso_depth("raster");
+    let persp = render_ok(
         &d,
-        "t-iso",
-        &["--renderer", "trace", "--projection", "isometric"],
+        "persp-cube",
+        &["--shape", "cube", "--renderer", "trace"],
+    );
+    assert_ne!(iso, persp, "isometric is not the perspective view");
+    let (mut agree, mut edge) = (0, 0);
+    for (i, (t, r)) in t_iso.iter().zip(&r_iso).enumerate() {
+        if t.is_finite() && r.is_finite() {
+            assert!(
+                (t - r).abs() <= 1e-3 * r,
+                "pixel {i}: traced {t}, rasterized {r}"
+            );
+            agree += 1;
+        } else if t.is_finite() != r.is_finite() {
+            edge += 1;
+            let (x, y) = (i % 96, i / 96);
+            let next_to_change = (y.max(1) - 1..=(y + 1).min(63)).any(|yy| {
+                (x.max(1) - 1..=(x + 1).min(95))
+                    .any(|xx| r_iso[yy * 96 + xx].is_finite() != r.is_finite())
+            });
+            assert!(next_to_change, "coverage differs inside at ({x}, {y})");
+        }
+    }
+    assert!(
+        agree > 96 * 64 / 4 && edge < agree / 50,
+        "{agree} agree, {edge} on edges"
     );
     // --stats reports the structure.
     let out = d.join("stats.png");
@@ -271,6 +318,35 @@ fn obj_polylines_are_not_drawn() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success() && err.contains(" 1 triangles"), "{err}");
+    // Absent from the image too: the same bytes as the file without the
+    // `l` statement (were the polyline drawn or triangulated, its
+    // triangle (0,0,0), (1,0,0), (5,5,0) would cover the frame's middle).
+    let plain = write(
+        &d,
+        "p.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 5 0\nf 1 2 3\n",
+    );
+    let out2 = d.join("p.png");
+    let o = run(&[
+        "render",
+        &plain,
+        "--size",
+        "32x24",
+        "-o",
+        out2.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_eq!(png(&out), png(&out2), "the polyline shows");
+}
+
+/// Reads a float32 depth map written by `--depth-out` (npy).
+fn read_depth(path: &Path) -> Vec<f32> {
+    let bytes = std::fs::read(path).unwrap();
+    let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    bytes[10 + hlen..]
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect()
 }
 
 /// Reads a PNG written by the binary.

@@ -236,9 +236,26 @@ fn cmyk_separations_and_tiff_agree() {
         for k in 0..4 {
             assert_eq!(255 - plates[k].as_raw()[i], ink[k], "pixel {i} ink {k}");
         }
-        // K = min(C, M, Y) of the pixel's bytes.
-        let k = 255 - p.0.iter().max().copied().unwrap();
-        assert_eq!(ink[3], k, "pixel {i}: {p:?}");
+        // The formula for every channel, on the pixel's bytes in exact
+        // integers: K = 1 − max(R, G, B), then C = (1 − R − K) / (1 − K) =
+        // (max − R) / max, and M, Y alike (no ink on black).
+        let max = p.0.iter().max().copied().unwrap() as u32;
+        assert_eq!(ink[3], 255 - max as u8, "pixel {i}: {p:?} K");
+        for (k, &v) in p.0.iter().enumerate() {
+            let num = 255 * (max - v as u32); // C · max, in codes
+            let want = if max == 0 {
+                0
+            } else {
+                (2 * num + max) / (2 * max)
+            };
+            // f32 may round an exact half the other way.
+            let half = max != 0 && (2 * num) % (2 * max) == max;
+            assert!(
+                ink[k] as u32 == want || (half && (ink[k] as u32).abs_diff(want) == 1),
+                "pixel {i}: {p:?} ink {k} = {} want {want}",
+                ink[k]
+            );
+        }
     }
     // Bad CMYK outputs: nothing written, the PNG included.
     let png2 = d.join("b.png");
