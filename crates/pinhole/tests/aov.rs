@@ -1,6 +1,6 @@
 //! The auxiliary outputs (instance and triangle ids, normals) of the two
-//! renderers against each other, against the depth map, and across
-//! thread counts.
+//! renderers against each other and against the depth map; every frame
+//! (colour, depth, ids) across thread counts; packets against single rays.
 
 use std::sync::Arc;
 
@@ -8,10 +8,12 @@ use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::{cube, torus, uv_sphere};
 use pinhole::output::aov::AuxBuffers;
+use pinhole::raster::visibility::Visibility;
 use pinhole::raster::{CullMode, RasterSettings};
 use pinhole::render::{render, CameraSpec, Frame, RenderOptions, Renderer};
 use pinhole::scene::{Light, Material, Scene, Sphere};
-use pinhole::trace::whitted::TraceSettings;
+use pinhole::trace::accel::instance::Levels;
+use pinhole::trace::whitted::{AccelKind, TraceSettings};
 
 const W: u32 = 160;
 const H: u32 = 120;
@@ -266,25 +268,119 @@ fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
+/// Everything a frame holds, as bits: colour, depth, and the ids and
+/// normals when the renderer gives them.
+fn bits(f: &Frame) -> (Vec<[u32; 3]>, Vec<u32>, Option<AuxBuffers>) {
+    let colour =
+        f.fb.color
+            .iter()
+            .map(|c| c.to_array().map(f32::to_bits))
+            .collect();
+    let depth = f.fb.depth.iter().map(|d| d.to_bits()).collect();
+    (colour, depth, f.aux.clone())
+}
+
+/// Every renderer, visibility algorithm, acceleration structure and level
+/// choice gives the same bits (colour, depth, ids, normals) with 1, 2 and 3
+/// threads. Ids come from the z-buffer only (the list-priority algorithms
+/// draw without a visibility buffer).
 #[test]
-fn aux_outputs_do_not_depend_on_threads() {
+fn frames_do_not_depend_on_the_thread_count() {
     let s = scene();
     let cam = camera(&s);
-    let settings = TraceSettings {
-        samples: 4,
-        ..TraceSettings::default()
-    };
-    for renderer in [Renderer::Raster, Renderer::Trace] {
-        let run = |n| -> (Vec<f32>, AuxBuffers) {
-            with_threads(n, || {
-                let f = frame(&s, &cam, renderer, settings);
-                (f.fb.depth, f.aux.unwrap())
-            })
-        };
+    let mut choices: Vec<(String, RenderOptions)> = Vec::new();
+    for visibility in [
+        Visibility::ZBuffer,
+        Visibility::Painter,
+        Visibility::Newell,
+        Visibility::Bsp,
+    ] {
+        choices.push((
+            format!("raster {visibility}"),
+            RenderOptions {
+                renderer: Renderer::Raster,
+                raster: RasterSettings {
+                    visibility,
+                    ..RasterSettings::default()
+                },
+                aux: visibility == Visibility::ZBuffer,
+                ..RenderOptions::default()
+            },
+        ));
+    }
+    for accel in AccelKind::ALL {
+        for levels in Levels::ALL {
+            choices.push((
+                format!("trace {accel} {levels:?}"),
+                RenderOptions {
+                    renderer: Renderer::Trace,
+                    levels,
+                    trace: TraceSettings {
+                        accel,
+                        // Jittered samples once; one ray per pixel else.
+                        samples: if (accel, levels) == (AccelKind::Bvh, Levels::Auto) {
+                            4
+                        } else {
+                            1
+                        },
+                        ..TraceSettings::default()
+                    },
+                    aux: true,
+                    ..RenderOptions::default()
+                },
+            ));
+        }
+    }
+    for (what, options) in &choices {
+        let run = |n| with_threads(n, || bits(&render(&s, &cam, W, H, options, None).unwrap()));
         let one = run(1);
-        let three = run(3);
-        assert_eq!(one.0, three.0, "{renderer:?} depth");
-        assert_eq!(one.1, three.1, "{renderer:?} aux");
+        assert!(
+            one.1.iter().any(|d| f32::from_bits(*d).is_finite()),
+            "{what}"
+        );
+        for n in [2, 3] {
+            let other = run(n);
+            assert!(one.0 == other.0, "{what}: colour differs with {n} threads");
+            assert!(one.1 == other.1, "{what}: depth differs with {n} threads");
+            assert!(
+                one.2 == other.2,
+                "{what}: ids or normals differ with {n} threads"
+            );
+        }
+    }
+}
+
+/// The one-level BVH traces pixel tiles as packets, the other structures
+/// ray by ray: the frames are the same bits, ids and depth included
+/// (`tests/accel.rs` checks the packets hit by hit). The two-level
+/// structure is not compared: its rays run in each instance's object
+/// space, which rounds differently.
+#[test]
+fn packets_give_the_single_ray_frame_bit_for_bit() {
+    let s = scene();
+    let cam = camera(&s);
+    let go = |accel, levels| {
+        let options = RenderOptions {
+            renderer: Renderer::Trace,
+            levels,
+            trace: TraceSettings {
+                accel,
+                ..TraceSettings::default()
+            },
+            aux: true,
+            ..RenderOptions::default()
+        };
+        bits(&render(&s, &cam, W, H, &options, None).unwrap())
+    };
+    let packets = go(AccelKind::Bvh, Levels::One);
+    for (accel, levels) in [
+        (AccelKind::None, Levels::One),
+        (AccelKind::Kdtree, Levels::One),
+    ] {
+        let single = go(accel, levels);
+        assert!(packets.0 == single.0, "{accel} {levels:?}: colour");
+        assert!(packets.1 == single.1, "{accel} {levels:?}: depth");
+        assert!(packets.2 == single.2, "{accel} {levels:?}: ids and normals");
     }
 }
 

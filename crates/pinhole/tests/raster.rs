@@ -144,13 +144,23 @@ fn the_image_does_not_depend_on_the_thread_count() {
             .unwrap();
         pool.install(|| render(&scene, &camera, 300, 200, RasterSettings::default()))
     };
-    let (a, b, c) = (go(1), go(2), go(3));
-    assert_eq!(a.color, b.color);
-    assert_eq!(a.color, c.color);
-    assert_eq!(
-        a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
-        b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
-    );
+    // Colour and depth bits, 1 against 2 and 3 threads (`tests/aov.rs`
+    // runs every visibility choice the same way).
+    let bits = |fb: &FrameBuffer| {
+        let c: Vec<_> = fb
+            .color
+            .iter()
+            .map(|c| c.to_array().map(f32::to_bits))
+            .collect();
+        let d: Vec<_> = fb.depth.iter().map(|d| d.to_bits()).collect();
+        (c, d)
+    };
+    let one = bits(&go(1));
+    for n in [2, 3] {
+        let other = bits(&go(n));
+        assert!(one.0 == other.0, "colour differs with {n} threads");
+        assert!(one.1 == other.1, "depth differs with {n} threads");
+    }
 }
 
 #[test]
@@ -224,13 +234,21 @@ fn halfspace_and_scanline_images_agree() {
         let b = render(&scene, &camera, 260, 200, s(TriangleAlgorithm::Scanline));
         let mask = |fb: &FrameBuffer| fb.depth.iter().map(|d| d.is_finite()).collect::<Vec<_>>();
         assert_eq!(mask(&a), mask(&b), "{shading}: coverage differs");
-        let differ = a
-            .color
-            .iter()
-            .zip(&b.color)
-            .filter(|(p, q)| (**p - **q).abs().max_element() > 1e-3)
-            .count();
-        assert_eq!(differ, 0, "{shading}");
+        // The same pixels and depths by construction, so the same bits.
+        let differ = |x: &[f32], y: &[f32]| {
+            x.iter()
+                .zip(y)
+                .filter(|(p, q)| p.to_bits() != q.to_bits())
+                .count()
+        };
+        let flat = |fb: &FrameBuffer| {
+            fb.color
+                .iter()
+                .flat_map(|c| c.to_array())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(differ(&flat(&a), &flat(&b)), 0, "{shading}: colour");
+        assert_eq!(differ(&a.depth, &b.depth), 0, "{shading}: depth");
     }
 }
 

@@ -171,7 +171,10 @@ fn every_acceleration_structure_gives_the_same_image() {
                 ..Default::default()
             },
         );
+        // Colour and depth (ids and normals: `tests/aov.rs`).
         assert_eq!(img.color, reference.color, "{accel}");
+        let bits = |fb: &FrameBuffer| fb.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+        assert!(bits(&img) == bits(&reference), "{accel}: depth");
     }
 }
 
@@ -189,8 +192,21 @@ fn the_image_does_not_depend_on_the_thread_count() {
             .unwrap()
             .install(|| trace(&scene, &cam, 64, 48, settings))
     };
-    let (a, b) = (go(1), go(2));
-    assert_eq!(a.color, b.color);
+    let bits = |fb: &FrameBuffer| {
+        let c: Vec<_> = fb
+            .color
+            .iter()
+            .map(|c| c.to_array().map(f32::to_bits))
+            .collect();
+        let d: Vec<_> = fb.depth.iter().map(|d| d.to_bits()).collect();
+        (c, d)
+    };
+    let one = bits(&go(1));
+    for n in [2, 3] {
+        let other = bits(&go(n));
+        assert!(one.0 == other.0, "colour differs with {n} threads");
+        assert!(one.1 == other.1, "depth differs with {n} threads");
+    }
 }
 
 /// Glass of index 1 with no surface colour bends nothing and shows
