@@ -2,6 +2,8 @@
 //! against no map, a tilted map against the analytic Lambert term, the two
 //! renderers against each other, and tangents of the sample glTF models.
 
+mod common;
+
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -305,23 +307,22 @@ fn raster_and_trace_agree_on_a_normal_mapped_square() {
     // The map matters (the dome's slopes differ from the flat square) ...
     assert!(changed * 10 > covered, "{changed} of {covered} changed");
     // ... and the renderers agree: all but the pixels along the square's
-    // edges, where one renderer's sample misses.
+    // edges, where one renderer's sample misses (ARCHITECTURE.md: 99.5 %).
     assert!(
-        close * 100 >= covered * 99,
+        close * 1000 >= covered * 995,
         "{close} of {covered} within 2/255"
     );
 }
 
 fn assets() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf")
+    common::assets_dir().join("gltf")
 }
 
 #[test]
 fn gltf_normal_textures_and_tangents() {
     let ntt = assets().join("NormalTangentTest/glTF-Binary/NormalTangentTest.glb");
     let lantern = assets().join("Lantern/glTF/Lantern.gltf");
-    if !ntt.is_file() || !lantern.is_file() {
-        println!("skipped: the glTF sample models are absent");
+    if common::absent(&ntt) || common::absent(&lantern) {
         return;
     }
     // No TANGENT in the file, a normal texture: tangents generated.
@@ -378,8 +379,7 @@ fn runs(on: impl Iterator<Item = bool>) -> Vec<std::ops::Range<usize>> {
 #[test]
 fn normal_tangent_test_bumps_are_lit_from_the_side_of_their_geometric_twins() {
     let path = assets().join("NormalTangentTest/glTF-Binary/NormalTangentTest.glb");
-    if !path.is_file() {
-        println!("skipped: {} is absent", path.display());
+    if common::absent(&path) {
         return;
     }
     let mut scene = pinhole::scene::load::gltf::load(&path).unwrap().scene;

@@ -408,6 +408,14 @@ mod tests {
         }
     }
 
+    fn gcd(a: i32, b: i32) -> i32 {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+
     #[test]
     fn dda_tie_disagreements_are_counted() {
         // Over every line from the origin to the 41×41 square of endpoints,
@@ -427,10 +435,29 @@ mod tests {
                 }
             }
         }
+        // The ties derived independently: with g = gcd(M, m) of the major
+        // and minor deltas, 2·k·m ≡ M (mod 2M) has a solution only when
+        // M/g is even and m/g odd, and then exactly g of them in 0..=M
+        // (k = (M/2g)·t for odd t < 2g).
+        let derived: usize = (-20i32..=20)
+            .flat_map(|x1| (-20i32..=20).map(move |y1| (x1.abs(), y1.abs())))
+            .map(|(a, b)| {
+                let (major, minor) = (a.max(b), a.min(b));
+                let g = gcd(major, minor);
+                if major > 0 && (major / g) % 2 == 0 && (minor / g) % 2 == 1 {
+                    g as usize
+                } else {
+                    0
+                }
+            })
+            .sum();
+        assert_eq!(ties, derived);
         // DDA rounds ties away from zero or misses them by float error, so
-        // it disagrees at some, not all, ties: measured, exactly half of
-        // them here (IEEE f64 makes the count deterministic).
-        assert_eq!((disagreements, ties), (612, 1224));
+        // it disagrees at some, not all, ties. How many is a change detector,
+        // not a derivation: measured, exactly half of them here (IEEE f64
+        // makes the count deterministic).
+        assert!(0 < disagreements && disagreements < ties);
+        assert_eq!((disagreements, ties), (612, 1224), "change detector");
     }
 
     #[test]
