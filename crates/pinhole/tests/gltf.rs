@@ -4,6 +4,8 @@
 //! derived from a valid one, each of which must be a clear error, never a
 //! panic.
 
+mod common;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -31,13 +33,13 @@ fn temp_dir() -> PathBuf {
 }
 
 fn assets() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: {} is absent", dir.display());
-        None
-    }
+    let dir = common::assets_dir().join("gltf");
+    (!common::absent(&dir)).then_some(dir)
+}
+
+#[test]
+fn assets_present() {
+    common::check_assets_present(common::ASSETS);
 }
 
 /// The sample model `name` in `variant` ("glTF", "glTF-Binary",
@@ -52,12 +54,7 @@ fn sample(name: &str, variant: &str) -> Option<PathBuf> {
         .join(name)
         .join(variant)
         .join(format!("{name}.{ext}"));
-    if path.is_file() {
-        Some(path)
-    } else {
-        println!("skipped: {} is missing from the snapshot", path.display());
-        None
-    }
+    (!common::absent(&path)).then_some(path)
 }
 
 fn f32_bytes(v: &[f32]) -> Vec<u8> {

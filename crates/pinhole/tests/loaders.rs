@@ -3,6 +3,8 @@
 //! panic. Files are written under the system temp folder, one fresh folder
 //! per test.
 
+mod common;
+
 use std::collections::HashMap;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -917,9 +919,8 @@ fn shared_objs_with_mtl(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn every_shared_obj_with_an_mtl_loads() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets");
-    if !dir.is_dir() {
-        println!("skipped: {} is absent", dir.display());
+    let dir = common::assets_dir();
+    if common::absent(&dir) {
         return;
     }
     // tinyobjloader's edge cases that are broken on purpose, each with the
@@ -1286,13 +1287,8 @@ fn ply_binary_errors_never_panic() {
 
 /// The Stanford scans, when the shared assets are present.
 fn stanford() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/stanford");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: {} is absent", dir.display());
-        None
-    }
+    let dir = common::assets_dir().join("stanford");
+    (!common::absent(&dir)).then_some(dir)
 }
 
 #[test]

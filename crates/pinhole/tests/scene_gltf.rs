@@ -8,6 +8,8 @@
 //! Tests on the sample models of `../shared/assets` skip, saying so, when
 //! that folder is absent.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -21,18 +23,13 @@ use pinhole::scene::{LightKind, NodeId, Scene};
 use pinhole::Error;
 
 fn assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets")
+    common::assets_dir()
 }
 
 /// The Duck sample model, or `None` (saying so) when it is absent.
 fn duck() -> Option<PathBuf> {
     let p = assets().join("gltf/Duck/glTF/Duck.gltf");
-    if p.is_file() {
-        Some(p)
-    } else {
-        println!("skipped: {} is absent", p.display());
-        None
-    }
+    (!common::absent(&p)).then_some(p)
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -548,8 +545,7 @@ fn gltf_image_uris_are_found_ignoring_letter_case_with_a_warning() {
 #[test]
 fn sponza_finds_every_texture_its_mtl_names() {
     let path = assets().join("scenes/dabrovic-sponza/sponza.obj");
-    if !path.is_file() {
-        println!("skipped: {} is absent", path.display());
+    if common::absent(&path) {
         return;
     }
     let model = pinhole::scene::load::load(&path).unwrap();

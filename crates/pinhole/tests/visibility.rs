@@ -2,6 +2,8 @@
 //! ↔ painter's ↔ the notes' reference methods), and interpolated
 //! transparency against its formula.
 
+mod common;
+
 use glam::{Mat4, Quat, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::geometry::procedural::cube;
@@ -204,15 +206,14 @@ fn bsp_equals_the_zbuffer_in_every_shading_mode_and_cull_mode() {
 }
 
 fn assets() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets")
+    common::assets_dir()
 }
 
 /// Renders a loaded model from three eyes around its bounding sphere with
 /// the z-buffer, one BSP tree, and (when `newell`) the list priority
 /// algorithm, and checks the images are the same.
 fn real_mesh_agrees(path: &std::path::Path, newell: bool) {
-    if !path.exists() {
-        eprintln!("skipped: {} is absent", path.display());
+    if common::absent(path) {
         return;
     }
     let model = pinhole::scene::load::load(path).unwrap();

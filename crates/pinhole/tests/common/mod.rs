@@ -1,0 +1,73 @@
+//! What the library's tests share: the shared assets (`../shared/assets`
+//! next to the repository) and how a test that needs one skips.
+//!
+//! A missing asset skips its test, saying so on stderr, unless
+//! `PINHOLE_REQUIRE_ASSETS=1` (set by `scripts/test`, the README's test
+//! command, and so by CI): then it fails. `assets_present` (in
+//! `tests/gltf.rs`) lists what is missing either way.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+/// `../shared/assets`.
+pub fn assets_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets")
+}
+
+/// True when `PINHOLE_REQUIRE_ASSETS=1`: a missing asset fails its test.
+pub fn require_assets() -> bool {
+    std::env::var("PINHOLE_REQUIRE_ASSETS").is_ok_and(|v| v == "1")
+}
+
+/// True when `path` (an asset) is absent and the test should skip; panics
+/// instead when assets are required.
+pub fn absent(path: &Path) -> bool {
+    if path.exists() {
+        return false;
+    }
+    assert!(
+        !require_assets(),
+        "{} is absent and PINHOLE_REQUIRE_ASSETS=1",
+        path.display()
+    );
+    eprintln!(
+        "skipped: {} is absent (PINHOLE_REQUIRE_ASSETS=1 fails instead)",
+        path.display()
+    );
+    true
+}
+
+/// Every asset the library's tests read, under [`assets_dir`].
+pub const ASSETS: &[&str] = &[
+    "gltf",
+    "stanford",
+    "gltf/Duck/glTF/Duck.gltf",
+    "gltf/Lantern/glTF/Lantern.gltf",
+    "gltf/NormalTangentTest/glTF-Binary/NormalTangentTest.glb",
+    "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb",
+    "gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
+    "obj-edge-cases/tinyobjloader/cornell_box.obj",
+    "stanford/bunny-obj/stanford-bunny.obj",
+    "scenes/dabrovic-sponza/sponza.obj",
+];
+
+/// The body of an `assets_present` test: fails listing the missing assets
+/// when they are required, else lists them on stderr.
+pub fn check_assets_present(assets: &[&str]) {
+    let dir = assets_dir();
+    let missing: Vec<&str> = assets
+        .iter()
+        .copied()
+        .filter(|a| !dir.join(a).exists())
+        .collect();
+    if missing.is_empty() {
+        return;
+    }
+    let msg = format!(
+        "missing under {}: {missing:?}; their tests skip",
+        dir.display()
+    );
+    assert!(!require_assets(), "PINHOLE_REQUIRE_ASSETS=1: {msg}");
+    eprintln!("{msg}");
+}
