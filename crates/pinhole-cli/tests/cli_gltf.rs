@@ -251,18 +251,15 @@ fn optional_extension_warns_once_on_stderr() {
 
 #[test]
 fn sample_models_render() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
     let d = scratch("samples");
     for (model, file) in [
         ("Duck", "glTF-Binary/Duck.glb"),
         ("BoxTextured", "glTF-Embedded/BoxTextured.gltf"),
         ("CesiumMilkTruck", "glTF/CesiumMilkTruck.gltf"),
     ] {
-        let path = dir.join(model).join(file);
-        if !path.is_file() {
-            println!("skipped: {} is absent", path.display());
+        let Some(path) = common::asset(&format!("gltf/{model}/{file}")) else {
             continue;
-        }
+        };
         let (img, err) = render_ok(&d, model, &[path.to_str().unwrap()]);
         assert!(
             mask(&img).iter().filter(|&&m| m).count() > 500,
@@ -273,12 +270,9 @@ fn sample_models_render() {
 
 #[test]
 fn normal_maps_flag_turns_the_helmets_maps_off() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
-    let path = dir.join("DamagedHelmet/glTF-Binary/DamagedHelmet.glb");
-    if !path.is_file() {
-        println!("skipped: {} is absent", path.display());
+    let Some(path) = common::asset("gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb") else {
         return;
-    }
+    };
     let d = scratch("normal-maps");
     let p = path.to_str().unwrap();
     let (on, _) = render_ok(&d, "on", &[p]);

@@ -1,9 +1,11 @@
 //! Golden images: the built-in scene rendered by the binary at 160x90 in
 //! each shading mode and a few projections, compared with committed PNGs.
 //!
-//! A pixel is bad when a channel differs by more than 2 codes; a golden
-//! fails when more than 0.2 % of its pixels are bad (the threshold is a
-//! count, as Embree's `--compare-threshold`). Regenerate with
+//! Each golden has its own threshold, a count of bad pixels as Embree's
+//! `--compare-threshold`, with its reason (`common::tolerance`), tight
+//! enough that no golden passes for another; twins that claim to be the
+//! same image are compared exactly (`common::IDENTICAL`), and pairs whose
+//! difference is the point differ by a stated amount. Regenerate with
 //! `PINHOLE_BLESS=1 cargo test --test golden`, then look at every image
 //! before committing it.
 
@@ -48,7 +50,8 @@ const CASES: &[(&str, &[&str])] = &[
         &["--renderer", "trace", "--shading", "depth"],
     ),
     // Visible-surface algorithms: BSP and Newell equal the z-buffer image
-    // (default.raster.phong); painter's shows its ordering errors.
+    // (default.raster.phong) exactly; painter's shows its ordering errors
+    // (`painters_errors_show`).
     ("default.raster.painter", &["--visibility", "painter"]),
     ("default.raster.newell", &["--visibility", "newell"]),
     ("default.raster.bsp", &["--visibility", "bsp"]),
@@ -118,11 +121,118 @@ fn golden_images() {
         args.extend_from_slice(flags);
         failures.extend(check(name, &args, bless, &tmp));
     }
+    // The twins that claim identity: the renders, pixel for pixel.
+    for &(a, b) in common::IDENTICAL {
+        if rendered(&tmp, a) != rendered(&tmp, b) {
+            failures.push(format!("{a} is not {b} exactly"));
+        }
+    }
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// The render `golden_images` left in `tmp` for `name`.
+fn rendered(tmp: &std::path::Path, name: &str) -> image::RgbImage {
+    image::open(tmp.join(format!("{name}.png")))
+        .unwrap()
+        .to_rgb8()
+}
+
+/// Renders `flags` at 160x90 into `tmp/name.png`.
+fn render(tmp: &std::path::Path, name: &str, flags: &[&str]) -> image::RgbImage {
+    let out = tmp.join(format!("{name}.png"));
+    let o = Command::new(env!("CARGO_BIN_EXE_pinhole"))
+        .args(["render", "--size", "160x90", "-o", out.to_str().unwrap()])
+        .args(flags)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    image::open(&out).unwrap().to_rgb8()
+}
+
+/// Where the difference is the point: painter's draws the built-in
+/// scene's crossing triangles in the wrong order in at least 5 pixels (7
+/// today) and one crossing of the cyclic overlap wrongly (at least 100
+/// pixels, 195 today) where the z-buffer and Newell get them right.
+#[test]
+fn painters_errors_show() {
+    let tmp = std::env::temp_dir().join(format!("pinhole-golden-painter-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let painter = render(&tmp, "painter", &["--visibility", "painter"]);
+    let zbuffer = render(&tmp, "zbuffer", &["--visibility", "zbuffer"]);
+    let bad = common::bad_pixels(&painter, &zbuffer, 2);
+    assert!(
+        bad >= 5,
+        "painter's differs from the z-buffer in {bad} pixels"
+    );
+    let painter = render(&tmp, "cyclic-painter", &CYCLIC_PAINTER);
+    let newell = render(&tmp, "cyclic-newell", &CYCLIC_NEWELL);
+    let bad = common::bad_pixels(&painter, &newell, 2);
+    assert!(
+        bad >= 100,
+        "cyclic: painter's differs from Newell in {bad} pixels"
+    );
+}
+
+/// No golden's tolerance admits another golden of its size (at twice the
+/// allowance, for margin), but for the twins that must be identical,
+/// whose goldens are the same pixels.
+#[test]
+fn no_tolerance_admits_another_golden() {
+    let mut goldens: Vec<(String, image::RgbImage)> = std::fs::read_dir(common::golden_dir())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .map(|p| {
+            let name = p.file_name().unwrap().to_str().unwrap().to_string();
+            (name, image::open(&p).unwrap().to_rgb8())
+        })
+        .collect();
+    goldens.sort_by(|a, b| a.0.cmp(&b.0));
+    let twins = |a: &str, b: &str| {
+        let (a, b) = (a.trim_end_matches(".png"), b.trim_end_matches(".png"));
+        let linked = |x: &str, y: &str| common::IDENTICAL.iter().any(|&(p, q)| (p, q) == (x, y));
+        // The z-buffer frame's twins are each other's too.
+        let root = |x: &str| {
+            common::IDENTICAL
+                .iter()
+                .find(|&&(p, _)| p == x)
+                .map_or(x.to_string(), |&(_, q)| q.to_string())
+        };
+        linked(a, b) || linked(b, a) || root(a) == root(b)
+    };
+    let mut failures = Vec::new();
+    for (a, ia) in &goldens {
+        let tol = common::tolerance(a);
+        for (b, ib) in &goldens {
+            if a == b || ia.dimensions() != ib.dimensions() {
+                continue;
+            }
+            let bad = common::bad_pixels(ia, ib, tol.codes);
+            if twins(a, b) {
+                if ia != ib {
+                    failures.push(format!("{a} and {b} should be the same pixels"));
+                }
+            } else if bad <= 2 * tol.bad {
+                failures.push(format!(
+                    "{b} is {bad} bad pixels from {a}, within 2 × {tol:?}"
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn assets_present() {
+    common::check_assets_present();
+}
+
 /// glTF sample models from `../shared/assets/gltf` (each skipped, saying
-/// so, when its file is absent): the model's file under that folder, the
+/// so, when its file is absent; failing under `PINHOLE_REQUIRE_ASSETS=1`): the model's file under that folder, the
 /// flags.
 const GLTF_CASES: [(&str, &str, &[&str]); 7] = [
     // Arrows rotated by quaternions and matrices point at their targets.
@@ -185,16 +295,13 @@ const GLTF_CASES: [(&str, &str, &[&str]); 7] = [
 #[test]
 fn gltf_golden_images() {
     let bless = std::env::var_os("PINHOLE_BLESS").is_some();
-    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");
     let tmp = std::env::temp_dir().join(format!("pinhole-golden-gltf-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let mut failures = Vec::new();
     for (name, file, flags) in GLTF_CASES {
-        let model = assets.join(file);
-        if !model.is_file() {
-            println!("skipped {name}: {} is absent", model.display());
+        let Some(model) = common::asset(&format!("gltf/{file}")) else {
             continue;
-        }
+        };
         let mut args = vec![model.to_str().unwrap()];
         args.extend_from_slice(flags);
         failures.extend(check(name, &args, bless, &tmp));
@@ -209,9 +316,7 @@ fn gltf_golden_images() {
 fn scene_file_gltf_golden_image() {
     let bless = std::env::var_os("PINHOLE_BLESS").is_some();
     let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let model = here.join("../../../shared/assets/gltf/Duck/glTF/Duck.gltf");
-    if !model.is_file() {
-        println!("skipped scene.ducks: {} is absent", model.display());
+    if common::asset("gltf/Duck/glTF/Duck.gltf").is_none() {
         return;
     }
     let scene = here.join("../../docs/examples/ducks.toml");

@@ -1,7 +1,6 @@
 //! Golden outputs of scissoring, the procedural cube, the CMYK separations
 //! and the SVG wireframe, rendered by the binary at 160x90 and compared with
-//! committed files, with the threshold of `golden.rs` for images (a channel
-//! off by more than 2 codes makes a pixel bad; at most 0.2 % bad pixels)
+//! committed files, with each image's threshold from `common::tolerance`
 //! and byte equality for the SVG text. Regenerate with
 //! `PINHOLE_BLESS=1 cargo test --test golden_misc`, then look at every file.
 

@@ -1,7 +1,8 @@
 //! Golden images of glTF points and lines over triangles
 //! (`tests/data/lines.gltf`, written by `tests/data/lines_gltf.py`): the
 //! rasterizer and the ray tracer, which composites the same lines over its
-//! image. The comparison is `common::check_png`'s; regenerate with
+//! image. The comparison is `common::check_png`'s, and the two differ by a
+//! stated amount (`the_traced_lines_scene_is_not_the_rasterized_one`); regenerate with
 //! `PINHOLE_BLESS=1 cargo test -p pinhole-cli --test golden_prims` and look
 //! at the images before committing them. Also `--stats`' counts.
 
@@ -51,6 +52,22 @@ fn lines_and_points_golden_images() {
         failures.extend(common::check_png(&out, &format!("{name}.png"), bless));
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The same lines over differently shaded triangles: the traced image's
+/// shadow rays and the rasterizer's shadow maps differ in at least 40
+/// pixels (74 today), so a tracer that drew the rasterizer's frame, or the
+/// reverse, fails here and against its golden (whose tolerance is 30).
+#[test]
+fn the_traced_lines_scene_is_not_the_rasterized_one() {
+    let tmp = std::env::temp_dir().join(format!("pinhole-prims-differ-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let (r, t) = (tmp.join("r.png"), tmp.join("t.png"));
+    run(&r, &[]);
+    run(&t, &["--renderer", "trace"]);
+    let open = |p: &std::path::Path| image::open(p).unwrap().to_rgb8();
+    let bad = common::bad_pixels(&open(&r), &open(&t), 2);
+    assert!(bad >= 40, "{bad} pixels differ");
 }
 
 #[test]

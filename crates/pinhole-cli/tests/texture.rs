@@ -3,8 +3,9 @@
 //! images of a checker floor at a grazing angle (nearest against
 //! trilinear) and a textured cube, in both renderers.
 //!
-//! Goldens follow `golden.rs`: a pixel is bad when a channel differs by
-//! more than 2 codes, a golden fails when more than 0.2 % are bad;
+//! Goldens follow `golden.rs`, each with its threshold from
+//! `common::tolerance` (the traced and rasterized trilinear checkers are
+//! within 2 codes of each other, so any difference counts there);
 //! regenerate with `PINHOLE_BLESS=1 cargo test -p pinhole-cli --test
 //! texture`, then look at every image.
 
