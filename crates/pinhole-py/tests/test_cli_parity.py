@@ -17,12 +17,35 @@ import pinhole
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 ASSETS = REPO.parent / "shared" / "assets"
-BIN = REPO / "target" / "debug" / ("pinhole.exe" if os.name == "nt" else "pinhole")
+
+
+
+def find_cli():
+    """The binary the cargo tests built: $PINHOLE_CLI, else under
+    $CARGO_TARGET_DIR (relative to the repository), else target/."""
+    if os.environ.get("PINHOLE_CLI"):
+        return pathlib.Path(os.environ["PINHOLE_CLI"])
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR") or REPO / "target")
+    if not target.is_absolute():
+        target = REPO / target
+    return target / "debug" / ("pinhole.exe" if os.name == "nt" else "pinhole")
+
+
+BIN = find_cli()
 W, H = 80, 60
+# scripts/test (the README's test command, and CI) sets PINHOLE_REQUIRE_CLI=1:
+# then a missing binary fails every parity test instead of skipping it.
+REQUIRE_CLI = os.environ.get("PINHOLE_REQUIRE_CLI") == "1"
 
 needs_cli = pytest.mark.skipif(
-    not BIN.exists(), reason=f"{BIN} is not built (scripts/test builds it with cargo test)"
+    not BIN.exists() and not REQUIRE_CLI,
+    reason=f"{BIN} is not built (scripts/test builds it with cargo test)",
 )
+
+
+@needs_cli
+def test_the_cli_is_found():
+    assert BIN.is_file(), f"{BIN} is missing (set CARGO_TARGET_DIR or PINHOLE_CLI, or run cargo test)"
 
 
 def read_png(path):

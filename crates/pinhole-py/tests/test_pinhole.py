@@ -14,6 +14,17 @@ import pinhole
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 ASSETS = REPO.parent / "shared" / "assets"
+
+
+def need_asset(path):
+    """Skips the test when the shared asset `path` is absent, or fails it
+    under PINHOLE_REQUIRE_ASSETS=1 (scripts/test, and so CI, sets it)."""
+    if path.exists():
+        return
+    message = f"{path} is absent (the shared assets are not beside this clone)"
+    if os.environ.get("PINHOLE_REQUIRE_ASSETS") == "1":
+        pytest.fail(f"{message} and PINHOLE_REQUIRE_ASSETS=1")
+    pytest.skip(message)
 W, H = 96, 72
 RENDERERS = ["raster", "trace"]
 
@@ -416,6 +427,152 @@ def test_every_setting_is_accepted():
             assert out["color"].shape == (24, 32, 3), name
 
 
+def effect_scene():
+    """Two balls (the left a mirror) on a floor plane under a point light,
+    and a quad with uvs outside [0, 1] behind them (for the texture
+    settings): every setting has something to act on."""
+    s = pinhole.Scene()
+    s.add_mesh(*icosphere(0.8, (-1.0, 0.0, 0.0)), material=pinhole.Material(reflectivity=(0.8,) * 3))
+    s.add_mesh(*icosphere(0.8, (1.0, 0.0, 0.0)))
+    v, f = quad(z=-2.0, size=2.5)
+    s.add_mesh(v, f, uvs=np.array([[-1, -1], [2, -1], [2, 2], [-1, 2]], dtype=np.float32))
+    s.add_plane((0, -0.8, 0), (0, 1, 0))
+    s.add_light("point", position=(2, 3, 4))
+    return s
+
+
+RASTER_ONLY = {"cull", "visibility", "wireframe", "line_algorithm", "triangle_algorithm",
+               "viewport", "shadow_filter", "shadow_map_size", "cull_frustum"}
+TRACE_ONLY = {"accel", "max_depth", "samples", "aperture", "focus_distance", "levels"}
+
+
+def test_each_setting_has_its_effect():
+    """Each setting changes the output the way it says in the renderer it
+    applies to, and leaves the other renderer's output unchanged, bit for
+    bit (the setting is not passed to it); settings with nothing to act on
+    (normal maps without a normal map, a filter without a texture) leave
+    both unchanged."""
+    s = effect_scene()
+    cam = front_camera()
+    outs = ("color", "depth", "instance_id")
+
+    def go(renderer, outputs=outs, **settings):
+        return pinhole.render(s, cam, W, H, renderer=renderer, outputs=outputs, **settings)
+
+    def same(a, b, what):
+        for k in outs:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=f"{what}: {k}")
+
+    def colour_changed(a, b, what):
+        assert not np.array_equal(a["color"], b["color"]), f"{what}: colour unchanged"
+
+    def same_surfaces(a, b, what):
+        # The rasterizer's depth may move by an ulp between shading paths.
+        np.testing.assert_array_equal(a["instance_id"], b["instance_id"], err_msg=what)
+        np.testing.assert_allclose(a["depth"], b["depth"], rtol=1e-6, err_msg=what)
+
+    checked = set()
+    for renderer in RENDERERS:
+        base = go(renderer)
+        fin = np.isfinite(base["depth"])
+        assert fin.sum() > W * H // 2
+        other = "trace" if renderer == "raster" else "raster"
+        # Settings that belong to the other renderer: not a bit changes.
+        only_other = TRACE_ONLY if renderer == "raster" else RASTER_ONLY
+        samples = {"cull": "front", "visibility": "painter", "wireframe": True,
+                   "line_algorithm": "dda", "triangle_algorithm": "scanline",
+                   "viewport": (0, 0, W // 2, H // 2), "shadow_filter": "none",
+                   "shadow_map_size": 64, "cull_frustum": True, "accel": "kdtree",
+                   "max_depth": 1, "samples": 4, "aperture": 0.2, "focus_distance": 3.0,
+                   "levels": "two"}
+        for name in only_other:
+            same(base, go(renderer, **{name: samples[name]}), f"{renderer} {name} ({other} only)")
+            checked.add(name)
+        # Both renderers: shading changes colour, not the surfaces seen.
+        out = go(renderer, shading="normals")
+        colour_changed(base, out, f"{renderer} shading")
+        same_surfaces(base, out, f"{renderer} shading")
+        # Without shadows no pixel is darker, and some (the floor under the
+        # balls) are lighter.
+        out = go(renderer, shadows=False)
+        assert (out["color"].astype(int) >= base["color"].astype(int) - 1).all(), renderer
+        assert (out["color"].astype(int) > base["color"].astype(int) + 8).any(), renderer
+        # Threads: the same bits.
+        same(base, go(renderer, threads=1), f"{renderer} threads")
+        # Orthographic: the balls' silhouettes move; colour and depth change.
+        out = go(renderer, projection="orthographic")
+        assert not np.array_equal(np.isfinite(out["depth"]), fin), renderer
+        # The scissor: the full image inside, background outside.
+        out = go(renderer, scissor=(10, 20, 50, 30))
+        inside = np.zeros((H, W), dtype=bool)
+        inside[20:50, 10:60] = True
+        for k in outs:
+            np.testing.assert_array_equal(out[k][inside], base[k][inside], err_msg=k)
+        assert np.isposinf(out["depth"][~inside]).all()
+        # Textures: a grid on every material changes colours, not depth;
+        # the filter and the wrap act only on a texture (the quad's uvs
+        # reach outside [0, 1], so clamping shows).
+        grid = go(renderer, texture="grid")
+        colour_changed(base, grid, f"{renderer} texture")
+        same_surfaces(base, grid, f"{renderer} texture")
+        colour_changed(grid, go(renderer, texture="grid", texture_wrap="clamp"), "wrap")
+        colour_changed(grid, go(renderer, texture="grid", texture_filter="nearest"), "filter")
+        same(base, go(renderer, texture_wrap="clamp"), f"{renderer} wrap without texture")
+        same(base, go(renderer, texture_filter="nearest"), f"{renderer} filter without texture")
+        # No material has a normal map: nothing to turn off.
+        same(base, go(renderer, normal_maps=False), f"{renderer} normal_maps")
+        checked |= {"shading", "shadows", "threads", "projection", "scissor", "texture",
+                    "texture_wrap", "texture_filter", "normal_maps"}
+
+    r = go("raster")
+    rfin = np.isfinite(r["depth"])
+    # Culling front faces shows the balls' far sides: never nearer.
+    out = go("raster", cull="front")
+    both = rfin & np.isfinite(out["depth"])
+    assert (out["depth"][both] >= r["depth"][both]).all()
+    assert (out["depth"][both] > r["depth"][both]).any()
+    # Painter's on two apart balls: the same surfaces cover the same pixels
+    # (no ids: the list-priority algorithms keep no visibility buffer).
+    out = go("raster", outputs=("color", "depth"), visibility="painter")
+    np.testing.assert_array_equal(np.isfinite(out["depth"]), rfin)
+    # Wireframe: edges only, fewer pixels covered.
+    out = go("raster", outputs=("color", "depth"), wireframe=True)
+    assert np.isfinite(out["depth"]).sum() < rfin.sum()
+    # Twins: the same bits (no lines in the scene for the line algorithm).
+    for name, value in [("triangle_algorithm", "scanline"), ("line_algorithm", "dda"),
+                        ("cull_frustum", True)]:
+        same(r, go("raster", **{name: value}), name)
+    # The viewport: nothing outside its rectangle.
+    out = go("raster", viewport=(0, 0, W // 2, H // 2))
+    outside = np.ones((H, W), dtype=bool)
+    outside[: H // 2, : W // 2] = False
+    assert np.isposinf(out["depth"][outside]).all()
+    assert np.isfinite(out["depth"][~outside]).any()
+    # Shadow maps: filter and size move the shadow's edge, not the depth.
+    for name, value in [("shadow_filter", "none"), ("shadow_map_size", 64)]:
+        out = go("raster", **{name: value})
+        colour_changed(r, out, name)
+        same_surfaces(r, out, name)
+
+    t = go("trace")
+    # Exact twins.
+    for name, value in [("accel", "kdtree"), ("levels", "two")]:
+        same(t, go("trace", **{name: value}), name)
+    # One bounce: the mirror shows no reflection; the depth is the same.
+    out = go("trace", max_depth=1)
+    colour_changed(t, out, "max_depth")
+    same_surfaces(t, out, "max_depth")
+    # Several samples smooth the edges; a lens blurs what is off focus,
+    # and where the focus lies matters only with a lens.
+    colour_changed(t, go("trace", samples=4), "samples")
+    lens = go("trace", aperture=0.2, samples=4)
+    colour_changed(go("trace", samples=4), lens, "aperture")
+    colour_changed(lens, go("trace", aperture=0.2, samples=4, focus_distance=3.0), "focus")
+    same(t, go("trace", focus_distance=3.0), "focus_distance without a lens")
+    checked |= RASTER_ONLY | TRACE_ONLY
+    assert checked == set(pinhole.SETTINGS)
+
+
 def differs(scene, renderer="raster", outputs="color", **settings):
     a = pinhole.render(scene, front_camera(), W, H, renderer=renderer, outputs=outputs)
     b = pinhole.render(scene, front_camera(), W, H, renderer=renderer, outputs=outputs, **settings)
@@ -739,8 +896,7 @@ transform = [{ translate = [0.5, -0.5, 0] }]
 
 def test_load_a_shared_model():
     bunny = ASSETS / "stanford" / "bunny" / "reconstruction" / "bun_zipper_res2.ply"
-    if not bunny.exists():
-        pytest.skip(f"{bunny} is absent (the shared assets are not beside this clone)")
+    need_asset(bunny)
     s = pinhole.Scene.load(bunny)
     assert s.triangle_count > 10000
     for renderer in RENDERERS:
@@ -761,8 +917,7 @@ def test_load_a_shared_model():
 )
 def test_real_scenes_render_to_arrays_that_line_up(relative):
     path = ASSETS / relative
-    if not path.exists():
-        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    need_asset(path)
     s = pinhole.Scene.load(path)
     out = pinhole.render(s, None, 96, 64)
     assert out["color"].shape == (64, 96, 3) and out["color"].dtype == np.uint8
@@ -777,8 +932,7 @@ def test_real_scenes_render_to_arrays_that_line_up(relative):
 
 def test_normal_maps_change_the_helmet_and_can_be_turned_off():
     path = ASSETS / "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb"
-    if not path.exists():
-        pytest.skip(f"{path} is absent (the shared assets are not beside this clone)")
+    need_asset(path)
     s = pinhole.Scene.load(path)
     cam = pinhole.Camera.look_at((2.6, 0.9, 4.6), (0, 0, 0), (0, 1, 0), fov=35)
     for renderer in RENDERERS:
