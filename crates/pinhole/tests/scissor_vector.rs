@@ -45,16 +45,6 @@ fn raster(scene: &Scene, cam: &Camera, settings: RasterSettings) -> FrameBuffer 
     fb
 }
 
-fn trace(scene: &Scene, cam: &Camera, settings: TraceSettings) -> FrameBuffer {
-    let draw = DrawList::from_scene(scene);
-    let ts = TraceScene::new(scene, &draw, settings.accel).unwrap();
-    let mut fb = FrameBuffer::new(W, H).unwrap();
-    Tracer::new(&ts, cam, settings)
-        .unwrap()
-        .render(&mut fb, None);
-    fb
-}
-
 /// Inside the scissor bit for bit the full image; outside the background
 /// at depth +inf.
 fn check_scissored(
@@ -179,7 +169,8 @@ fn the_ray_tracer_casts_no_ray_outside_the_scissor() {
     }
 }
 
-/// [`trace`] with the number of primary rays cast.
+/// Traces `scene`, returning the image and the number of primary rays
+/// cast.
 fn trace_counted(scene: &Scene, cam: &Camera, settings: TraceSettings) -> (FrameBuffer, u64) {
     let draw = DrawList::from_scene(scene);
     let ts = TraceScene::new(scene, &draw, settings.accel).unwrap();
