@@ -49,8 +49,12 @@ fn check_contract(prims: &dyn Primitives, rays: &[(Ray, f32, f32)]) -> Result<()
     for (name, accel) in structures(prims) {
         for (ray, t_min, t_max) in rays {
             let want = BruteForce::closest(prims, ray, *t_min, *t_max);
-            let got = accel.intersect(prims, ray, *t_min, *t_max);
-            prop_assert_eq!(got, want, "{} closest, ray {:?}", name, ray);
+            // Brute force's closest hit is the oracle itself: only its
+            // `occluded` (an any-hit loop of its own) is checked against it.
+            if name != "brute" {
+                let got = accel.intersect(prims, ray, *t_min, *t_max);
+                prop_assert_eq!(got, want, "{} closest, ray {:?}", name, ray);
+            }
             let occ = accel.occluded(prims, ray, *t_min, *t_max);
             prop_assert_eq!(occ, want.is_some(), "{} occluded, ray {:?}", name, ray);
         }
