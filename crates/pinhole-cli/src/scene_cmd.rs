@@ -24,9 +24,9 @@ pub fn run(args: &SceneArgs) -> Result<()> {
             Ok(())
         }
         (Some(path), false) => {
-            let f = file::load(path)?;
+            let f = pinhole::scene::load::LoadedScene::from(file::load(path)?);
             // The [render] table is checked against the settings table.
-            pinhole::render::settings::file_settings(&f)?;
+            pinhole::render::settings::file_settings(&f.render)?;
             for w in &f.warnings {
                 eprintln!("warning: {w}");
             }
@@ -40,8 +40,8 @@ pub fn run(args: &SceneArgs) -> Result<()> {
                 s.spheres.len(),
                 s.planes.len(),
                 s.lights.len(),
-                f.cameras.len(),
-                f.camera()
+                f.file_cameras.len(),
+                f.file_camera()
                     .map(|c| format!(" (active: '{}')", c.name))
                     .unwrap_or_default()
             );

@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::geometry::procedural::{cube, torus, uv_sphere};
 use pinhole::frame::AuxBuffers;
+use pinhole::geometry::procedural::{cube, torus, uv_sphere};
 use pinhole::raster::visibility::Visibility;
 use pinhole::raster::CullMode;
 use pinhole::render::{render, CameraSpec, Frame, RenderOptions, Renderer};

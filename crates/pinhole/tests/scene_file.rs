@@ -28,7 +28,7 @@ fn doc() -> String {
 /// table, as the front ends do.
 fn parse(text: &str) -> pinhole::Result<SceneFile> {
     let f = file::parse(text, Path::new("test.toml"))?;
-    pinhole::render::settings::file_settings(&f)?;
+    pinhole::render::settings::file_settings(&f.render)?;
     Ok(f)
 }
 
@@ -347,7 +347,7 @@ fn a_file_using_every_key_builds_the_scene_it_describes() {
     );
 
     let mut r = RenderOptions::default();
-    for (setting, value) in pinhole::render::settings::file_settings(&f).unwrap() {
+    for (setting, value) in pinhole::render::settings::file_settings(&f.render).unwrap() {
         setting.apply(&mut r, &value).unwrap();
     }
     assert_eq!(r.renderer, Renderer::Trace);

@@ -65,7 +65,7 @@ fn every_setting_is_a_render_key_that_sets_what_the_table_sets() {
         let (toml, value) = other_value(&s.kind, s.default);
         let text = format!("[render]\n{} = {toml}\n", s.name);
         let f = file::parse(&text, Path::new("t.toml")).unwrap();
-        let entries = file_settings(&f).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        let entries = file_settings(&f.render).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         assert_eq!(entries.len(), 1);
         assert_eq!(entries[0].0.name, s.name);
         let (mut by_file, mut by_table) = (RenderOptions::default(), RenderOptions::default());
@@ -86,7 +86,7 @@ fn a_refused_render_value_is_an_error_at_its_place_saying_what_is_accepted() {
     for s in SETTINGS.iter().filter(|s| !matches!(s.kind, Kind::Text)) {
         let text = format!("[render]\n{} = \"zzz\"\n", s.name);
         let f = file::parse(&text, Path::new("t.toml")).unwrap();
-        let e = file_settings(&f).unwrap_err().to_string();
+        let e = file_settings(&f.render).unwrap_err().to_string();
         let col = s.name.len() + 4;
         assert!(
             e.starts_with(&format!("t.toml:2:{col}: {}: ", s.name)),

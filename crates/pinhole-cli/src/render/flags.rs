@@ -19,11 +19,15 @@ use crate::args::{parse_size, parse_vec3};
 
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
+    /// The model (.obj, .ply, .stl, .gltf, .glb) or scene file (.toml) to
+    /// render; the built-in scene if absent. A scene file's camera and
     /// [render] settings are the defaults of the flags not given.
     pub model: Option<PathBuf>,
+    /// Render through camera N of a glTF file (0-based, in node order)
     /// instead of framing automatically; the camera flags are then unused.
     #[arg(long)]
     pub camera_index: Option<usize>,
+    /// Render one procedural shape (unit size, at the origin) instead of a
     /// model or the built-in scene.
     #[arg(long, value_parser = PossibleValuesParser::new(SHAPE_NAMES), conflicts_with = "model")]
     pub shape: Option<String>,
@@ -57,9 +61,12 @@ pub struct RenderArgs {
     /// Print statistics of the render (culling; the ray tracer's structure).
     #[arg(long)]
     pub stats: bool,
+    /// A built-in scene instead of a model file: default (shapes on a
+    /// floor), field (50×50 instanced shapes, the culling demo), stadium
     /// (the teapot in a stadium), lights (one light of each kind).
     #[arg(long, value_parser = PossibleValuesParser::new(builtin::NAMES), conflicts_with_all = ["model", "shape"])]
     pub builtin: Option<String>,
+    /// Also write the image's four CMYK separations PREFIX.{c,m,y,k}.png
     /// (grey, ink dark).
     #[arg(long, value_name = "PREFIX")]
     pub cmyk_separations: Option<PathBuf>,
@@ -87,7 +94,17 @@ fn setting_arg(s: &'static Setting) -> Arg {
         "none" => String::new(),
         d => format!(" [default: {d}]"),
     };
-    let help = format!("{used}{} ({}){default}", s.help, s.kind.describe());
+    let text = s.help.trim_end_matches('.');
+    let text = if used.is_empty() {
+        text.to_string()
+    } else {
+        // "Rasterizer: back-face culling …"
+        let mut c = text.chars();
+        c.next()
+            .map(|f| f.to_lowercase().collect::<String>() + c.as_str())
+            .unwrap_or_default()
+    };
+    let help = format!("{used}{text} ({}){default}", s.kind.describe());
     let mut arg = Arg::new(s.name)
         .long(long)
         .help(help)

@@ -6,7 +6,8 @@ use std::path::Path;
 
 use clap::ArgMatches;
 use pinhole::render::RenderOptions;
-use pinhole::scene::file::{self, SceneFile};
+use pinhole::scene::file;
+use pinhole::scene::load::LoadedScene;
 use pinhole::scene::Scene;
 use pinhole::Result;
 
@@ -35,12 +36,11 @@ pub fn with_scene_file(
         // `--shape`, still choose what is built).
         None => {
             let mut args = args.clone();
-            apply(&mut args, options, &file::default_scene_file(), |id| {
-                given(matches, id)
-            })?;
+            let builtin = LoadedScene::from(file::default_scene_file());
+            apply(&mut args, options, &builtin, |id| given(matches, id))?;
             return Ok((args, None));
         }
-        Some(path) if is_scene_file(path) => file::load(path)?,
+        Some(path) if is_scene_file(path) => pinhole::scene::load::load_scene(path)?,
         Some(_) => return Ok((args.clone(), None)),
     };
     for w in &file.warnings {
@@ -55,7 +55,7 @@ pub fn with_scene_file(
 fn apply(
     args: &mut RenderArgs,
     options: &mut RenderOptions,
-    file: &SceneFile,
+    file: &LoadedScene,
     given: impl Fn(&str) -> bool,
 ) -> Result<()> {
     macro_rules! fill {
@@ -68,12 +68,12 @@ fn apply(
         };
     }
     fill!(size, file.render.size);
-    for (setting, value) in pinhole::render::settings::file_settings(file)? {
+    for (setting, value) in pinhole::render::settings::file_settings(&file.render)? {
         if !given(setting.name) {
             setting.apply(options, &value)?;
         }
     }
-    if let Some(c) = file.camera() {
+    if let Some(c) = file.file_camera() {
         fill!(eye, c.spec.eye.map(Some));
         fill!(target, c.spec.target.map(Some));
         fill!(up, Some(c.spec.up));

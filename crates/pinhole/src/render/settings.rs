@@ -22,7 +22,7 @@ use crate::trace::accel::instance::Levels;
 use crate::trace::accel::AccelKind;
 
 use super::options::{RenderOptions, Renderer};
-use crate::scene::file::{RawValue, SceneFile};
+use crate::scene::file::{RawValue, RenderTable};
 
 /// The most worker threads accepted: far more than any machine's cores,
 /// few enough that starting them is cheap.
@@ -654,19 +654,19 @@ pub fn names() -> String {
 /// entry's setting and value, in the file's key order. An unknown key, a
 /// value its setting refuses or a size beyond the frame's limits is a parse
 /// error at its line and column.
-pub fn file_settings(file: &SceneFile) -> Result<Vec<(&'static Setting, Value)>> {
-    let path = file.path.clone();
+pub fn file_settings(table: &RenderTable) -> Result<Vec<(&'static Setting, Value)>> {
+    let path = table.file.clone();
     let at = |(line, column): (usize, usize), message: String| Error::ParseAt {
         file: path.clone(),
         line,
         column,
         message,
     };
-    if let Some((w, h)) = file.render.size {
-        crate::frame::check_size(w, h).map_err(|e| at(file.render.size_at, e.to_string()))?;
+    if let Some((w, h)) = table.size {
+        crate::frame::check_size(w, h).map_err(|e| at(table.size_at, e.to_string()))?;
     }
     let mut out = Vec::new();
-    for e in &file.render.entries {
+    for e in &table.entries {
         let s = setting(&e.key).ok_or_else(|| {
             let known: Vec<String> = SETTINGS
                 .iter()

@@ -192,7 +192,10 @@ impl<'a> Builder<'a> {
         };
         let render = match &raw.render {
             Some(r) => render_table(ctx, r)?,
-            None => RenderTable::default(),
+            None => RenderTable {
+                file: ctx.file.to_path_buf(),
+                ..RenderTable::default()
+            },
         };
         Ok(SceneFile {
             scene: self.scene,

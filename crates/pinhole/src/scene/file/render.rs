@@ -27,6 +27,8 @@ pub struct RenderTable {
     pub size: Option<(u32, u32)>,
     /// The 1-based line and column of the size's value.
     pub size_at: (usize, usize),
+    /// The file the table is in, as its errors name it.
+    pub file: std::path::PathBuf,
     /// Every other key, in key order, unchecked.
     pub entries: Vec<RenderEntry>,
 }
@@ -133,7 +135,10 @@ impl<'de> Deserialize<'de> for Size {
 
 /// The table's entries with their places.
 pub(super) fn render_table(ctx: &Ctx, r: &RawRender) -> Result<RenderTable> {
-    let mut table = RenderTable::default();
+    let mut table = RenderTable {
+        file: ctx.file.to_path_buf(),
+        ..RenderTable::default()
+    };
     for (key, value) in r {
         if key.get_ref() == "size" {
             let Size(w, h) = Size::deserialize(value.get_ref().clone())

@@ -77,33 +77,67 @@ pub struct LoadedScene {
     pub scene: crate::scene::Scene,
     /// Named cameras from the file (glTF only), in world coordinates.
     pub cameras: Vec<(String, crate::camera::Camera)>,
+    /// A scene file's cameras, as it describes them (eye and target may be
+    /// left to framing); none for the other formats.
+    pub file_cameras: Vec<crate::scene::file::FileCamera>,
+    /// The index in `file_cameras` of a scene file's active camera.
+    pub active_camera: Option<usize>,
+    /// A scene file's `[render]` table (empty for the other formats), for
+    /// the settings table (`render::settings::file_settings`).
+    pub render: crate::scene::file::RenderTable,
     /// Problems that did not stop the load, one sentence each.
     pub warnings: Vec<String>,
 }
 
+impl LoadedScene {
+    /// A file's scene with no cameras of its own.
+    fn plain(scene: crate::scene::Scene, warnings: Vec<String>) -> LoadedScene {
+        LoadedScene {
+            scene,
+            cameras: Vec::new(),
+            file_cameras: Vec::new(),
+            active_camera: None,
+            render: Default::default(),
+            warnings,
+        }
+    }
+
+    /// A scene file's active camera, if it has one.
+    pub fn file_camera(&self) -> Option<&crate::scene::file::FileCamera> {
+        self.active_camera.map(|i| &self.file_cameras[i])
+    }
+}
+
+impl From<crate::scene::file::SceneFile> for LoadedScene {
+    fn from(f: crate::scene::file::SceneFile) -> LoadedScene {
+        LoadedScene {
+            scene: f.scene,
+            cameras: Vec::new(),
+            file_cameras: f.cameras,
+            active_camera: f.active_camera,
+            render: f.render,
+            warnings: f.warnings,
+        }
+    }
+}
+
 /// Loads any supported file as a scene, by extension: the one entry point
 /// of every front end. A scene file (`.toml`) through
-/// [`crate::scene::file::load`] (its cameras and `[render]` table stay
-/// with [`crate::scene::file`]), `.gltf` and `.glb` through [`gltf::load`],
+/// [`crate::scene::file::load`] (with its cameras and `[render]` table),
+/// `.gltf` and `.glb` through [`gltf::load`],
 /// the one-mesh formats through [`load`] wrapped in a one-node scene.
 pub fn load_scene(path: &Path) -> Result<LoadedScene> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     if ext.as_deref() == Some("toml") {
-        let f = crate::scene::file::load(path)?;
-        return Ok(LoadedScene {
-            scene: f.scene,
-            cameras: Vec::new(),
-            warnings: f.warnings,
-        });
+        return crate::scene::file::load(path).map(LoadedScene::from);
     }
     if matches!(ext.as_deref(), Some("gltf" | "glb")) {
         let g = gltf::load(path)?;
         return Ok(LoadedScene {
-            scene: g.scene,
             cameras: g.cameras,
-            warnings: g.warnings,
+            ..LoadedScene::plain(g.scene, g.warnings)
         });
     }
     let model = load(path).map_err(|e| match e {
@@ -128,11 +162,7 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene> {
         std::sync::Arc::new(model.mesh),
         model.materials,
     );
-    Ok(LoadedScene {
-        scene,
-        cameras: Vec::new(),
-        warnings: model.warnings,
-    })
+    Ok(LoadedScene::plain(scene, model.warnings))
 }
 
 /// Loads a model file, choosing the format by extension, and returns the
