@@ -12,14 +12,14 @@
 //! for a frame and shades it; [`aov`], the auxiliary outputs drawn through
 //! it. Nothing here imports `pipeline` but `aov`, which runs it.
 
-pub mod aov;
+pub(crate) mod aov;
 pub mod clip;
-pub mod interpolate;
+pub(crate) mod interpolate;
 pub mod lines;
 pub mod pipeline;
-pub mod rasterize;
+pub(crate) mod rasterize;
 pub mod settings;
-pub mod setup;
+pub(crate) mod setup;
 pub mod shadow;
 pub mod stats;
 pub mod transparency;

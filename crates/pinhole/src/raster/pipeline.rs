@@ -3,7 +3,7 @@
 //! Consumes a draw list and a view; produces a frame buffer. The stages run
 //! in order, each in parallel: vertex stage (`setup::transform_vertices`),
 //! front end (`setup::setup`: clip, cull, divide, viewport, snap, bin),
-//! back end per tile (`rasterize::rasterize_tile`: coverage and z-buffer),
+//! back end per tile (`rasterize::rasterize_tile_with`: coverage and z-buffer),
 //! then shading of each tile's visible pixels with the one illumination
 //! module (`shade::illumination`).
 

@@ -64,29 +64,9 @@ pub enum DepthTest {
 }
 
 /// Rasterizes tile `tile` (rows `tile·TILE_ROWS ..`) of a `width`-wide image
-/// clipped to `clip`, drawing every chunk's bin in order with the depth test
-/// "less" (the first of equal-depth fragments wins, as in OpenGL).
-pub fn rasterize_tile(
-    chunks: &[Chunk],
-    tile: usize,
-    width: usize,
-    clip: PixelRect,
-    algorithm: TriangleAlgorithm,
-    buf: &mut TileBuffer,
-) -> RasterStats {
-    rasterize_tile_with(
-        chunks,
-        tile,
-        width,
-        clip,
-        algorithm,
-        DepthTest::Less,
-        None,
-        buf,
-    )
-}
-
-/// [`rasterize_tile`] with a choice of depth test, and for pieces of split
+/// clipped to `clip`, drawing every chunk's bin in order with the depth
+/// test `test` ("less": the first of equal-depth fragments wins, as in
+/// OpenGL), and for pieces of split
 /// triangles a filter that keeps only the piece's fragments (the setup
 /// triangle's `source` is then the piece's index in the draw order).
 #[allow(clippy::too_many_arguments)]

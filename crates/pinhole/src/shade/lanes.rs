@@ -176,7 +176,9 @@ fn power8(x: f32x8, n: &[f32; 8]) -> f32x8 {
 }
 
 /// The total illumination equation at eight surface points (positions `p`,
-/// unit normals `n`, unit vectors to the eye `v`), without shadows.
+/// unit normals `n`, unit vectors to the eye `v`), without shadows (the
+/// tests' reference for the lanes).
+#[cfg(test)]
 #[inline]
 pub fn illuminate8(
     m: &Materials8,
@@ -189,7 +191,8 @@ pub fn illuminate8(
     illuminate8_shadowed(m, ambient, lights, p, n, v, |_, _, _| f32x8::ONE)
 }
 
-/// [`illuminate8`] with the shadow term: `shadow(i, lit, l)` gives `S_i`
+/// The total illumination equation at eight surface points (positions `p`,
+/// unit normals `n`, unit vectors to the eye `v`) with the shadow term: `shadow(i, lit, l)` gives `S_i`
 /// per lane for light `i`, where `lit` masks the lanes the light reaches
 /// (only those need an answer) and `l` holds the unit directions to it.
 /// It is not called for a light that reaches no lane.

@@ -4,7 +4,7 @@
 //! Consumed by the rasterizer's fragment stage and the ray tracer's shading.
 
 pub mod illumination;
-pub mod lanes;
+pub(crate) mod lanes;
 
 pub use illumination::{illuminate, light_contribution, SurfacePoint};
 

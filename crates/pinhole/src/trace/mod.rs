@@ -9,9 +9,9 @@
 //! hits, occlusion answers and a traced frame buffer.
 
 pub mod accel;
-pub mod aov;
+pub(crate) mod aov;
 pub mod camera;
-pub mod differentials;
+pub(crate) mod differentials;
 mod frame;
 pub mod intersect;
 pub mod packet;

@@ -764,12 +764,12 @@ fn eight_lane_visibility_is_the_scalar_visibility() {
 }
 
 /// The lean depth pass writes what the pipeline's own back end
-/// (`rasterize_tile`, visibility buffer and copy) would, bit for bit,
+/// (`rasterize_tile_with`, visibility buffer and copy) would, bit for bit,
 /// and counts the same fragments; at a size that is not a multiple of
 /// the tile height.
 #[test]
 fn depth_pass_matches_the_pipelines_back_end() {
-    use super::super::rasterize::{rasterize_tile, TileBuffer};
+    use super::super::rasterize::{rasterize_tile_with, DepthTest, TileBuffer};
     use super::super::triangle::TriangleAlgorithm;
     let draw = DrawList::from_scene(&crate::scene::light_kinds::scene());
     let b = draw.positions.iter().fold(Aabb::EMPTY, |mut b, p| {
@@ -802,12 +802,14 @@ fn depth_pass_matches_the_pipelines_back_end() {
     let mut count = 0;
     let mut buf = TileBuffer::default();
     for tile in 0..(h as usize).div_ceil(TILE_ROWS as usize) {
-        count += rasterize_tile(
+        count += rasterize_tile_with(
             &chunks,
             tile,
             w as usize,
             rect,
             TriangleAlgorithm::Halfspace,
+            DepthTest::Less,
+            None,
             &mut buf,
         )
         .fragments;
