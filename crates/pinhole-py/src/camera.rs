@@ -18,29 +18,9 @@ use crate::convert::vec3;
 use crate::errors::{err, settings_error};
 use crate::scene::Scene;
 
+/// The projection a word names (the library's words, `ProjectionKind`'s).
 pub(crate) fn projection_kind(name: &str) -> PyResult<ProjectionKind> {
-    Ok(match name {
-        "perspective" => ProjectionKind::Perspective,
-        "orthographic" => ProjectionKind::Orthographic,
-        "cavalier" => ProjectionKind::Cavalier,
-        "cabinet" => ProjectionKind::Cabinet,
-        "isometric" => ProjectionKind::Isometric,
-        _ => {
-            return Err(settings_error(format!(
-                "unknown projection '{name}' (expected perspective, orthographic, cavalier, cabinet or isometric)"
-            )))
-        }
-    })
-}
-
-fn projection_name(kind: ProjectionKind) -> &'static str {
-    match kind {
-        ProjectionKind::Perspective => "perspective",
-        ProjectionKind::Orthographic => "orthographic",
-        ProjectionKind::Cavalier => "cavalier",
-        ProjectionKind::Cabinet => "cabinet",
-        ProjectionKind::Isometric => "isometric",
-    }
+    name.parse().map_err(settings_error)
 }
 
 /// A camera description. What is left out (eye, target, near, far) is
@@ -322,7 +302,7 @@ impl Camera {
             Some(P::Perspective { .. } | P::Frustum { .. }) => "perspective",
             Some(P::Orthographic { .. }) => "orthographic",
             Some(P::Oblique { .. }) => "oblique",
-            None => projection_name(self.spec.projection),
+            None => ProjectionKind::name(self.spec.projection),
         }
     }
 
@@ -376,7 +356,7 @@ impl Camera {
             s.fov_degrees,
             s.near.map_or("auto".into(), |x| x.to_string()),
             s.far.map_or("auto".into(), |x| x.to_string()),
-            projection_name(s.projection)
+            ProjectionKind::name(s.projection)
         )
     }
 }

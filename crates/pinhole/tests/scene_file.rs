@@ -621,7 +621,7 @@ fn errors_name_the_line_and_column() {
         (
             "[[camera]]\nprojection = \"fisheye\"\n",
             (2, 14),
-            "unknown variant `fisheye`",
+            "unknown projection 'fisheye' (expected perspective, orthographic, cavalier, cabinet or isometric)",
         ),
         (
             "[[node]]\nuv_sphere = { radius = -1 }\n",

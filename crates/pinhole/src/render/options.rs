@@ -10,7 +10,8 @@ use crate::raster::{
     CullMode, LineAlgorithm, RasterSettings, ShadowFilter, ShadowSettings, TriangleAlgorithm,
     Visibility,
 };
-use crate::scene::retexture::{FilterChoice, TextureOverride};
+use crate::scene::retexture::TextureOverride;
+use crate::scene::texture::Filter;
 use crate::scene::texture::Wrap;
 use crate::shade::ShadingMode;
 use crate::trace::accel::instance::Levels;
@@ -82,7 +83,7 @@ pub struct RenderOptions {
     /// A diffuse map on every material: `checker`, `grid` or an image file.
     pub texture: Option<String>,
     /// The filter of every texture; each texture's own when `None`.
-    pub texture_filter: Option<FilterChoice>,
+    pub texture_filter: Option<Filter>,
     /// The wrap of every texture; each texture's own when `None`.
     pub texture_wrap: Option<Wrap>,
     /// Materials' normal maps are used (else the interpolated normals).

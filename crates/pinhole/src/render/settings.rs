@@ -15,7 +15,7 @@ use crate::error::{parse_named, Error, Named, Result};
 use crate::frame::Scissor;
 use crate::raster::shadow::{MapSize, MAX_MAP_SIZE, MIN_MAP_SIZE};
 use crate::raster::{CullMode, LineAlgorithm, ShadowFilter, TriangleAlgorithm, Visibility};
-use crate::scene::retexture::FilterChoice;
+use crate::scene::texture::Filter;
 use crate::scene::texture::Wrap;
 use crate::shade::ShadingMode;
 use crate::trace::accel::instance::Levels;
@@ -600,7 +600,7 @@ pub static SETTINGS: &[Setting] = &[
     },
     Setting {
         name: "texture_filter",
-        kind: Kind::Choice(words::<FilterChoice>),
+        kind: Kind::Choice(words::<Filter>),
         default: "none",
         help: "How every texture is filtered (unset: trilinear, bilinear when magnified).",
         used_by: UsedBy::Both,

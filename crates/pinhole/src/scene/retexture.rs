@@ -11,27 +11,6 @@ use glam::Vec3;
 use super::{Filter, Sampler, Scene, Texture, TextureMap, Wrap};
 use crate::error::Result;
 
-/// How every map is to be filtered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FilterChoice {
-    /// The nearest texel of the full-size image.
-    Nearest,
-    /// Bilinear in the full-size image (no mip-mapping).
-    Bilinear,
-    /// Bilinear in the two nearest mip levels, blended.
-    Trilinear,
-}
-
-crate::named_words!(
-    FilterChoice,
-    "texture filter",
-    [
-        ("nearest", FilterChoice::Nearest),
-        ("bilinear", FilterChoice::Bilinear),
-        ("trilinear", FilterChoice::Trilinear),
-    ]
-);
-
 /// Parses a wrap mode name: repeat, clamp or mirror.
 pub fn parse_wrap(s: &str) -> std::result::Result<Wrap, String> {
     s.parse()
@@ -43,7 +22,7 @@ pub struct TextureOverride {
     /// `checker`, `grid` or an image file: the diffuse map of every material.
     pub texture: Option<String>,
     /// The filter of every map.
-    pub filter: Option<FilterChoice>,
+    pub filter: Option<Filter>,
     /// The wrap mode of every map, both axes.
     pub wrap: Option<Wrap>,
 }
@@ -94,12 +73,13 @@ pub fn apply(scene: &mut Scene, o: &TextureOverride) -> Result<Vec<String>> {
     Ok(warnings)
 }
 
-fn set_sampler(s: &mut Sampler, filter: Option<FilterChoice>, wrap: Option<Wrap>) {
+fn set_sampler(s: &mut Sampler, filter: Option<Filter>, wrap: Option<Wrap>) {
     if let Some(f) = filter {
         (s.min_filter, s.mag_filter) = match f {
-            FilterChoice::Nearest => (Filter::Nearest, Filter::Nearest),
-            FilterChoice::Bilinear => (Filter::Bilinear, Filter::Bilinear),
-            FilterChoice::Trilinear => (Filter::Trilinear, Filter::Bilinear),
+            Filter::Nearest => (Filter::Nearest, Filter::Nearest),
+            Filter::Bilinear => (Filter::Bilinear, Filter::Bilinear),
+            // Trilinear minifies through the mip levels; magnified, bilinear.
+            Filter::Trilinear => (Filter::Trilinear, Filter::Bilinear),
         };
     }
     if let Some(w) = wrap {
@@ -116,7 +96,7 @@ mod tests {
         let mut scene = crate::scene::default::scene();
         let o = TextureOverride {
             texture: Some("checker".into()),
-            filter: Some(FilterChoice::Nearest),
+            filter: Some(Filter::Nearest),
             wrap: Some(Wrap::Mirror),
         };
         apply(&mut scene, &o).unwrap();
@@ -137,11 +117,8 @@ mod tests {
 
     #[test]
     fn names_parse_and_a_missing_file_is_an_error() {
-        assert_eq!("trilinear".parse(), Ok(FilterChoice::Trilinear));
-        assert!("cubic"
-            .parse::<FilterChoice>()
-            .unwrap_err()
-            .contains("'cubic'"));
+        assert_eq!("trilinear".parse(), Ok(Filter::Trilinear));
+        assert!("cubic".parse::<Filter>().unwrap_err().contains("'cubic'"));
         assert_eq!(parse_wrap("clamp"), Ok(Wrap::Clamp));
         assert!(parse_wrap("tile").is_err());
         assert!(named_texture("/nonexistent/t.png").is_err());

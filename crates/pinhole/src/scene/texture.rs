@@ -434,6 +434,16 @@ pub enum Filter {
     Trilinear,
 }
 
+crate::named_words!(
+    Filter,
+    "texture filter",
+    [
+        ("nearest", Filter::Nearest),
+        ("bilinear", Filter::Bilinear),
+        ("trilinear", Filter::Trilinear),
+    ]
+);
+
 /// What happens to `(u, v)` outside [0, 1].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Wrap {

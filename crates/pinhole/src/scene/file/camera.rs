@@ -176,7 +176,7 @@ pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<FileCamer
     let projection: ProjectionKind = c
         .projection
         .as_ref()
-        .map_or(ProjectionKind::Perspective, |p| (*p.get_ref()).into());
+        .map_or(ProjectionKind::Perspective, |p| p.get_ref().0);
     let fov = match &c.fov {
         Some(f) => {
             let deg = f.get_ref().0;

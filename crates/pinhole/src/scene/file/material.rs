@@ -141,24 +141,24 @@ impl Builder<'_> {
         let mut map = TextureMap::new(texture);
         if let Some(r) = table {
             if let Some(f) = r.filter {
-                map.sampler.min_filter = f.into();
-                map.sampler.mag_filter = f.into();
+                map.sampler.min_filter = f.0;
+                map.sampler.mag_filter = f.0;
             }
             if let Some(f) = r.min_filter {
-                map.sampler.min_filter = f.into();
+                map.sampler.min_filter = f.0;
             }
             if let Some(f) = r.mag_filter {
-                map.sampler.mag_filter = f.into();
+                map.sampler.mag_filter = f.0;
             }
             if let Some(w) = r.wrap {
-                map.sampler.wrap_u = w.into();
-                map.sampler.wrap_v = w.into();
+                map.sampler.wrap_u = w.0;
+                map.sampler.wrap_v = w.0;
             }
             if let Some(w) = r.wrap_u {
-                map.sampler.wrap_u = w.into();
+                map.sampler.wrap_u = w.0;
             }
             if let Some(w) = r.wrap_v {
-                map.sampler.wrap_v = w.into();
+                map.sampler.wrap_v = w.0;
             }
         }
         Ok(map)

@@ -17,7 +17,7 @@ use toml::Spanned;
 
 use super::render::RawRender;
 use super::transform::Op;
-use super::values::{Num, Triple, V3};
+use super::values::{Num, Triple, Word, V3};
 use crate::camera::ProjectionKind;
 use crate::scene::texture::{Filter, Wrap};
 
@@ -52,28 +52,6 @@ pub(super) struct RawBox {
     pub(super) max: V3,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(super) enum ProjectionName {
-    Perspective,
-    Orthographic,
-    Cavalier,
-    Cabinet,
-    Isometric,
-}
-
-impl From<ProjectionName> for ProjectionKind {
-    fn from(p: ProjectionName) -> Self {
-        match p {
-            ProjectionName::Perspective => ProjectionKind::Perspective,
-            ProjectionName::Orthographic => ProjectionKind::Orthographic,
-            ProjectionName::Cavalier => ProjectionKind::Cavalier,
-            ProjectionName::Cabinet => ProjectionKind::Cabinet,
-            ProjectionName::Isometric => ProjectionKind::Isometric,
-        }
-    }
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawCamera {
@@ -86,7 +64,7 @@ pub(super) struct RawCamera {
     pub(super) fov: Option<Spanned<Num>>,
     pub(super) near: Option<Spanned<Num>>,
     pub(super) far: Option<Spanned<Num>>,
-    pub(super) projection: Option<Spanned<ProjectionName>>,
+    pub(super) projection: Option<Spanned<Word<ProjectionKind>>>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -137,42 +115,6 @@ pub(super) struct RawMaterial {
     pub(super) texture: Option<Spanned<TextureSpec>>,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(super) enum FilterName {
-    Nearest,
-    Bilinear,
-    Trilinear,
-}
-
-impl From<FilterName> for Filter {
-    fn from(f: FilterName) -> Filter {
-        match f {
-            FilterName::Nearest => Filter::Nearest,
-            FilterName::Bilinear => Filter::Bilinear,
-            FilterName::Trilinear => Filter::Trilinear,
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(super) enum WrapName {
-    Repeat,
-    Clamp,
-    Mirror,
-}
-
-impl From<WrapName> for Wrap {
-    fn from(w: WrapName) -> Wrap {
-        match w {
-            WrapName::Repeat => Wrap::Repeat,
-            WrapName::Clamp => Wrap::Clamp,
-            WrapName::Mirror => Wrap::Mirror,
-        }
-    }
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawTexture {
@@ -180,12 +122,12 @@ pub(super) struct RawTexture {
     pub(super) checker: Option<Spanned<CheckerParams>>,
     pub(super) grid: Option<Spanned<GridParams>>,
     pub(super) srgb: Option<bool>,
-    pub(super) filter: Option<FilterName>,
-    pub(super) min_filter: Option<FilterName>,
-    pub(super) mag_filter: Option<FilterName>,
-    pub(super) wrap: Option<WrapName>,
-    pub(super) wrap_u: Option<WrapName>,
-    pub(super) wrap_v: Option<WrapName>,
+    pub(super) filter: Option<Word<Filter>>,
+    pub(super) min_filter: Option<Word<Filter>>,
+    pub(super) mag_filter: Option<Word<Filter>>,
+    pub(super) wrap: Option<Word<Wrap>>,
+    pub(super) wrap_u: Option<Word<Wrap>>,
+    pub(super) wrap_v: Option<Word<Wrap>>,
 }
 
 /// `Texture::checker`'s parameters; the defaults are `--texture checker`'s.

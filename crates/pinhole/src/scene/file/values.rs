@@ -14,7 +14,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::Ctx;
-use crate::error::Result;
+use crate::error::{parse_named, Named, Result};
 
 /// A finite number (TOML integer or float).
 #[derive(Clone, Copy, Debug)]
@@ -105,4 +105,17 @@ pub(super) fn in_range(ctx: &Ctx, v: &Spanned<Num>, what: &str, lo: f32, hi: f32
         return Err(ctx.err(v.span(), format!("{what} must be {range} (got {x})")));
     }
     Ok(x)
+}
+
+/// A word of a [`Named`] enum (a projection, a texture filter or wrap),
+/// read from a TOML string: the words are the enum's own, and an unknown
+/// one is refused with its list ("unknown projection 'x' (expected …)").
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Word<T>(pub(super) T);
+
+impl<'de, T: Named> Deserialize<'de> for Word<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        parse_named(&s).map(Word).map_err(de::Error::custom)
+    }
 }
