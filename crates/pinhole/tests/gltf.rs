@@ -231,8 +231,7 @@ fn every_sample_model_loads_and_its_variants_agree() {
             if !model.join(variant).is_dir() {
                 continue;
             }
-            if !path.is_file() {
-                println!("skipped: {} is missing from the snapshot", path.display());
+            if common::absent(&path) {
                 continue;
             }
             let g = match gltf::load(&path) {
@@ -559,11 +558,13 @@ fn missing_textures_are_warnings_naming_the_file() {
     let Some(path) = sample("Lantern", "glTF") else {
         return;
     };
-    if path.with_file_name("Lantern_baseColor.png").is_file() {
-        println!("skipped: Lantern_baseColor.png is present");
-        return;
+    // The model and its buffer alone, in a folder of their own: every
+    // texture it names is missing there, whatever the snapshot holds.
+    let dir = temp_dir();
+    for f in ["Lantern.gltf", "Lantern.bin"] {
+        fs::copy(path.with_file_name(f), dir.join(f)).unwrap();
     }
-    let g = gltf::load(&path).unwrap();
+    let g = gltf::load(&dir.join("Lantern.gltf")).unwrap();
     assert!(
         g.warnings
             .iter()

@@ -66,15 +66,59 @@ fn code(path: &Path) -> String {
         .join("\n")
 }
 
+/// The first path segment of each item of a use-group's body (`a::b,
+/// c::{d, e}, f` gives a, c, f): commas split items only outside nested
+/// braces.
+fn group_heads(body: &str) -> Vec<String> {
+    let (mut heads, mut depth, mut item) = (Vec::new(), 0, String::new());
+    for ch in body.chars() {
+        match ch {
+            '{' => depth += 1,
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                heads.push(word(item.trim()));
+                item.clear();
+                continue;
+            }
+            _ => {}
+        }
+        item.push(ch);
+    }
+    heads.push(word(item.trim()));
+    heads.into_iter().filter(|w| !w.is_empty()).collect()
+}
+
+/// The identifier at the start of `s`.
+fn word(s: &str) -> String {
+    s.chars()
+        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect()
+}
+
+/// The body of the brace group `rest` starts just after (up to its
+/// matching `}`).
+fn group_body(rest: &str) -> &str {
+    let mut depth = 1;
+    for (i, ch) in rest.char_indices() {
+        match ch {
+            '{' => depth += 1,
+            '}' => {
+                depth -= 1;
+                if depth == 0 {
+                    return &rest[..i];
+                }
+            }
+            _ => {}
+        }
+    }
+    rest
+}
+
 /// The top-level modules `text` names after `root::` (`crate::scene::x`,
-/// `crate::{scene, shade::y}`).
-fn uses(text: &str, root: &str) -> BTreeSet<String> {
+/// `crate::{scene, shade::{y, z}}`); `aliases` maps a name the crate root
+/// re-exports (`crate::RenderOptions`) to the module it comes from.
+fn uses(text: &str, root: &str, aliases: &BTreeMap<String, String>) -> BTreeSet<String> {
     let mut out = BTreeSet::new();
-    let word = |s: &str| -> String {
-        s.chars()
-            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-            .collect()
-    };
     let needle = format!("{root}::");
     for (i, _) in text.match_indices(&needle) {
         // Not the tail of a longer path (`foo_crate::`).
@@ -83,18 +127,81 @@ fn uses(text: &str, root: &str) -> BTreeSet<String> {
             continue;
         }
         let rest = &text[i + needle.len()..];
-        if let Some(group) = rest.strip_prefix('{') {
-            let end = group.find('}').unwrap_or(group.len());
-            for item in group[..end].split(',') {
-                let w = word(item.trim());
+        let heads = match rest.strip_prefix('{') {
+            Some(group) => group_heads(group_body(group)),
+            None => vec![word(rest)],
+        };
+        for h in heads.into_iter().filter(|h| !h.is_empty()) {
+            out.insert(aliases.get(&h).cloned().unwrap_or(h));
+        }
+    }
+    out
+}
+
+/// The names `lib.rs` re-exports at the crate root, each with the module
+/// it comes from (`pub use render::{render, Frame}` gives render → render,
+/// Frame → render).
+fn root_aliases(lib: &Path) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for line in code(lib).lines() {
+        let Some(rest) = line.trim().strip_prefix("pub use ") else {
+            continue;
+        };
+        let module = word(rest);
+        let after = &rest[module.len()..];
+        let names: Vec<String> = match after.find('{') {
+            Some(b) => group_body(&after[b + 1..])
+                .split(',')
+                .map(|n| {
+                    let n = n.trim();
+                    // `load_scene as load` is re-exported as `load`.
+                    n.rsplit(" as ").next().unwrap_or(n).trim().to_string()
+                })
+                .filter(|n| !n.is_empty())
+                .collect(),
+            None => vec![after
+                .rsplit("::")
+                .next()
+                .unwrap_or("")
+                .trim_end_matches(';')
+                .rsplit(" as ")
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string()],
+        };
+        for n in names {
+            // A name that is also a module (`render`) stays that module.
+            if n != module {
+                out.insert(n, module.clone());
+            }
+        }
+    }
+    out
+}
+
+/// `super::` chains that climb out of a file's top-level module: a file
+/// `depth` folders below `src/` whose code says `super::super::x` reaches
+/// the crate root when the chain is as long as its depth (a `mod.rs`
+/// counts one less). Returns the modules such chains name.
+fn super_uses(text: &str, depth: usize) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    if depth == 0 {
+        return out;
+    }
+    let chain = "super::".repeat(depth);
+    for (i, _) in text.match_indices(&chain) {
+        let rest = &text[i + chain.len()..];
+        if rest.starts_with("super::") {
+            continue;
+        }
+        match rest.strip_prefix('{') {
+            Some(group) => out.extend(group_heads(group_body(group))),
+            None => {
+                let w = word(rest);
                 if !w.is_empty() {
                     out.insert(w);
                 }
-            }
-        } else {
-            let w = word(rest);
-            if !w.is_empty() {
-                out.insert(w);
             }
         }
     }
@@ -104,6 +211,7 @@ fn uses(text: &str, root: &str) -> BTreeSet<String> {
 #[test]
 fn each_library_module_uses_only_the_layers_below_it() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let aliases = root_aliases(&src.join("lib.rs"));
     let mut wrong = Vec::new();
     let mut seen = BTreeSet::new();
     for path in sources(&src) {
@@ -114,7 +222,14 @@ fn each_library_module_uses_only_the_layers_below_it() {
         }
         let own = layer_of(&top).unwrap_or_else(|| panic!("{top}: a module in no layer"));
         seen.insert(top.clone());
-        for used in uses(&code(&path), "crate") {
+        // How many `super::` reach the crate root from this file.
+        let folders = rel.components().count() - 1;
+        let is_mod = rel.file_name().is_some_and(|f| f == "mod.rs");
+        let climb = if is_mod { folders } else { folders + 1 };
+        let text = code(&path);
+        let mut used_all = uses(&text, "crate", &aliases);
+        used_all.extend(super_uses(&text, climb));
+        for used in used_all {
             if used == top {
                 continue;
             }
@@ -140,15 +255,35 @@ fn each_library_module_uses_only_the_layers_below_it() {
 #[test]
 fn the_checker_sees_a_use_against_the_layers() {
     // The checker itself: a group import, a path, a comment that is no use.
-    let text = code_of("use crate::{error::Result, raster::FrameBuffer};\n// crate::trace\nlet x = crate::render::render;");
-    let found = uses(&text, "crate");
+    let text = code_of(
+        "use crate::{error::Result, scene::{a, b}, raster::FrameBuffer};\n// crate::trace\nlet x = crate::render::render;\nlet o = crate::RenderOptions::default();",
+    );
+    let aliases: BTreeMap<String, String> =
+        [("RenderOptions".to_string(), "render".to_string())].into();
+    let found = uses(&text, "crate", &aliases);
     assert_eq!(
         found,
-        ["error", "raster", "render"]
+        ["error", "scene", "raster", "render"]
             .map(String::from)
             .into_iter()
             .collect()
     );
+    // A file two folders down (`scene/file/x.rs`) reaches the root with
+    // three `super::`.
+    let up = code_of("use super::super::super::trace::Ray;\nuse super::super::Scene;");
+    assert_eq!(
+        super_uses(&up, 3),
+        ["trace".to_string()].into_iter().collect()
+    );
+    // The crate root's re-exports map to their modules.
+    let lib = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/lib.rs");
+    let root = root_aliases(&lib);
+    assert_eq!(
+        root.get("RenderOptions").map(String::as_str),
+        Some("render")
+    );
+    assert_eq!(root.get("FrameBuffer").map(String::as_str), Some("frame"));
+    assert_eq!(root.get("load").map(String::as_str), Some("scene"));
 }
 
 /// `code` for text rather than a file.
@@ -172,7 +307,7 @@ fn the_cli_modules_import_each_other_in_no_cycle() {
         if top == "main" {
             continue;
         }
-        let used = uses(&code(&path), "crate");
+        let used = uses(&code(&path), "crate", &BTreeMap::new());
         graph
             .entry(top.clone())
             .or_default()

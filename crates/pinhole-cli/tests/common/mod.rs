@@ -164,7 +164,7 @@ pub const ASSETS: &[&str] = &[
 ];
 
 /// The body of an `assets_present` test: fails listing the missing assets
-/// when they are required, else lists them on stderr.
+/// (the tests that need them skip, or fail when they are required).
 pub fn check_assets_present() {
     let dir = assets_dir();
     let missing: Vec<&str> = ASSETS
@@ -175,10 +175,15 @@ pub fn check_assets_present() {
     if missing.is_empty() {
         return;
     }
-    let msg = format!(
-        "missing under {}: {missing:?}; their tests skip",
-        dir.display()
+    // The one visible trace of skipped tests: cargo hides a passing
+    // test's output, so this test fails, listing what the others skipped.
+    panic!(
+        "missing under {}: {missing:?}; the tests that read them skipped{}",
+        dir.display(),
+        if require_assets() {
+            " (and fail under PINHOLE_REQUIRE_ASSETS=1)"
+        } else {
+            ""
+        }
     );
-    assert!(!require_assets(), "PINHOLE_REQUIRE_ASSETS=1: {msg}");
-    eprintln!("{msg}");
 }
