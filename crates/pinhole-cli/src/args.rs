@@ -14,8 +14,12 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
     let dim = |v: &str| -> Result<u32, String> {
         let n: u64 = v.trim().parse().map_err(|_| bad())?;
-        u32::try_from(n)
-            .map_err(|_| format!("size '{s}' is too large: at most 16384 pixels per side"))
+        u32::try_from(n).map_err(|_| {
+            format!(
+                "size '{s}' is too large: at most {} pixels per side",
+                pinhole::frame::MAX_DIMENSION
+            )
+        })
     };
     Ok((dim(w)?, dim(h)?))
 }

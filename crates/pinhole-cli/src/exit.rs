@@ -79,7 +79,9 @@ const CAMERA_WORDS: [&str; 6] = ["fov", "near", "far", "eye", "target", "up"];
 pub fn in_flags(e: &pinhole::Error) -> String {
     match e {
         pinhole::Error::Setting { name, message } => {
-            format!("--{}: {message}", name.replace('_', "-"))
+            let flag = pinhole::render::settings::setting(name)
+                .map_or_else(|| format!("--{}", name.replace('_', "-")), |s| s.flag());
+            format!("{flag}: {message}")
         }
         pinhole::Error::InvalidParameter(m) => {
             match CAMERA_WORDS

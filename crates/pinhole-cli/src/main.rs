@@ -2,9 +2,10 @@
 //! reporting around the library. All rendering lives in the `pinhole` crate.
 //!
 //! Modules, lowest first: `args` (shared argument helpers) and `exit`
-//! (exit statuses); the commands `render/`, `bench/`, `settings`,
-//! `scene_cmd`, `scanout`, which use the modules below them and never each
-//! other; this file, which parses and dispatches.
+//! (exit statuses); the commands `render/`, `bench/`, `scene_cmd`,
+//! `scanout` (which renders through `render::prepare`), using each other
+//! only downwards; this file, which parses and dispatches (and prints the
+//! settings table for `pinhole settings`).
 
 mod args;
 mod bench;

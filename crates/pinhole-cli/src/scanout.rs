@@ -96,8 +96,12 @@ fn render_scene(w: u32, h: u32) -> Result<FrameBuffer> {
         crate::render::RenderArgs::augment_args(clap::Command::new("render")),
         |c, a| c.arg(a),
     );
+    // render's own output is never written here; its checks see a path
+    // in the temp folder, not the current one.
+    let unused = std::env::temp_dir().join("pinhole-scanout-unused.png");
+    let unused = unused.to_string_lossy();
     let matches = command
-        .try_get_matches_from(["render", "--size", &size])
+        .try_get_matches_from(["render", "--size", &size, "-o", &unused])
         .map_err(|e| Error::invalid(e.to_string()))?;
     let args = crate::render::RenderArgs::from_arg_matches(&matches)
         .map_err(|e| Error::invalid(e.to_string()))?;

@@ -15,10 +15,11 @@ REPO = pathlib.Path(__file__).resolve().parents[3]
 
 
 def cli_binary():
-    """The `pinhole` binary the cargo tests built (under CARGO_TARGET_DIR
-    when set)."""
+    """The `pinhole` binary the cargo tests built: PINHOLE_CLI (which the
+    README's test command sets), else under CARGO_TARGET_DIR or target/."""
     target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
-    binary = target / "debug" / ("pinhole.exe" if os.name == "nt" else "pinhole")
+    binary = pathlib.Path(os.environ.get("PINHOLE_CLI") or
+                          target / "debug" / ("pinhole.exe" if os.name == "nt" else "pinhole"))
     assert binary.exists(), f"{binary} is not built (scripts/test builds it with cargo test)"
     return str(binary)
 

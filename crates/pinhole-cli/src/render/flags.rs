@@ -84,7 +84,8 @@ pub fn setting_args() -> Vec<Arg> {
 }
 
 fn setting_arg(s: &'static Setting) -> Arg {
-    let long = s.name.replace('_', "-");
+    let flag = s.flag();
+    let long = flag.trim_start_matches("--").to_string();
     let used = match s.used_by {
         UsedBy::Both => "",
         UsedBy::Raster => "Rasterizer: ",

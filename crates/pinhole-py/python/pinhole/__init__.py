@@ -159,16 +159,13 @@ def render(
     - ``"triangle_id"``: H×W int32, the index of the visible triangle in
       its mesh's faces (0 for spheres and planes); −1 for background.
 
-    Keyword settings are the command line's flags (``pinhole.SETTINGS``):
-    ``shading`` (flat, gouraud, phong, unlit, normals, depth), ``cull``
-    (back, front, none), ``wireframe``, ``line_algorithm`` (dda, integer,
-    midpoint), ``triangle_algorithm`` (halfspace, scanline), ``viewport``
-    ((x, y, w, h) pixels from the top-left), ``accel`` (none, grid, hgrid,
-    octree, kdtree, bvh), ``max_depth``, ``samples``, ``aperture``,
-    ``focus_distance``, ``shadows``, ``threads``, ``projection``
-    (overrides the camera's), ``scissor`` ((x, y, w, h) pixels: only
-    those are rendered, the rest is background) and ``normal_maps``
-    (False: materials' normal maps are ignored). The result does not depend on ``threads``.
+    Keyword settings are the library's settings table, the command line's
+    flags and a scene file's ``[render]`` keys under the same names
+    (``pinhole.SETTINGS``; ``pinhole.SETTING_TABLE`` gives each one's
+    accepted values, default, renderer and help): e.g. ``shading="flat"``,
+    ``visibility="bsp"``, ``accel="kdtree"``, ``shadows=False`` (or
+    ``"off"``), ``scissor=(x, y, w, h)``, ``projection="isometric"``
+    (overrides the camera's), ``threads=2``. The result does not depend on ``threads``.
 
     The GIL is released while rendering. Errors raise a subclass of
     `PinholeError` (a ValueError) by group, with the library's message:

@@ -1,7 +1,8 @@
 //! Bounding volumes: axis-aligned boxes and spheres.
 //!
-//! Produced from meshes and transformed objects; consumed by automatic camera
-//! framing now and by frustum culling and acceleration structures later.
+//! Produced from meshes and transformed objects; consumed by camera framing,
+//! frustum culling of the scene graph and the ray tracer's acceleration
+//! structures.
 
 use glam::{Mat4, Vec3};
 

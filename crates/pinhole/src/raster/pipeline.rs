@@ -37,7 +37,7 @@ pub struct Rasterizer {
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
     /// When set, each tile also records its visible source triangles here
-    /// (`output::aov`, the auxiliary outputs).
+    /// (`raster::aov`, the auxiliary outputs).
     pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
     transparent_chunks: Vec<Chunk>,
     shadow: ShadowSettings,

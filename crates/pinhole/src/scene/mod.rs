@@ -3,7 +3,7 @@
 //! materials), analytic spheres and planes, lights and the ambient term. It
 //! knows neither renderer nor file format.
 //!
-//! Produced by loaders (`scene::load`) and `scene::default_scene`; consumed by
+//! Produced by loaders (`scene::load`) and `scene::default::scene`; consumed by
 //! the renderers through [`DrawList`].
 //!
 //! The graph is an arena: `Scene::nodes[0]` is the root (identity

@@ -202,7 +202,7 @@ pub struct PrimitiveList {
     pub points: Vec<u32>,
     /// For each point, its set and its index within the set.
     pub point_source: Vec<[u32; 2]>,
-    /// The `instance_id` of set 0 (`output::aov`): the sets follow the
+    /// The `instance_id` of set 0 (`frame::AuxBuffers`): the sets follow the
     /// objects, spheres and planes, so this is their total count.
     pub first_instance: u32,
 }

@@ -11,11 +11,6 @@ use glam::Vec3;
 use super::{Filter, Sampler, Scene, Texture, TextureMap, Wrap};
 use crate::error::Result;
 
-/// Parses a wrap mode name: repeat, clamp or mirror.
-pub fn parse_wrap(s: &str) -> std::result::Result<Wrap, String> {
-    s.parse()
-}
-
 /// What to override; `None` leaves the scene's own choice.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct TextureOverride {
@@ -119,8 +114,11 @@ mod tests {
     fn names_parse_and_a_missing_file_is_an_error() {
         assert_eq!("trilinear".parse(), Ok(Filter::Trilinear));
         assert!("cubic".parse::<Filter>().unwrap_err().contains("'cubic'"));
-        assert_eq!(parse_wrap("clamp"), Ok(Wrap::Clamp));
-        assert!(parse_wrap("tile").is_err());
+        assert_eq!("clamp".parse(), Ok(Wrap::Clamp));
+        assert!("tile"
+            .parse::<Wrap>()
+            .unwrap_err()
+            .contains("(expected repeat, clamp or mirror)"));
         assert!(named_texture("/nonexistent/t.png").is_err());
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! Produced by [`ShadowMaps::build`] from the draw list, with the
 //! rasterizer's own front end (`setup::setup`) and back end
-//! (`rasterize::rasterize_tile`) run as a depth-only pass per map, in
+//! (`rasterize::rasterize_tile_with`) run as a depth-only pass per map, in
 //! parallel over tiles; consumed by the shading pass (`pipeline`), which
 //! calls [`ShadowMaps::visibility`] for each lit pixel and light.
 //!

@@ -179,7 +179,7 @@ pub(super) fn depth_pass_ranged(
     }
 }
 
-/// The back end of a depth-only pass: `rasterize::rasterize_tile` with
+/// The back end of a depth-only pass: `rasterize::rasterize_tile_with` with
 /// half-space scan conversion and the depth test "less", keeping only the
 /// depth, written into `dst` (the tile's rows of the map). Returns the
 /// fragments generated.

@@ -1,8 +1,10 @@
-//! Loaders: model files (OBJ + MTL, PLY, STL) into one mesh and its
-//! materials.
+//! Loaders: [`load_scene`], the one entry point of every front end for every
+//! format (scene files, glTF, OBJ + MTL, PLY, STL), and below it the model
+//! files' readers into one mesh and its materials ([`load`]).
 //!
-//! Produced from files on disk; consumed by the CLI and the scene builders,
-//! which place the mesh in the world. Each format module reads its format and
+//! Produced from files on disk; consumed by the front ends through
+//! [`load_scene`] and by the scene-file builder, which places meshes in the
+//! world. Each format module reads its format and
 //! returns typed geometry ([`Model`]); this module picks the format by the
 //! file's extension, enforces the common contract and validates the mesh, so
 //! parsing never leaks into the scene.
@@ -143,7 +145,7 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene> {
     let model = load(path).map_err(|e| match e {
         Error::Unsupported(_) if !matches!(ext.as_deref(), Some("obj" | "ply" | "stl")) => {
             Error::Unsupported(format!(
-                "model format {} of {} (supported: {})",
+                "model format {} of {} (supported: {}, and toml scene files)",
                 ext.as_deref()
                     .map(|e| format!("'.{e}'"))
                     .unwrap_or_else(|| "without an extension".into()),
