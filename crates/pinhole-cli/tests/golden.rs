@@ -228,7 +228,7 @@ fn no_tolerance_admits_another_golden() {
 
 #[test]
 fn assets_present() {
-    common::check_assets_present();
+    common::check_assets_present(common::ASSETS);
 }
 
 /// glTF sample models from `../shared/assets/gltf` (each skipped, saying

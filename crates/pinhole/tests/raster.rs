@@ -1,6 +1,8 @@
 //! End-to-end checks of the rasterization pipeline against analytic answers
 //! and against its twins (thread counts, triangle algorithms, cull modes).
 
+mod common;
+
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::FrameBuffer;
@@ -136,30 +138,11 @@ fn the_image_does_not_depend_on_the_thread_count() {
         1.5,
     )
     .unwrap();
-    let go = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| render(&scene, &camera, 300, 200, RasterSettings::default()))
-    };
     // Colour and depth bits, 1 against 2 and 3 threads (`tests/aov.rs`
     // runs every visibility choice the same way).
-    let bits = |fb: &FrameBuffer| {
-        let c: Vec<_> = fb
-            .color
-            .iter()
-            .map(|c| c.to_array().map(f32::to_bits))
-            .collect();
-        let d: Vec<_> = fb.depth.iter().map(|d| d.to_bits()).collect();
-        (c, d)
-    };
-    let one = bits(&go(1));
-    for n in [2, 3] {
-        let other = bits(&go(n));
-        assert!(one.0 == other.0, "colour differs with {n} threads");
-        assert!(one.1 == other.1, "depth differs with {n} threads");
-    }
+    common::assert_same_bits_over_threads(|| {
+        render(&scene, &camera, 300, 200, RasterSettings::default())
+    });
 }
 
 #[test]

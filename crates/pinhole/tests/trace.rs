@@ -1,6 +1,8 @@
 //! The ray tracer against its twin, the rasterizer, and against analytic
 //! answers.
 
+mod common;
+
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
 use pinhole::frame::FrameBuffer;
@@ -187,28 +189,7 @@ fn the_image_does_not_depend_on_the_thread_count() {
         samples: 4,
         ..Default::default()
     };
-    let go = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-            .install(|| trace(&scene, &cam, 64, 48, settings))
-    };
-    let bits = |fb: &FrameBuffer| {
-        let c: Vec<_> = fb
-            .color
-            .iter()
-            .map(|c| c.to_array().map(f32::to_bits))
-            .collect();
-        let d: Vec<_> = fb.depth.iter().map(|d| d.to_bits()).collect();
-        (c, d)
-    };
-    let one = bits(&go(1));
-    for n in [2, 3] {
-        let other = bits(&go(n));
-        assert!(one.0 == other.0, "colour differs with {n} threads");
-        assert!(one.1 == other.1, "depth differs with {n} threads");
-    }
+    common::assert_same_bits_over_threads(|| trace(&scene, &cam, 64, 48, settings));
 }
 
 /// Glass of index 1 with no surface colour bends nothing and shows

@@ -9,6 +9,12 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+#[path = "../../../pinhole/tests/common/assets.rs"]
+mod assets;
+
+#[allow(unused_imports)]
+pub use assets::*;
+
 /// Runs the `pinhole` binary with `args`.
 pub fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pinhole"))
@@ -119,34 +125,11 @@ pub fn check_png(produced: &Path, file: &str, bless: bool) -> Option<String> {
     })
 }
 
-/// `../shared/assets` (next to the repository).
-pub fn assets_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets")
-}
-
-/// True when `PINHOLE_REQUIRE_ASSETS=1` (set by `scripts/test`, the
-/// README's test command, and so by CI): a missing asset fails its test.
-pub fn require_assets() -> bool {
-    std::env::var("PINHOLE_REQUIRE_ASSETS").is_ok_and(|v| v == "1")
-}
-
 /// `assets_dir()/rel`, or `None` when it is absent and the test should
 /// skip (said on stderr); panics instead when assets are required.
 pub fn asset(rel: &str) -> Option<PathBuf> {
     let path = assets_dir().join(rel);
-    if path.exists() {
-        return Some(path);
-    }
-    assert!(
-        !require_assets(),
-        "{} is absent and PINHOLE_REQUIRE_ASSETS=1",
-        path.display()
-    );
-    eprintln!(
-        "skipped: {} is absent (PINHOLE_REQUIRE_ASSETS=1 fails instead)",
-        path.display()
-    );
-    None
+    (!absent(&path)).then_some(path)
 }
 
 /// Every asset the command-line tests read, under [`assets_dir`].
@@ -162,28 +145,3 @@ pub const ASSETS: &[&str] = &[
     "gltf/BoxTextured/glTF-Embedded/BoxTextured.gltf",
     "gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
 ];
-
-/// The body of an `assets_present` test: fails listing the missing assets
-/// (the tests that need them skip, or fail when they are required).
-pub fn check_assets_present() {
-    let dir = assets_dir();
-    let missing: Vec<&str> = ASSETS
-        .iter()
-        .copied()
-        .filter(|a| !dir.join(a).exists())
-        .collect();
-    if missing.is_empty() {
-        return;
-    }
-    // The one visible trace of skipped tests: cargo hides a passing
-    // test's output, so this test fails, listing what the others skipped.
-    panic!(
-        "missing under {}: {missing:?}; the tests that read them skipped{}",
-        dir.display(),
-        if require_assets() {
-            " (and fail under PINHOLE_REQUIRE_ASSETS=1)"
-        } else {
-            ""
-        }
-    );
-}

@@ -8,7 +8,7 @@
 //! …" of an error comes from [`Kind::describe`]. The README's flag table
 //! and `docs/SCENE-FORMAT.md`'s `[render]` section are checked against it
 //! by a test. A new setting is one entry here and one field in
-//! [`RenderOptions`].
+//! [`RenderOptions`] with its default (a test holds the two defaults equal).
 
 use crate::camera::{ProjectionKind, Viewport};
 use crate::error::{parse_named, Error, Named, Result};
@@ -178,6 +178,7 @@ pub struct Setting {
     /// Which renderer reads it.
     pub used_by: UsedBy,
     set: fn(&mut RenderOptions, Parsed),
+    show: fn(&RenderOptions) -> String,
 }
 
 /// A value checked against its setting's kind.
@@ -354,6 +355,16 @@ fn words<T: Named>() -> (&'static str, Vec<&'static str>) {
     (T::WHAT, T::all().iter().map(|v| v.word()).collect())
 }
 
+/// A switch in the table's words.
+fn on_off(b: bool) -> String {
+    if b { "on" } else { "off" }.to_string()
+}
+
+/// An optional value in the table's words, "none" when unset.
+fn opt(v: Option<String>) -> String {
+    v.unwrap_or_else(|| "none".into())
+}
+
 /// The value of `T` a checked word names.
 fn named<T: Named>(p: Parsed) -> T {
     match p {
@@ -403,6 +414,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The renderer: raster (the pipeline) or trace (the Whitted ray tracer).",
         used_by: UsedBy::Both,
         set: |o, p| o.renderer = named(p),
+        show: |o| o.renderer.to_string(),
     },
     Setting {
         name: "shading",
@@ -411,6 +423,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The shading mode.",
         used_by: UsedBy::Both,
         set: |o, p| o.shading = named(p),
+        show: |o| o.shading.to_string(),
     },
     Setting {
         name: "projection",
@@ -419,6 +432,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The projection (unset: the camera's own; perspective when framed automatically).",
         used_by: UsedBy::Both,
         set: |o, p| o.projection = Some(named(p)),
+        show: |o| opt(o.projection.map(|p| p.to_string())),
     },
     Setting {
         name: "cull",
@@ -427,6 +441,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Back-face culling: which faces are removed.",
         used_by: UsedBy::Raster,
         set: |o, p| o.cull = named(p),
+        show: |o| o.cull.to_string(),
     },
     Setting {
         name: "wireframe",
@@ -435,6 +450,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Draw triangle edges only.",
         used_by: UsedBy::Raster,
         set: |o, p| o.wireframe = switch(p),
+        show: |o| on_off(o.wireframe),
     },
     Setting {
         name: "line_algorithm",
@@ -443,6 +459,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The line scan converter (the wireframe; the scene's lines in both renderers).",
         used_by: UsedBy::Both,
         set: |o, p| o.line_algorithm = named(p),
+        show: |o| o.line_algorithm.to_string(),
     },
     Setting {
         name: "triangle_algorithm",
@@ -451,6 +468,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The triangle scan converter.",
         used_by: UsedBy::Raster,
         set: |o, p| o.triangle_algorithm = named(p),
+        show: |o| o.triangle_algorithm.to_string(),
     },
     Setting {
         name: "visibility",
@@ -459,6 +477,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The visible-surface algorithm (newell: list priority with splitting).",
         used_by: UsedBy::Raster,
         set: |o, p| o.visibility = named(p),
+        show: |o| o.visibility.to_string(),
     },
     Setting {
         name: "viewport",
@@ -475,6 +494,7 @@ pub static SETTINGS: &[Setting] = &[
                 height: h,
             });
         },
+        show: |o| opt(o.viewport.map(|v| format!("{},{},{},{}", v.x, v.y, v.width, v.height))),
     },
     Setting {
         name: "scissor",
@@ -491,6 +511,7 @@ pub static SETTINGS: &[Setting] = &[
                 height,
             });
         },
+        show: |o| opt(o.scissor.map(|s| s.to_string())),
     },
     Setting {
         name: "cull_frustum",
@@ -499,6 +520,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Hierarchical view-frustum culling of the scene graph.",
         used_by: UsedBy::Raster,
         set: |o, p| o.cull_frustum = switch(p),
+        show: |o| on_off(o.cull_frustum),
     },
     Setting {
         name: "shadows",
@@ -507,6 +529,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Shadows: shadow maps in the rasterizer, shadow rays in the ray tracer.",
         used_by: UsedBy::Both,
         set: |o, p| o.shadows = switch(p),
+        show: |o| on_off(o.shadows),
     },
     Setting {
         name: "shadow_filter",
@@ -515,6 +538,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The shadow maps' filter: none, or pcf (3×3 percentage-closer).",
         used_by: UsedBy::Raster,
         set: |o, p| o.shadow_filter = named(p),
+        show: |o| o.shadow_filter.to_string(),
     },
     Setting {
         name: "shadow_map_size",
@@ -529,6 +553,7 @@ pub static SETTINGS: &[Setting] = &[
             Parsed::MapSize(m) => o.shadow_map_size = m,
             _ => unreachable!("a map size parses to a map size"),
         },
+        show: |o| o.shadow_map_size.to_string(),
     },
     Setting {
         name: "accel",
@@ -537,6 +562,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "The acceleration structure.",
         used_by: UsedBy::Trace,
         set: |o, p| o.accel = named(p),
+        show: |o| o.accel.to_string(),
     },
     Setting {
         name: "levels",
@@ -545,6 +571,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "One structure over all triangles, or per-mesh structures under an instance BVH (auto: two when a mesh is instanced).",
         used_by: UsedBy::Trace,
         set: |o, p| o.levels = named(p),
+        show: |o| o.levels.to_string(),
     },
     Setting {
         name: "max_depth",
@@ -556,6 +583,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Recursion depth (1 is ray casting).",
         used_by: UsedBy::Trace,
         set: |o, p| o.max_depth = count(p),
+        show: |o| o.max_depth.to_string(),
     },
     Setting {
         name: "samples",
@@ -567,6 +595,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Samples per pixel (stratified, deterministic).",
         used_by: UsedBy::Trace,
         set: |o, p| o.samples = count(p),
+        show: |o| o.samples.to_string(),
     },
     Setting {
         name: "aperture",
@@ -578,6 +607,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Lens radius of a thin-lens camera (0: a pinhole).",
         used_by: UsedBy::Trace,
         set: |o, p| o.aperture = real(p),
+        show: |o| o.aperture.to_string(),
     },
     Setting {
         name: "focus_distance",
@@ -589,6 +619,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Distance of the sharp plane (unset: the surface at the image centre).",
         used_by: UsedBy::Trace,
         set: |o, p| o.focus_distance = Some(real(p)),
+        show: |o| opt(o.focus_distance.map(|f| f.to_string())),
     },
     Setting {
         name: "texture",
@@ -597,6 +628,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "A diffuse map on every material: checker, grid, or a PNG/JPEG file.",
         used_by: UsedBy::Both,
         set: |o, p| o.texture = Some(text(p)),
+        show: |o| opt(o.texture.clone()),
     },
     Setting {
         name: "texture_filter",
@@ -605,6 +637,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "How every texture is filtered (unset: trilinear, bilinear when magnified).",
         used_by: UsedBy::Both,
         set: |o, p| o.texture_filter = Some(named(p)),
+        show: |o| opt(o.texture_filter.map(|f| f.to_string())),
     },
     Setting {
         name: "texture_wrap",
@@ -613,6 +646,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "How every texture wraps outside [0, 1] (unset: each texture's own, repeat).",
         used_by: UsedBy::Both,
         set: |o, p| o.texture_wrap = Some(named(p)),
+        show: |o| opt(o.texture_wrap.map(|w| w.to_string())),
     },
     Setting {
         name: "normal_maps",
@@ -621,6 +655,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Normal maps (glTF normalTexture); off shades with the interpolated normals.",
         used_by: UsedBy::Both,
         set: |o, p| o.normal_maps = switch(p),
+        show: |o| on_off(o.normal_maps),
     },
     Setting {
         name: "threads",
@@ -632,6 +667,7 @@ pub static SETTINGS: &[Setting] = &[
         help: "Worker threads (unset: one per core).",
         used_by: UsedBy::Both,
         set: |o, p| o.threads = Some(count(p) as usize),
+        show: |o| opt(o.threads.map(|t| t.to_string())),
     },
 ];
 
@@ -715,38 +751,7 @@ impl RenderOptions {
 
     /// The value of setting `name` in the table's words ("none" when unset).
     pub fn get(&self, name: &str) -> Option<String> {
-        let on = |b: bool| if b { "on" } else { "off" }.to_string();
-        let opt = |v: Option<String>| v.unwrap_or_else(|| "none".into());
-        Some(match name {
-            "renderer" => self.renderer.to_string(),
-            "shading" => self.shading.to_string(),
-            "projection" => opt(self.projection.map(|p| p.to_string())),
-            "cull" => self.cull.to_string(),
-            "wireframe" => on(self.wireframe),
-            "line_algorithm" => self.line_algorithm.to_string(),
-            "triangle_algorithm" => self.triangle_algorithm.to_string(),
-            "visibility" => self.visibility.to_string(),
-            "viewport" => opt(self
-                .viewport
-                .map(|v| format!("{},{},{},{}", v.x, v.y, v.width, v.height))),
-            "scissor" => opt(self.scissor.map(|s| s.to_string())),
-            "cull_frustum" => on(self.cull_frustum),
-            "shadows" => on(self.shadows),
-            "shadow_filter" => self.shadow_filter.to_string(),
-            "shadow_map_size" => self.shadow_map_size.to_string(),
-            "accel" => self.accel.to_string(),
-            "levels" => self.levels.to_string(),
-            "max_depth" => self.max_depth.to_string(),
-            "samples" => self.samples.to_string(),
-            "aperture" => self.aperture.to_string(),
-            "focus_distance" => opt(self.focus_distance.map(|f| f.to_string())),
-            "texture" => opt(self.texture.clone()),
-            "texture_filter" => opt(self.texture_filter.map(|f| f.to_string())),
-            "texture_wrap" => opt(self.texture_wrap.map(|w| w.to_string())),
-            "normal_maps" => on(self.normal_maps),
-            "threads" => opt(self.threads.map(|t| t.to_string())),
-            _ => return None,
-        })
+        setting(name).map(|s| (s.show)(self))
     }
 }
 

@@ -8,35 +8,10 @@
 
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+mod assets;
 
-/// `../shared/assets`.
-pub fn assets_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets")
-}
-
-/// True when `PINHOLE_REQUIRE_ASSETS=1`: a missing asset fails its test.
-pub fn require_assets() -> bool {
-    std::env::var("PINHOLE_REQUIRE_ASSETS").is_ok_and(|v| v == "1")
-}
-
-/// True when `path` (an asset) is absent and the test should skip; panics
-/// instead when assets are required.
-pub fn absent(path: &Path) -> bool {
-    if path.exists() {
-        return false;
-    }
-    assert!(
-        !require_assets(),
-        "{} is absent and PINHOLE_REQUIRE_ASSETS=1",
-        path.display()
-    );
-    eprintln!(
-        "skipped: {} is absent (PINHOLE_REQUIRE_ASSETS=1 fails instead)",
-        path.display()
-    );
-    true
-}
+#[allow(unused_imports)]
+pub use assets::*;
 
 /// Every asset the library's tests read, under [`assets_dir`].
 pub const ASSETS: &[&str] = &[
@@ -52,27 +27,29 @@ pub const ASSETS: &[&str] = &[
     "scenes/dabrovic-sponza/sponza.obj",
 ];
 
-/// The body of an `assets_present` test: fails listing the missing assets
-/// (the tests that need them skip, or fail when they are required).
-pub fn check_assets_present(assets: &[&str]) {
-    let dir = assets_dir();
-    let missing: Vec<&str> = assets
-        .iter()
-        .copied()
-        .filter(|a| !dir.join(a).exists())
-        .collect();
-    if missing.is_empty() {
-        return;
+/// Renders with `render` on pools of 1, 2 and 3 threads and asserts that
+/// colour and depth are the same bits every time.
+pub fn assert_same_bits_over_threads(render: impl Fn() -> pinhole::FrameBuffer + Sync) {
+    let bits = |fb: &pinhole::FrameBuffer| {
+        let c: Vec<_> = fb
+            .color
+            .iter()
+            .map(|c| c.to_array().map(f32::to_bits))
+            .collect();
+        let d: Vec<_> = fb.depth.iter().map(|d| d.to_bits()).collect();
+        (c, d)
+    };
+    let on = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| bits(&render()))
+    };
+    let one = on(1);
+    for n in [2, 3] {
+        let other = on(n);
+        assert!(one.0 == other.0, "colour differs with {n} threads");
+        assert!(one.1 == other.1, "depth differs with {n} threads");
     }
-    // The one visible trace of skipped tests: cargo hides a passing
-    // test's output, so this test fails, listing what the others skipped.
-    panic!(
-        "missing under {}: {missing:?}; the tests that read them skipped{}",
-        dir.display(),
-        if require_assets() {
-            " (and fail under PINHOLE_REQUIRE_ASSETS=1)"
-        } else {
-            ""
-        }
-    );
 }
