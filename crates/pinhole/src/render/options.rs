@@ -139,6 +139,15 @@ impl Default for RenderOptions {
 }
 
 impl RenderOptions {
+    /// The invariants a value's kind alone does not express (a viewport's
+    /// positive size, its own check).
+    pub(crate) fn check(&self) -> Result<()> {
+        if let Some(v) = self.viewport {
+            v.validate()?;
+        }
+        Ok(())
+    }
+
     /// The rasterizer's settings.
     pub fn raster_settings(&self) -> RasterSettings {
         RasterSettings {

@@ -203,14 +203,13 @@ impl Setting {
     /// and say what it accepts.
     pub fn apply(&self, options: &mut RenderOptions, value: &Value) -> Result<()> {
         let parsed = self.parse(value)?;
-        (self.set)(options, parsed);
-        if self.name == "viewport" {
-            if let Some(v) = options.viewport {
-                // Viewport::new checks its own invariants.
-                Viewport::new(v.x, v.y, v.width, v.height)
-                    .map_err(|e| Error::setting(self.name, format!("{e}")))?;
-            }
-        }
+        // Set on a copy and keep it only when the options still hold their
+        // invariants: a refused value changes nothing.
+        let mut next = options.clone();
+        (self.set)(&mut next, parsed);
+        next.check()
+            .map_err(|e| Error::setting(self.name, e.to_string()))?;
+        *options = next;
         Ok(())
     }
 
