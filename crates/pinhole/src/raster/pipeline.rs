@@ -73,6 +73,17 @@ impl Rasterizer {
         self.shadow_bounds = bounds;
     }
 
+    /// Bytes of the buffers it keeps between frames (capacities of the
+    /// vertex and bin arrays and the shadow maps, approximately).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.clip.capacity() * size_of::<Vec4>()
+            + (self.chunks.capacity() + self.transparent_chunks.capacity()) * size_of::<Chunk>()
+            + (self.vertex_color.capacity() + self.vertex_color_back.capacity())
+                * size_of::<Vec3>()
+            + self.shadow_maps.memory_bytes()
+    }
+
     /// The shadow settings.
     pub fn shadows(&self) -> ShadowSettings {
         self.shadow

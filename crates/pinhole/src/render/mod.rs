@@ -11,10 +11,15 @@
 //! composited over a traced frame ([`render`]), and the clipped wireframe
 //! as vector segments ([`wireframe`]).
 
+pub mod cache;
 mod options;
+mod prepared;
 pub mod settings;
 
+pub use cache::{live_caches, CacheCounts, CacheMemory, SceneCache};
 pub use options::{RenderOptions, Renderer};
+pub use prepared::PreparedRenderer;
+use cache::ViewScratch;
 
 use std::time::{Duration, Instant};
 
@@ -25,8 +30,8 @@ use crate::error::{Error, Result};
 use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
 use crate::raster::lines::vector::Segment;
-use crate::raster::shadow::{shadow_casters, CasterStats};
-use crate::raster::{RasterView, Rasterizer, RenderStats};
+use crate::raster::shadow::{cull_casters, CasterStats};
+use crate::raster::{RasterView, RenderStats};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
 use crate::shade::ShadingMode;
@@ -128,11 +133,21 @@ pub struct Frame {
     /// casters per light counted (`raster::shadow::casters`), and how long it took
     /// with their draw list.
     pub casters: Option<(CasterStats, Duration)>,
+    /// How long bringing the cached scene state up to date took (the draw
+    /// list, bounds and acceleration structure when they were built for
+    /// this frame; near zero when all were kept).
+    pub prepare: Duration,
+    /// What the cache the frame was rendered through has built so far
+    /// ([`SceneCache::counts`]; a one-off [`render`] has a new cache).
+    pub cache: CacheCounts,
 }
 
 /// Renders `scene` as `camera` sees it at `width`×`height`. The scene is
 /// drawn as it is (see [`light_if_unlit`] for a model without lights).
-/// `progress` gets (units done, units) from worker threads.
+/// `progress` gets (units done, units) from worker threads. Everything
+/// the render derives from the scene is built for it and dropped after:
+/// to render several views of one scene, keep a [`SceneCache`] (or a
+/// [`PreparedRenderer`]), whose renders are bit-identical to this one's.
 pub fn render(
     scene: &Scene,
     camera: &Camera,
@@ -141,62 +156,210 @@ pub fn render(
     options: &RenderOptions,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<Frame> {
-    match options.threads {
-        None => render_here(scene, camera, width, height, options, progress),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::invalid(format!("cannot start {n} threads: {e}")))?
-            .install(|| render_here(scene, camera, width, height, options, progress)),
+    SceneCache::new().render(scene, camera, width, height, options, progress)
+}
+
+impl SceneCache {
+    /// [`render`](crate::render::render), reusing what earlier renders
+    /// through this cache derived from the scene where it is unchanged
+    /// (see [`cache`](self::cache)).
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+        options: &RenderOptions,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> Result<Frame> {
+        self.in_pool(options.threads, |cache| {
+            let fb = cache.views[0].frame_buffer(width, height)?;
+            let prepare = cache.sync(scene, options)?;
+            let (shared, view) = (&cache.shared, &mut cache.views[0]);
+            let (frame, culled) = render_view(shared, view, scene, camera, fb, options, progress)?;
+            Ok(cache.finish(frame, culled, prepare))
+        })
+    }
+
+    /// One frame per camera of `cameras`, each equal to
+    /// [`SceneCache::render`]'s for that camera: the scene is prepared
+    /// once, then the views are rendered in parallel (as many at a time as
+    /// there are threads, each with its own buffers), every view's own
+    /// work parallel too.
+    pub fn render_many(
+        &mut self,
+        scene: &Scene,
+        cameras: &[Camera],
+        width: u32,
+        height: u32,
+        options: &RenderOptions,
+    ) -> Result<Vec<Frame>> {
+        use rayon::prelude::*;
+        crate::frame::check_size(width, height)?;
+        if cameras.is_empty() {
+            return Ok(Vec::new());
+        }
+        self.in_pool(options.threads, |cache| {
+            let prepare = cache.sync(scene, options)?;
+            cache.shared.counts.renders += cameras.len() as u64 - 1;
+            let lanes = rayon::current_num_threads().clamp(1, cameras.len());
+            while cache.views.len() < lanes {
+                cache.views.push(ViewScratch::default());
+            }
+            // Views in contiguous groups, one group per lane, in order.
+            let per = cameras.len().div_ceil(lanes);
+            let shared = &cache.shared;
+            let groups: Vec<Result<Vec<(Frame, u64)>>> = cache.views[..lanes]
+                .par_iter_mut()
+                .zip(cameras.par_chunks(per))
+                .map(|(view, cams)| {
+                    cams.iter()
+                        .map(|c| {
+                            let fb = FrameBuffer::new(width, height)?;
+                            render_view(shared, view, scene, c, fb, options, None)
+                        })
+                        .collect()
+                })
+                .collect();
+            let mut frames = Vec::with_capacity(cameras.len());
+            for g in groups {
+                for (f, culled) in g? {
+                    frames.push(cache.finish(f, culled, prepare));
+                }
+            }
+            Ok(frames)
+        })
+    }
+
+    /// Runs `f` in the pool of `threads` threads (kept between renders),
+    /// or in the current pool.
+    fn in_pool<T: Send>(
+        &mut self,
+        threads: Option<usize>,
+        f: impl FnOnce(&mut SceneCache) -> Result<T> + Send,
+    ) -> Result<T> {
+        self.pool(threads)?;
+        match self.pool.take() {
+            None => f(self),
+            Some((n, pool)) => {
+                let out = pool.install(|| f(self));
+                self.pool = Some((n, pool));
+                out
+            }
+        }
+    }
+
+    /// Brings the shared state up to date for a render with `options`.
+    fn sync(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Duration> {
+        scene.validate()?;
+        let raster = options.renderer == Renderer::Raster;
+        let needs = cache::Needs {
+            graph: raster && options.cull_frustum,
+            bounds: raster && options.cull_frustum && options.shadows,
+            accel: (!raster).then_some((options.accel, options.levels)),
+        };
+        self.shared.sync(scene, needs)
+    }
+
+    /// A frame's cache facts, counted.
+    fn finish(&mut self, mut frame: Frame, culled: u64, prepare: Duration) -> Frame {
+        self.shared.counts.culled_draw_lists += culled;
+        frame.prepare = prepare;
+        frame.cache = self.shared.counts;
+        frame
     }
 }
 
-/// [`render`] on the current thread pool.
-fn render_here(
+/// One view of a prepared scene into `fb` (cleared here); returns the
+/// frame and how many culled draw lists it flattened.
+fn render_view(
+    shared: &cache::Shared,
+    scratch: &mut ViewScratch,
     scene: &Scene,
     camera: &Camera,
-    width: u32,
-    height: u32,
+    mut fb: FrameBuffer,
     options: &RenderOptions,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
-) -> Result<Frame> {
-    scene.validate()?;
-    let mut fb = FrameBuffer::new(width, height)?;
+) -> Result<(Frame, u64)> {
+    let (width, height) = (fb.width, fb.height);
+    fb.clear(Vec3::ZERO);
     let raster = options.raster_settings();
     let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
     let mut caster_stats = None;
+    let mut culled = 0u64;
+    let ViewScratch {
+        rasterizer: r,
+        view: view_slot,
+        casters: caster_slot,
+        ..
+    } = scratch;
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
-            let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
-            (cull, cull_time) = (stats, time);
-            let mut r = Rasterizer::new();
+            let clip = camera.clip_from_world();
+            let draw = if options.cull_frustum {
+                let start = Instant::now();
+                let visible = FrustumCuller::new().cull(scene, shared.graph()?, &clip);
+                let all = visible.objects.len() == scene.objects.len()
+                    && visible.spheres.len() == scene.spheres.len();
+                let draw = if all {
+                    shared.draw()
+                } else {
+                    cache::Culled::get(
+                        view_slot,
+                        scene,
+                        shared.generation,
+                        &visible.objects,
+                        &visible.spheres,
+                        &mut culled,
+                    )
+                };
+                (cull, cull_time) = (Some(visible.stats), Some(start.elapsed()));
+                draw
+            } else {
+                shared.draw()
+            };
             r.set_shadows(shadows)?;
+            r.set_shadow_bounds(None);
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps
             // fitted to the whole scene's bounds (`raster::shadow::casters`).
             let shaded = !options.wireframe
                 && matches!(options.shading, ShadingMode::Phong | ShadingMode::Flat);
-            let culled_casters = (shadows.enabled && options.cull_frustum && shaded).then(|| {
+            let mut casters = draw;
+            if shadows.enabled && options.cull_frustum && shaded {
                 let start = Instant::now();
-                let map_size = shadows.map_size;
-                let c = shadow_casters(scene, &camera.clip_from_world(), map_size);
-                r.set_shadow_bounds(Some(c.bounds));
-                (c, start.elapsed())
-            });
-            let casters = culled_casters.as_ref().map_or(&draw, |c| &c.0.draw);
-            caster_stats = culled_casters.as_ref().map(|c| (c.0.stats, c.1));
+                let bounds = *shared.bounds()?;
+                let set = cull_casters(scene, shared.graph()?, &bounds, &clip, shadows.map_size);
+                casters = if set.is_all(scene) {
+                    shared.draw()
+                } else {
+                    cache::Culled::get(
+                        caster_slot,
+                        scene,
+                        shared.generation,
+                        &set.objects,
+                        &set.spheres,
+                        &mut culled,
+                    )
+                };
+                r.set_shadow_bounds(Some(bounds));
+                let stats = CasterStats {
+                    triangles: casters.triangles.len(),
+                    ..set.stats
+                };
+                caster_stats = Some((stats, start.elapsed()));
+            }
             let view = RasterView::from_camera(camera);
             let settings = &raster;
             if options.aux {
                 let (s, a) = crate::raster::aov::render_raster(
-                    &mut r, &draw, casters, &view, settings, &mut fb, progress,
+                    r, draw, casters, &view, settings, &mut fb, progress,
                 )?;
                 (FrameStats::Raster(s), Some(a))
             } else {
-                let s =
-                    r.render_with_casters(&draw, casters, &view, settings, &mut fb, progress)?;
+                let s = r.render_with_casters(draw, casters, &view, settings, &mut fb, progress)?;
                 (FrameStats::Raster(s), None)
             }
         }
@@ -206,8 +369,12 @@ fn render_here(
             if let Some(s) = &ts.scissor {
                 s.validate(width, height)?;
             }
-            let draw = DrawList::from_scene(scene);
-            let mut trace_scene = TraceScene::with_levels(scene, &draw, ts.accel, options.levels)?;
+            let draw = shared.draw();
+            let (accel, fresh) = shared.accel()?;
+            let mut trace_scene = TraceScene::with_accel(scene, draw, accel)?;
+            if !fresh {
+                trace_scene.mark_reused();
+            }
             if options.measure_rays {
                 trace_scene.measure_queries(&measured_rays(camera, width, height), 1.0);
             }
@@ -220,7 +387,7 @@ fn render_here(
                     &mut tracer,
                     scene,
                     &trace_scene,
-                    &draw,
+                    draw,
                     &mut fb,
                     progress,
                 );
@@ -242,14 +409,17 @@ fn render_here(
             (FrameStats::Trace(s), aux)
         }
     };
-    Ok(Frame {
+    let frame = Frame {
         fb,
         aux,
         stats,
         cull,
         cull_time,
         casters: caster_stats,
-    })
+        prepare: Duration::ZERO,
+        cache: CacheCounts::default(),
+    };
+    Ok((frame, culled))
 }
 
 /// The primary rays [`RenderOptions::measure_rays`] measures: through the

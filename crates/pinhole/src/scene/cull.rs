@@ -180,6 +180,19 @@ pub struct SceneBounds {
 }
 
 impl SceneBounds {
+    /// Bytes of its arrays (capacities, approximately).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.nodes.capacity() + self.objects.capacity() + self.spheres.capacity())
+            * size_of::<Volume>()
+            + self.mesh_boxes.capacity() * (size_of::<usize>() + size_of::<Aabb>())
+            + self
+                .node_spheres
+                .iter()
+                .map(|v| v.capacity() * size_of::<usize>() + size_of::<Vec<usize>>())
+                .sum::<usize>()
+    }
+
     /// The volumes of every node of `scene`.
     pub fn new(scene: &Scene) -> SceneBounds {
         let mut b = SceneBounds {

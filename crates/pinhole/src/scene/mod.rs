@@ -92,7 +92,7 @@ pub struct Object {
 
 /// An analytic sphere: the ray tracer intersects it exactly; the
 /// rasterizer draws a fine tessellation of it.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Sphere {
     /// A name for messages.
     pub name: String,
@@ -107,7 +107,7 @@ pub struct Sphere {
 /// An infinite plane through `point` facing `normal`: the ray tracer
 /// intersects it by the notes' formula; the rasterizer draws a square large
 /// enough to reach past the far plane of any camera framing the scene.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Plane {
     /// A name for messages.
     pub name: String,

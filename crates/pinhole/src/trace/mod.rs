@@ -23,6 +23,6 @@ pub mod triangles;
 pub mod whitted;
 
 pub use ray::{Hit, Ray};
-pub use scene::{ScenePrimitives, TraceScene};
+pub use scene::{SceneAccel, ScenePrimitives, TraceScene};
 pub use settings::{AccelReport, TraceSettings, TraceStats};
 pub use whitted::Tracer;

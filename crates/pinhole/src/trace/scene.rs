@@ -39,7 +39,16 @@ pub struct ScenePrimitives<'a> {
     pub(super) spheres: &'a [Sphere],
 }
 
-impl ScenePrimitives<'_> {
+impl<'a> ScenePrimitives<'a> {
+    /// The draw list's mesh triangles, then the scene's spheres.
+    fn of(scene: &'a Scene, draw: &'a DrawList) -> ScenePrimitives<'a> {
+        ScenePrimitives {
+            positions: &draw.positions,
+            triangles: &draw.triangles[..draw.mesh_triangles],
+            spheres: &scene.spheres,
+        }
+    }
+
     fn triangle(&self, i: usize) -> [Vec3; 3] {
         self.triangles[i].map(|v| self.positions[v as usize])
     }
@@ -162,16 +171,174 @@ impl Structure {
     }
 }
 
-/// A scene made ready for ray tracing: primitives and their structure.
+/// A scene's acceleration structure, built once and owned (it borrows
+/// nothing): the structure over the draw list's mesh triangles and the
+/// scene's spheres, or the two-level structure, with its build report.
+/// [`TraceScene::with_accel`] traces through it while the scene and its
+/// draw list are the ones it was built over — the render layer keeps one
+/// between renders of an unchanged scene (`render::SceneCache`).
+pub struct SceneAccel {
+    accel: Structure,
+    /// Per-mesh structures under an instance BVH (`trace::accel::instance`),
+    /// used instead of `accel` when present.
+    two_level: Option<InstanceAccel>,
+    report: AccelReport,
+    /// The mesh triangles and bounded primitives (triangles, then spheres)
+    /// it was built over.
+    mesh_triangles: usize,
+    primitives: usize,
+}
+
+impl SceneAccel {
+    /// Builds the structure of `kind` over `scene` and its full draw list,
+    /// with one or two levels as `levels` says (two: one structure of
+    /// `kind` per unique mesh under an instance BVH).
+    pub fn build(
+        scene: &Scene,
+        draw: &DrawList,
+        kind: AccelKind,
+        levels: Levels,
+    ) -> Result<SceneAccel> {
+        if levels.two_level_for(scene) {
+            Self::from_instances(scene, draw, InstanceAccel::build(scene, kind)?)
+        } else {
+            Self::one_level(scene, draw, kind)
+        }
+    }
+
+    /// One structure of `kind` over all of `draw`'s mesh triangles and
+    /// `scene`'s spheres.
+    fn one_level(scene: &Scene, draw: &DrawList, kind: AccelKind) -> Result<SceneAccel> {
+        scene.validate()?;
+        let prims = ScenePrimitives::of(scene, draw);
+        let start = Instant::now();
+        let (accel, memory, nodes) = build_accel(kind, &prims)?;
+        let report = AccelReport {
+            kind,
+            build: start.elapsed(),
+            memory,
+            nodes,
+            per_ray: None,
+            instances: None,
+            reused: false,
+        };
+        Ok(SceneAccel {
+            accel,
+            two_level: None,
+            report,
+            mesh_triangles: draw.mesh_triangles,
+            primitives: prims.len(),
+        })
+    }
+
+    /// An already built (or refitted) two-level structure of `scene`;
+    /// `draw` must be the scene's full draw list ([`DrawList::from_scene`]),
+    /// whose triangles the hits name.
+    pub fn from_instances(
+        scene: &Scene,
+        draw: &DrawList,
+        instances: InstanceAccel,
+    ) -> Result<SceneAccel> {
+        scene.validate()?;
+        if instances.mesh_triangles() != draw.mesh_triangles
+            || draw.mesh_triangles != scene.triangle_count()
+        {
+            return Err(Error::invalid(format!(
+                "the two-level structure holds {} mesh triangles, the draw list {} and the scene {}: use the scene's full draw list",
+                instances.mesh_triangles(),
+                draw.mesh_triangles,
+                scene.triangle_count()
+            )));
+        }
+        let st = *instances.stats();
+        let report = AccelReport {
+            kind: instances.kind(),
+            build: st.mesh_build_time + st.top_time,
+            memory: st.memory_bytes,
+            nodes: st.nodes,
+            per_ray: None,
+            instances: Some(st),
+            reused: false,
+        };
+        Ok(SceneAccel {
+            accel: Structure::Brute(BruteForce),
+            two_level: Some(instances),
+            report,
+            mesh_triangles: draw.mesh_triangles,
+            primitives: draw.mesh_triangles + scene.spheres.len(),
+        })
+    }
+
+    /// The build report.
+    pub fn report(&self) -> &AccelReport {
+        &self.report
+    }
+
+    /// Whether it has two levels.
+    pub fn is_two_level(&self) -> bool {
+        self.two_level.is_some()
+    }
+
+    /// After nodes moved (the same objects on the same meshes, the same
+    /// spheres): a two-level structure takes the new world transforms and
+    /// rebuilds only its top level — the per-mesh structures are kept —
+    /// and the report says so (`build` is the top level's time). Errors
+    /// for a one-level structure, which must be built again.
+    pub fn move_instances(&mut self, scene: &Scene, draw: &DrawList) -> Result<()> {
+        let Some(two) = self.two_level.as_mut() else {
+            return Err(Error::invalid(
+                "a one-level structure cannot follow moved nodes: build it again",
+            ));
+        };
+        if scene.spheres.len() + draw.mesh_triangles != self.primitives {
+            return Err(Error::invalid(
+                "the scene's primitives changed in number: build the structure again",
+            ));
+        }
+        two.rebuild_top(scene)?;
+        let st = *two.stats();
+        self.report = AccelReport {
+            kind: two.kind(),
+            build: st.top_time,
+            memory: st.memory_bytes,
+            nodes: st.nodes,
+            per_ray: None,
+            instances: Some(st),
+            reused: false,
+        };
+        Ok(())
+    }
+
+    /// Gives back the two-level structure (to refit it after nodes moved).
+    pub fn into_instances(self) -> Option<InstanceAccel> {
+        self.two_level
+    }
+}
+
+/// A value a [`TraceScene`] owns or borrows.
+enum Held<'a, T> {
+    Owned(T),
+    Borrowed(&'a T),
+}
+
+impl<T> std::ops::Deref for Held<'_, T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        match self {
+            Held::Owned(t) => t,
+            Held::Borrowed(t) => t,
+        }
+    }
+}
+
+/// A scene made ready for ray tracing: primitives and their structure
+/// (built for it, or a [`SceneAccel`] kept from before).
 pub struct TraceScene<'a> {
     pub(super) draw: &'a DrawList,
     pub(super) prims: ScenePrimitives<'a>,
     pub(super) planes: &'a [Plane],
-    accel: Structure,
+    built: Held<'a, SceneAccel>,
     pub(super) report: AccelReport,
-    /// Per-mesh structures under an instance BVH, used instead of `accel`
-    /// when present (`trace::accel::instance`).
-    two_level: Option<InstanceAccel>,
     /// Whether any surface is cut out (an alpha mask, see [`Cutout`]):
     /// only then are hits tested against their materials.
     cutouts: bool,
@@ -213,31 +380,8 @@ fn any_cutouts(scene: &Scene, draw: &DrawList) -> bool {
 impl<'a> TraceScene<'a> {
     /// Builds the acceleration structure of `kind` over the scene.
     pub fn new(scene: &'a Scene, draw: &'a DrawList, kind: AccelKind) -> Result<TraceScene<'a>> {
-        scene.validate()?;
-        let prims = ScenePrimitives {
-            positions: &draw.positions,
-            triangles: &draw.triangles[..draw.mesh_triangles],
-            spheres: &scene.spheres,
-        };
-        let start = Instant::now();
-        let (accel, memory, nodes) = build_accel(kind, &prims)?;
-        let report = AccelReport {
-            kind,
-            build: start.elapsed(),
-            memory,
-            nodes,
-            per_ray: None,
-            instances: None,
-        };
-        Ok(TraceScene {
-            draw,
-            prims,
-            planes: &scene.planes,
-            accel,
-            report,
-            two_level: None,
-            cutouts: any_cutouts(scene, draw),
-        })
+        let built = SceneAccel::one_level(scene, draw, kind)?;
+        Ok(Self::over(scene, draw, Held::Owned(built)))
     }
 
     /// As [`TraceScene::new`], with one or two levels as `levels` says
@@ -248,11 +392,8 @@ impl<'a> TraceScene<'a> {
         kind: AccelKind,
         levels: Levels,
     ) -> Result<TraceScene<'a>> {
-        if levels.two_level_for(scene) {
-            Self::from_instances(scene, draw, InstanceAccel::build(scene, kind)?)
-        } else {
-            Self::new(scene, draw, kind)
-        }
+        let built = SceneAccel::build(scene, draw, kind, levels)?;
+        Ok(Self::over(scene, draw, Held::Owned(built)))
     }
 
     /// A scene traced through an already built (or refitted) two-level
@@ -263,44 +404,52 @@ impl<'a> TraceScene<'a> {
         draw: &'a DrawList,
         instances: InstanceAccel,
     ) -> Result<TraceScene<'a>> {
-        scene.validate()?;
-        if instances.mesh_triangles() != draw.mesh_triangles
-            || draw.mesh_triangles != scene.triangle_count()
-        {
-            return Err(Error::invalid(format!(
-                "the two-level structure holds {} mesh triangles, the draw list {} and the scene {}: use the scene's full draw list",
-                instances.mesh_triangles(),
-                draw.mesh_triangles,
-                scene.triangle_count()
-            )));
-        }
-        let st = *instances.stats();
-        let report = AccelReport {
-            kind: instances.kind(),
-            build: st.mesh_build_time + st.top_time,
-            memory: st.memory_bytes,
-            nodes: st.nodes,
-            per_ray: None,
-            instances: Some(st),
-        };
-        Ok(TraceScene {
-            draw,
-            prims: ScenePrimitives {
-                positions: &draw.positions,
-                triangles: &draw.triangles[..draw.mesh_triangles],
-                spheres: &scene.spheres,
-            },
-            planes: &scene.planes,
-            accel: Structure::Brute(BruteForce),
-            report,
-            two_level: Some(instances),
-            cutouts: any_cutouts(scene, draw),
-        })
+        let built = SceneAccel::from_instances(scene, draw, instances)?;
+        Ok(Self::over(scene, draw, Held::Owned(built)))
     }
 
-    /// Gives back the two-level structure (to refit it after nodes moved).
+    /// A scene traced through `built`, a structure kept from before. The
+    /// caller guarantees it was built over this scene's geometry as it is
+    /// now (the render layer's cache keys it by the meshes, transforms
+    /// and spheres); a draw list or scene of another size is refused.
+    pub fn with_accel(
+        scene: &'a Scene,
+        draw: &'a DrawList,
+        built: &'a SceneAccel,
+    ) -> Result<TraceScene<'a>> {
+        scene.validate()?;
+        if built.mesh_triangles != draw.mesh_triangles
+            || built.primitives != draw.mesh_triangles + scene.spheres.len()
+        {
+            return Err(Error::invalid(format!(
+                "the structure was built over {} primitives ({} mesh triangles), the scene has {} ({}): build it again",
+                built.primitives,
+                built.mesh_triangles,
+                draw.mesh_triangles + scene.spheres.len(),
+                draw.mesh_triangles
+            )));
+        }
+        Ok(Self::over(scene, draw, Held::Borrowed(built)))
+    }
+
+    fn over(scene: &'a Scene, draw: &'a DrawList, built: Held<'a, SceneAccel>) -> TraceScene<'a> {
+        TraceScene {
+            draw,
+            prims: ScenePrimitives::of(scene, draw),
+            planes: &scene.planes,
+            report: built.report.clone(),
+            built,
+            cutouts: any_cutouts(scene, draw),
+        }
+    }
+
+    /// Gives back the two-level structure (to refit it after nodes moved),
+    /// when it owns one.
     pub fn into_instances(self) -> Option<InstanceAccel> {
-        self.two_level
+        match self.built {
+            Held::Owned(b) => b.two_level,
+            Held::Borrowed(_) => None,
+        }
     }
 
     /// The build report.
@@ -308,11 +457,18 @@ impl<'a> TraceScene<'a> {
         &self.report
     }
 
+    /// Marks the report as a structure kept from an earlier render (no
+    /// build time in this one).
+    pub fn mark_reused(&mut self) {
+        self.report.build = std::time::Duration::ZERO;
+        self.report.reused = true;
+    }
+
     /// Mean nodes (or cells) visited and primitives tested per ray over
     /// `rays` (closest-hit queries in `(0, t_max]`), recorded in the report.
     pub fn measure_queries(&mut self, rays: &[Ray], t_max: f32) -> (f64, f64) {
         let mut count = (0u64, 0u64);
-        if let Some(two) = &self.two_level {
+        if let Some(two) = &self.built.two_level {
             let mut c = super::accel::bvh::TraversalCounters::default();
             for r in rays {
                 two.intersect_counted(r, 0.0, t_max, &mut c);
@@ -320,7 +476,7 @@ impl<'a> TraceScene<'a> {
             count = (c.nodes_visited, c.primitives_tested);
         } else {
             for r in rays {
-                self.accel
+                self.built.accel
                     .intersect_counted(&self.prims, r, t_max, &mut count);
             }
         }
@@ -341,9 +497,9 @@ impl<'a> TraceScene<'a> {
 
     /// The closest hit in `(t_min, t_max]`, cut out or not.
     fn intersect_any_surface(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
-        let best = match &self.two_level {
+        let best = match &self.built.two_level {
             Some(two) => two.intersect(ray, t_min, t_max),
-            None => self.accel.accel().intersect(&self.prims, ray, t_min, t_max),
+            None => self.built.accel.accel().intersect(&self.prims, ray, t_min, t_max),
         };
         self.with_planes(ray, t_min, t_max, best)
     }
@@ -404,8 +560,8 @@ impl<'a> TraceScene<'a> {
     /// tile): traced together through the BVH, bit-identical to
     /// [`TraceScene::intersect`] ray by ray; other structures go ray by ray.
     pub fn intersect_many(&self, rays: &[Ray], t_min: f32, t_max: f32, out: &mut [Option<Hit>]) {
-        match &self.accel {
-            Structure::Bvh(b) if self.two_level.is_none() => {
+        match &self.built.accel {
+            Structure::Bvh(b) if self.built.two_level.is_none() => {
                 super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
                     *h = self.past_cutouts(r, t_max, self.with_planes(r, t_min, t_max, *h));
@@ -483,9 +639,9 @@ impl<'a> TraceScene<'a> {
         self.planes
             .iter()
             .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
-            || match &self.two_level {
+            || match &self.built.two_level {
                 Some(two) => two.occluded(ray, t_min, t_max),
-                None => self.accel.accel().occluded(&self.prims, ray, t_min, t_max),
+                None => self.built.accel.accel().occluded(&self.prims, ray, t_min, t_max),
             }
     }
 }

@@ -89,8 +89,12 @@ impl TraceSettings {
 pub struct AccelReport {
     /// Which structure.
     pub kind: AccelKind,
-    /// Build time.
+    /// Time spent building it for this frame: zero when a structure kept
+    /// from an earlier render was reused (`reused`).
     pub build: Duration,
+    /// True when the structure was kept from an earlier render of the
+    /// same geometry (`render::SceneCache`), not built for this one.
+    pub reused: bool,
     /// Bytes of the structure.
     pub memory: usize,
     /// Nodes or cells.

@@ -91,12 +91,56 @@ pub fn draw_bounds(scene: &Scene) -> Aabb {
 pub fn shadow_casters(scene: &Scene, view: &Mat4, map_size: u32) -> Casters {
     let graph = SceneBounds::new(scene);
     let bounds = draw_bounds(scene);
-    let frusta = pass_frusta(&scene.lights, map_size, Some(view), &bounds);
+    let set = cull_casters(scene, &graph, &bounds, view, map_size);
+    let draw = DrawList::from_objects(scene, &set.objects, &set.spheres);
+    Casters {
+        stats: CasterStats {
+            triangles: draw.triangles.len(),
+            ..set.stats
+        },
+        draw,
+        bounds,
+    }
+}
+
+/// Which objects and spheres of a frame cast shadows: what
+/// [`cull_casters`] keeps (the counts' `triangles` left at zero: they are
+/// known once the kept part is flattened).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CasterSet {
+    /// Kept objects, ascending.
+    pub objects: Vec<usize>,
+    /// Kept analytic spheres, ascending.
+    pub spheres: Vec<usize>,
+    /// What culling counted.
+    pub stats: CasterStats,
+}
+
+impl CasterSet {
+    /// True when nothing of `scene` was culled.
+    pub fn is_all(&self, scene: &Scene) -> bool {
+        self.objects.len() == scene.objects.len() && self.spheres.len() == scene.spheres.len()
+    }
+}
+
+/// [`shadow_casters`] without the flattening, from the scene graph's
+/// bounds (`graph`) and the box of the scene's draw-list positions
+/// (`bounds`, [`draw_bounds`]) worked out before: a caller that keeps both
+/// between frames of an unchanged scene (`render::SceneCache`) culls per
+/// frame and flattens only when the kept part changed.
+pub fn cull_casters(
+    scene: &Scene,
+    graph: &SceneBounds,
+    bounds: &Aabb,
+    view: &Mat4,
+    map_size: u32,
+) -> CasterSet {
+    let frusta = pass_frusta(&scene.lights, map_size, Some(view), bounds);
     let mut objects = vec![false; scene.objects.len()];
     let mut spheres = vec![false; scene.spheres.len()];
     let mut culler = FrustumCuller::new();
     for m in &frusta {
-        let v = culler.cull(scene, &graph, m);
+        let v = culler.cull(scene, graph, m);
         for &o in &v.objects {
             objects[o] = true;
         }
@@ -112,16 +156,15 @@ pub fn shadow_casters(scene: &Scene, view: &Mat4, map_size: u32) -> Casters {
     };
     let (objects, spheres) = (pick(&objects), pick(&spheres));
     let kept = objects.len() + spheres.len();
-    let draw = DrawList::from_objects(scene, &objects, &spheres);
-    Casters {
+    CasterSet {
         stats: CasterStats {
             passes: frusta.len(),
             kept,
             culled: scene.objects.len() + scene.spheres.len() - kept,
-            triangles: draw.triangles.len(),
+            triangles: 0,
         },
-        draw,
-        bounds,
+        objects,
+        spheres,
     }
 }
 

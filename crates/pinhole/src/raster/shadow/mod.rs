@@ -62,7 +62,7 @@ use pass::{depth_pass_ranged, PassTriangles};
 use plan::plan;
 
 pub use cascade::{CASCADE_RATIO, MAX_CASCADES};
-pub use casters::{draw_bounds, shadow_casters, CasterStats, Casters};
+pub use casters::{cull_casters, draw_bounds, shadow_casters, CasterSet, CasterStats, Casters};
 pub use fit::receiver_region;
 pub use pass::{depth_pass, DepthScratch};
 pub(crate) use plan::positions_bounds;
@@ -83,6 +83,18 @@ impl ShadowMaps {
     /// No maps: every light unshadowed.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Bytes of the maps (approximately).
+    pub fn memory_bytes(&self) -> usize {
+        self.lights
+            .iter()
+            .flat_map(|l| l.all())
+            .map(|m| {
+                m.depth.capacity() * std::mem::size_of::<f32>()
+                    + m.ranges.capacity() * std::mem::size_of::<[f32; 2]>()
+            })
+            .sum()
     }
 
     /// True when no light has a map.

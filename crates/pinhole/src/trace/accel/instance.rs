@@ -293,8 +293,10 @@ pub struct InstanceStats {
 pub struct InstanceAccel {
     kind: AccelKind,
     meshes: Vec<MeshLevel>,
-    /// The `Arc<Mesh>` of each bottom level (identity checked on refit).
-    mesh_ptrs: Vec<usize>,
+    /// The `Arc<Mesh>` of each bottom level, held: identity is checked on
+    /// refit and a rebuild keeps the levels of the meshes still in the
+    /// scene, and while held no other mesh can take a freed one's address.
+    mesh_arcs: Vec<Arc<Mesh>>,
     instances: Vec<Instance>,
     spheres: Vec<(Vec3, f32)>,
     mesh_triangles: u32,
@@ -306,6 +308,23 @@ impl InstanceAccel {
     /// Builds one structure of `kind` per unique mesh of `scene` (in
     /// parallel over meshes) and the instance BVH over them.
     pub fn build(scene: &Scene, kind: AccelKind) -> Result<InstanceAccel> {
+        Self::build_keeping(scene, kind, None)
+    }
+
+    /// [`InstanceAccel::build`] after objects were added or removed: the
+    /// per-mesh structures of `old` (of the same kind) whose meshes are
+    /// still in `scene` are kept, only new meshes are built
+    /// ([`InstanceStats::mesh_builds`] counts them on top of `old`'s).
+    pub fn rebuild(self, scene: &Scene) -> Result<InstanceAccel> {
+        let kind = self.kind;
+        Self::build_keeping(scene, kind, Some(self))
+    }
+
+    fn build_keeping(
+        scene: &Scene,
+        kind: AccelKind,
+        old: Option<InstanceAccel>,
+    ) -> Result<InstanceAccel> {
         scene.validate()?;
         let start = Instant::now();
         let mut index: HashMap<usize, u32> = HashMap::new();
@@ -317,21 +336,45 @@ impl InstanceAccel {
                 unique.len() as u32 - 1
             });
         }
+        let (mut kept, builds_before, top_builds, top_refits) = match old {
+            Some(old) => {
+                let kept: HashMap<usize, MeshLevel> = old
+                    .mesh_arcs
+                    .iter()
+                    .map(|m| Arc::as_ptr(m) as usize)
+                    .zip(old.meshes)
+                    .collect();
+                let st = old.stats;
+                (kept, st.mesh_builds, st.top_builds, st.top_refits)
+            }
+            None => (HashMap::new(), 0, 0, 0),
+        };
+        let slots: Vec<Option<MeshLevel>> = unique
+            .iter()
+            .map(|m| kept.remove(&(Arc::as_ptr(m) as usize)))
+            .collect();
+        let built = slots.iter().filter(|s| s.is_none()).count();
         let meshes = unique
             .par_iter()
-            .map(|m| MeshLevel::build(m, kind))
+            .zip(slots)
+            .map(|(m, slot)| match slot {
+                Some(level) => Ok(level),
+                None => MeshLevel::build(m, kind),
+            })
             .collect::<Result<Vec<_>>>()?;
         let mesh_build_time = start.elapsed();
         let mut a = InstanceAccel {
             kind,
-            mesh_ptrs: unique.iter().map(|m| Arc::as_ptr(m) as usize).collect(),
+            mesh_arcs: unique.iter().map(|m| Arc::clone(m)).collect(),
             instances: Vec::new(),
             spheres: Vec::new(),
             mesh_triangles: 0,
             top: Bvh::default(),
             stats: InstanceStats {
                 meshes: meshes.len(),
-                mesh_builds: meshes.len(),
+                mesh_builds: builds_before + built,
+                top_builds,
+                top_refits,
                 mesh_build_time,
                 ..InstanceStats::default()
             },
@@ -371,7 +414,7 @@ impl InstanceAccel {
             )));
         }
         for (k, (o, inst)) in scene.objects.iter().zip(&mut self.instances).enumerate() {
-            if Arc::as_ptr(&o.mesh) as usize != self.mesh_ptrs[inst.mesh as usize] {
+            if !Arc::ptr_eq(&o.mesh, &self.mesh_arcs[inst.mesh as usize]) {
                 return Err(Error::invalid(format!(
                     "object {k} ('{}') has another mesh than when the structure was built: build it again",
                     o.name

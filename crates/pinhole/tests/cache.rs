@@ -1,0 +1,320 @@
+//! Build once, render many (`render::SceneCache`, `PreparedRenderer`): a
+//! render through a cache that has seen the scene before is bit-identical
+//! to a fresh render after every kind of change, in both renderers and
+//! with one and two levels; the cache rebuilds what the change affects
+//! and nothing else (its counts); `render_many` equals a loop of renders;
+//! what a cache holds is released when it is dropped.
+
+use std::sync::{Arc, Weak};
+
+use glam::{Mat4, Vec3};
+use pinhole::camera::{Camera, ProjectionKind};
+use pinhole::geometry::procedural::{cube, plane, torus};
+use pinhole::render::{
+    render, CacheCounts, Frame, FrameStats, PreparedRenderer, RenderOptions, Renderer, SceneCache,
+};
+use pinhole::scene::texture::{Texture, TextureMap};
+use pinhole::scene::{Light, LightKind, Material, Scene};
+use pinhole::trace::accel::instance::Levels;
+use pinhole::trace::accel::AccelKind;
+
+const W: u32 = 96;
+const H: u32 = 64;
+
+fn camera(angle: f32) -> Camera {
+    let eye = Vec3::new(9.0 * angle.cos(), 4.0, 9.0 * angle.sin());
+    Camera::from_parts(
+        eye,
+        Vec3::new(0.0, 0.8, 0.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        45f32.to_radians(),
+        W as f32 / H as f32,
+        0.1,
+        60.0,
+    )
+    .unwrap()
+}
+
+/// The built-in default scene (shapes, spheres, a floor, three lights)
+/// with an instanced torus (one mesh, two objects) and a textured cube.
+fn scene() -> Scene {
+    let mut s = pinhole::scene::builtin::builtin("default").unwrap();
+    let ring = Arc::new(torus(0.6, 0.2, 24, 12).unwrap());
+    for (k, x) in [-2.5f32, 2.5].into_iter().enumerate() {
+        let n = s.add_node(
+            Scene::ROOT,
+            &format!("ring {k}"),
+            Mat4::from_translation(Vec3::new(x, 0.4, 2.0)),
+        );
+        s.add_instance(
+            n,
+            "ring",
+            Arc::clone(&ring),
+            vec![Material::plastic(Vec3::new(0.8, 0.4, 0.1))],
+        );
+    }
+    let checker = Texture::checker(8, Vec3::ONE, Vec3::splat(0.1), 64).unwrap();
+    let material = Material {
+        diffuse_map: Some(TextureMap::new(Arc::new(checker))),
+        ..Material::plastic(Vec3::ONE)
+    };
+    s.add(
+        "crate",
+        cube(1.0).unwrap(),
+        Mat4::from_translation(Vec3::new(0.0, 0.5, 2.5)),
+        material,
+    );
+    s
+}
+
+fn options(renderer: Renderer, levels: Levels, aux: bool) -> RenderOptions {
+    RenderOptions {
+        renderer,
+        levels,
+        aux,
+        ..RenderOptions::default()
+    }
+}
+
+/// Every output of a frame as bits.
+fn bits(f: &Frame) -> (Vec<[u32; 3]>, Vec<u32>, Option<(Vec<i32>, Vec<i32>, Vec<[u32; 3]>)>) {
+    let color = f.fb.color.iter().map(|c| c.to_array().map(f32::to_bits)).collect();
+    let depth = f.fb.depth.iter().map(|d| d.to_bits()).collect();
+    let aux = f.aux.as_ref().map(|a| {
+        (
+            a.instance_id.clone(),
+            a.triangle_id.clone(),
+            a.normal.iter().map(|n| n.to_array().map(f32::to_bits)).collect(),
+        )
+    });
+    (color, depth, aux)
+}
+
+/// A render through `cache` equals a fresh one; returns the cache's counts.
+fn same_as_fresh(
+    cache: &mut SceneCache,
+    s: &Scene,
+    cam: &Camera,
+    o: &RenderOptions,
+    what: &str,
+) -> CacheCounts {
+    let cached = cache.render(s, cam, W, H, o, None).unwrap();
+    let fresh = render(s, cam, W, H, o, None).unwrap();
+    assert!(
+        bits(&cached) == bits(&fresh),
+        "{what} ({:?}, {:?}): the cached render differs from a fresh one",
+        o.renderer,
+        o.levels
+    );
+    assert_eq!(cached.cache, cache.counts());
+    cached.cache
+}
+
+/// Removes the scene's last object (the crate) from its node.
+fn remove_last_object(s: &mut Scene) {
+    let o = s.objects.pop().expect("an object");
+    s.nodes[o.node].objects.retain(|&i| i != s.objects.len());
+}
+
+#[test]
+fn cached_renders_equal_fresh_ones_after_every_kind_of_change() {
+    for renderer in [Renderer::Raster, Renderer::Trace] {
+        for levels in [Levels::One, Levels::Two] {
+            for aux in [false, true] {
+                if renderer == Renderer::Raster && levels == Levels::Two {
+                    continue; // levels are the ray tracer's
+                }
+                let o = options(renderer, levels, aux);
+                let trace = renderer == Renderer::Trace;
+                let two = trace && levels == Levels::Two;
+                let mut s = scene();
+                let mut cache = SceneCache::new();
+                let first = same_as_fresh(&mut cache, &s, &camera(0.3), &o, "first");
+                assert_eq!(first.draw_lists, 1);
+                assert_eq!(first.accel_builds, trace as u64);
+
+                let c = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "camera moved");
+                assert_eq!(
+                    (c.draw_lists, c.accel_builds, c.bounds),
+                    (first.draw_lists, first.accel_builds, first.bounds),
+                    "a new camera rebuilt something"
+                );
+
+                let ring = s.objects.iter().position(|o| o.name == "ring").unwrap();
+                let node = s.objects[ring].node;
+                s.set_local(node, Mat4::from_translation(Vec3::new(-2.0, 1.2, 1.0)));
+                let m = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "node moved");
+                assert_eq!(m.draw_lists, c.draw_lists + 1);
+                if two {
+                    assert_eq!((m.top_rebuilds, m.accel_builds), (1, c.accel_builds));
+                } else if trace {
+                    assert_eq!(m.accel_builds, c.accel_builds + 1);
+                }
+
+                s.objects[ring].materials[0].diffuse = Vec3::new(0.1, 0.7, 0.2);
+                let mat = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "material changed");
+                assert_eq!(mat.draw_lists, m.draw_lists + 1);
+                assert_eq!(
+                    (mat.accel_builds, mat.top_rebuilds, mat.accel_rebuilds),
+                    (m.accel_builds, m.top_rebuilds, m.accel_rebuilds),
+                    "a material rebuilt the structure"
+                );
+
+                let crate_ = s.objects.len() - 1;
+                let grid = Texture::grid(8, Vec3::new(0.9, 0.2, 0.2), Vec3::ONE, 64, 2).unwrap();
+                s.objects[crate_].materials[0].diffuse_map =
+                    Some(TextureMap::new(Arc::new(grid)));
+                let tex = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "texture replaced");
+                assert_eq!(tex.accel_builds, mat.accel_builds);
+
+                let moved = s
+                    .lights
+                    .iter_mut()
+                    .find_map(|l| match &mut l.kind {
+                        LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                            Some(position)
+                        }
+                        LightKind::Directional { .. } => None,
+                    })
+                    .expect("a point or spot light");
+                *moved += Vec3::new(1.0, 0.5, -0.5);
+                let l = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "light moved");
+                assert_eq!(l.lighting_updates, tex.lighting_updates + 1);
+                assert_eq!((l.draw_lists, l.accel_builds), (tex.draw_lists, tex.accel_builds));
+
+                remove_last_object(&mut s);
+                let r = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "node removed");
+                assert_eq!(r.draw_lists, l.draw_lists + 1);
+                if two {
+                    assert_eq!(r.accel_rebuilds, l.accel_rebuilds + 1);
+                }
+
+                s.add(
+                    "floor tile",
+                    plane(2.0, 2.0, 2).unwrap(),
+                    Mat4::from_translation(Vec3::new(3.0, 0.01, -2.0)),
+                    Material::plastic(Vec3::new(0.2, 0.3, 0.9)),
+                );
+                let a = same_as_fresh(&mut cache, &s, &camera(2.0), &o, "node added");
+                assert_eq!(a.draw_lists, r.draw_lists + 1);
+
+                let other = if trace {
+                    RenderOptions {
+                        accel: AccelKind::Kdtree,
+                        ..o.clone()
+                    }
+                } else {
+                    RenderOptions {
+                        shading: pinhole::shade::ShadingMode::Gouraud,
+                        ..o.clone()
+                    }
+                };
+                let st = same_as_fresh(&mut cache, &s, &camera(2.0), &other, "settings changed");
+                assert_eq!(st.draw_lists, a.draw_lists, "settings re-flattened the scene");
+                if trace {
+                    assert_eq!(st.accel_builds, a.accel_builds + 1);
+                }
+                same_as_fresh(&mut cache, &s, &camera(2.0), &o, "settings changed back");
+            }
+        }
+    }
+}
+
+/// Frustum culling that keeps part of the scene flattens that part once
+/// and reuses it while the kept part stays the same.
+#[test]
+fn a_culled_view_is_flattened_once_while_the_same_part_is_seen() {
+    let s = pinhole::scene::builtin::builtin("field").unwrap();
+    let cam = pinhole::render::CameraSpec::default()
+        .resolve(&s, W as f32 / H as f32)
+        .unwrap();
+    let o = RenderOptions {
+        cull_frustum: true,
+        ..RenderOptions::default()
+    };
+    let mut cache = SceneCache::new();
+    let first = same_as_fresh(&mut cache, &s, &cam, &o, "culled");
+    let again = same_as_fresh(&mut cache, &s, &cam, &o, "culled again");
+    assert!(first.culled_draw_lists >= 1, "nothing was culled: {first:?}");
+    assert_eq!(again.culled_draw_lists, first.culled_draw_lists);
+    assert_eq!(again.draw_lists, 1);
+}
+
+#[test]
+fn the_structure_is_built_once_for_many_views_and_render_many_equals_a_loop() {
+    for renderer in [Renderer::Raster, Renderer::Trace] {
+        for threads in [1, 2, 3] {
+            let o = RenderOptions {
+                renderer,
+                aux: true,
+                threads: Some(threads),
+                ..RenderOptions::default()
+            };
+            let cameras: Vec<Camera> = (0..7).map(|k| camera(k as f32 * 0.9)).collect();
+            let mut looped = PreparedRenderer::new(scene(), o.clone()).unwrap();
+            let one_by_one: Vec<Frame> = cameras
+                .iter()
+                .map(|c| looped.render(c, W, H).unwrap())
+                .collect();
+            let counts = looped.counts();
+            assert_eq!(counts.renders, 7);
+            assert_eq!(counts.draw_lists, 1);
+            assert_eq!(counts.accel_builds, (renderer == Renderer::Trace) as u64);
+            for (k, f) in one_by_one.iter().enumerate() {
+                if let FrameStats::Trace(t) = &f.stats {
+                    assert_eq!(t.accel.reused, k > 0, "view {k}");
+                    assert_eq!(t.accel.build.is_zero(), k > 0, "view {k}");
+                }
+            }
+            let mut many = PreparedRenderer::new(scene(), o.clone()).unwrap();
+            let together = many.render_many(&cameras, W, H).unwrap();
+            assert_eq!(together.len(), cameras.len());
+            for (k, (a, b)) in one_by_one.iter().zip(&together).enumerate() {
+                assert!(
+                    bits(a) == bits(b),
+                    "{renderer:?}, {threads} threads: view {k} of render_many differs"
+                );
+            }
+            assert_eq!(many.counts().draw_lists, 1);
+            assert_eq!(many.counts().renders, 7);
+        }
+    }
+}
+
+#[test]
+fn a_recycled_frame_gives_the_same_image() {
+    let o = RenderOptions::default();
+    let mut r = PreparedRenderer::new(scene(), o).unwrap();
+    let a = r.render(&camera(0.5), W, H).unwrap();
+    let first = bits(&a);
+    r.recycle(a);
+    let b = r.render(&camera(0.5), W, H).unwrap();
+    assert!(first == bits(&b));
+}
+
+#[test]
+fn what_a_cache_holds_is_released_when_it_is_dropped() {
+    let mut s = scene();
+    let mesh = Arc::new(torus(1.0, 0.3, 32, 16).unwrap());
+    let n = s.add_node(Scene::ROOT, "extra", Mat4::IDENTITY);
+    s.add_instance(n, "extra", Arc::clone(&mesh), vec![]);
+    let weak: Weak<_> = Arc::downgrade(&mesh);
+    drop(mesh);
+    s.lights.push(Light::point(Vec3::new(0.0, 6.0, 0.0), Vec3::ONE));
+    let mut r = PreparedRenderer::new(
+        s,
+        RenderOptions {
+            renderer: Renderer::Trace,
+            ..RenderOptions::default()
+        },
+    )
+    .unwrap();
+    r.render(&camera(0.2), W, H).unwrap();
+    let held = r.memory();
+    assert!(held.draw_list > 0 && held.accel > 0, "{held:?}");
+    // The scene, its draw list and the structure's meshes all hold it.
+    assert!(weak.strong_count() >= 2, "{}", weak.strong_count());
+    drop(r);
+    assert_eq!(weak.strong_count(), 0, "the mesh outlived the renderer");
+}
