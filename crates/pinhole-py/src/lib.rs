@@ -35,6 +35,8 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<camera::Camera>()?;
     m.add_class::<material::Material>()?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
+    m.add_class::<render::Renderer>()?;
+    m.add_function(wrap_pyfunction!(render::live_caches, m)?)?;
     m.add_function(wrap_pyfunction!(image::encode_png, m)?)?;
     m.add_function(wrap_pyfunction!(image::cmyk, m)?)?;
     m.add_function(wrap_pyfunction!(image::write_cmyk_tiff, m)?)?;

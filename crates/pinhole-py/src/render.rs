@@ -8,8 +8,10 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
+use std::sync::{Arc, Mutex};
+
 use pinhole::frame::check_size;
-use pinhole::render::{CameraSpec, FrameStats, Renderer};
+use pinhole::render::{CacheCounts, CameraSpec, Frame, FrameStats, RenderOptions, SceneCache};
 
 use crate::camera::Camera;
 use crate::errors::{err, settings_error};
@@ -18,6 +20,145 @@ use crate::settings::parse_settings;
 
 /// The output names `render` knows, in order.
 pub(crate) const OUTPUTS: [&str; 5] = ["color", "depth", "normal", "instance_id", "triangle_id"];
+
+/// What a render call asks for, checked: the size, the options (with
+/// the renderer and whether the auxiliary outputs are needed) and the
+/// outputs.
+pub(crate) struct Request {
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    wanted: Vec<String>,
+    linear: bool,
+}
+
+impl Request {
+    /// Checks the size and the outputs; `options` are the parsed settings.
+    pub(crate) fn new(
+        width: i64,
+        height: i64,
+        renderer: &str,
+        outputs: Option<&Bound<'_, PyAny>>,
+        linear: bool,
+        mut options: RenderOptions,
+    ) -> PyResult<Request> {
+        let (width, height) = match (u32::try_from(width), u32::try_from(height)) {
+            (Ok(w), Ok(h)) => (w, h),
+            _ => {
+                return Err(settings_error(format!(
+                    "image size {width}x{height}: width and height must be positive"
+                )))
+            }
+        };
+        check_size(width, height).map_err(err)?;
+        options.renderer = renderer.parse().map_err(|e: String| settings_error(e))?;
+        let wanted: Vec<String> = match outputs {
+            None => OUTPUTS.iter().map(|s| s.to_string()).collect(),
+            Some(o) if o.is_instance_of::<PyString>() => vec![o.extract()?],
+            Some(o) => o.extract().map_err(|_| {
+                PyTypeError::new_err(format!("outputs: expected a sequence of names, got {o}"))
+            })?,
+        };
+        if wanted.is_empty() {
+            return Err(settings_error(format!(
+                "outputs is empty: ask for some of {}",
+                OUTPUTS.join(", ")
+            )));
+        }
+        for w in &wanted {
+            if !OUTPUTS.contains(&w.as_str()) {
+                return Err(settings_error(format!(
+                    "unknown output '{w}' (expected {})",
+                    OUTPUTS.join(", ")
+                )));
+            }
+        }
+        options.aux = wanted
+            .iter()
+            .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
+        Ok(Request {
+            width,
+            height,
+            options,
+            wanted,
+            linear,
+        })
+    }
+
+    fn srgb(&self) -> bool {
+        !self.linear && self.wanted.iter().any(|w| w == "color")
+    }
+}
+
+/// A rendered frame with its sRGB bytes (encoded without the GIL).
+type Rendered = (Frame, Option<Vec<u8>>);
+
+/// Renders `scene` from each of `cameras` through `cache`, with the GIL
+/// released for all of it: the texture settings applied to a snapshot of
+/// the scene (a Python thread changing the scene meanwhile changes the
+/// next render, not this one), lights for an unlit scene, the frames.
+/// Renders sharing one cache take turns. Issues the texture warnings.
+pub(crate) fn render_frames(
+    py: Python<'_>,
+    scene: &Scene,
+    cache: &Mutex<SceneCache>,
+    cameras: &[Camera],
+    request: &Request,
+) -> PyResult<(Vec<Rendered>, f64)> {
+    let mut snapshot = scene.inner.clone();
+    let (w, h, options) = (request.width, request.height, &request.options);
+    let srgb = request.srgb();
+    let start = std::time::Instant::now();
+    let (frames, warnings) = py
+        .detach(|| {
+            let projection = options.projection;
+            let cams = cameras
+                .iter()
+                .map(|c| c.resolve(&snapshot, w, h, projection))
+                .collect::<pinhole::Result<Vec<_>>>()?;
+            let warnings = pinhole::render::prepare_scene(&mut snapshot, options)?;
+            let mut cache = cache
+                .lock()
+                .map_err(|_| pinhole::Error::invalid("an earlier render of this scene failed"))?;
+            let frames = if snapshot.lights.is_empty() || cams.len() == 1 {
+                // An unlit scene is lit per camera.
+                let mut out = Vec::with_capacity(cams.len());
+                for cam in &cams {
+                    let frame = if snapshot.lights.is_empty() {
+                        let mut lit = snapshot.clone();
+                        pinhole::render::light_if_unlit(&mut lit, cam);
+                        cache.render(&lit, cam, w, h, options, None)?
+                    } else {
+                        cache.render(&snapshot, cam, w, h, options, None)?
+                    };
+                    out.push(frame);
+                }
+                out
+            } else {
+                cache.render_many(&snapshot, &cams, w, h, options)?
+            };
+            // sRGB encoding too runs without the GIL.
+            let frames: Vec<Rendered> = frames
+                .into_iter()
+                .map(|f| {
+                    let bytes = srgb.then(|| pinhole::output::to_srgb8(&f.fb));
+                    (f, bytes)
+                })
+                .collect();
+            Ok::<_, pinhole::Error>((frames, warnings))
+        })
+        .map_err(err)?;
+    let library_ms = start.elapsed().as_secs_f64() * 1e3;
+    for w in warnings {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &std::ffi::CString::new(format!("setting texture: {w}")).unwrap_or_default(),
+            1,
+        )?;
+    }
+    Ok((frames, library_ms))
+}
 
 /// Renders `scene` seen by `camera` (None: framed automatically) at
 /// `width`×`height` with the rasterizer or the ray tracer; returns a dict
@@ -34,7 +175,9 @@ pub(crate) const OUTPUTS: [&str; 5] = ["color", "depth", "normal", "instance_id"
 ///   (0 for spheres and planes), −1 for background.
 ///
 /// Settings (keyword arguments) are the command line's flags; see
-/// `pinhole.SETTINGS`. The GIL is released while rendering.
+/// `pinhole.SETTINGS`. The GIL is released while preparing and rendering;
+/// what the render derives from the scene is kept in the scene object for
+/// its next render.
 #[pyfunction]
 #[pyo3(signature = (scene, camera=None, width=640, height=480, renderer="raster", outputs=None, linear=false, **settings))]
 #[allow(clippy::too_many_arguments)]
@@ -49,77 +192,36 @@ pub(crate) fn render<'py>(
     linear: bool,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (width, height) = match (u32::try_from(width), u32::try_from(height)) {
-        (Ok(w), Ok(h)) => (w, h),
-        _ => {
-            return Err(settings_error(format!(
-                "image size {width}x{height}: width and height must be positive"
-            )))
-        }
-    };
-    check_size(width, height).map_err(err)?;
-    let renderer: Renderer = renderer.parse().map_err(|e: String| settings_error(e))?;
-    let wanted: Vec<String> = match outputs {
-        None => OUTPUTS.iter().map(|s| s.to_string()).collect(),
-        Some(o) if o.is_instance_of::<PyString>() => vec![o.extract()?],
-        Some(o) => o.extract().map_err(|_| {
-            PyTypeError::new_err(format!("outputs: expected a sequence of names, got {o}"))
-        })?,
-    };
-    if wanted.is_empty() {
-        return Err(settings_error(format!(
-            "outputs is empty: ask for some of {}",
-            OUTPUTS.join(", ")
-        )));
-    }
-    for w in &wanted {
-        if !OUTPUTS.contains(&w.as_str()) {
-            return Err(settings_error(format!(
-                "unknown output '{w}' (expected {})",
-                OUTPUTS.join(", ")
-            )));
-        }
-    }
-    let mut options = parse_settings(settings)?;
-    options.renderer = renderer;
-    options.aux = wanted
-        .iter()
-        .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
+    let options = parse_settings(settings)?;
+    let request = Request::new(width, height, renderer, outputs, linear, options)?;
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
     });
-    let projection = options.projection;
-    let mut scene = scene.inner.clone();
-    let srgb = !linear && wanted.iter().any(|w| w == "color");
-    let start = std::time::Instant::now();
-    let (frame, mut srgb_bytes, warnings) = py
-        .detach(move || {
-            let camera = camera.resolve(&scene, width, height, projection)?;
-            let warnings = pinhole::render::prepare_scene(&mut scene, &options)?;
-            pinhole::render::light_if_unlit(&mut scene, &camera);
-            let frame = pinhole::render::render(&scene, &camera, width, height, &options, None)?;
-            // sRGB encoding too runs without the GIL.
-            let bytes = srgb.then(|| pinhole::output::to_srgb8(&frame.fb));
-            Ok::<_, pinhole::Error>((frame, bytes, warnings))
-        })
-        .map_err(err)?;
-    let library_ms = start.elapsed().as_secs_f64() * 1e3;
-    for w in warnings {
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &std::ffi::CString::new(format!("setting texture: {w}")).unwrap_or_default(),
-            1,
-        )?;
-    }
-    let (h, w) = (height as usize, width as usize);
+    let cache = Arc::clone(&scene.cache);
+    let (mut frames, library_ms) = render_frames(py, scene, &cache, &[camera], &request)?;
+    let (frame, srgb) = frames.pop().expect("one camera, one frame");
+    frame_dict(py, frame, srgb, &request, library_ms)
+}
+
+/// A frame's requested outputs as numpy arrays (the buffers handed over,
+/// not copied, where the layout allows), with its counters under
+/// `_stats`.
+pub(crate) fn frame_dict<'py>(
+    py: Python<'py>,
+    frame: Frame,
+    mut srgb_bytes: Option<Vec<u8>>,
+    request: &Request,
+    library_ms: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (h, w) = (request.height as usize, request.width as usize);
     let out = PyDict::new(py);
-    let fb = frame.fb;
+    let stats = stats_dict(py, &frame, library_ms)?;
+    let mut fb = frame.fb;
     let mut aux = frame.aux;
-    for name in &wanted {
+    for name in &request.wanted {
         match name.as_str() {
-            "color" if linear => {
+            "color" if request.linear => {
                 let v: Vec<f32> = fb.color.iter().flat_map(|c| c.to_array()).collect();
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
@@ -129,7 +231,10 @@ pub(crate) fn render<'py>(
                     .unwrap_or_else(|| pinhole::output::to_srgb8(&fb));
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
-            "depth" => out.set_item("depth", fb.depth.clone().into_pyarray(py).reshape([h, w])?)?,
+            "depth" => {
+                let v = std::mem::take(&mut fb.depth);
+                out.set_item("depth", v.into_pyarray(py).reshape([h, w])?)?
+            }
             "normal" => {
                 let a = aux.as_ref().expect("aux requested");
                 let v: Vec<f32> = a.normal.iter().flat_map(|n| n.to_array()).collect();
@@ -148,6 +253,16 @@ pub(crate) fn render<'py>(
             _ => {}
         }
     }
+    out.set_item("_stats", stats)?;
+    Ok(out)
+}
+
+/// A frame's counters as a dict.
+fn stats_dict<'py>(
+    py: Python<'py>,
+    frame: &Frame,
+    library_ms: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let stats = PyDict::new(py);
     match &frame.stats {
         FrameStats::Raster(r) => {
@@ -162,6 +277,7 @@ pub(crate) fn render<'py>(
         FrameStats::Trace(t) => {
             stats.set_item("accel", t.accel.kind.name())?;
             stats.set_item("build_ms", t.accel.build.as_secs_f64() * 1e3)?;
+            stats.set_item("accel_reused", t.accel.reused)?;
             stats.set_item("primary_rays", t.primary_rays)?;
             stats.set_item("shadow_rays", t.shadow_rays)?;
             stats.set_item("secondary_rays", t.secondary_rays)?;
@@ -179,11 +295,160 @@ pub(crate) fn render<'py>(
         stats.set_item("casters_kept", c.kept)?;
         stats.set_item("casters_culled", c.culled)?;
     }
+    stats.set_item("prepare_ms", frame.prepare.as_secs_f64() * 1e3)?;
+    stats.set_item("cache", counts_dict(py, &frame.cache)?)?;
     // The library call alone (camera, lights, render, sRGB encoding), for
     // overhead measurements.
     stats.set_item("library_ms", library_ms)?;
-    out.set_item("_stats", stats)?;
-    Ok(out)
+    Ok(stats)
+}
+
+/// A cache's counts as a dict.
+pub(crate) fn counts_dict<'py>(py: Python<'py>, c: &CacheCounts) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("renders", c.renders)?;
+    d.set_item("draw_lists", c.draw_lists)?;
+    d.set_item("culled_draw_lists", c.culled_draw_lists)?;
+    d.set_item("lighting_updates", c.lighting_updates)?;
+    d.set_item("bounds", c.bounds)?;
+    d.set_item("accel_builds", c.accel_builds)?;
+    d.set_item("accel_rebuilds", c.accel_rebuilds)?;
+    d.set_item("top_rebuilds", c.top_rebuilds)?;
+    Ok(d)
+}
+
+/// A renderer prepared for one scene and one set of settings: what its
+/// renders derive from the scene (the draw list, the ray tracer's
+/// acceleration structure, bounds and buffers) is kept between them and
+/// rebuilt only where the scene changed. Each render sees the scene as it
+/// is then.
+#[pyclass(module = "pinhole._pinhole", name = "Renderer")]
+pub(crate) struct Renderer {
+    scene: Py<Scene>,
+    options: RenderOptions,
+    renderer: String,
+    cache: Arc<Mutex<SceneCache>>,
+}
+
+#[pymethods]
+impl Renderer {
+    /// A renderer of `scene` with `renderer` (`raster` or `trace`) and the
+    /// keyword settings of `render`.
+    #[new]
+    #[pyo3(signature = (scene, renderer="raster", **settings))]
+    fn new(
+        scene: Py<Scene>,
+        renderer: &str,
+        settings: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Renderer> {
+        let options = parse_settings(settings)?;
+        // Checked now, so that a bad renderer name fails here.
+        Request::new(1, 1, renderer, None, false, options.clone())?;
+        Ok(Renderer {
+            scene,
+            options,
+            renderer: renderer.to_string(),
+            cache: Arc::new(Mutex::new(SceneCache::new())),
+        })
+    }
+
+    /// One frame seen by `camera` (None: framed automatically); a dict of
+    /// arrays as `render` returns.
+    #[pyo3(signature = (camera=None, width=640, height=480, outputs=None, linear=false))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        camera: Option<Camera>,
+        width: i64,
+        height: i64,
+        outputs: Option<&Bound<'py, PyAny>>,
+        linear: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let request = self.request(width, height, outputs, linear)?;
+        let camera = camera.unwrap_or(Camera {
+            spec: CameraSpec::default(),
+            fixed: None,
+        });
+        let scene = self.scene.borrow(py);
+        let (mut frames, ms) = render_frames(py, &scene, &self.cache, &[camera], &request)?;
+        let (frame, srgb) = frames.pop().expect("one camera, one frame");
+        frame_dict(py, frame, srgb, &request, ms)
+    }
+
+    /// One frame per camera of `cameras`, prepared once and rendered in
+    /// parallel across views; a list of dicts (the Python class stacks
+    /// them).
+    #[pyo3(signature = (cameras, width=640, height=480, outputs=None, linear=false))]
+    fn render_many<'py>(
+        &self,
+        py: Python<'py>,
+        cameras: Vec<Camera>,
+        width: i64,
+        height: i64,
+        outputs: Option<&Bound<'py, PyAny>>,
+        linear: bool,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let request = self.request(width, height, outputs, linear)?;
+        let scene = self.scene.borrow(py);
+        let (frames, ms) = render_frames(py, &scene, &self.cache, &cameras, &request)?;
+        let per = ms / frames.len().max(1) as f64;
+        frames
+            .into_iter()
+            .map(|(f, srgb)| frame_dict(py, f, srgb, &request, per))
+            .collect()
+    }
+
+    /// Bytes the renderer keeps, by part: `draw_list`, `accel`, `bounds`,
+    /// `views` (per-view buffers) and `total`.
+    fn memory<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.cache.lock().map(|c| c.memory()).unwrap_or_default();
+        let d = PyDict::new(py);
+        d.set_item("draw_list", m.draw_list)?;
+        d.set_item("accel", m.accel)?;
+        d.set_item("bounds", m.bounds)?;
+        d.set_item("views", m.views)?;
+        d.set_item("total", m.total())?;
+        Ok(d)
+    }
+
+    /// What the renderer has built so far (draw lists, structures…).
+    fn counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.cache.lock().map(|c| c.counts()).unwrap_or_default();
+        counts_dict(py, &c)
+    }
+
+    /// Drops what the renderer keeps (the next render builds it again).
+    fn clear(&self) {
+        if let Ok(mut c) = self.cache.lock() {
+            c.clear();
+        }
+    }
+}
+
+impl Renderer {
+    fn request(
+        &self,
+        width: i64,
+        height: i64,
+        outputs: Option<&Bound<'_, PyAny>>,
+        linear: bool,
+    ) -> PyResult<Request> {
+        Request::new(
+            width,
+            height,
+            &self.renderer,
+            outputs,
+            linear,
+            self.options.clone(),
+        )
+    }
+}
+
+/// How many scene caches are alive in the process (`Scene` objects and
+/// `Renderer`s each hold one): for tests that they are released.
+#[pyfunction]
+pub(crate) fn live_caches() -> usize {
+    pinhole::render::live_caches()
 }
 
 /// The scene's clipped wireframe as SVG text, as `pinhole render -o

@@ -4,7 +4,7 @@
 //! consumed by `render`, `render_svg` and `Camera`.
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::{Vec2, Vec3};
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
@@ -12,6 +12,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
 use pinhole::geometry::Mesh;
+use pinhole::render::SceneCache;
 use pinhole::scene::{Light, Plane, Scene as RsScene, Sphere};
 
 use crate::convert::{array2, vec3};
@@ -28,6 +29,21 @@ pub(crate) struct Scene {
     pub(crate) inner: RsScene,
     /// The file's cameras (glTF), by name, for `Camera.from_scene`.
     pub(crate) cameras: Vec<(String, pinhole::camera::Camera)>,
+    /// What `render` derived from this scene, kept for its next render
+    /// (`pinhole::render::SceneCache`: keyed by the scene's contents, so
+    /// edits need no notice). Renders of one scene take turns on it.
+    pub(crate) cache: Arc<Mutex<SceneCache>>,
+}
+
+impl Scene {
+    /// A scene object around `inner` with an empty cache.
+    pub(crate) fn wrap(inner: RsScene, cameras: Vec<(String, pinhole::camera::Camera)>) -> Self {
+        Scene {
+            inner,
+            cameras,
+            cache: Arc::new(Mutex::new(SceneCache::new())),
+        }
+    }
 }
 
 fn check_node(scene: &RsScene, node: usize, what: &str) -> PyResult<()> {
@@ -46,10 +62,7 @@ impl Scene {
     /// An empty scene (root node only, no lights).
     #[new]
     fn new() -> Self {
-        Scene {
-            inner: RsScene::default(),
-            cameras: Vec::new(),
-        }
+        Scene::wrap(RsScene::default(), Vec::new())
     }
 
     /// Loads a scene file: any format the library reads (see the README).
@@ -69,10 +82,7 @@ impl Scene {
                 1,
             )?;
         }
-        Ok(Scene {
-            inner: scene,
-            cameras,
-        })
+        Ok(Scene::wrap(scene, cameras))
     }
 
     /// A built-in scene of `pinhole render --builtin NAME`: `default`
@@ -82,10 +92,10 @@ impl Scene {
     #[staticmethod]
     #[pyo3(signature = (name="default"))]
     fn builtin(name: &str) -> PyResult<Self> {
-        Ok(Scene {
-            inner: pinhole::scene::builtin::builtin(name).map_err(err)?,
-            cameras: Vec::new(),
-        })
+        Ok(Scene::wrap(
+            pinhole::scene::builtin::builtin(name).map_err(err)?,
+            Vec::new(),
+        ))
     }
 
     /// Adds one of `pinhole render --shape`'s procedural shapes (`cube` of

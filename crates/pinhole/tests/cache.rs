@@ -78,14 +78,27 @@ fn options(renderer: Renderer, levels: Levels, aux: bool) -> RenderOptions {
 }
 
 /// Every output of a frame as bits.
-fn bits(f: &Frame) -> (Vec<[u32; 3]>, Vec<u32>, Option<(Vec<i32>, Vec<i32>, Vec<[u32; 3]>)>) {
-    let color = f.fb.color.iter().map(|c| c.to_array().map(f32::to_bits)).collect();
+fn bits(
+    f: &Frame,
+) -> (
+    Vec<[u32; 3]>,
+    Vec<u32>,
+    Option<(Vec<i32>, Vec<i32>, Vec<[u32; 3]>)>,
+) {
+    let color =
+        f.fb.color
+            .iter()
+            .map(|c| c.to_array().map(f32::to_bits))
+            .collect();
     let depth = f.fb.depth.iter().map(|d| d.to_bits()).collect();
     let aux = f.aux.as_ref().map(|a| {
         (
             a.instance_id.clone(),
             a.triangle_id.clone(),
-            a.normal.iter().map(|n| n.to_array().map(f32::to_bits)).collect(),
+            a.normal
+                .iter()
+                .map(|n| n.to_array().map(f32::to_bits))
+                .collect(),
         )
     });
     (color, depth, aux)
@@ -163,8 +176,7 @@ fn cached_renders_equal_fresh_ones_after_every_kind_of_change() {
 
                 let crate_ = s.objects.len() - 1;
                 let grid = Texture::grid(8, Vec3::new(0.9, 0.2, 0.2), Vec3::ONE, 64, 2).unwrap();
-                s.objects[crate_].materials[0].diffuse_map =
-                    Some(TextureMap::new(Arc::new(grid)));
+                s.objects[crate_].materials[0].diffuse_map = Some(TextureMap::new(Arc::new(grid)));
                 let tex = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "texture replaced");
                 assert_eq!(tex.accel_builds, mat.accel_builds);
 
@@ -181,7 +193,10 @@ fn cached_renders_equal_fresh_ones_after_every_kind_of_change() {
                 *moved += Vec3::new(1.0, 0.5, -0.5);
                 let l = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "light moved");
                 assert_eq!(l.lighting_updates, tex.lighting_updates + 1);
-                assert_eq!((l.draw_lists, l.accel_builds), (tex.draw_lists, tex.accel_builds));
+                assert_eq!(
+                    (l.draw_lists, l.accel_builds),
+                    (tex.draw_lists, tex.accel_builds)
+                );
 
                 remove_last_object(&mut s);
                 let r = same_as_fresh(&mut cache, &s, &camera(1.1), &o, "node removed");
@@ -211,7 +226,10 @@ fn cached_renders_equal_fresh_ones_after_every_kind_of_change() {
                     }
                 };
                 let st = same_as_fresh(&mut cache, &s, &camera(2.0), &other, "settings changed");
-                assert_eq!(st.draw_lists, a.draw_lists, "settings re-flattened the scene");
+                assert_eq!(
+                    st.draw_lists, a.draw_lists,
+                    "settings re-flattened the scene"
+                );
                 if trace {
                     assert_eq!(st.accel_builds, a.accel_builds + 1);
                 }
@@ -236,7 +254,10 @@ fn a_culled_view_is_flattened_once_while_the_same_part_is_seen() {
     let mut cache = SceneCache::new();
     let first = same_as_fresh(&mut cache, &s, &cam, &o, "culled");
     let again = same_as_fresh(&mut cache, &s, &cam, &o, "culled again");
-    assert!(first.culled_draw_lists >= 1, "nothing was culled: {first:?}");
+    assert!(
+        first.culled_draw_lists >= 1,
+        "nothing was culled: {first:?}"
+    );
     assert_eq!(again.culled_draw_lists, first.culled_draw_lists);
     assert_eq!(again.draw_lists, 1);
 }
@@ -301,7 +322,8 @@ fn what_a_cache_holds_is_released_when_it_is_dropped() {
     s.add_instance(n, "extra", Arc::clone(&mesh), vec![]);
     let weak: Weak<_> = Arc::downgrade(&mesh);
     drop(mesh);
-    s.lights.push(Light::point(Vec3::new(0.0, 6.0, 0.0), Vec3::ONE));
+    s.lights
+        .push(Light::point(Vec3::new(0.0, 6.0, 0.0), Vec3::ONE));
     let mut r = PreparedRenderer::new(
         s,
         RenderOptions {

@@ -11,6 +11,11 @@ no GPU and no system libraries.
     out["color"]        # (480, 640, 3) uint8, sRGB
     out["depth"]        # (480, 640) float32, +inf for background
 
+Rendering one scene again (another camera, a moved node) reuses what the
+last render derived from it: the scene object keeps it. `Renderer(scene,
+**settings)` does the same with fixed settings, renders many views at once
+(`render_many`, stacked arrays) and reports what it keeps (`memory()`).
+
 `render` returns a `Render`: a dict of numpy arrays that shows its colour
 image in Jupyter (`_repr_png_`) and can `save(path)` it as a PNG.
 
@@ -59,6 +64,7 @@ __all__ = [
     "ParseError",
     "PinholeError",
     "Render",
+    "Renderer",
     "SETTINGS",
     "SETTING_TABLE",
     "SHAPES",
@@ -178,3 +184,76 @@ def render(
     )
     stats = arrays.pop("_stats", None)
     return Render(arrays, stats)
+
+
+class Renderer:
+    """A renderer prepared for one scene and one set of settings.
+
+    What its renders derive from the scene (the flattened draw list, the
+    ray tracer's acceleration structure, the culling bounds, frame
+    buffers) is kept between them and rebuilt only where the scene changed:
+    a new camera costs only the frame; a moved node rebuilds the draw list
+    (and, with two-level structures, ``levels="two"``, only the top level);
+    a changed material re-flattens without rebuilding the structure. Each
+    render sees the scene as it is when it starts (changes made from
+    another thread during a render apply to the next one), and its result
+    is bit-identical to `pinhole.render`'s with the same arguments.
+
+    ``renderer`` is ``"raster"`` or ``"trace"``; the keyword settings are
+    `render`'s.
+    """
+
+    def __init__(self, scene: Scene, renderer: str = "raster", **settings: Any) -> None:
+        self._inner = _pinhole.Renderer(scene, renderer, **settings)
+        self.scene = scene
+
+    def render(
+        self,
+        camera: Optional[Camera] = None,
+        width: int = 640,
+        height: int = 480,
+        outputs: Union[str, Iterable[str], None] = OUTPUTS,
+        linear: bool = False,
+    ) -> Render:
+        """One frame, as `pinhole.render` returns it."""
+        arrays = self._inner.render(camera, width, height, outputs, linear)
+        stats = arrays.pop("_stats", None)
+        return Render(arrays, stats)
+
+    def render_many(
+        self,
+        cameras: Iterable[Camera],
+        width: int = 640,
+        height: int = 480,
+        outputs: Union[str, Iterable[str], None] = OUTPUTS,
+        linear: bool = False,
+    ) -> Render:
+        """One frame per camera, stacked: each output is an array whose
+        first axis is the view (N×H×W…), equal view by view to a loop of
+        `render`. The scene is prepared once and the views rendered in
+        parallel. ``stats`` is the list of the views' counters."""
+        import numpy as np
+
+        cameras = list(cameras)
+        if not cameras:
+            raise SettingsError("render_many: no cameras")
+        frames = self._inner.render_many(cameras, width, height, outputs, linear)
+        stats = [f.pop("_stats", None) for f in frames]
+        stacked = {k: np.stack([f[k] for f in frames]) for k in frames[0]}
+        out = Render(stacked)
+        out.stats = stats  # type: ignore[assignment]
+        return out
+
+    def memory(self) -> dict:
+        """Bytes kept, by part: ``draw_list``, ``accel``, ``bounds``,
+        ``views`` (per-view buffers) and ``total``."""
+        return self._inner.memory()
+
+    def counts(self) -> dict:
+        """What has been built so far: ``renders``, ``draw_lists``,
+        ``accel_builds``, ``top_rebuilds``…"""
+        return self._inner.counts()
+
+    def clear(self) -> None:
+        """Drops what is kept (the next render builds it again)."""
+        self._inner.clear()

@@ -186,6 +186,29 @@ class Render(dict):
     def _repr_png_(self) -> Optional[bytes]: ...
 
 def encode_png(image: ArrayLike) -> bytes: ...
+
+class Renderer:
+    scene: Scene
+    def __init__(self, scene: Scene, renderer: str = "raster", **settings: Any) -> None: ...
+    def render(
+        self,
+        camera: Optional[Camera] = None,
+        width: int = 640,
+        height: int = 480,
+        outputs: Union[str, Iterable[str], None] = ...,
+        linear: bool = False,
+    ) -> Render: ...
+    def render_many(
+        self,
+        cameras: Iterable[Camera],
+        width: int = 640,
+        height: int = 480,
+        outputs: Union[str, Iterable[str], None] = ...,
+        linear: bool = False,
+    ) -> Render: ...
+    def memory(self) -> dict: ...
+    def counts(self) -> dict: ...
+    def clear(self) -> None: ...
 def render(
     scene: Scene,
     camera: Optional[Camera] = None,

@@ -79,8 +79,7 @@ impl Rasterizer {
         use std::mem::size_of;
         self.clip.capacity() * size_of::<Vec4>()
             + (self.chunks.capacity() + self.transparent_chunks.capacity()) * size_of::<Chunk>()
-            + (self.vertex_color.capacity() + self.vertex_color_back.capacity())
-                * size_of::<Vec3>()
+            + (self.vertex_color.capacity() + self.vertex_color_back.capacity()) * size_of::<Vec3>()
             + self.shadow_maps.memory_bytes()
     }
 

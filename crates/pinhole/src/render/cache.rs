@@ -156,8 +156,7 @@ impl SceneKey {
                 .meshes
                 .iter()
                 .zip(o)
-                .all(|(m, o)| Arc::ptr_eq(m, &o.mesh)
-                    && o.node < scene.nodes.len());
+                .all(|(m, o)| Arc::ptr_eq(m, &o.mesh) && o.node < scene.nodes.len());
         let shapes_same = self.spheres.len() == scene.spheres.len()
             && self.planes.len() == scene.planes.len()
             && self
@@ -201,11 +200,7 @@ impl SceneKey {
                     .zip(&scene.primitives)
                     .all(|(a, b)| a.world_from_object == b.world_from_object));
         let materials = self.materials.len() != o.len()
-            || !self
-                .materials
-                .iter()
-                .zip(o)
-                .all(|(m, o)| *m == o.materials)
+            || !self.materials.iter().zip(o).all(|(m, o)| *m == o.materials)
             || !self
                 .spheres
                 .iter()

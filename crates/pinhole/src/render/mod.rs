@@ -16,10 +16,10 @@ mod options;
 mod prepared;
 pub mod settings;
 
+use cache::ViewScratch;
 pub use cache::{live_caches, CacheCounts, CacheMemory, SceneCache};
 pub use options::{RenderOptions, Renderer};
 pub use prepared::PreparedRenderer;
-use cache::ViewScratch;
 
 use std::time::{Duration, Instant};
 

@@ -476,7 +476,8 @@ impl<'a> TraceScene<'a> {
             count = (c.nodes_visited, c.primitives_tested);
         } else {
             for r in rays {
-                self.built.accel
+                self.built
+                    .accel
                     .intersect_counted(&self.prims, r, t_max, &mut count);
             }
         }
@@ -499,7 +500,11 @@ impl<'a> TraceScene<'a> {
     fn intersect_any_surface(&self, ray: &Ray, t_min: f32, t_max: f32) -> Option<Hit> {
         let best = match &self.built.two_level {
             Some(two) => two.intersect(ray, t_min, t_max),
-            None => self.built.accel.accel().intersect(&self.prims, ray, t_min, t_max),
+            None => self
+                .built
+                .accel
+                .accel()
+                .intersect(&self.prims, ray, t_min, t_max),
         };
         self.with_planes(ray, t_min, t_max, best)
     }
@@ -641,7 +646,11 @@ impl<'a> TraceScene<'a> {
             .any(|p| ray_plane(ray, p.coefficients(), t_min, t_max).is_some())
             || match &self.built.two_level {
                 Some(two) => two.occluded(ray, t_min, t_max),
-                None => self.built.accel.accel().occluded(&self.prims, ray, t_min, t_max),
+                None => self
+                    .built
+                    .accel
+                    .accel()
+                    .occluded(&self.prims, ray, t_min, t_max),
             }
     }
 }
