@@ -303,15 +303,60 @@ fn the_structure_is_built_once_for_many_views_and_render_many_equals_a_loop() {
     }
 }
 
+/// A frame buffer given back and reused (not cleared for the renders
+/// that write every pixel) gives the image a new buffer gives, whatever
+/// the last frame left in it: also with a viewport, a scissor, a
+/// wireframe, and the ray tracer with a scissor (which leaves pixels
+/// unwritten).
 #[test]
 fn a_recycled_frame_gives_the_same_image() {
-    let o = RenderOptions::default();
-    let mut r = PreparedRenderer::new(scene(), o).unwrap();
-    let a = r.render(&camera(0.5), W, H).unwrap();
-    let first = bits(&a);
-    r.recycle(a);
-    let b = r.render(&camera(0.5), W, H).unwrap();
-    assert!(first == bits(&b));
+    use pinhole::camera::Viewport;
+    use pinhole::frame::Scissor;
+    let scissor = Some(Scissor {
+        x: 10,
+        y: 8,
+        width: 40,
+        height: 30,
+    });
+    let viewport = Some(Viewport {
+        x: 12.0,
+        y: 6.0,
+        width: 50.0,
+        height: 40.0,
+    });
+    let cases = [
+        RenderOptions::default(),
+        RenderOptions {
+            scissor,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            viewport,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            wireframe: true,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            renderer: Renderer::Trace,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            renderer: Renderer::Trace,
+            scissor,
+            ..RenderOptions::default()
+        },
+    ];
+    for o in cases {
+        let mut r = PreparedRenderer::new(scene(), o.clone()).unwrap();
+        let fresh = bits(&render(r.scene(), &camera(0.5), W, H, &o, None).unwrap());
+        // Fill the buffer with another view first.
+        let other = r.render(&camera(2.5), W, H).unwrap();
+        r.recycle(other);
+        let again = r.render(&camera(0.5), W, H).unwrap();
+        assert!(fresh == bits(&again), "{o:?}: the reused buffer shows");
+    }
 }
 
 #[test]

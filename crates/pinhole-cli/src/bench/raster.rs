@@ -7,9 +7,9 @@ use std::time::Instant;
 
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::frame::FrameBuffer;
-use pinhole::raster::{CullMode, RasterSettings, RasterView, Rasterizer};
-use pinhole::scene::{DrawList, Light, Material, Scene};
+use pinhole::raster::CullMode;
+use pinhole::render::{PreparedRenderer, RenderOptions};
+use pinhole::scene::{Light, Material, Scene};
 use pinhole::shade::ShadingMode;
 use pinhole::{Error, Result};
 
@@ -65,32 +65,36 @@ pub fn run(
         c.far,
     )?;
     let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
-    let draw = DrawList::from_scene(&scene);
-    if draw.triangles.len() != w.triangles {
+    if scene.triangle_count() != w.triangles {
         return Err(Error::parse(
             workload,
             format!(
                 "the workload says {} triangles, the mesh has {}",
                 w.triangles,
-                draw.triangles.len()
+                scene.triangle_count()
             ),
         ));
     }
-    let settings = RasterSettings {
+    // Through the render facade's prepared renderer, as every front end
+    // renders: the scene is prepared once, each frame reuses its draw list
+    // and buffers (the frame buffer given back after each frame).
+    let options = RenderOptions {
         shading: ShadingMode::Phong,
         cull,
-        ..RasterSettings::default()
+        shadows: false,
+        cull_frustum: false,
+        threads: *threads,
+        ..RenderOptions::default()
     };
-    let view = RasterView::from_camera(&camera);
-    let mut fb = FrameBuffer::new(w.width, w.height)?;
-    let mut rasterizer = Rasterizer::new();
+    let mut renderer = PreparedRenderer::new(scene, options)?;
     let mut times = Vec::with_capacity(*frames);
     for i in 0..frames + 2 {
         let t = Instant::now();
-        rasterizer.render(&draw, &view, &settings, &mut fb, None)?;
+        let frame = renderer.render(&camera, w.width, w.height)?;
         if i >= 2 {
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
+        renderer.recycle(frame);
     }
     let median = median(&mut times);
     let name = w
@@ -101,7 +105,7 @@ pub fn run(
     let line = serde_json::json!({
         "work": "raster",
         "mesh": name,
-        "triangles": draw.triangles.len(),
+        "triangles": w.triangles,
         "size": format!("{}x{}", w.width, w.height),
         "threads": rayon::current_num_threads(),
         "frame_ms": {

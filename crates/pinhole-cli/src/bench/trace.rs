@@ -7,6 +7,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::{Mat4, Vec3};
+use pinhole::render::{RenderOptions, Renderer, SceneCache};
 use pinhole::scene::{DrawList, Material, Scene};
 use pinhole::trace::accel::AccelKind;
 use pinhole::trace::Ray;
@@ -108,7 +109,6 @@ pub fn run(
     let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
     let mut scene = Scene::default();
     scene.add("workload", mesh, Mat4::IDENTITY, Material::default());
-    let draw = DrawList::from_scene(&scene);
     let rays = match set {
         RaySet::Coherent => coherent_rays(&w)?,
         RaySet::Incoherent => {
@@ -132,16 +132,24 @@ pub fn run(
             o.into_iter().zip(d).map(|(o, d)| Ray::new(o, d)).collect()
         }
     };
-    // Build: the median of three builds.
+    // Build: the median of three, each in a new cache of the render
+    // facade (the structure alone: the report's build time), the rays then
+    // traced through the last one's structure.
+    let options = RenderOptions {
+        renderer: Renderer::Trace,
+        accel: kind,
+        levels,
+        threads,
+        ..RenderOptions::default()
+    };
     let mut builds = Vec::new();
-    let mut built = None;
+    let mut cache = SceneCache::new();
     for _ in 0..3 {
-        let t = Instant::now();
-        let s = TraceScene::with_levels(&scene, &draw, kind, levels)?;
-        builds.push(t.elapsed().as_secs_f64() * 1e3);
-        built = Some(s);
+        cache = SceneCache::new();
+        cache.prepare(&scene, &options)?;
+        builds.push(cache.trace_scene(&scene)?.report().build.as_secs_f64() * 1e3);
     }
-    let ts = built.expect("three builds ran");
+    let ts = cache.trace_scene(&scene)?;
     let mut t_out = vec![f32::INFINITY; rays.len()];
     let mut id_out = vec![-1i32; rays.len()];
     let mut rates = Vec::new();
@@ -163,7 +171,7 @@ pub fn run(
     let line = serde_json::json!({
         "work": "trace",
         "mesh": name,
-        "triangles": draw.triangles.len(),
+        "triangles": scene.triangle_count(),
         "rays": match set { RaySet::Coherent => "coherent", RaySet::Incoherent => "incoherent" },
         "accel": kind.name(),
         "levels": levels.name(),

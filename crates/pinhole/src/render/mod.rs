@@ -231,6 +231,24 @@ impl SceneCache {
         })
     }
 
+    /// Brings the cache up to date for renders of `scene` with `options`
+    /// without rendering (the benches time this); returns how long it took.
+    pub fn prepare(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Duration> {
+        self.in_pool(options.threads, |cache| cache.sync(scene, options))
+    }
+
+    /// The ray tracer's view of `scene` through the structure prepared for
+    /// it ([`SceneCache::prepare`] with the trace renderer first): for
+    /// queries of rays other than a camera's (`pinhole bench trace`).
+    pub fn trace_scene<'a>(&'a self, scene: &'a Scene) -> Result<TraceScene<'a>> {
+        let (accel, fresh) = self.shared.accel()?;
+        let mut ts = TraceScene::with_accel(scene, self.shared.draw(), accel)?;
+        if !fresh {
+            ts.mark_reused();
+        }
+        Ok(ts)
+    }
+
     /// Runs `f` in the pool of `threads` threads (kept between renders),
     /// or in the current pool.
     fn in_pool<T: Send>(
@@ -282,7 +300,12 @@ fn render_view(
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<(Frame, u64)> {
     let (width, height) = (fb.width, fb.height);
-    fb.clear(Vec3::ZERO);
+    // The rasterizer writes every pixel; the ray tracer every pixel but
+    // those a scissor leaves out, which a reused buffer must have as a new
+    // one does.
+    if options.renderer == Renderer::Trace && options.scissor.is_some() {
+        fb.clear(Vec3::ZERO);
+    }
     let raster = options.raster_settings();
     let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
