@@ -33,6 +33,9 @@ pub(crate) struct Camera {
     /// A file's camera (`Camera.from_scene`): used as it is, refitted to the
     /// image's aspect; `spec` is then unused.
     pub(crate) fixed: Option<pinhole::camera::Camera>,
+    /// With `fixed`: used exactly as given, not refitted to the image's
+    /// aspect (`Camera.from_pose`).
+    pub(crate) exact: bool,
 }
 
 impl Camera {
@@ -68,6 +71,7 @@ impl Camera {
         };
         Ok(Camera {
             fixed: None,
+            exact: false,
             spec: CameraSpec {
                 eye,
                 target,
@@ -95,6 +99,9 @@ impl Camera {
                 return Err(pinhole::Error::invalid(
                     "setting projection: a file's camera keeps its own projection",
                 ));
+            }
+            if self.exact {
+                return Ok(*c);
             }
             return pinhole::render::file_camera(&[(String::new(), *c)], 0, aspect, "camera");
         }
@@ -139,6 +146,79 @@ impl Camera {
         Ok(Camera {
             spec: CameraSpec::default(),
             fixed: Some(scene.cameras[index].1),
+            exact: false,
+        })
+    }
+
+    /// A camera placed by `pose`, the 4×4 camera-to-world matrix (row-major
+    /// as numpy writes it; columns x right, y up, z back, the camera looking
+    /// down its −z axis, as OpenGL and pyrender), with the view window
+    /// `[left, right] × [bottom, top]`: on the near plane for a perspective
+    /// (`glFrustum`, possibly off-centre), the box's sides for
+    /// `orthographic=True` (`glOrtho`). Used exactly as given, whatever the
+    /// image's aspect. The pose's rotation must be orthonormal (no scale).
+    #[staticmethod]
+    #[pyo3(signature = (pose, left, right, bottom, top, near, far, orthographic=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_pose(
+        pose: &Bound<'_, PyAny>,
+        left: f64,
+        right: f64,
+        bottom: f64,
+        top: f64,
+        near: f64,
+        far: f64,
+        orthographic: bool,
+    ) -> PyResult<Camera> {
+        use pinhole::camera::Projection;
+        let m = crate::convert::transform(Some(pose), "pose")?;
+        let (u, v, n) = (
+            m.x_axis.truncate(),
+            m.y_axis.truncate(),
+            m.z_axis.truncate(),
+        );
+        let tol = 1e-3;
+        let ortho = [u.length(), v.length(), n.length()]
+            .iter()
+            .all(|l| (l - 1.0).abs() < tol)
+            && u.dot(v).abs() < tol
+            && u.dot(n).abs() < tol
+            && v.dot(n).abs() < tol
+            && u.cross(v).dot(n) > 0.0;
+        if !ortho {
+            return Err(settings_error(
+                "pose: its rotation part must be orthonormal and right-handed (no scale or shear)",
+            ));
+        }
+        // Re-orthonormalised in f32, keeping the view axis.
+        let n = n.normalize();
+        let u = v.cross(n).normalize();
+        let v = n.cross(u);
+        let view = View {
+            eye: m.w_axis.truncate(),
+            u,
+            v,
+            n,
+        };
+        let (l, r, b, t, zn, zf) = (
+            left as f32,
+            right as f32,
+            bottom as f32,
+            top as f32,
+            near as f32,
+            far as f32,
+        );
+        let projection = if orthographic {
+            Projection::orthographic(l, r, b, t, zn, zf)
+        } else {
+            Projection::frustum(l, r, b, t, zn, zf)
+        }
+        .map_err(err)?;
+        let camera = pinhole::camera::Camera::new(view, projection).map_err(err)?;
+        Ok(Camera {
+            spec: CameraSpec::default(),
+            fixed: Some(camera),
+            exact: true,
         })
     }
 

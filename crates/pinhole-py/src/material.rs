@@ -4,10 +4,59 @@
 
 use pyo3::prelude::*;
 
+use std::sync::Arc;
+
+use pinhole::scene::texture::{Sampler, Texture, TextureMap};
 use pinhole::scene::Material as RsMaterial;
 
 use crate::convert::vec3;
-use crate::errors::settings_error;
+use crate::errors::{err, settings_error};
+
+/// A texture map from an H×W×3 or H×W×4 uint8 image (top row first; colour
+/// channels sRGB-encoded), sampled as `sampler` says.
+fn texture_map(image: &Bound<'_, PyAny>, what: &str, sampler: Sampler) -> PyResult<TextureMap> {
+    let py = image.py();
+    let np = py.import("numpy")?;
+    let arr = np.call_method1("asarray", (image,))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    if kind != "u" || arr.getattr("itemsize")?.extract::<usize>()? != 1 {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: expected a uint8 image, got dtype {}",
+            arr.getattr("dtype")?.str()?
+        )));
+    }
+    if shape.len() != 3 || !(shape[2] == 3 || shape[2] == 4) || shape[0] == 0 || shape[1] == 0 {
+        return Err(settings_error(format!(
+            "{what}: expected an image of shape (H, W, 3) or (H, W, 4), got {shape:?}"
+        )));
+    }
+    let (h, w, c) = (shape[0], shape[1], shape[2]);
+    let flat = np.call_method1("ascontiguousarray", (arr.call_method1("reshape", ((h * w, c),))?,))?;
+    let a: numpy::PyReadonlyArray2<u8> = flat.extract()?;
+    let src = a.as_slice()?;
+    let rgba: Vec<u8> = if c == 4 {
+        src.to_vec()
+    } else {
+        src.chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect()
+    };
+    let (wu, hu) = (
+        u32::try_from(w).map_err(|_| settings_error(format!("{what}: too wide")))?,
+        u32::try_from(h).map_err(|_| settings_error(format!("{what}: too tall")))?,
+    );
+    let texture = Texture::from_rgba8(what, wu, hu, &rgba, true).map_err(err)?;
+    let mut map = TextureMap::new(Arc::new(texture));
+    map.sampler = sampler;
+    Ok(map)
+}
+
+/// A word of the library's (`nearest`, `repeat`, ...) parsed, naming `what`.
+fn word<T: std::str::FromStr<Err = String>>(w: &str, what: &str) -> PyResult<T> {
+    w.parse()
+        .map_err(|e: String| settings_error(format!("{what}: {e}")))
+}
 
 /// A surface's coefficients in the illumination equation of the notes:
 /// `I = I_a k_a O_a + Σ f_att I_p [k_d O_d (N·L) + k_s O_s (R·V)^n] + emission`.
@@ -16,6 +65,11 @@ use crate::errors::settings_error;
 /// `ambient` defaults to it; `specular` is `k_s O_s`, `shininess` the
 /// exponent `n`; `opacity` below 1 lets the ray tracer refract with index
 /// `ior`; `reflectivity` is the ray tracer's mirror weight `k_r`.
+/// `texture` (an H×W×3|4 uint8 sRGB image, top row first, `v` = 0 at the
+/// bottom) multiplies `ambient` and `color` (its alpha, `opacity`);
+/// `emissive_texture` multiplies `emissive`. Both are sampled with
+/// `min_filter` (nearest, bilinear or trilinear), `mag_filter` and
+/// `wrap_u`, `wrap_v` (repeat, clamp or mirror).
 #[pyclass(module = "pinhole._pinhole", name = "Material")]
 #[derive(Clone)]
 pub(crate) struct Material {
@@ -25,7 +79,7 @@ pub(crate) struct Material {
 #[pymethods]
 impl Material {
     #[new]
-    #[pyo3(signature = (color=[0.7, 0.7, 0.7], *, ambient=None, specular=[0.4, 0.4, 0.4], shininess=32.0, emissive=[0.0, 0.0, 0.0], opacity=1.0, reflectivity=[0.0, 0.0, 0.0], ior=1.0, double_sided=false, name="material"))]
+    #[pyo3(signature = (color=[0.7, 0.7, 0.7], *, ambient=None, specular=[0.4, 0.4, 0.4], shininess=32.0, emissive=[0.0, 0.0, 0.0], opacity=1.0, reflectivity=[0.0, 0.0, 0.0], ior=1.0, double_sided=false, name="material", texture=None, emissive_texture=None, min_filter="trilinear", mag_filter="bilinear", wrap_u="repeat", wrap_v="repeat"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         color: [f64; 3],
@@ -38,7 +92,19 @@ impl Material {
         ior: f64,
         double_sided: bool,
         name: &str,
+        texture: Option<&Bound<'_, PyAny>>,
+        emissive_texture: Option<&Bound<'_, PyAny>>,
+        min_filter: &str,
+        mag_filter: &str,
+        wrap_u: &str,
+        wrap_v: &str,
     ) -> PyResult<Self> {
+        let sampler = Sampler {
+            min_filter: word(min_filter, "min_filter")?,
+            mag_filter: word(mag_filter, "mag_filter")?,
+            wrap_u: word(wrap_u, "wrap_u")?,
+            wrap_v: word(wrap_v, "wrap_v")?,
+        };
         let diffuse = vec3(color, "color")?;
         let mut m = RsMaterial::plastic(diffuse).named(name);
         m.ambient = match ambient {
@@ -65,6 +131,12 @@ impl Material {
         m.opacity = opacity as f32;
         m.ior = ior as f32;
         m.double_sided = double_sided;
+        m.diffuse_map = texture
+            .map(|t| texture_map(t, "texture", sampler))
+            .transpose()?;
+        m.emissive_map = emissive_texture
+            .map(|t| texture_map(t, "emissive_texture", sampler))
+            .transpose()?;
         Ok(Material { inner: m })
     }
 

@@ -88,6 +88,7 @@ pub(crate) fn render<'py>(
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
+        exact: false,
     });
     let projection = options.projection;
     let mut scene = scene.inner.clone();
@@ -204,6 +205,7 @@ pub(crate) fn render_svg(
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
+        exact: false,
     });
     let scene = &scene.inner;
     py.detach(|| -> pinhole::Result<String> {

@@ -275,6 +275,43 @@ impl Scene {
         Ok(self.inner.add_instance(node, &name, mesh, materials))
     }
 
+    /// Adds an instance of object `instance` of another scene `source` (its
+    /// mesh shared, not copied) on `node` of this one, with `material`
+    /// replacing its materials when given; returns the new instance id.
+    /// Lets a mesh be converted once and placed in many scenes.
+    #[pyo3(signature = (source, instance, node, material=None))]
+    fn add_object_from(
+        &mut self,
+        source: &Scene,
+        instance: usize,
+        node: usize,
+        material: Option<Material>,
+    ) -> PyResult<usize> {
+        let Some(o) = source.inner.objects.get(instance) else {
+            return Err(settings_error(format!(
+                "instance {instance} does not exist in the source scene (it has {} objects)",
+                source.inner.objects.len()
+            )));
+        };
+        check_node(&self.inner, node, "node")?;
+        let materials = match material {
+            Some(m) => vec![m.inner],
+            None => o.materials.clone(),
+        };
+        Ok(self
+            .inner
+            .add_instance(node, &o.name, o.mesh.clone(), materials))
+    }
+
+    /// A copy of this scene (meshes and textures shared, not copied).
+    fn copy(&self) -> Scene {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Scene {
+        self.clone()
+    }
+
     /// Adds a light. `kind` is "point" (needs `position`), "directional"
     /// (needs `direction`, the way the light travels) or "spot" (both, and
     /// `cone_angle` in degrees, the cone's half-angle, and `falloff`, the
