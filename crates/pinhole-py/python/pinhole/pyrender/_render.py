@@ -73,6 +73,12 @@ def _linear_to_srgb8(c):
     return np.round(s * 255.0).astype(np.uint8)
 
 
+def _gl_bytes(c):
+    """uint8 of colours in [0, 1] as OpenGL converts them (Mesa)."""
+    c = np.clip(np.asarray(c, dtype=np.float32), 0, 1)
+    return np.rint(c * np.float32(255.0)).astype(np.uint8)
+
+
 # Materials ---------------------------------------------------------------
 
 _FILTERS = {
@@ -406,8 +412,9 @@ class OffscreenRenderer:
 
     def _build(self, scene, key, nodes, mode, wire):
         ps = pinhole.Scene()
-        bg = np.clip(np.asarray(scene.bg_color[:3], dtype=np.float64), 0, 1)
-        ps.background = tuple(_srgb_to_linear(bg)) if mode != "geometry" else (0.0, 0.0, 0.0)
+        # The bytes OpenGL clears to (float32 × 255, rounded half to even),
+        # as the linear colour that pinhole's sRGB encoding turns into them.
+        ps.background = tuple(_srgb_to_linear(_gl_bytes(scene.bg_color[:3]) / 255.0)) if mode != "geometry" else (0.0, 0.0, 0.0)
         ps.ambient = tuple(float(a) for a in scene.ambient_light) if mode == "shaded" else (0.0, 0.0, 0.0)
         placed, points, id_nodes = [], [], []
         for node in nodes:
@@ -560,7 +567,7 @@ class OffscreenRenderer:
             else:
                 a = np.array([self._alpha_of(n) for n in id_nodes] + [0.0])
                 ids = out["instance_id"]
-                alpha = np.where(ids >= 0, np.round(a[ids] * 255), round(float(scene.bg_color[3]) * 255))
+                alpha = np.where(ids >= 0, _gl_bytes(a)[ids], _gl_bytes(scene.bg_color[3]))
                 alpha = alpha.astype(np.uint8)
             color = np.concatenate([color, alpha[:, :, None]], axis=2)
         return color, depth
