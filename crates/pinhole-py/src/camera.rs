@@ -421,7 +421,12 @@ impl Camera {
     fn __repr__(&self) -> String {
         if let Some(c) = &self.fixed {
             return format!(
-                "Camera(from the file: eye={:?}, looking along {:?})",
+                "Camera({}: eye={:?}, looking along {:?})",
+                if self.exact {
+                    "from a pose"
+                } else {
+                    "from the file"
+                },
                 c.view.eye.to_array(),
                 (-c.view.n).to_array()
             );

@@ -32,7 +32,10 @@ fn texture_map(image: &Bound<'_, PyAny>, what: &str, sampler: Sampler) -> PyResu
         )));
     }
     let (h, w, c) = (shape[0], shape[1], shape[2]);
-    let flat = np.call_method1("ascontiguousarray", (arr.call_method1("reshape", ((h * w, c),))?,))?;
+    let flat = np.call_method1(
+        "ascontiguousarray",
+        (arr.call_method1("reshape", ((h * w, c),))?,),
+    )?;
     let a: numpy::PyReadonlyArray2<u8> = flat.extract()?;
     let src = a.as_slice()?;
     let rgba: Vec<u8> = if c == 4 {

@@ -49,6 +49,12 @@ class Material:
         ior: float = ...,
         double_sided: bool = ...,
         name: str = ...,
+        texture: Optional[ArrayLike] = None,
+        emissive_texture: Optional[ArrayLike] = None,
+        min_filter: str = "trilinear",
+        mag_filter: str = "bilinear",
+        wrap_u: str = "repeat",
+        wrap_v: str = "repeat",
     ) -> None: ...
     @property
     def color(self) -> Tuple[float, float, float]: ...
@@ -87,6 +93,11 @@ class Scene:
         name: str = "mesh",
     ) -> int: ...
     def add_instance(self, instance: int, node: int, material: Optional[Material] = None) -> int: ...
+    def add_object_from(
+        self, source: "Scene", instance: int, node: int, material: Optional[Material] = None
+    ) -> int: ...
+    def copy(self) -> "Scene": ...
+    def __copy__(self) -> "Scene": ...
     def add_light(
         self,
         kind: str = "point",
@@ -119,6 +130,17 @@ class Scene:
 class Camera:
     @staticmethod
     def from_scene(scene: Scene, index: int = 0) -> "Camera": ...
+    @staticmethod
+    def from_pose(
+        pose: ArrayLike,
+        left: float,
+        right: float,
+        bottom: float,
+        top: float,
+        near: float,
+        far: float,
+        orthographic: bool = False,
+    ) -> "Camera": ...
     @staticmethod
     def look_at(
         eye: Vec3,
