@@ -99,15 +99,16 @@ def overhead(mesh_path, runs=21):
     scene.add(ppr.PerspectiveCamera(yfov=yfov, znear=near, zfar=far), pose=pose)
     scene.add(ppr.PointLight(intensity=30.0 * radius * radius), pose=pose)
     r = ppr.OffscreenRenderer(W, H, match_msaa=False)
-    # pinhole.render: the same scene, camera and light directly.
-    ps = pinhole.Scene()
-    ps.ambient = (0.1, 0.1, 0.1)
-    ps.add_mesh(verts, faces, normals=tmesh.vertex_normals)
-    ps.add_light("point", position=tuple(eye), color=(1.0, 1.0, 1.0))
-    cam = pinhole.Camera.look_at(tuple(eye), tuple(centre), fov=40.0, near=near, far=far)
+    r.render(scene)
+    # pinhole.render on the very scene and camera the wrapper renders: the
+    # difference is the wrapper alone (structure check, poses, camera,
+    # depth's background to 0).
+    (built,) = r._cache.values()
+    left, right, bottom, top, _ = scene.main_camera_node.camera._window(W, H)
+    cam = pinhole.Camera.from_pose(pose, left, right, bottom, top, near, far)
 
     def direct():
-        out = pinhole.render(ps, cam, W, H, outputs=("color", "depth"), shadows=False)
+        out = pinhole.render(built.scene, cam, W, H, outputs=("color", "depth"), shadows=False)
         return out["color"], out["depth"]
 
     def wrapped():

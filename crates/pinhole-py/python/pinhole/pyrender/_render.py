@@ -543,8 +543,7 @@ class OffscreenRenderer:
         out, id_nodes = self._composite(results)
         self.instance_nodes = tuple(id_nodes)
         depth = out["depth"]
-        covered = np.isfinite(depth)
-        depth[~covered] = 0.0
+        np.copyto(depth, 0.0, where=np.isinf(depth))
         if seg:
             lut = np.zeros((len(id_nodes) + 1, 3), np.uint8)
             for i, node in enumerate(id_nodes):
