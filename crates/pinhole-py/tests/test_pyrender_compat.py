@@ -234,3 +234,34 @@ def test_node_trs_and_pose_follow_pyrender():
 def test_camera_from_pose_rejects_scale():
     with pytest.raises(pinhole.SettingsError, match="orthonormal"):
         pinhole.Camera.from_pose(np.diag([2.0, 1, 1, 1]), -1, 1, -1, 1, 0.1, 10)
+
+
+def test_one_renderer_many_scenes_matches_fresh_renderers():
+    """The kept scenes never stand in for another scene's (a data loop
+    building a new scene per frame, objects freed and their ids reused)."""
+    import trimesh
+
+    shared = ppr.OffscreenRenderer(48, 36)
+    for k in range(6):
+        s = ppr.Scene()
+        tm = trimesh.creation.box(extents=(0.4 + 0.2 * k, 0.5, 0.5))
+        s.add(ppr.Mesh.from_trimesh(tm), pose=pyrender_scripts.translate(0.1 * k - 0.3, 0, 0))
+        s.add(ppr.PerspectiveCamera(yfov=1.0), pose=pyrender_scripts.translate(0, 0, 2.5))
+        d_shared = shared.render(s, ppr.RenderFlags.DEPTH_ONLY)
+        d_fresh = ppr.OffscreenRenderer(48, 36).render(s, ppr.RenderFlags.DEPTH_ONLY)
+        assert (d_shared == d_fresh).all(), k
+        del s, tm
+
+
+def test_replaced_positions_are_rendered():
+    s = ppr.Scene()
+    prim = ppr.Primitive(positions=[[-1, -1, 0], [1, -1, 0], [1, 1, 0]], indices=[[0, 1, 2]])
+    s.add(ppr.Mesh(primitives=[prim]))
+    s.add(ppr.PerspectiveCamera(yfov=1.0), pose=pyrender_scripts.translate(0, 0, 3))
+    r = ppr.OffscreenRenderer(32, 32)
+    before = r.render(s, ppr.RenderFlags.DEPTH_ONLY)
+    prim.positions = np.array([[-1, -1, 1], [1, -1, 1], [1, 1, 1]], np.float32)
+    after = r.render(s, ppr.RenderFlags.DEPTH_ONLY)
+    covered = before > 0
+    assert covered.any() and np.allclose(before[covered], 3.0, rtol=1e-3)
+    assert np.allclose(after[covered], 2.0, rtol=1e-3)

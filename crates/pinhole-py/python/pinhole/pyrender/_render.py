@@ -204,8 +204,9 @@ def _color_texture(colors):
 def _converted(prim):
     """(one-object pinhole.Scene, colour texture or None) of a triangle
     primitive, converted once and kept on the primitive."""
-    key = (id(prim.positions), id(prim.indices), id(prim.normals), id(prim.texcoord_0), id(prim.color_0))
-    if prim._pinhole is not None and prim._pinhole[0] == key:
+    # The arrays themselves (kept alive here, so compared by identity).
+    key = (prim.positions, prim.indices, prim.normals, prim.texcoord_0, prim.color_0)
+    if prim._pinhole is not None and all(a is b for a, b in zip(prim._pinhole[0], key)):
         return prim._pinhole[1], prim._pinhole[2]
     v = prim.positions
     f = prim.indices
@@ -396,7 +397,14 @@ class OffscreenRenderer:
             if n.mesh is not None and n.mesh.is_visible and (seg is None or n in seg)
         ]
         meshes = tuple(
-            (id(n), id(n.mesh), tuple((id(p), _material_key(p.material), id(p.poses)) for p in n.mesh.primitives))
+            (
+                id(n),
+                id(n.mesh),
+                tuple(
+                    (id(p), _material_key(p.material), id(p.poses), id(p.positions), id(p.indices), id(p.color_0))
+                    for p in n.mesh.primitives
+                ),
+            )
             for n in nodes
         )
         lights = ()
@@ -409,6 +417,20 @@ class OffscreenRenderer:
             )
         key = (mode, meshes, lights, scene.ambient_light.tobytes(), scene.bg_color.tobytes())
         return key, nodes
+
+    @staticmethod
+    def _refs(scene, nodes):
+        """Everything whose id is in a key, kept alive with the built scene
+        so that no id can be reused by a new object while it is cached."""
+        refs = [scene]
+        for n in scene._nodes:
+            refs += [n, n.mesh, n.light]
+        for n in nodes:
+            for p in n.mesh.primitives:
+                m = p.material
+                refs += [p, m, p.poses, p.positions, p.indices, p.color_0]
+                refs += [getattr(m, "baseColorTexture", None), m.emissiveTexture]
+        return refs
 
     def _build(self, scene, key, nodes, mode, wire):
         ps = pinhole.Scene()
@@ -444,12 +466,18 @@ class OffscreenRenderer:
         if not lit:
             # An unlit scene stays unlit (pinhole would light it by default).
             ps.add_light("directional", direction=(0.0, 0.0, -1.0), color=(0.0, 0.0, 0.0))
-        return _Built(key, ps, placed, points, id_nodes)
+        built = _Built(key, ps, placed, points, id_nodes)
+        built.refs = self._refs(scene, nodes)
+        return built
 
     def _scene_for(self, scene, mode, seg, wire):
         key, nodes = self._structure(scene, mode, seg)
         key = key + (wire,)
         slot = (id(scene), mode, wire)
+        if any(k[0] != id(scene) for k in self._cache):
+            # Another scene: keep only this one's (a loop making a new
+            # scene per frame keeps one).
+            self._cache = {}
         built = self._cache.get(slot)
         if built is None or built.key != key:
             built = self._build(scene, key, nodes, mode, wire)
@@ -549,7 +577,7 @@ class OffscreenRenderer:
             for i, node in enumerate(id_nodes):
                 c = seg_map[node]
                 c = np.repeat(c, 3) if not isinstance(c, (list, tuple, np.ndarray)) else np.asarray(c)
-                lut[i] = np.asarray(c, dtype=np.float64).astype(np.uint8)[:3]
+                lut[i] = np.clip(np.rint(np.asarray(c, dtype=np.float64)), 0, 255).astype(np.uint8)[:3]
             color = lut[out["instance_id"]]  # -1 picks the last row: black
         elif not depth_only:
             color = out["color"]
