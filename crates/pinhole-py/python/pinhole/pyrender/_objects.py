@@ -114,6 +114,30 @@ def _color_array(value, n):
     return a[:, :4]
 
 
+def _corners(b):
+    """The 8 corners (8, 3) of the box b = [min, max]."""
+    return np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+
+
+class _Bounded:
+    """`centroid`, `extents` and `scale` from a class's `bounds`."""
+
+    @property
+    def centroid(self):
+        """(3,) float : The centre of `bounds`."""
+        return np.mean(self.bounds, axis=0)
+
+    @property
+    def extents(self):
+        """(3,) float : The sides of `bounds`."""
+        return np.diff(self.bounds, axis=0).reshape(-1)
+
+    @property
+    def scale(self):
+        """float : The diagonal of `bounds`."""
+        return float(np.linalg.norm(self.extents))
+
+
 # Cameras ----------------------------------------------------------------
 
 
@@ -682,7 +706,7 @@ class Primitive:
         return self.color_0 is not None and bool(np.any(self.color_0[:, 3] < 1))
 
 
-class Mesh:
+class Mesh(_Bounded):
     """A mesh: a list of primitives, visible or not."""
 
     def __init__(self, primitives, name=None, weights=None, is_visible=True):
@@ -699,27 +723,12 @@ class Mesh:
         for p in self.primitives:
             b = p.bounds
             if p.poses is not None:
-                c = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+                c = _corners(b)
                 w = np.einsum("kij,cj->kci", p.poses[:, :3, :3], c) + p.poses[:, None, :3, 3]
                 b = np.array([w.reshape(-1, 3).min(axis=0), w.reshape(-1, 3).max(axis=0)])
             lo = np.minimum(lo, b[0])
             hi = np.maximum(hi, b[1])
         return np.array([lo, hi])
-
-    @property
-    def centroid(self):
-        """(3,) float : The centre of `bounds`."""
-        return np.mean(self.bounds, axis=0)
-
-    @property
-    def extents(self):
-        """(3,) float : The sides of `bounds`."""
-        return np.diff(self.bounds, axis=0).reshape(-1)
-
-    @property
-    def scale(self):
-        """float : The diagonal of `bounds`."""
-        return float(np.linalg.norm(self.extents))
 
     @property
     def is_transparent(self):

@@ -14,6 +14,8 @@ from ._objects import (
     Mesh,
     PointLight,
     SpotLight,
+    _Bounded,
+    _corners,
     _unsupported,
     format_color_vector,
 )
@@ -214,7 +216,7 @@ class Node:
         return self._matrix
 
 
-class Scene:
+class Scene(_Bounded):
     """A scene: nodes holding meshes, cameras and lights, a background
     colour `bg_color` (RGBA in [0, 1], default opaque white) and an
     `ambient_light` (RGB, default black), as pyrender's."""
@@ -353,29 +355,13 @@ class Scene:
         for n in self._nodes:
             if n.mesh is None:
                 continue
-            b = n.mesh.bounds
-            c = np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+            c = _corners(n.mesh.bounds)
             pose = self.get_pose(n)
             corners.append(c @ pose[:3, :3].T + pose[:3, 3])
         if not corners:
             return np.zeros((2, 3))
         c = np.vstack(corners)
         return np.array([c.min(axis=0), c.max(axis=0)])
-
-    @property
-    def centroid(self):
-        """(3,) float : The centre of `bounds`."""
-        return np.mean(self.bounds, axis=0)
-
-    @property
-    def extents(self):
-        """(3,) float : The sides of `bounds`."""
-        return np.diff(self.bounds, axis=0).reshape(-1)
-
-    @property
-    def scale(self):
-        """float : The diagonal of `bounds`."""
-        return float(np.linalg.norm(self.extents))
 
     def add(self, obj, name=None, pose=None, parent_node=None, parent_name=None):
         """Adds a Mesh, Light or Camera on a new node posed by `pose`
