@@ -143,6 +143,35 @@ impl Material {
         Ok(Material { inner: m })
     }
 
+    /// The Phong coefficients the glTF loader gives a metallic-roughness
+    /// surface (`pinhole::scene::load::gltf::metallic_roughness`): a dict
+    /// of `ambient`, `color` (diffuse), `specular` and `shininess`, to pass
+    /// to `Material(...)`. `base` is the linear base colour.
+    #[staticmethod]
+    fn metallic_roughness<'py>(
+        py: Python<'py>,
+        base: [f64; 3],
+        metallic: f64,
+        roughness: f64,
+    ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let base = vec3(base, "base")?;
+        if !(metallic.is_finite() && roughness.is_finite()) {
+            return Err(settings_error("metallic and roughness must be finite"));
+        }
+        let c = pinhole::scene::load::gltf::metallic_roughness(
+            base,
+            (metallic as f32).clamp(0.0, 1.0),
+            (roughness as f32).clamp(0.0, 1.0),
+        );
+        let d = pyo3::types::PyDict::new(py);
+        let t = |v: glam::Vec3| (v.x as f64, v.y as f64, v.z as f64);
+        d.set_item("ambient", t(c.ambient))?;
+        d.set_item("color", t(c.diffuse))?;
+        d.set_item("specular", t(c.specular))?;
+        d.set_item("shininess", c.shininess as f64)?;
+        Ok(d)
+    }
+
     /// The diffuse colour `k_d O_d`.
     #[getter]
     fn color(&self) -> (f32, f32, f32) {

@@ -157,22 +157,11 @@ def _pinhole_material(m, mode, colors):
             double_sided=bool(m.doubleSided),
             **extra,
         )
-    metal = min(max(m.metallicFactor, 0.0), 1.0)
-    rough = min(max(m.roughnessFactor, 0.04), 1.0)
-    diffuse = base[:3] * 0.96 * (1.0 - metal)
-    f0 = 0.04 * (1.0 - metal) + base[:3] * metal
-    # GGX's peak (D = 1/(π α²), over 4 N·L N·V) as the highlight's
-    # strength, and the Phong exponent of the Blinn-Phong lobe 2/α² − 2 of
-    # the same width (a Phong lobe in R·V is about four times narrower).
-    alpha = rough * rough
-    shininess = max((2.0 / (alpha * alpha) - 2.0) / 4.0, 1.0)
-    specular = np.minimum(f0 / (4.0 * alpha * alpha), 1.0)
+    # The glTF loader's mapping (one implementation, in the library).
+    coeffs = pinhole.Material.metallic_roughness(tuple(base[:3]), m.metallicFactor, m.roughnessFactor)
     emissive = np.asarray(m.emissiveFactor, dtype=np.float64) ** 2
     args = dict(
-        color=tuple(diffuse),
-        ambient=tuple(base[:3]),
-        specular=tuple(specular),
-        shininess=shininess,
+        **coeffs,
         emissive=tuple(emissive),
         opacity=opacity,
         double_sided=bool(m.doubleSided),
