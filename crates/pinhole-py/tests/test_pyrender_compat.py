@@ -201,10 +201,14 @@ def test_unimplemented_calls_name_the_piece_and_the_alternative():
 
 def test_ignored_flags_warn():
     s, _ = _scene()
+    ppr._render._warned.discard(ppr.RenderFlags.VERTEX_NORMALS)
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
-        ppr.OffscreenRenderer(20, 20).render(s, ppr.RenderFlags.VERTEX_NORMALS)
-    assert any("VERTEX_NORMALS" in str(x.message) for x in w) or ppr._render._warned
+        r = ppr.OffscreenRenderer(20, 20)
+        r.render(s, ppr.RenderFlags.VERTEX_NORMALS)
+        r.render(s, ppr.RenderFlags.VERTEX_NORMALS)
+    said = [x for x in w if "VERTEX_NORMALS" in str(x.message)]
+    assert len(said) == 1  # once
 
 
 def test_no_camera_is_a_clear_error():
