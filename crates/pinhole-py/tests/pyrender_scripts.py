@@ -229,6 +229,48 @@ def script_edits(pyrender):
     return out
 
 
+def script_visuals(pyrender):
+    """What trimesh's visuals bring: a textured box (uvs and an image), a
+    mesh with vertex colours, one with face colours (faceted), a
+    MetallicRoughnessMaterial given by the user; and meshes drawn as
+    wireframes beside solid ones (per-material wireframe, FLIP_WIREFRAME)."""
+    from PIL import Image
+
+    F = pyrender.RenderFlags
+    rng = np.random.default_rng(3)
+    box = trimesh.creation.box()
+    image = np.zeros((64, 64, 3), np.uint8)
+    image[:32] = (230, 40, 40)
+    image[32:] = (40, 40, 230)
+    uv = np.c_[box.vertices[:, 0] + 0.5, box.vertices[:, 1] + 0.5]
+    textured = trimesh.Trimesh(
+        box.vertices, box.faces, visual=trimesh.visual.TextureVisuals(uv=uv, image=Image.fromarray(image)), process=False
+    )
+    vcol = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    vcol.visual.vertex_colors = (rng.random((len(vcol.vertices), 4)) * 255).astype(np.uint8)
+    fcol = trimesh.creation.cylinder(radius=0.4, height=0.8, sections=16)
+    fcol.visual.face_colors = (rng.random((len(fcol.faces), 4)) * 255).astype(np.uint8)
+    scene = pyrender.Scene(ambient_light=[0.2, 0.2, 0.2])
+    scene.add(pyrender.Mesh.from_trimesh(textured), pose=translate(-1.2, 0, 0))
+    scene.add(pyrender.Mesh.from_trimesh(vcol), pose=translate(0.0, 0, 0))
+    scene.add(pyrender.Mesh.from_trimesh(fcol, smooth=False), pose=translate(1.2, 0, 0))
+    gold = pyrender.MetallicRoughnessMaterial(baseColorFactor=[1.0, 0.8, 0.3, 1.0], metallicFactor=0.9, roughnessFactor=0.3)
+    scene.add(pyrender.Mesh.from_trimesh(objects()["torus"], material=gold), pose=translate(0, 1.0, -0.5))
+    wire = scene.add(pyrender.Mesh.from_trimesh(objects()["box"], wireframe=True), pose=translate(0, -1.0, 0))
+    cam = look_at((0.3, 0.8, 4.0), (0, 0, 0))
+    scene.add(pyrender.PerspectiveCamera(yfov=1.0), pose=cam)
+    scene.add(pyrender.DirectionalLight(intensity=3.0), pose=cam)
+    r = pyrender.OffscreenRenderer(W, H)
+    out = {}
+    render_all(r, scene, "mixed_wire", out, pyrender)
+    render_all(r, scene, "flipped_wire", out, pyrender, F.FLIP_WIREFRAME)
+    scene.remove_node(wire)
+    render_all(r, scene, "visuals", out, pyrender)
+    render_all(r, scene, "visuals_flat", out, pyrender, F.FLAT)
+    r.delete()
+    return out
+
+
 SCRIPTS = {
     name[len("script_"):]: f for name, f in sorted(globals().items()) if name.startswith("script_")
 }

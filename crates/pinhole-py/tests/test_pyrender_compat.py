@@ -59,15 +59,19 @@ def outputs(tmp_path_factory):
 
 def _keys():
     # The names the scripts produce, without running pyrender at collection.
-    ours = pyrender_scripts.run(ppr)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the scripts' vertex colours warn
+        ours = pyrender_scripts.run(ppr)
     return sorted(ours)
 
 
 KEYS = _keys()
-# Wireframes are 1-pixel lines: every pixel is a rasterization tie, and
-# OpenGL's multisampled line rule differs from pinhole's midpoint lines, so
-# only their conventions and a lower coverage agreement are required.
-WIREFRAME = {"edits/wireframe.color", "edits/wireframe.depth"}
+# Wireframes are 1-pixel lines: every pixel is a rasterization tie (OpenGL's
+# multisampled line rule is not pinhole's midpoint lines, which also snap
+# their ends to pixels: about 0.3 % of depth on steep lines). Their
+# coverage must agree on 99.5 % of pixels allowing a line to lie one pixel
+# over, and their depth, seen the same way, within 2 % on 99.5 %.
+WIREFRAME = {f"{k}.{o}" for k in ("edits/wireframe", "visuals/flipped_wire", "visuals/mixed_wire") for o in ("color", "depth")}
 # pyrender linearises an orthographic camera's depth with the perspective
 # formula: its value is n·f / (f + n − d) for the true distance d.
 ORTHO = {"instancing/ortho.depth": (0.1, 20.0), "instancing/seg.depth": (0.1, 20.0)}
@@ -91,7 +95,7 @@ def test_output_matches_pyrender(outputs, key):
         cover = np.mean((a > 0) == (b > 0))
         both = (a > 0) & (b > 0)
         if key in WIREFRAME:
-            assert cover >= 0.985, cover
+            _compare_lines(a, b)
             return
         assert cover >= COVERAGE, f"coverage agrees on {cover:.4%}"
         if both.any():
@@ -112,6 +116,26 @@ def test_output_matches_pyrender(outputs, key):
         inner = _erode(bg)
         assert (a[inner] == b[inner]).all()
         assert len(np.unique(b[bg].reshape(-1, b.shape[-1]), axis=0)) == 1
+
+
+def _neighbours(x, fill):
+    """The 9 shifts of `x` by up to one pixel (outside: `fill`)."""
+    h, w = x.shape
+    p = np.pad(x, 1, constant_values=fill)
+    return [p[dy : dy + h, dx : dx + w] for dy in range(3) for dx in range(3)]
+
+
+def _compare_lines(a, b):
+    """Wireframe depth maps: each covered pixel of one has a covered pixel
+    of the other within one pixel, of a depth within 2 %."""
+    for x, y in ((a, b), (b, a)):
+        near = np.any(_neighbours(y > 0, False), axis=0)
+        assert np.mean((x > 0) <= near) >= COVERAGE
+        best = np.full(x.shape, np.inf)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            for s in _neighbours(np.where(y > 0, y, np.nan), np.nan):
+                best = np.fmin(best, np.abs(x - s) / x)
+        assert np.mean(best[x > 0] <= 0.02) >= WITHIN
 
 
 def _erode(mask):
