@@ -293,3 +293,28 @@ def test_replaced_positions_are_rendered():
     covered = before > 0
     assert covered.any() and np.allclose(before[covered], 3.0, rtol=1e-3)
     assert np.allclose(after[covered], 2.0, rtol=1e-3)
+
+
+def test_scene_from_nodes_and_from_trimesh_scene():
+    import trimesh
+
+    child = ppr.Node(name="child", mesh=ppr.Mesh.from_trimesh(trimesh.creation.box()), translation=[0, 1, 0])
+    parent = ppr.Node(name="parent", children=[child], translation=[1, 0, 0])
+    s = ppr.Scene(nodes=[parent, child])
+    assert s.get_nodes(name="child") == {child} and s.mesh_nodes == {child}
+    assert np.allclose(s.get_pose(child)[:3, 3], [1, 1, 0])
+    assert np.allclose(s.bounds, [[0.5, 0.5, -0.5], [1.5, 1.5, 0.5]])
+    ts = trimesh.Scene()
+    ts.add_geometry(trimesh.creation.box(), transform=pyrender_scripts.translate(0, 0, -1))
+    ts.add_geometry(trimesh.creation.icosphere(), transform=pyrender_scripts.translate(2, 0, 0))
+    s2 = ppr.Scene.from_trimesh_scene(ts, bg_color=[0, 0, 0])
+    assert len(s2.mesh_nodes) == 2 and (s2.bg_color == [0, 0, 0, 1]).all()
+
+
+def test_pinhole_metallic_roughness_is_the_gltf_loaders():
+    c = pinhole.Material.metallic_roughness((0.8, 0.4, 0.2), 0.0, 0.5)
+    assert np.allclose(c["color"], (0.8, 0.4, 0.2)) and np.allclose(c["specular"], 0.04)
+    alpha = 0.25
+    assert abs(c["shininess"] - (2 / alpha**2 - 2) / 4) < 1e-4
+    metal = pinhole.Material.metallic_roughness((0.8, 0.4, 0.2), 1.0, 0.5)
+    assert np.allclose(metal["color"], 0) and np.allclose(metal["specular"], (0.8, 0.4, 0.2))
