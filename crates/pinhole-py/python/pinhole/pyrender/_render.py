@@ -540,7 +540,7 @@ class OffscreenRenderer:
             opts.setdefault("cull", "none")
         want = list(outputs) if outputs is not None else []
         need = {"depth"}
-        if not depth_only:
+        if not (depth_only or seg):
             need.add("color")
         if seg or (flags & RenderFlags.RGBA) or outputs is not None:
             need.add("instance_id")
