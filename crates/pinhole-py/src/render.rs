@@ -197,6 +197,7 @@ pub(crate) fn render<'py>(
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
+        exact: false,
     });
     let cache = Arc::clone(&scene.cache);
     let (mut frames, library_ms) = render_frames(py, scene, &cache, &[camera], &request)?;
@@ -469,6 +470,7 @@ pub(crate) fn render_svg(
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
+        exact: false,
     });
     let scene = &scene.inner;
     py.detach(|| -> pinhole::Result<String> {
