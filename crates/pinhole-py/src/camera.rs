@@ -132,6 +132,17 @@ impl Camera {
     }
 }
 
+impl Camera {
+    /// The camera of `render(camera=None)`: framed on the scene entirely.
+    pub(crate) fn framed() -> Camera {
+        Camera {
+            spec: CameraSpec::default(),
+            fixed: None,
+            exact: false,
+        }
+    }
+}
+
 #[pymethods]
 impl Camera {
     /// Camera `index` of the file `scene` was loaded from (a glTF camera;

@@ -11,7 +11,7 @@ use pyo3::types::{PyDict, PyString};
 use std::sync::{Arc, Mutex};
 
 use pinhole::frame::check_size;
-use pinhole::render::{CacheCounts, CameraSpec, Frame, FrameStats, RenderOptions, SceneCache};
+use pinhole::render::{CacheCounts, Frame, FrameStats, RenderOptions, SceneCache};
 
 use crate::camera::Camera;
 use crate::errors::{err, settings_error};
@@ -194,11 +194,7 @@ pub(crate) fn render<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let options = parse_settings(settings)?;
     let request = Request::new(width, height, renderer, outputs, linear, options)?;
-    let camera = camera.unwrap_or(Camera {
-        spec: CameraSpec::default(),
-        fixed: None,
-        exact: false,
-    });
+    let camera = camera.unwrap_or_else(Camera::framed);
     let cache = Arc::clone(&scene.cache);
     let (mut frames, library_ms) = render_frames(py, scene, &cache, &[camera], &request)?;
     let (frame, srgb) = frames.pop().expect("one camera, one frame");
@@ -366,10 +362,7 @@ impl Renderer {
         linear: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let request = self.request(width, height, outputs, linear)?;
-        let camera = camera.unwrap_or(Camera {
-            spec: CameraSpec::default(),
-            fixed: None,
-        });
+        let camera = camera.unwrap_or_else(Camera::framed);
         let scene = self.scene.borrow(py);
         let (mut frames, ms) = render_frames(py, &scene, &self.cache, &[camera], &request)?;
         let (frame, srgb) = frames.pop().expect("one camera, one frame");
@@ -467,11 +460,7 @@ pub(crate) fn render_svg(
 ) -> PyResult<String> {
     check_size(width, height).map_err(err)?;
     let options = parse_settings(settings)?;
-    let camera = camera.unwrap_or(Camera {
-        spec: CameraSpec::default(),
-        fixed: None,
-        exact: false,
-    });
+    let camera = camera.unwrap_or_else(Camera::framed);
     let scene = &scene.inner;
     py.detach(|| -> pinhole::Result<String> {
         let cam = camera.resolve(scene, width, height, options.projection)?;
