@@ -76,6 +76,8 @@ impl Request {
         options.aux = wanted
             .iter()
             .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
+        // Without colour the renderers skip shading (the same depth and ids).
+        options.color = wanted.iter().any(|w| w == "color");
         Ok(Request {
             width,
             height,
@@ -219,7 +221,7 @@ pub(crate) fn frame_dict<'py>(
     for name in &request.wanted {
         match name.as_str() {
             "color" if request.linear => {
-                let v: Vec<f32> = fb.color.iter().flat_map(|c| c.to_array()).collect();
+                let v = flat_vec3(std::mem::take(&mut fb.color));
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "color" => {
@@ -233,8 +235,8 @@ pub(crate) fn frame_dict<'py>(
                 out.set_item("depth", v.into_pyarray(py).reshape([h, w])?)?
             }
             "normal" => {
-                let a = aux.as_ref().expect("aux requested");
-                let v: Vec<f32> = a.normal.iter().flat_map(|n| n.to_array()).collect();
+                let a = aux.as_mut().expect("aux requested");
+                let v = flat_vec3(std::mem::take(&mut a.normal));
                 out.set_item("normal", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "instance_id" => {
@@ -252,6 +254,23 @@ pub(crate) fn frame_dict<'py>(
     }
     out.set_item("_stats", stats)?;
     Ok(out)
+}
+
+// glam's `Vec3` is `#[repr(C)] { x, y, z: f32 }`: 12 bytes, aligned as f32.
+const _: () =
+    assert!(std::mem::size_of::<glam::Vec3>() == 12 && std::mem::align_of::<glam::Vec3>() == 4);
+
+/// `n` vectors as `3n` floats in the same allocation (handed to numpy
+/// without a copy).
+fn flat_vec3(v: Vec<glam::Vec3>) -> Vec<f32> {
+    let mut v = std::mem::ManuallyDrop::new(v);
+    let (ptr, len, cap) = (v.as_mut_ptr(), v.len(), v.capacity());
+    // SAFETY: a `Vec3` is three `f32`s with no padding and the alignment of
+    // one (asserted above), so `len` vectors are `3·len` floats laid out
+    // alike, and the allocation (`12·cap` bytes, aligned 4) is that of
+    // `3·cap` floats, which the new `Vec` frees with the same layout. The
+    // old `Vec` is not dropped.
+    unsafe { Vec::from_raw_parts(ptr.cast::<f32>(), len * 3, cap * 3) }
 }
 
 /// A frame's counters as a dict.

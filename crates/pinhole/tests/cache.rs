@@ -385,3 +385,57 @@ fn what_a_cache_holds_is_released_when_it_is_dropped() {
     drop(r);
     assert_eq!(weak.strong_count(), 0, "the mesh outlived the renderer");
 }
+
+/// Without colour (`color = false`: depth and the auxiliary outputs only)
+/// the renderers skip shading, and depth, ids and normals are the same
+/// bits as with it, with blended and transparent surfaces in the scene.
+#[test]
+fn depth_and_ids_without_colour_are_those_with_it() {
+    let mut s = scene();
+    s.add(
+        "glass",
+        cube(0.8).unwrap(),
+        Mat4::from_translation(Vec3::new(1.2, 0.6, 3.0)),
+        Material {
+            opacity: 0.4,
+            alpha_mode: pinhole::scene::AlphaMode::Blend,
+            ..Material::plastic(Vec3::new(0.3, 0.6, 0.9))
+        },
+    );
+    for renderer in [Renderer::Raster, Renderer::Trace] {
+        let with = options(renderer, Levels::Auto, true);
+        let without = RenderOptions {
+            color: false,
+            ..with.clone()
+        };
+        for k in 0..3 {
+            let cam = camera(k as f32 * 1.3);
+            let a = render(&s, &cam, W, H, &with, None).unwrap();
+            let b = render(&s, &cam, W, H, &without, None).unwrap();
+            let (ba, bb) = (bits(&a), bits(&b));
+            let differ: Vec<(usize, f32, f32)> =
+                a.fb.depth
+                    .iter()
+                    .zip(&b.fb.depth)
+                    .enumerate()
+                    .filter(|(_, (x, y))| x.to_bits() != y.to_bits())
+                    .map(|(i, (x, y))| (i, *x, *y))
+                    .collect();
+            assert!(
+                differ.is_empty(),
+                "{renderer:?} view {k}: depth differs without colour at {} pixels, e.g. {:?}",
+                differ.len(),
+                &differ[..differ.len().min(4)]
+            );
+            assert!(ba.2 == bb.2, "{renderer:?} view {k}: ids or normals differ");
+            let shadow_rays = |f: &Frame| match &f.stats {
+                FrameStats::Trace(t) => t.shadow_rays,
+                FrameStats::Raster(r) => r.shadow.passes as u64,
+            };
+            assert!(
+                shadow_rays(&a) > 0 && shadow_rays(&b) == 0,
+                "{renderer:?}: shading ran"
+            );
+        }
+    }
+}

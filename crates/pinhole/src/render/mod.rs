@@ -300,6 +300,24 @@ fn render_view(
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<(Frame, u64)> {
     let (width, height) = (fb.width, fb.height);
+    let unshaded;
+    let options = if options.color {
+        options
+    } else {
+        // Depth and the auxiliary outputs only. The ray tracer's depth
+        // mode casts the primary rays alone; the rasterizer keeps its mode
+        // (its Phong lanes compute the view depth in their own order, an
+        // ulp apart from the other modes') without shadow maps.
+        unshaded = RenderOptions {
+            shading: match options.renderer {
+                Renderer::Trace => ShadingMode::Depth,
+                Renderer::Raster => options.shading,
+            },
+            shadows: false,
+            ..options.clone()
+        };
+        &unshaded
+    };
     // The rasterizer writes every pixel; the ray tracer every pixel but
     // those a scissor leaves out, which a reused buffer must have as a new
     // one does.

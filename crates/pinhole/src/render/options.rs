@@ -101,6 +101,13 @@ pub struct RenderOptions {
     /// closest-hit queries, for statistics (the command line's `--stats`).
     /// Not a setting.
     pub measure_rays: bool,
+    /// The colour is wanted. Off, only the depth and the auxiliary outputs
+    /// are (the machine-learning outputs): the ray tracer casts primary
+    /// rays only (no lighting, shadow or secondary rays), the rasterizer
+    /// draws no shadow maps, and the colour buffer holds no meaningful
+    /// image; depth and the auxiliary outputs are the same bits as with it
+    /// on. Not a setting: what a front end asks for.
+    pub color: bool,
 }
 
 impl Default for RenderOptions {
@@ -134,6 +141,7 @@ impl Default for RenderOptions {
             projection: None,
             aux: false,
             measure_rays: false,
+            color: true,
         }
     }
 }
