@@ -77,14 +77,12 @@ fn options(renderer: Renderer, levels: Levels, aux: bool) -> RenderOptions {
     }
 }
 
-/// Every output of a frame as bits.
-fn bits(
-    f: &Frame,
-) -> (
-    Vec<[u32; 3]>,
-    Vec<u32>,
-    Option<(Vec<i32>, Vec<i32>, Vec<[u32; 3]>)>,
-) {
+/// Every output of a frame as bits: colour, depth, and (instance ids,
+/// triangle ids, normals) when there are auxiliary outputs.
+type Bits = (Vec<[u32; 3]>, Vec<u32>, Option<AuxBits>);
+type AuxBits = (Vec<i32>, Vec<i32>, Vec<[u32; 3]>);
+
+fn bits(f: &Frame) -> Bits {
     let color =
         f.fb.color
             .iter()

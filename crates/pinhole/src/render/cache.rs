@@ -279,16 +279,15 @@ impl Shared {
         if change.any() {
             self.key = Some(SceneKey::of(scene));
         }
-        if self.draw.is_none() {
-            self.draw = Some(DrawList::from_scene(scene));
-            self.generation += 1;
-            self.counts.draw_lists += 1;
-        } else if change.lighting {
-            let d = self.draw.as_mut().expect("kept");
+        if let Some(d) = self.draw.as_mut().filter(|_| change.lighting) {
             d.lights = scene.lights.clone();
             d.ambient = scene.ambient;
             d.background = scene.background;
             self.counts.lighting_updates += 1;
+        } else if self.draw.is_none() {
+            self.draw = Some(DrawList::from_scene(scene));
+            self.generation += 1;
+            self.counts.draw_lists += 1;
         }
         let draw = self.draw.as_ref().expect("flattened");
         if needs.graph && self.graph.is_none() {
@@ -523,7 +522,7 @@ impl SceneCache {
         let Some(n) = threads else {
             return Ok(None);
         };
-        if self.pool.as_ref().is_none_or(|(m, _)| *m != n) {
+        if !matches!(&self.pool, Some((m, _)) if *m == n) {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
