@@ -44,13 +44,15 @@ OUTPUTS = {
 }
 
 
-def orbit(wl, n, aspect):
-    """`n` cameras around the workload's target, the first the workload's."""
+def orbit_eyes(wl, n):
+    """`n` eyes around the workload's target at the workload camera's
+    distance, turned about its up axis (the first the workload's), with
+    the target and the unit up."""
     c = wl["camera"]
     eye, target, up = (np.array(c[k], dtype=float) for k in ("eye", "target", "up"))
     up = up / np.linalg.norm(up)
     offset = eye - target
-    cams = []
+    eyes = []
     for k in range(n):
         a = 2 * math.pi * k / n
         # Rodrigues: the offset turned by a about up.
@@ -59,35 +61,27 @@ def orbit(wl, n, aspect):
             + np.cross(up, offset) * math.sin(a)
             + up * np.dot(up, offset) * (1 - math.cos(a))
         )
-        cams.append(
-            pinhole.Camera.look_at(
-                tuple(target + o),
-                tuple(target),
-                up=tuple(up),
-                fov=c["fovy_deg"],
-                near=c["near"],
-                far=c["far"],
-            )
+        eyes.append(target + o)
+    return eyes, target, up
+
+
+def orbit(wl, n):
+    """The orbit's pinhole cameras."""
+    c = wl["camera"]
+    eyes, target, up = orbit_eyes(wl, n)
+    return [
+        pinhole.Camera.look_at(
+            tuple(e), tuple(target), up=tuple(up), fov=c["fovy_deg"], near=c["near"], far=c["far"]
         )
-    return cams
+        for e in eyes
+    ]
 
 
 def orbit_poses(wl, n):
-    """The eyes of `orbit` as pyrender camera poses (camera-to-world,
-    looking down −z)."""
-    c = wl["camera"]
-    eye, target, up = (np.array(c[k], dtype=float) for k in ("eye", "target", "up"))
-    up = up / np.linalg.norm(up)
-    offset = eye - target
+    """The orbit as pyrender camera poses (camera-to-world, looking down −z)."""
+    eyes, target, up = orbit_eyes(wl, n)
     poses = []
-    for k in range(n):
-        a = 2 * math.pi * k / n
-        o = (
-            offset * math.cos(a)
-            + np.cross(up, offset) * math.sin(a)
-            + up * np.dot(up, offset) * (1 - math.cos(a))
-        )
-        e = target + o
+    for e in eyes:
         z = (e - target) / np.linalg.norm(e - target)
         x = np.cross(up, z)
         x /= np.linalg.norm(x)
@@ -149,7 +143,7 @@ def scene_of(wl):
 
 def run(wl, renderer, mode, width, height, views, threads):
     scene = scene_of(wl)
-    cams = orbit(wl, views, width / height)
+    cams = orbit(wl, views)
     settings = {"threads": threads, "shadows": mode == "direct"}
     r = pinhole.Renderer(scene, renderer, **settings)
     outputs = OUTPUTS[mode]
