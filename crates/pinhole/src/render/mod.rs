@@ -425,7 +425,7 @@ fn render_view(
             tracer.depth_grey = false;
             let (mut s, mut aux) = if options.aux {
                 let (s, a) = crate::trace::aov::render_trace(
-                    &mut tracer,
+                    &tracer,
                     scene,
                     &trace_scene,
                     draw,

@@ -20,11 +20,36 @@ use super::{Hit, Ray};
 use crate::frame::FrameBuffer;
 use crate::shade::ShadingMode;
 
+/// Where the frame loop writes the auxiliary outputs of each band as it
+/// finishes it (`trace::aov`): the id and normal buffers, and what each
+/// pixel's first-sample primary ray and hit resolve to.
+pub(crate) struct AuxOut<'a> {
+    pub instance_id: &'a mut [i32],
+    pub triangle_id: &'a mut [i32],
+    pub normal: &'a mut [Vec3],
+    /// (instance id, triangle id, normal) of a primary ray and its hit.
+    pub resolve: &'a (dyn Fn(&Ray, &Hit) -> (i32, i32, Vec3) + Sync),
+}
+
+/// One band's rows of the auxiliary outputs.
+type AuxBand<'a> = (&'a mut [i32], &'a mut [i32], &'a mut [Vec3]);
+
 impl Tracer<'_> {
     /// Renders into `fb`. `progress` gets (rows done, rows).
     pub fn render(
         &self,
         fb: &mut FrameBuffer,
+        progress: Option<&(dyn Fn(usize, usize) + Sync)>,
+    ) -> TraceStats {
+        self.render_with_aux(fb, None, progress)
+    }
+
+    /// [`Tracer::render`], also writing the auxiliary outputs (background
+    /// pixels and scissored ones are left as they are).
+    pub(crate) fn render_with_aux(
+        &self,
+        fb: &mut FrameBuffer,
+        aux: Option<AuxOut<'_>>,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> TraceStats {
         let (w, h) = (fb.width as usize, fb.height as usize);
@@ -49,11 +74,24 @@ impl Tracer<'_> {
         // Bands of TILE rows, cut into TILE×TILE tiles: each sample of a
         // tile's pixels is one packet of primary rays.
         const TILE: usize = 8;
+        let bands = h.div_ceil(TILE);
+        let resolve = aux.as_ref().map(|a| a.resolve);
+        let aux_bands: Vec<Option<AuxBand<'_>>> = match aux {
+            Some(a) => a
+                .instance_id
+                .chunks_mut(w * TILE)
+                .zip(a.triangle_id.chunks_mut(w * TILE))
+                .zip(a.normal.chunks_mut(w * TILE))
+                .map(|((i, t), n)| Some((i, t, n)))
+                .collect(),
+            None => (0..bands).map(|_| None).collect(),
+        };
         fb.color
             .par_chunks_mut(w * TILE)
             .zip(fb.depth.par_chunks_mut(w * TILE))
+            .zip(aux_bands.into_par_iter())
             .enumerate()
-            .for_each(|(band, (colors, depths))| {
+            .for_each(|(band, ((colors, depths), aux_band))| {
                 let rows = colors.len() / w;
                 let mut sum = vec![Vec3::ZERO; w * rows];
                 let mut first_t: Vec<Option<(Ray, Hit)>> = vec![None; w * rows];
@@ -135,9 +173,12 @@ impl Tracer<'_> {
                         -view_row.dot(ray.at(h.t).extend(1.0))
                     });
                 }
-                if let Some(c) = &self.capture {
-                    let mut all = c.lock().unwrap_or_else(|e| e.into_inner());
-                    all[band * TILE * w..][..first_t.len()].copy_from_slice(&first_t);
+                if let (Some((ids, tris, normals)), Some(resolve)) = (aux_band, resolve) {
+                    for (k, entry) in first_t.iter().enumerate() {
+                        if let Some((ray, hit)) = entry {
+                            (ids[k], tris[k], normals[k]) = resolve(ray, hit);
+                        }
+                    }
                 }
                 if let Some(p) = progress {
                     p(

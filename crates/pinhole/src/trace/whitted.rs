@@ -50,9 +50,6 @@ pub struct Tracer<'a> {
     pub(super) textured: bool,
     pub(super) shadow_rays: AtomicUsize,
     pub(super) secondary_rays: AtomicUsize,
-    /// When set, the first sample's ray and hit of every pixel are recorded
-    /// here (`trace::aov`, the auxiliary outputs).
-    pub(crate) capture: Option<super::aov::HitCapture>,
     /// Whether [`Tracer::render`] turns depth into grey levels at the end
     /// (the `depth` shading mode); the render facade defers it until the
     /// scene's points and lines are drawn over the traced image.
@@ -80,7 +77,6 @@ impl<'a> Tracer<'a> {
             textured: scene.draw.materials.iter().any(Material::has_textures),
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
-            capture: None,
             depth_grey: true,
         })
     }
