@@ -183,9 +183,9 @@ impl SceneCache {
 
     /// One frame per camera of `cameras`, each equal to
     /// [`SceneCache::render`]'s for that camera: the scene is prepared
-    /// once, then the views are rendered in parallel (as many at a time as
-    /// there are threads, each with its own buffers), every view's own
-    /// work parallel too.
+    /// once, then the views are rendered in parallel when the images are
+    /// small (several at a time, each with its own buffers), every view's
+    /// own work parallel too.
     pub fn render_many(
         &mut self,
         scene: &Scene,
@@ -202,7 +202,12 @@ impl SceneCache {
         self.in_pool(options.threads, |cache| {
             let prepare = cache.sync(scene, options)?;
             cache.shared.counts.renders += cameras.len() as u64 - 1;
-            let lanes = rayon::current_num_threads().clamp(1, cameras.len());
+            // Views side by side only where one image does not fill the
+            // threads (its bands are its parallel work): a lane per 64 Ki
+            // pixels short of a thread's share.
+            let threads = rayon::current_num_threads();
+            let pixels = (width as usize * height as usize).max(1);
+            let lanes = (threads * 65_536 / pixels).clamp(1, threads.min(cameras.len()));
             while cache.views.len() < lanes {
                 cache.views.push(ViewScratch::default());
             }
