@@ -34,14 +34,15 @@ use crate::trace::{TraceScene, TraceStats, Tracer};
 
 pub use crate::scene::camera::{CameraSpec, DEFAULT_VIEW_DIRECTION};
 
-/// Gives a scene without lights the two default lights of
+/// Gives a scene without lights (and without emissive surfaces) the two default lights of
 /// [`Scene::add_default_lights`], placed for `camera`. A camera inside the
 /// scene's bounds, well within them (in a room, an atrium), gets a headlight at the eye
 /// instead: lights outside would be shut out by the model's walls, and with
 /// shadows on everything would be dark; a headlight's shadows fall behind
 /// what casts them, out of sight.
 pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
-    if scene.lights.is_empty() {
+    // A scene with emissive surfaces is lit by them (area lights).
+    if scene.lights.is_empty() && !crate::scene::emitters::has_emitters(scene) {
         let bounds = scene.framing_bounds();
         let eye = camera.view.eye;
         // Inside with a margin of a twentieth of the box on every side: a
@@ -168,6 +169,9 @@ fn render_here(
     let mut caster_stats = None;
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
+            // Emissive surfaces light the frame through stand-in spot lights.
+            let lit = crate::scene::emitters::with_emitter_lights(scene, options.area_light_samples);
+            let scene = lit.as_ref().unwrap_or(scene);
             let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
             (cull, cull_time) = (stats, time);
             let mut r = Rasterizer::new();

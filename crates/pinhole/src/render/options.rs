@@ -75,6 +75,9 @@ pub struct RenderOptions {
     pub max_depth: u32,
     /// Samples per pixel (ray tracer).
     pub samples: u32,
+    /// Area lights: shadow rays per lit point (ray tracer), spot lights
+    /// standing in for the emitters (rasterizer).
+    pub area_light_samples: u32,
     /// Lens radius, 0 a pinhole (ray tracer).
     pub aperture: f32,
     /// Distance of the sharp plane; the surface at the image centre when
@@ -124,6 +127,7 @@ impl Default for RenderOptions {
             levels: Levels::Auto,
             max_depth: 5,
             samples: 1,
+            area_light_samples: 4,
             aperture: 0.0,
             focus_distance: None,
             texture: None,
@@ -180,6 +184,7 @@ impl RenderOptions {
             shading: self.shading,
             max_depth: self.max_depth,
             samples: self.samples,
+            area_light_samples: self.area_light_samples,
             aperture: self.aperture,
             focus_distance: self.focus_distance,
             accel: self.accel,

@@ -597,6 +597,15 @@ pub static SETTINGS: &[Setting] = &[
         show: |o| o.samples.to_string(),
     },
     Setting {
+        name: "area_light_samples",
+        kind: Kind::Count { min: 1, max: 1024 },
+        default: "4",
+        help: "Emissive surfaces as lights: shadow rays per lit point (ray tracer), spot lights with shadow maps per scene (rasterizer).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.area_light_samples = count(p),
+        show: |o| o.area_light_samples.to_string(),
+    },
+    Setting {
         name: "aperture",
         kind: Kind::Number {
             min: 0.0,

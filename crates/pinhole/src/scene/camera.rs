@@ -92,9 +92,18 @@ impl CameraSpec {
             aspect,
         )?;
         let target = self.target.unwrap_or(center);
-        let eye = self
-            .eye
-            .unwrap_or_else(|| target + (framed.view.eye - center));
+        let room = match (self.eye, kind) {
+            (None, ProjectionKind::Perspective) => super::room::open_side(scene, self.up),
+            _ => None,
+        };
+        let eye = match room {
+            // A room open on one side (the Cornell box) is seen from the
+            // opening, its frame filling the view.
+            Some(side) => room_eye(&scene.bounds(), side, self.up, fovy, aspect, target),
+            None => self
+                .eye
+                .unwrap_or_else(|| target + (framed.view.eye - center)),
+        };
         // Near and far around the whole scene (not only the framed part) as
         // seen from the camera's final eye (an isometric camera moves it onto
         // the diagonal), unless given.
@@ -137,6 +146,23 @@ impl CameraSpec {
         check_planes(kind, near, far, fitted)?;
         Camera::from_parts(eye, target, self.up, kind, fovy, aspect, near, far)
     }
+}
+
+/// The eye that looks into a room through its open side `side` (a unit
+/// axis) at `target`: on the axis through the opening's centre, as far out
+/// as the opening's frame needs to fit the field of view (2 % margin).
+fn room_eye(b: &crate::geometry::Aabb, side: Vec3, up: Vec3, fovy: f32, aspect: f32, target: Vec3) -> Vec3 {
+    let ext = b.max - b.min;
+    let up = up.normalize_or(Vec3::Y);
+    let right = side.cross(up).normalize_or(Vec3::X);
+    let half_h = 0.5 * ext.dot(up.abs());
+    let half_w = 0.5 * ext.dot(right.abs());
+    let tan_y = (0.5 * fovy).tan();
+    let d = (half_h / tan_y).max(half_w / (tan_y * aspect)) * 1.02;
+    let opening = b.center() + side * (0.5 * ext.dot(side.abs()));
+    // Level with the target along up, centred across the opening.
+    let along = (target - opening).dot(up);
+    opening + up * along + side * d
 }
 
 /// Near must be positive for perspective and closer than far.

@@ -1,7 +1,9 @@
 //! Materials: the coefficients of the notes' illumination equation.
 //!
-//! Produced by the loaders (MTL `Ka Kd Ks Ns Ke d`) and by procedural scenes;
-//! consumed by `shade::illumination`.
+//! Produced by the loaders (MTL `Ka Kd Ks Ns Ke d Tr Tf Ni illum`, see
+//! `scene::load::illum`; glTF, see `scene::load::gltf::material`) and by
+//! procedural scenes; consumed by `shade::illumination` and the ray
+//! tracer's secondary rays.
 
 use glam::Vec3;
 
@@ -20,6 +22,22 @@ pub enum AlphaMode {
     /// Alpha blends the surface over what lies behind it (the notes'
     /// interpolated transparency with `k_t = 1 − alpha`).
     Blend,
+}
+
+/// Which form of the illumination equation a surface takes (MTL `illum 0`
+/// and `illum 10`; every other model is `Lit`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Lighting {
+    /// The notes' equation: ambient, diffuse, specular, emission.
+    #[default]
+    Lit,
+    /// Colour only (MTL `illum 0`): the diffuse colour as it is, plus
+    /// emission; no light source, no shadow.
+    Constant,
+    /// A shadow matte (MTL `illum 10`): the surface itself is not seen,
+    /// only the shadows it receives darken what lies behind it (the ray
+    /// tracer; the rasterizer shades it as `Lit`, a stated limit).
+    ShadowMatte,
 }
 
 /// The surface coefficients of the total illumination equation, per RGB
@@ -47,6 +65,25 @@ pub struct Material {
     pub reflectivity: Vec3,
     /// Index of refraction for the ray tracer's refracted rays (MTL `Ni`).
     pub ior: f32,
+    /// The transmission filter of refraction (MTL `Tf` under `illum 6`
+    /// and `7`, glTF `KHR_materials_transmission`): the refracted ray's
+    /// colour is added times this and times the share reflection leaves
+    /// (`1 − k_r`, or `1 − F` with [`Material::fresnel`]), without dimming
+    /// the local colour. Zero: no refraction of this kind (the notes'
+    /// interpolated transparency through `opacity` is separate).
+    pub refraction: Vec3,
+    /// Fresnel reflectance (Schlick's approximation): without
+    /// `refraction`, the reflection weight rises from `k_r` at normal
+    /// incidence to 1 at grazing, `k_r + (1 − k_r)(1 − cos θ)^5`; with it,
+    /// reflected and refracted light are split by the dielectric's `F`
+    /// with `F0 = ((n − 1)/(n + 1))²`.
+    pub fresnel: bool,
+    /// Whether reflection and refraction rays are traced; when off (MTL
+    /// `illum 8` and `9`) they read the environment (or background) in
+    /// their direction instead.
+    pub trace_rays: bool,
+    /// Which form of the equation the surface takes.
+    pub lighting: Lighting,
     /// A texture whose colour multiplies `ambient` and `diffuse` (MTL
     /// `map_Kd`, glTF `baseColorTexture`); its alpha multiplies `opacity`.
     pub diffuse_map: Option<TextureMap>,
@@ -87,6 +124,10 @@ impl Material {
             opacity: 1.0,
             reflectivity: Vec3::ZERO,
             ior: 1.0,
+            refraction: Vec3::ZERO,
+            fresnel: false,
+            trace_rays: true,
+            lighting: Lighting::Lit,
             diffuse_map: None,
             emissive_map: None,
             normal_map: None,
@@ -99,6 +140,17 @@ impl Material {
     /// The notes' transmission coefficient `k_t = 1 − opacity`.
     pub fn transmission(&self) -> f32 {
         1.0 - self.opacity
+    }
+
+    /// Whether the surface reflects or refracts light it receives from
+    /// other surfaces (a mirror, glass): what the rasterizer approximates.
+    pub fn is_specular_transport(&self) -> bool {
+        self.reflectivity != Vec3::ZERO || self.refraction != Vec3::ZERO
+    }
+
+    /// Whether the surface emits light (an area light in the ray tracer).
+    pub fn emits(&self) -> bool {
+        self.emissive.max_element() > 0.0
     }
 
     /// Returns the material with a new name.

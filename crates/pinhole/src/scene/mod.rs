@@ -19,6 +19,7 @@ pub mod camera;
 pub mod cull;
 pub mod default;
 pub mod draw;
+pub mod emitters;
 pub mod field;
 pub mod file;
 pub mod light;
@@ -28,6 +29,7 @@ pub mod material;
 pub mod normal_map;
 pub mod primitives;
 pub mod retexture;
+pub mod room;
 pub mod texture;
 
 use std::ops::Range;
@@ -39,7 +41,7 @@ use crate::geometry::{Aabb, Mesh};
 pub use draw::DrawList;
 
 pub use light::{Light, LightKind};
-pub use material::{AlphaMode, Material};
+pub use material::{AlphaMode, Lighting, Material};
 pub use primitives::{PrimitiveKind, PrimitiveMesh, Primitives};
 pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};
 

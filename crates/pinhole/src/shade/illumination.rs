@@ -113,7 +113,8 @@ pub fn light_contribution(light: &Light, m: &Material, s: &SurfacePoint) -> (Vec
 }
 
 /// The whole equation: ambient, every light (each scaled by `shadow(i, L,
-/// distance)`, the notes' `S_i` in [0, 1]) and emission.
+/// distance)`, the notes' `S_i` in [0, 1]) and emission. A material of
+/// `Lighting::Constant` (MTL `illum 0`) is its diffuse colour plus emission.
 #[inline]
 pub fn illuminate(
     m: &Material,
@@ -122,6 +123,9 @@ pub fn illuminate(
     s: &SurfacePoint,
     mut shadow: impl FnMut(usize, Vec3, f32) -> f32,
 ) -> Vec3 {
+    if m.lighting == crate::scene::Lighting::Constant {
+        return m.diffuse + m.emissive;
+    }
     let mut c = ambient * m.ambient + m.emissive;
     for (i, light) in lights.iter().enumerate() {
         let (term, l, dist) = light_contribution(light, m, s);

@@ -14,6 +14,7 @@ pub mod camera;
 pub(crate) mod differentials;
 mod frame;
 pub mod intersect;
+mod lights;
 pub mod packet;
 pub mod ray;
 mod scene;

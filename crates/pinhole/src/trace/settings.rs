@@ -23,6 +23,9 @@ pub struct TraceSettings {
     /// Samples per pixel (stratified, deterministic). At least 1; with 1,
     /// the ray goes through the pixel centre.
     pub samples: u32,
+    /// Shadow rays to the area lights (emissive surfaces) per lit point,
+    /// stratified by area. At least 1.
+    pub area_light_samples: u32,
     /// Lens radius of a thin-lens camera (0: a pinhole). Not negative.
     pub aperture: f32,
     /// Distance of the sharp plane along the view axis; defaults to the
@@ -45,6 +48,7 @@ impl Default for TraceSettings {
             shading: ShadingMode::Phong,
             max_depth: 5,
             samples: 1,
+            area_light_samples: 4,
             aperture: 0.0,
             focus_distance: None,
             accel: AccelKind::Bvh,
@@ -65,6 +69,9 @@ impl TraceSettings {
         }
         if self.samples == 0 {
             return Err(Error::setting("samples", "must be at least 1"));
+        }
+        if self.area_light_samples == 0 {
+            return Err(Error::setting("area_light_samples", "must be at least 1"));
         }
         if !(self.aperture >= 0.0 && self.aperture.is_finite()) {
             return Err(Error::setting(

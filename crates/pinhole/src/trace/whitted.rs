@@ -27,7 +27,8 @@ use super::{TraceScene, TraceSettings};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::scene::material::fragment_alpha;
-use crate::scene::{AlphaMode, Material};
+use crate::scene::emitters::Emitters;
+use crate::scene::{AlphaMode, Lighting, Material};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// An offset that lifts a secondary ray's origin off the surface it
@@ -35,7 +36,7 @@ use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 /// than needed at the origin and still enough far from it (no acne, no
 /// visible peter-panning).
 #[inline]
-fn offset(p: Vec3, n: Vec3) -> Vec3 {
+pub(super) fn offset(p: Vec3, n: Vec3) -> Vec3 {
     let scale = 1e-4 * (1.0 + p.abs().max_element());
     p + n * scale
 }
@@ -48,6 +49,10 @@ pub struct Tracer<'a> {
     /// Whether any material has a texture map: only then are ray
     /// differentials made and carried.
     pub(super) textured: bool,
+    /// The emissive surfaces, sampled as area lights (`trace::lights`).
+    pub(super) emitters: Emitters,
+    /// Whether some surface lets shadow rays through attenuated.
+    pub(super) translucent: bool,
     pub(super) shadow_rays: AtomicUsize,
     pub(super) secondary_rays: AtomicUsize,
     /// When set, the first sample's ray and hit of every pixel are recorded
@@ -78,6 +83,8 @@ impl<'a> Tracer<'a> {
             camera,
             settings,
             textured: scene.draw.materials.iter().any(Material::has_textures),
+            emitters: Emitters::from_draw(scene.draw),
+            translucent: super::lights::any_translucent(scene.draw.materials.iter()),
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
             capture: None,
@@ -140,13 +147,11 @@ impl<'a> Tracer<'a> {
                 return 1.0;
             }
             self.shadow_rays.fetch_add(1, Ordering::Relaxed);
-            let r = Ray::new(offset(s.p, s.ng), l);
-            if self.scene.occluded(&r, 0.0, dist) {
-                0.0
-            } else {
-                1.0
-            }
+            self.transmitted(offset(s.p, s.ng), l, dist)
         };
+        if m.lighting == Lighting::ShadowMatte && depth < self.settings.max_depth {
+            return self.shadow_matte(ray, &s, hit.t, depth, diff);
+        }
         let lit = |normal: Vec3| {
             let sp = SurfacePoint {
                 position: s.p,
@@ -154,6 +159,11 @@ impl<'a> Tracer<'a> {
                 to_eye,
             };
             illuminate(m, draw.ambient, &draw.lights, &sp, shadow)
+                + if m.lighting == Lighting::Lit {
+                    self.area_light(m, &s, normal, to_eye)
+                } else {
+                    Vec3::ZERO
+                }
         };
         // Normal mapping: the equation lights the perturbed normal; shadow
         // rays, facing and secondary rays keep the geometric and
@@ -231,28 +241,95 @@ impl<'a> Tracer<'a> {
                 .0
         };
         let mirror = d - 2.0 * d.dot(n) * n;
-        if m.reflectivity != Vec3::ZERO {
-            colour += m.reflectivity * reflect(mirror);
+        let cos_i = (-d.dot(n)).clamp(0.0, 1.0);
+        // Snell's law: η = n1 / n2, entering from outside (index 1); the
+        // refracted direction, None under total internal reflection.
+        let eta = if s.entering { 1.0 / m.ior } else { m.ior };
+        let refracted = || {
+            let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
+            (k >= 0.0).then(|| (eta * d + (eta * cos_i - k.sqrt()) * n).normalize_or(d))
+        };
+        let refract = |dir: Vec3| {
+            self.secondary_rays.fetch_add(1, Ordering::Relaxed);
+            let r = Ray::new(offset(s.p, -s.ng), dir);
+            let rd = diff.zip(meets).and_then(|(d, at)| d.refracted(at, n, eta));
+            self.radiance(&r, 0.0, f32::INFINITY, depth + 1, rd.as_ref())
+                .0
+        };
+        // MTL illum 8 and 9 read the environment instead of tracing.
+        let reflect = |dir: Vec3| {
+            if m.trace_rays {
+                reflect(dir)
+            } else {
+                draw.background
+            }
+        };
+        let refract = |dir: Vec3| {
+            if m.trace_rays {
+                refract(dir)
+            } else {
+                draw.background
+            }
+        };
+        if m.refraction != Vec3::ZERO {
+            // Refraction (MTL illum 6, 7; glTF transmission): the reflected
+            // share F (Schlick, from the index, at the outer angle) or k_r,
+            // the rest refracted through the filter.
+            let t = refracted();
+            let kr = if m.fresnel {
+                let cos = match t {
+                    Some(t) if !s.entering => (-t.dot(n)).abs(),
+                    _ => cos_i,
+                };
+                Vec3::splat(t.map_or(1.0, |_| schlick(dielectric_f0(m.ior), cos)))
+            } else {
+                m.reflectivity
+            };
+            if kr != Vec3::ZERO {
+                colour += kr * reflect(mirror);
+            }
+            match t {
+                Some(t) => {
+                    let filter = if s.entering { m.refraction } else { Vec3::ONE };
+                    colour += (Vec3::ONE - kr) * filter * refract(t);
+                }
+                // Total internal reflection: the refracted share reflects.
+                None if !m.fresnel => colour += (Vec3::ONE - kr) * reflect(mirror),
+                None => {}
+            }
+        } else if m.reflectivity != Vec3::ZERO {
+            let kr = if m.fresnel {
+                m.reflectivity.map(|f0| schlick(f0, cos_i))
+            } else {
+                m.reflectivity
+            };
+            colour += kr * reflect(mirror);
         }
         if kt > 0.0 {
-            // Snell's law: η = n1 / n2, entering from outside (index 1).
-            let eta = if s.entering { 1.0 / m.ior } else { m.ior };
-            let cos_i = -d.dot(n);
-            let k = 1.0 - eta * eta * (1.0 - cos_i * cos_i);
-            let through = if k < 0.0 {
+            let through = match refracted() {
+                Some(t) => refract(t),
                 // Total internal reflection: all of it is reflected.
-                reflect(mirror)
-            } else {
-                self.secondary_rays.fetch_add(1, Ordering::Relaxed);
-                let t = eta * d + (eta * cos_i - k.sqrt()) * n;
-                let r = Ray::new(offset(s.p, -s.ng), t.normalize_or(d));
-                let rd = diff.zip(meets).and_then(|(d, at)| d.refracted(at, n, eta));
-                self.radiance(&r, 0.0, f32::INFINITY, depth + 1, rd.as_ref())
-                    .0
+                None => reflect(mirror),
             };
             // The notes' interpolated transparency, I = (1 − k_t) I_near + k_t I_far.
             colour = colour * (1.0 - kt) + through * kt;
         }
         (colour, Some(hit.t))
     }
+}
+
+/// Schlick's approximation of the Fresnel reflectance: `F0` at normal
+/// incidence rising to 1 at grazing, `F0 + (1 − F0)(1 − cos θ)^5`.
+#[inline]
+pub fn schlick(f0: f32, cos: f32) -> f32 {
+    let c = 1.0 - cos.clamp(0.0, 1.0);
+    let c2 = c * c;
+    f0 + (1.0 - f0) * c2 * c2 * c
+}
+
+/// The reflectance at normal incidence of a dielectric of index `n` in
+/// air, `((n − 1)/(n + 1))²`.
+#[inline]
+pub fn dielectric_f0(n: f32) -> f32 {
+    ((n - 1.0) / (n + 1.0)).powi(2)
 }

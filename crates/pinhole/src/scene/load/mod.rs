@@ -30,6 +30,7 @@
 //! in [`Model::warnings`].
 
 pub mod gltf;
+pub mod illum;
 pub mod obj;
 pub mod paths;
 pub mod ply;

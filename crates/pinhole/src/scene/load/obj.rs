@@ -40,8 +40,9 @@
 //!   (`map_Kd my #1.png`) is cut there; no file we have seen does that.
 //!
 //! Materials map as ambient = `Ka`, diffuse = `Kd`, specular = `Ks`,
-//! shininess = `Ns`, emissive = `Ke`, opacity = `d` (or `1 − Tr`), diffuse
-//! map = `map_Kd` (see [`parse_mtl_with_warnings`]); a value
+//! shininess = `Ns`, emissive = `Ke`, opacity = `d` (or `1 − Tr`), index
+//! of refraction = `Ni`, diffuse map = `map_Kd`, and `illum` with `Tf` as
+//! the table of [`super::illum`] says (see [`parse_mtl_with_warnings`]); a value
 //! the MTL leaves out keeps [`Material::default`]'s, except that a missing
 //! `Ka` follows `Kd`. Faces with no `usemtl`, or one naming an unknown
 //! material, use a default material placed after the file's materials. A
@@ -445,9 +446,11 @@ impl MaterialLibs {
     }
 }
 
-/// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke` (r g b, or one
-/// grey value), `Ns`, `Ni` (index of refraction), `d`, `Tr` and `map_Kd`;
-/// other statements (other maps, `illum`, …) are skipped. `#` starts a
+/// Parses an MTL library: `newmtl`, `Ka`, `Kd`, `Ks`, `Ke`, `Tf` (r g b,
+/// or one grey value), `Ns`, `Ni` (index of refraction), `d`, `Tr`,
+/// `illum` (0..=10, mapped by [`super::illum::apply_illum`] once the
+/// material is complete) and `map_Kd`; other statements (other maps, …)
+/// are skipped. `#` starts a
 /// comment anywhere on a line. Errors name the line. Problems that do
 /// not stop the load (a `map_Kd` file that does not exist, extra numbers)
 /// are recorded in `warnings`.
@@ -477,6 +480,8 @@ pub fn parse_mtl_with_warnings(
         m: Material,
         ambient: bool,
         dissolve: bool,
+        illum: u32,
+        tf: Vec3,
     }
     let mut out: Vec<Partial> = Vec::new();
     // The statement kinds already warned about for extra numbers.
@@ -502,12 +507,14 @@ pub fn parse_mtl_with_warnings(
                 m: Material::default().named(name),
                 ambient: false,
                 dissolve: false,
+                illum: 2,
+                tf: Vec3::ONE,
             });
             continue;
         }
         let known = matches!(
             key,
-            "Ka" | "Kd" | "Ks" | "Ke" | "Ns" | "Ni" | "d" | "Tr" | "map_Kd"
+            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" | "Ns" | "Ni" | "d" | "Tr" | "illum" | "map_Kd"
         );
         if !known {
             continue;
@@ -534,7 +541,23 @@ pub fn parse_mtl_with_warnings(
             }
         };
         match key {
-            "Ka" | "Kd" | "Ks" | "Ke" => {
+            "Tf" if args.first().is_some_and(|a| *a == "spectral" || *a == "xyz") => {
+                return Err(at(format!(
+                    "Tf: only r g b is supported, not '{}'",
+                    args[0]
+                )));
+            }
+            "illum" => {
+                let v = number(&args, &mut extra).map_err(|m| at(format!("illum: {m}")))?;
+                if v.fract() != 0.0 || !(0.0..=super::illum::MAX_ILLUM as f32).contains(&v) {
+                    return Err(at(format!(
+                        "illum: {v} is not an illumination model (0..={})",
+                        super::illum::MAX_ILLUM
+                    )));
+                }
+                cur.illum = v as u32;
+            }
+            "Ka" | "Kd" | "Ks" | "Ke" | "Tf" => {
                 let (c, found) = colour(&args).map_err(|m| at(format!("{key}: {m}")))?;
                 if found > 3 {
                     extra("3 numbers (r g b) or 1", found);
@@ -551,6 +574,7 @@ pub fn parse_mtl_with_warnings(
                         }
                     }
                     "Ks" => cur.m.specular = c,
+                    "Tf" => cur.tf = c,
                     _ => cur.m.emissive = c,
                 }
             }
@@ -612,7 +636,13 @@ pub fn parse_mtl_with_warnings(
             }
         }
     }
-    Ok(out.into_iter().map(|p| p.m).collect())
+    Ok(out
+        .into_iter()
+        .map(|mut p| {
+            super::illum::apply_illum(&mut p.m, p.illum, p.tf);
+            p.m
+        })
+        .collect())
 }
 
 /// `full`, or when it does not exist the one file that matches it ignoring

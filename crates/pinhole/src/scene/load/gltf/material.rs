@@ -1,7 +1,13 @@
 //! glTF materials onto the notes' illumination model: metallic-roughness
 //! to `k_a`, `k_d`, `k_s` and `n` ([`metallic_roughness`]), emissive
 //! (with KHR_materials_emissive_strength), alpha modes, double-sidedness,
-//! and the texture maps a material uses (`textures.rs`).
+//! the texture maps a material uses (`textures.rs`), and the reach of
+//! KHR_materials_ior (the dielectric's `F0 = ((n − 1)/(n + 1))²` and the
+//! ray tracer's index), KHR_materials_specular (that `F0` times
+//! `specularColorFactor`, clamped to 1, times `specularFactor`) and
+//! KHR_materials_transmission (`transmissionFactor` t: the diffuse share
+//! times `1 − t`, and the ray tracer's Fresnel-split refraction filtered by
+//! `base · t · (1 − metallic)`; the factors only, textures not read).
 //!
 //! Consumed by the mesh builder (`mesh.rs`), one material per primitive.
 
@@ -39,7 +45,39 @@ impl Loader {
         }
         let metallic = metallic.clamp(0.0, 1.0);
         let roughness = roughness.clamp(0.0, 1.0);
-        let coefficients = metallic_roughness(base, metallic, roughness);
+        let ior = mat.ior().unwrap_or(1.5);
+        if !(ior.is_finite() && ior >= 1.0) {
+            return Err(self.parse(format!(
+                "material {index}: KHR_materials_ior: ior {ior} must be at least 1"
+            )));
+        }
+        // glTF's default dielectric (index 1.5) reflects 4 %.
+        let f0 = match mat.ior() {
+            Some(n) => ((n - 1.0) / (n + 1.0)).powi(2),
+            None => 0.04,
+        };
+        let f0_dielectric = match mat.specular() {
+            Some(spec) => {
+                if spec.specular_texture().is_some() || spec.specular_color_texture().is_some() {
+                    self.warn("KHR_materials_specular textures are not used".into());
+                }
+                (Vec3::from_array(spec.specular_color_factor()) * f0).min(Vec3::ONE)
+                    * spec.specular_factor()
+            }
+            None => Vec3::splat(f0),
+        };
+        let transmission = mat.transmission().map_or(0.0, |t| {
+            if t.transmission_texture().is_some() {
+                self.warn("KHR_materials_transmission textures are not used".into());
+            }
+            t.transmission_factor().clamp(0.0, 1.0)
+        });
+        let mut coefficients =
+            metallic_roughness_f0(base, metallic, roughness, f0_dielectric);
+        coefficients.diffuse *= 1.0 - transmission;
+        coefficients.ambient = (coefficients.ambient
+            - base * (1.0 - metallic) * transmission)
+            .max(Vec3::ZERO);
         let diffuse_map = match pbr.base_color_texture() {
             Some(info) => self.texture_map(&name, &info, true),
             None => None,
@@ -74,8 +112,13 @@ impl Loader {
             emissive: Vec3::from_array(mat.emissive_factor()) * strength,
             opacity: a.clamp(0.0, 1.0),
             reflectivity: Vec3::ZERO,
-            // Blending is see-through, not refraction: no bending.
-            ior: 1.0,
+            // Blending is see-through, not refraction: no bending; the
+            // index bends KHR_materials_transmission's refraction.
+            ior: if transmission > 0.0 { ior } else { 1.0 },
+            refraction: base * transmission * (1.0 - metallic),
+            fresnel: transmission > 0.0,
+            trace_rays: true,
+            lighting: crate::scene::Lighting::Lit,
             diffuse_map,
             emissive_map,
             normal_map,
@@ -131,8 +174,19 @@ pub struct Coefficients {
 /// The ambient colour is `k_d + F0` (clamped to 1), so that ambient light,
 /// standing in for the environment, is reflected by metals too.
 pub fn metallic_roughness(base: Vec3, metallic: f32, roughness: f32) -> Coefficients {
+    metallic_roughness_f0(base, metallic, roughness, Vec3::splat(0.04))
+}
+
+/// [`metallic_roughness`] with the dielectric's `F0` given (glTF's 0.04 is
+/// the index 1.5; KHR_materials_ior and KHR_materials_specular change it).
+pub fn metallic_roughness_f0(
+    base: Vec3,
+    metallic: f32,
+    roughness: f32,
+    f0_dielectric: Vec3,
+) -> Coefficients {
     let diffuse = base * (1.0 - metallic);
-    let f0 = Vec3::splat(0.04).lerp(base, metallic);
+    let f0 = f0_dielectric.lerp(base, metallic);
     let alpha = roughness * roughness;
     let shininess = if alpha > 0.0 {
         ((2.0 / (alpha * alpha) - 2.0) / 4.0).clamp(MIN_SHININESS, MAX_SHININESS)

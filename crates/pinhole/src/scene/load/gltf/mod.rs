@@ -62,9 +62,12 @@ use crate::scene::{Material, PrimitiveMesh, Scene, Texture};
 use document::split_glb;
 
 /// Extensions this loader implements; a file may require them.
-pub const SUPPORTED_EXTENSIONS: [&str; 4] = [
+pub const SUPPORTED_EXTENSIONS: [&str; 7] = [
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_transmission",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
