@@ -31,9 +31,20 @@ pub struct RenderArgs {
     /// model or the built-in scene.
     #[arg(long, value_parser = PossibleValuesParser::new(SHAPE_NAMES), conflicts_with = "model")]
     pub shape: Option<String>,
-    /// Output: .png (image) or .svg (the clipped wireframe as vector lines).
+    /// Output: .png (image), .exr (multi-channel OpenEXR: linear colour,
+    /// Z, N, albedo, instance and triangle ids) or .svg (the clipped
+    /// wireframe as vector lines).
     #[arg(short, long, default_value = "out.png")]
     pub output: PathBuf,
+    /// Also write these auxiliary outputs, comma-separated, each as
+    /// OUTPUT-STEM.NAME.npy beside the output: normal, albedo,
+    /// instance_id, triangle_id, depth.
+    #[arg(long, value_delimiter = ',', value_parser = PossibleValuesParser::new(pinhole::output::AOV_NAMES))]
+    pub aov: Vec<String>,
+    /// Keep the EXR output's colour unclamped (linear HDR; default: clamped
+    /// to [0, 1] like the PNG).
+    #[arg(long)]
+    pub hdr: bool,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u32, u32),

@@ -80,12 +80,12 @@ pub fn run(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<()> {
         FrameStats::Raster(s) => format!("{} drawn", s.setup.binned),
         FrameStats::Trace(_) => format!("traced with {}", options.accel),
     };
-    let fb = frame.fb;
+    let (fb, aux) = (frame.fb, frame.aux);
     // Culling is not counted: `--stats` gives its time on its own line.
     let render_time = render_start
         .elapsed()
         .saturating_sub(frame.cull_time.unwrap_or_default());
-    output::write_raster(args, &fb)?;
+    output::write_raster(args, &fb, aux.as_ref())?;
     eprintln!(
         "{}x{}, {} triangles ({drawn}), render {:.1} ms, total {:.1} ms -> {}",
         width,
@@ -138,14 +138,23 @@ pub fn prepare(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<Prepar
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
     if let Some(ext) = args.output.extension() {
-        if !ext.eq_ignore_ascii_case("png") && !vector {
+        if !ext.eq_ignore_ascii_case("png") && !ext.eq_ignore_ascii_case("exr") && !vector {
             return Err(Error::invalid(format!(
-                "{}: the output must be a .png or .svg file",
+                "{}: the output must be a .png, .exr or .svg file",
                 args.output.display()
             )));
         }
     }
     output::check_output(&args.output)?;
+    let exr = output::is_exr(&args.output);
+    if args.hdr && !exr {
+        return Err(Error::invalid("--hdr needs an .exr output (a PNG is 8-bit)"));
+    }
+    for path in output::aov_paths(args) {
+        output::check_output(&path)?;
+    }
+    // The EXR's layers and the --aov files need the auxiliary buffers.
+    options.aux = exr || !args.aov.is_empty();
     if let Some(s) = &options.scissor {
         s.validate(width, height)?;
     }

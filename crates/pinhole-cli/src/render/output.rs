@@ -7,7 +7,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use pinhole::camera::Camera;
-use pinhole::frame::FrameBuffer;
+use pinhole::frame::{AuxBuffers, FrameBuffer};
 use pinhole::render::RenderOptions;
 use pinhole::scene::Scene;
 use pinhole::{Error, Result};
@@ -55,6 +55,7 @@ pub fn check_vector_and_cmyk(
         }
         let raster_only = [
             (args.depth_out.is_some(), "--depth-out"),
+            (!args.aov.is_empty(), "--aov"),
             (args.cmyk_separations.is_some(), "--cmyk-separations"),
             (args.cmyk_tiff.is_some(), "--cmyk-tiff"),
         ];
@@ -84,20 +85,61 @@ pub fn check_vector_and_cmyk(
     Ok(())
 }
 
-/// Writes the depth array (when asked), the PNG, then the CMYK files: all
-/// or none. The depth array goes first and is removed again if the image
-/// cannot be written.
-pub fn write_raster(args: &RenderArgs, fb: &FrameBuffer) -> Result<()> {
-    if let Some(depth) = &args.depth_out {
-        pinhole::output::write_depth_npy(fb, depth)?;
-    }
-    if let Err(e) = pinhole::output::write_png(fb, &args.output) {
-        if let Some(depth) = &args.depth_out {
-            let _ = std::fs::remove_file(depth);
+/// Whether `path` names an OpenEXR output.
+pub fn is_exr(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+}
+
+/// The `.npy` file of each `--aov` output: `STEM.NAME.npy` beside the
+/// output.
+pub fn aov_paths(args: &RenderArgs) -> Vec<std::path::PathBuf> {
+    let stem = args.output.with_extension("");
+    args.aov
+        .iter()
+        .map(|name| {
+            let mut p = stem.clone().into_os_string();
+            p.push(format!(".{name}.npy"));
+            p.into()
+        })
+        .collect()
+}
+
+/// Writes the depth array and the `--aov` arrays (when asked), the PNG or
+/// EXR, then the CMYK files: all or none. The arrays go first and are
+/// removed again if the image cannot be written.
+pub fn write_raster(args: &RenderArgs, fb: &FrameBuffer, aux: Option<&AuxBuffers>) -> Result<()> {
+    let arrays: Vec<std::path::PathBuf> = args
+        .depth_out
+        .iter()
+        .cloned()
+        .chain(aov_paths(args))
+        .collect();
+    let remove_arrays = || {
+        for p in &arrays {
+            let _ = std::fs::remove_file(p);
         }
+    };
+    let written = (|| {
+        if let Some(depth) = &args.depth_out {
+            pinhole::output::write_depth_npy(fb, depth)?;
+        }
+        if let Some(aux) = aux {
+            for (name, path) in args.aov.iter().zip(aov_paths(args)) {
+                pinhole::output::write_aov_npy(fb, aux, name, &path)?;
+            }
+        }
+        if is_exr(&args.output) {
+            pinhole::output::exr::write_exr(fb, aux, args.hdr, &args.output)
+        } else {
+            pinhole::output::write_png(fb, &args.output)
+        }
+    })();
+    if let Err(e) = written {
+        remove_arrays();
         return Err(e);
     }
-    write_cmyk(args, fb)
+    write_cmyk(args, fb, &arrays)
 }
 
 /// Writes the clipped wireframe as SVG (`-o FILE.svg`).
@@ -128,7 +170,7 @@ pub fn write_vector(
 
 /// Writes the CMYK separations and TIFF that were asked for; on failure
 /// removes the image written before, so no partial set is left.
-fn write_cmyk(args: &RenderArgs, fb: &FrameBuffer) -> Result<()> {
+fn write_cmyk(args: &RenderArgs, fb: &FrameBuffer, arrays: &[std::path::PathBuf]) -> Result<()> {
     let result = (|| {
         if let Some(prefix) = &args.cmyk_separations {
             pinhole::output::cmyk::write_separations(fb, prefix)?;
@@ -147,8 +189,8 @@ fn write_cmyk(args: &RenderArgs, fb: &FrameBuffer) -> Result<()> {
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&args.output);
-        if let Some(depth) = &args.depth_out {
-            let _ = std::fs::remove_file(depth);
+        for p in arrays {
+            let _ = std::fs::remove_file(p);
         }
     }
     result

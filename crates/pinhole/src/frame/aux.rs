@@ -14,6 +14,10 @@
 //! - `normal` is the unit shading normal (interpolated vertex normals,
 //!   world space) turned to the side the surface is seen from, as `normals`
 //!   shading shows it; zero for background.
+//! - `albedo` is the diffuse colour `k_d O_d` of the visible surface,
+//!   times its diffuse map's texel (at the finest level, bilinear, at the
+//!   pixel's texture coordinates), linear RGB; zero for background, points
+//!   and lines.
 //! - Points and lines (`scene::primitives`, drawn over the triangles by
 //!   both renderers): `instance_id` is `objects + spheres + planes + k` for
 //!   set `k` of `Scene::primitives`; `triangle_id` is the index of the
@@ -40,6 +44,8 @@ pub struct AuxBuffers {
     pub triangle_id: Vec<i32>,
     /// The unit world normal facing the viewer, zero for background.
     pub normal: Vec<Vec3>,
+    /// The visible surface's diffuse colour (linear), zero for background.
+    pub albedo: Vec<Vec3>,
 }
 
 impl AuxBuffers {
@@ -51,6 +57,7 @@ impl AuxBuffers {
             instance_id: vec![-1; n],
             triangle_id: vec![-1; n],
             normal: vec![Vec3::ZERO; n],
+            albedo: vec![Vec3::ZERO; n],
         }
     }
 }

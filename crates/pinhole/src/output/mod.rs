@@ -1,11 +1,13 @@
 //! Image and array writers.
 //!
 //! Consume a frame buffer; produce files: sRGB 8-bit PNG for colour, NumPy
-//! `.npy` (float32, H×W) for depth. Each writer writes to a temporary file
+//! `.npy` for depth (float32, H×W) and the auxiliary outputs
+//! ([`write_aov_npy`]), multi-channel OpenEXR ([`exr`]). Each writer writes to a temporary file
 //! beside the target and renames it into place, so a failure never leaves a
 //! partial output behind.
 
 pub mod cmyk;
+pub mod exr;
 pub mod scanout;
 pub mod svg;
 
@@ -72,21 +74,83 @@ pub fn write_png(fb: &FrameBuffer, path: &Path) -> Result<()> {
 /// float32 array of shape (rows, cols).
 pub fn npy_f32(data: &[f32], rows: usize, cols: usize) -> Vec<u8> {
     assert_eq!(data.len(), rows * cols, "npy shape does not match the data");
+    npy(
+        "<f4",
+        &format!("({rows}, {cols})"),
+        data.iter().flat_map(|v| v.to_le_bytes()),
+        data.len() * 4,
+    )
+}
+
+/// The bytes of a `.npy` file of dtype `descr` and shape `shape` (Python's
+/// tuple as text) holding `body`, `len` bytes.
+fn npy(descr: &str, shape: &str, body: impl Iterator<Item = u8>, len: usize) -> Vec<u8> {
     let mut header =
-        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
+        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
     // Magic (6) + version (2) + header length (2) + header + '\n' must be a
     // multiple of 64 bytes.
     let unpadded = 10 + header.len() + 1;
     header.push_str(&" ".repeat(unpadded.next_multiple_of(64) - unpadded));
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + data.len() * 4);
+    let mut out = Vec::with_capacity(10 + header.len() + len);
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
-    for v in data {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
+    out.extend(body);
     out
+}
+
+/// The auxiliary outputs a `.npy` file can hold, by name.
+pub const AOV_NAMES: [&str; 5] = ["normal", "albedo", "instance_id", "triangle_id", "depth"];
+
+/// The bytes of auxiliary output `name` (one of [`AOV_NAMES`]) as `.npy`,
+/// the arrays the Python package returns: `normal` and `albedo` float32
+/// H×W×3, the ids int32 H×W (−1 background), `depth` float32 H×W.
+pub fn aov_npy(fb: &FrameBuffer, aux: &crate::frame::AuxBuffers, name: &str) -> Result<Vec<u8>> {
+    let (h, w) = (fb.height as usize, fb.width as usize);
+    let vec3 = |v: &[glam::Vec3]| {
+        npy(
+            "<f4",
+            &format!("({h}, {w}, 3)"),
+            v.iter().flat_map(|c| c.to_array()).flat_map(f32::to_le_bytes),
+            v.len() * 12,
+        )
+    };
+    let ids = |v: &[i32]| {
+        npy(
+            "<i4",
+            &format!("({h}, {w})"),
+            v.iter().flat_map(|i| i.to_le_bytes()),
+            v.len() * 4,
+        )
+    };
+    Ok(match name {
+        "normal" => vec3(&aux.normal),
+        "albedo" => vec3(&aux.albedo),
+        "instance_id" => ids(&aux.instance_id),
+        "triangle_id" => ids(&aux.triangle_id),
+        "depth" => npy_f32(&fb.depth, h, w),
+        other => {
+            return Err(Error::invalid(format!(
+                "unknown output '{other}' (expected {})",
+                AOV_NAMES.join(", ")
+            )))
+        }
+    })
+}
+
+/// Writes auxiliary output `name` as `.npy` ([`aov_npy`]).
+pub fn write_aov_npy(
+    fb: &FrameBuffer,
+    aux: &crate::frame::AuxBuffers,
+    name: &str,
+    path: &Path,
+) -> Result<()> {
+    let bytes = aov_npy(fb, aux, name)?;
+    write_atomically(path, |tmp| {
+        let mut f = fs::File::create(tmp).map_err(|e| io_error(path, e))?;
+        f.write_all(&bytes).map_err(|e| io_error(path, e))
+    })
 }
 
 /// Writes the depth buffer (view depth, +inf for background) as float32

@@ -94,9 +94,10 @@ pub fn render_raster(
         .par_chunks_mut(wu)
         .zip(aux.triangle_id.par_chunks_mut(wu))
         .zip(aux.normal.par_chunks_mut(wu))
+        .zip(aux.albedo.par_chunks_mut(wu))
         .zip(visible.par_chunks(wu))
         .enumerate()
-        .for_each(|(y, (((ids, tris), normals_out), row))| {
+        .for_each(|(y, ((((ids, tris), normals_out), albedo), row))| {
             // Neighbouring pixels mostly show the same triangle: its inverse
             // clip-space matrix is made once per run.
             let mut cached: Option<(u32, DMat3, [Vec3; 3], bool)> = None;
@@ -146,6 +147,18 @@ pub fn render_raster(
                 let n =
                     (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z).normalize_or(Vec3::Z);
                 normals_out[x] = if back { -n } else { n };
+                let m = &draw.materials[draw.triangle_material[t] as usize];
+                albedo[x] = match &m.diffuse_map {
+                    None => m.diffuse,
+                    Some(_) => {
+                        let uv = draw.triangles[t].map(|v| draw.uvs[v as usize]);
+                        let at = crate::scene::UvFootprint {
+                            uv: uv[0] * b.x + uv[1] * b.y + uv[2] * b.z,
+                            ..Default::default()
+                        };
+                        m.diffuse * m.diffuse_texel(&at).truncate()
+                    }
+                };
             }
         });
     Ok((stats, aux))

@@ -42,8 +42,9 @@ pub fn render_trace(
         .par_chunks_mut(wu)
         .zip(aux.triangle_id.par_chunks_mut(wu))
         .zip(aux.normal.par_chunks_mut(wu))
+        .zip(aux.albedo.par_chunks_mut(wu))
         .zip(hits.par_chunks(wu))
-        .for_each(|(((ids, tris), normals), row)| {
+        .for_each(|((((ids, tris), normals), albedo), row)| {
             for (x, entry) in row.iter().enumerate() {
                 let Some((ray, hit)) = entry else {
                     continue;
@@ -60,6 +61,7 @@ pub fn render_trace(
                 ids[x] = instance as i32;
                 tris[x] = triangle as i32;
                 normals[x] = trace_scene.shading_normal(ray, hit);
+                albedo[x] = trace_scene.albedo(ray, hit);
             }
         });
     (stats, aux)

@@ -39,6 +39,20 @@ impl TraceScene<'_> {
         self.surface(ray, hit).ns
     }
 
+    /// The diffuse colour at a hit, times the diffuse map's texel at the
+    /// finest level (the albedo output, `frame::AuxBuffers`).
+    pub(crate) fn albedo(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+        let s = self.surface(ray, hit);
+        if s.material.diffuse_map.is_none() {
+            return s.material.diffuse;
+        }
+        let at = UvFootprint {
+            uv: self.uv_at(s.primitive, s.p, s.corners.map(|c| c.1)),
+            ..UvFootprint::default()
+        };
+        s.material.diffuse * s.material.diffuse_texel(&at).truncate()
+    }
+
     /// The surface at a hit: position, shading and geometric normals (both
     /// facing the ray's side), material, and the triangle's source vertices
     /// with their weights when it is a mesh triangle.
