@@ -73,6 +73,8 @@ impl Camera {
                 target,
                 up,
                 fov_degrees: fov as f32,
+                fovx_degrees: None,
+                frustum: None,
                 near: plane(near, "near")?,
                 far: plane(far, "far")?,
                 projection,
@@ -143,12 +145,15 @@ impl Camera {
     }
 
     /// A camera at `eye` looking at `target` with `up` up; `fov` is the
-    /// vertical field of view in degrees (as gluPerspective); `near` and
-    /// `far` default to planes fitted to the scene. `projection` is
+    /// vertical field of view in degrees (as gluPerspective), `fovx` the
+    /// horizontal one (replacing `fov`), `frustum` an off-axis perspective
+    /// `(left, right, bottom, top)` on the near plane (glFrustum; needs
+    /// `near`); `near` and `far` default to planes fitted to the scene. `projection` is
     /// perspective, orthographic, cavalier, cabinet or isometric (parallel
     /// ones show at the target distance what the field of view shows).
     #[staticmethod]
-    #[pyo3(signature = (eye, target, up=[0.0, 1.0, 0.0], fov=40.0, near=None, far=None, projection="perspective"))]
+    #[pyo3(signature = (eye, target, up=[0.0, 1.0, 0.0], fov=40.0, near=None, far=None, projection="perspective", fovx=None, frustum=None))]
+    #[allow(clippy::too_many_arguments)]
     fn look_at(
         eye: [f64; 3],
         target: [f64; 3],
@@ -157,8 +162,10 @@ impl Camera {
         near: Option<f64>,
         far: Option<f64>,
         projection: &str,
+        fovx: Option<f64>,
+        frustum: Option<[f64; 4]>,
     ) -> PyResult<Camera> {
-        Camera::make(
+        let mut c = Camera::make(
             Some(eye),
             Some(target),
             up,
@@ -166,7 +173,10 @@ impl Camera {
             near,
             far,
             projection_kind(projection)?,
-        )
+        )?;
+        c.spec.fovx_degrees = fovx.map(|f| f as f32);
+        c.spec.frustum = frustum.map(|f| f.map(|x| x as f32));
+        Ok(c)
     }
 
     /// An orthographic camera at `eye` looking at `target`, showing a view
@@ -244,14 +254,15 @@ impl Camera {
     /// A camera framed on the scene at render time: its bounding sphere seen
     /// from the front-right, above (as `pinhole render` without --eye).
     #[staticmethod]
-    #[pyo3(signature = (projection="perspective", fov=40.0, up=[0.0, 1.0, 0.0], target=None))]
+    #[pyo3(signature = (projection="perspective", fov=40.0, up=[0.0, 1.0, 0.0], target=None, fovx=None))]
     fn auto(
         projection: &str,
         fov: f64,
         up: [f64; 3],
         target: Option<[f64; 3]>,
+        fovx: Option<f64>,
     ) -> PyResult<Camera> {
-        Camera::make(
+        let mut c = Camera::make(
             None,
             target,
             up,
@@ -259,7 +270,9 @@ impl Camera {
             None,
             None,
             projection_kind(projection)?,
-        )
+        )?;
+        c.spec.fovx_degrees = fovx.map(|f| f as f32);
+        Ok(c)
     }
 
     /// The eye, or None where framed automatically.

@@ -36,6 +36,7 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<material::Material>()?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(image::encode_png, m)?)?;
+    m.add_function(wrap_pyfunction!(image::write_exr, m)?)?;
     m.add_function(wrap_pyfunction!(image::cmyk, m)?)?;
     m.add_function(wrap_pyfunction!(image::write_cmyk_tiff, m)?)?;
     m.add_function(wrap_pyfunction!(image::write_cmyk_separations, m)?)?;

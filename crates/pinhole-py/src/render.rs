@@ -17,7 +17,14 @@ use crate::scene::Scene;
 use crate::settings::parse_settings;
 
 /// The output names `render` knows, in order.
-pub(crate) const OUTPUTS: [&str; 5] = ["color", "depth", "normal", "instance_id", "triangle_id"];
+pub(crate) const OUTPUTS: [&str; 6] = [
+    "color",
+    "depth",
+    "normal",
+    "albedo",
+    "instance_id",
+    "triangle_id",
+];
 
 /// Renders `scene` seen by `camera` (None: framed automatically) at
 /// `width`×`height` with the rasterizer or the ray tracer; returns a dict
@@ -28,6 +35,8 @@ pub(crate) const OUTPUTS: [&str; 5] = ["color", "depth", "normal", "instance_id"
 ///   view axis, scene units), +inf for background;
 /// - `normal`: H×W×3 float32 unit world normals facing the viewer, 0 for
 ///   background;
+/// - `albedo`: H×W×3 float32 linear diffuse colour (times its texture) of
+///   the visible surface, 0 for background;
 /// - `instance_id`: H×W int32, the visible object's index (mesh objects in
 ///   the order added, then spheres, then planes), −1 for background;
 /// - `triangle_id`: H×W int32, the visible triangle's index in its mesh
@@ -84,7 +93,7 @@ pub(crate) fn render<'py>(
     options.renderer = renderer;
     options.aux = wanted
         .iter()
-        .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
+        .any(|w| matches!(w.as_str(), "normal" | "albedo" | "instance_id" | "triangle_id"));
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,
@@ -134,6 +143,11 @@ pub(crate) fn render<'py>(
                 let a = aux.as_ref().expect("aux requested");
                 let v: Vec<f32> = a.normal.iter().flat_map(|n| n.to_array()).collect();
                 out.set_item("normal", v.into_pyarray(py).reshape([h, w, 3])?)?;
+            }
+            "albedo" => {
+                let a = aux.as_ref().expect("aux requested");
+                let v: Vec<f32> = a.albedo.iter().flat_map(|n| n.to_array()).collect();
+                out.set_item("albedo", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "instance_id" => {
                 let a = aux.as_mut().expect("aux requested");

@@ -17,6 +17,22 @@ use pinhole::Result;
 
 use crate::args::{parse_size, parse_vec3};
 
+/// Four numbers `a,b,c,d` (the frustum's left, right, bottom, top).
+fn parse_rect4(s: &str) -> std::result::Result<[f32; 4], String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| format!("expected l,r,b,t (four numbers), got '{s}'"))?;
+    let [l, r, b, t]: [f32; 4] = v
+        .try_into()
+        .map_err(|_| format!("expected l,r,b,t (four numbers), got '{s}'"))?;
+    if !(l < r && b < t) || ![l, r, b, t].iter().all(|x| x.is_finite()) {
+        return Err(format!("l,r,b,t needs left < right and bottom < top, got '{s}'"));
+    }
+    Ok([l, r, b, t])
+}
+
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     /// The model (.obj, .ply, .stl, .gltf, .glb) or scene file (.toml) to
@@ -60,6 +76,14 @@ pub struct RenderArgs {
     /// Vertical field of view in degrees, as gluPerspective.
     #[arg(long, default_value_t = 40.0, allow_hyphen_values = true)]
     pub fov: f32,
+    /// Horizontal field of view in degrees; replaces --fov (the vertical
+    /// one follows from the image's aspect).
+    #[arg(long, allow_hyphen_values = true)]
+    pub fovx: Option<f32>,
+    /// An off-axis perspective frustum l,r,b,t on the near plane
+    /// (glFrustum's); needs --near.
+    #[arg(long, value_parser = parse_rect4, allow_hyphen_values = true)]
+    pub frustum: Option<[f32; 4]>,
     /// Near plane distance (default: fitted to the scene).
     #[arg(long, allow_hyphen_values = true)]
     pub near: Option<f32>,

@@ -51,6 +51,8 @@ pub fn build_camera(
         target: args.target,
         up: args.up,
         fov_degrees: args.fov,
+        fovx_degrees: args.fovx,
+        frustum: args.frustum,
         near: args.near,
         far: args.far,
         projection: projection.unwrap_or_default(),

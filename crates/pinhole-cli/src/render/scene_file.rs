@@ -78,6 +78,11 @@ fn apply(
         fill!(target, c.spec.target.map(Some));
         fill!(up, Some(c.spec.up));
         fill!(fov, Some(c.spec.fov_degrees));
+        // A --fov on the command line outranks the file's fovx.
+        if !given("fov") {
+            fill!(fovx, c.spec.fovx_degrees.map(Some));
+        }
+        fill!(frustum, c.spec.frustum.map(Some));
         fill!(near, c.spec.near.map(Some));
         fill!(far, c.spec.far.map(Some));
         if !given("projection") {

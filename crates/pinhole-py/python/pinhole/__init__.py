@@ -97,7 +97,9 @@ class Render(dict):
 
     - ``_repr_png_``: Jupyter shows the colour image (when ``"color"`` was
       rendered);
-    - ``save(path)``: writes the colour image as an sRGB PNG;
+    - ``save(path)``: writes the colour image as an sRGB PNG, or with a
+      ``.exr`` name the render as a multi-channel OpenEXR file (as
+      ``pinhole render -o x.exr``);
     - ``stats``: the renderer's counters (a dict).
     """
 
@@ -118,8 +120,17 @@ class Render(dict):
     def _repr_png_(self) -> Optional[bytes]:
         return self.png() if "color" in self else None
 
-    def save(self, path: Any) -> None:
-        """Writes the colour image to `path` as a PNG."""
+    def save(self, path: Any, hdr: bool = False) -> None:
+        """Writes the colour image to `path` as a PNG; a name ending in
+        ``.exr`` writes an OpenEXR file instead: linear half RGBA (colour
+        rendered with ``linear=True`` keeps its precision; ``hdr=True``
+        keeps values above 1), Z from ``depth``, and N, albedo,
+        instance_id and triangle_id when the render has all four."""
+        if str(path).lower().endswith(".exr"):
+            if "color" not in self:
+                raise KeyError("this render has no 'color' output")
+            _pinhole.write_exr(str(path), dict(self), hdr)
+            return
         data = self.png()
         with open(path, "wb") as f:
             f.write(data)
@@ -153,6 +164,8 @@ def render(
       the view axis, in scene units), +inf where nothing is visible;
     - ``"normal"``: H×W×3 float32 unit world-space normals, turned towards
       the viewer, 0 for background;
+    - ``"albedo"``: H×W×3 float32 linear diffuse colour of the visible
+      surface (times its texture), 0 for background;
     - ``"instance_id"``: H×W int32, the index of the visible object: mesh
       objects in the order added (the id ``add_mesh`` returned), then
       spheres, then planes; −1 for background;

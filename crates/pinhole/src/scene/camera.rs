@@ -26,6 +26,13 @@ pub struct CameraSpec {
     /// Vertical field of view in degrees, as gluPerspective; for parallel
     /// projections the angle whose view at the target distance is the box.
     pub fov_degrees: f32,
+    /// The horizontal field of view in degrees: when set, it replaces
+    /// `fov_degrees` (the vertical one follows from the image's aspect).
+    pub fovx_degrees: Option<f32>,
+    /// An off-axis perspective frustum `[left, right, bottom, top]` on the
+    /// near plane (glFrustum's), which then must be given; replaces the
+    /// symmetric field of view (automatic framing still uses it).
+    pub frustum: Option<[f32; 4]>,
     /// Near plane distance; fitted to the scene when `None`.
     pub near: Option<f32>,
     /// Far plane distance; fitted to the scene when `None`.
@@ -42,6 +49,8 @@ impl Default for CameraSpec {
             target: None,
             up: Vec3::Y,
             fov_degrees: 40.0,
+            fovx_degrees: None,
+            frustum: None,
             near: None,
             far: None,
             projection: ProjectionKind::Perspective,
@@ -55,13 +64,44 @@ impl CameraSpec {
     /// around the whole scene as seen from the final eye (1 % margin).
     /// Errors name the parameter at fault.
     pub fn resolve(&self, scene: &Scene, aspect: f32) -> Result<Camera> {
-        let fovy = self.fov_degrees.to_radians();
-        if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
-            return Err(Error::invalid(format!(
-                "fov {} is outside (0, 180) degrees",
-                self.fov_degrees
-            )));
+        let camera = self.resolve_symmetric(scene, aspect)?;
+        let Some([l, r, b, t]) = self.frustum else {
+            return Ok(camera);
+        };
+        if self.projection != ProjectionKind::Perspective {
+            return Err(Error::invalid("frustum: needs the perspective projection"));
         }
+        let Some(near) = self.near else {
+            return Err(Error::invalid(
+                "frustum: left, right, bottom and top lie on the near plane: give near",
+            ));
+        };
+        let projection = crate::camera::Projection::frustum(l, r, b, t, near, camera.projection.far())
+            .map_err(|e| Error::invalid(format!("frustum: {e}")))?;
+        Camera::new(camera.view, projection)
+    }
+
+    /// [`CameraSpec::resolve`] with the symmetric field of view.
+    fn resolve_symmetric(&self, scene: &Scene, aspect: f32) -> Result<Camera> {
+        let fovy = match self.fovx_degrees {
+            Some(fx) => {
+                if !(fx > 0.0 && fx < 180.0) {
+                    return Err(Error::invalid(format!(
+                        "fovx {fx} is outside (0, 180) degrees"
+                    )));
+                }
+                2.0 * ((0.5 * fx.to_radians()).tan() / aspect).atan()
+            }
+            None => {
+                if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
+                    return Err(Error::invalid(format!(
+                        "fov {} is outside (0, 180) degrees",
+                        self.fov_degrees
+                    )));
+                }
+                self.fov_degrees.to_radians()
+            }
+        };
         let kind = self.projection;
         // A fully explicit camera needs nothing of the scene.
         if let (Some(eye), Some(target), Some(near), Some(far)) =

@@ -34,11 +34,13 @@ impl Builder<'_> {
     /// node named `from` instances, placed by that node's world transform.
     pub(super) fn model_camera(&self, c: &RawCamera, from: &Spanned<String>) -> Result<FileCamera> {
         let ctx = self.ctx;
-        let own: [(&str, Option<Range<usize>>); 7] = [
+        let own: [(&str, Option<Range<usize>>); 9] = [
             ("eye", c.eye.as_ref().map(Spanned::span)),
             ("target", c.target.as_ref().map(Spanned::span)),
             ("up", c.up.as_ref().map(Spanned::span)),
             ("fov", c.fov.as_ref().map(Spanned::span)),
+            ("fovx", c.fovx.as_ref().map(Spanned::span)),
+            ("frustum", c.frustum.as_ref().map(Spanned::span)),
             ("near", c.near.as_ref().map(Spanned::span)),
             ("far", c.far.as_ref().map(Spanned::span)),
             ("projection", c.projection.as_ref().map(Spanned::span)),
@@ -165,6 +167,8 @@ pub(super) fn placed_camera(
             target: Some(eye + dir * distance),
             up,
             fov_degrees: fov,
+            fovx_degrees: None,
+            frustum: None,
             near: Some(near * along),
             far: Some(far * along),
             projection,
@@ -187,6 +191,29 @@ pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<FileCamer
         }
         None => 40.0,
     };
+    let fovx = match &c.fovx {
+        Some(f) => {
+            let deg = f.get_ref().0;
+            if !(deg > 0.0 && deg < 180.0) {
+                return Err(ctx.err(f.span(), format!("fovx {deg} is outside (0, 180) degrees")));
+            }
+            Some(deg)
+        }
+        None => None,
+    };
+    let frustum = c.frustum.as_ref().map(|f| f.get_ref().map(|n| n.0));
+    if let Some(f) = &c.frustum {
+        let [l, r, b, t] = f.get_ref().map(|n| n.0);
+        if !(l < r && b < t) {
+            return Err(ctx.err(
+                f.span(),
+                format!("frustum [{l}, {r}, {b}, {t}]: needs left < right and bottom < top"),
+            ));
+        }
+        if c.near.is_none() {
+            return Err(ctx.err(f.span(), "frustum lies on the near plane: give 'near'"));
+        }
+    }
     let near = c.near.as_ref().map(|n| (n.get_ref().0, n.span()));
     let far = c.far.as_ref().map(|n| (n.get_ref().0, n.span()));
     if let Some((n, span)) = &near {
@@ -228,6 +255,8 @@ pub(super) fn camera(ctx: &Ctx, index: usize, c: &RawCamera) -> Result<FileCamer
             target,
             up,
             fov_degrees: fov,
+            fovx_degrees: fovx,
+            frustum,
             near: near.map(|n| n.0),
             far: far.map(|f| f.0),
             projection,

@@ -62,6 +62,8 @@ pub(super) struct RawCamera {
     pub(super) target: Option<Spanned<V3>>,
     pub(super) up: Option<Spanned<V3>>,
     pub(super) fov: Option<Spanned<Num>>,
+    pub(super) fovx: Option<Spanned<Num>>,
+    pub(super) frustum: Option<Spanned<[Num; 4]>>,
     pub(super) near: Option<Spanned<Num>>,
     pub(super) far: Option<Spanned<Num>>,
     pub(super) projection: Option<Spanned<Word<ProjectionKind>>>,
