@@ -1,6 +1,7 @@
 //! Shadow maps against their twin, the ray tracer's shadow rays (ray
 //! casting, `max_depth` 1), on the same scene and camera, for each kind of
-//! light; and the depth bias on lit planes.
+//! light and for masked and blended casters; Whitted's transmitted shadow;
+//! and the depth bias on lit planes.
 
 use glam::{Mat4, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
@@ -58,8 +59,14 @@ fn trace(scene: &Scene, cam: &Camera, shadows: bool) -> FrameBuffer {
     let draw = DrawList::from_scene(scene);
     let ts = TraceScene::new(scene, &draw, Default::default()).unwrap();
     let mut fb = FrameBuffer::new(W, H).unwrap();
+    // Ray casting; a blended surface needs one more level for the camera
+    // to see through it, as the rasterizer composites it.
+    let blended = draw
+        .materials
+        .iter()
+        .any(|m| m.alpha_mode == pinhole::scene::AlphaMode::Blend);
     let settings = TraceSettings {
-        max_depth: 1,
+        max_depth: if blended { 2 } else { 1 },
         shadows,
         ..TraceSettings::default()
     };
@@ -273,6 +280,93 @@ fn masked_casters_agree_with_shadow_rays() {
             Vec3::ONE,
         ),
     );
+}
+
+/// The fence and the panel blended instead of masked: the checker's
+/// texels are clear (alpha 0) or solid (1), and the panel's alpha is 0, so
+/// shadow maps (which skip fully transparent texels) and shadow rays
+/// (attenuated by `1 − alpha`) must agree: shadow through the solid
+/// squares, none through the clear ones or from the panel.
+#[test]
+fn blended_casters_agree_with_shadow_rays() {
+    use pinhole::scene::AlphaMode;
+    let mut scene = fenced();
+    for o in &mut scene.objects {
+        if o.name == "fence" || o.name == "hidden" {
+            for m in &mut o.materials {
+                m.alpha_mode = AlphaMode::Blend;
+                if o.name == "hidden" {
+                    m.opacity = 0.0;
+                }
+            }
+        }
+    }
+    check_on(
+        &scene,
+        "blended, directional",
+        Light::directional(Vec3::new(0.25, -0.8, 0.9), Vec3::ONE),
+    );
+    check_on(
+        &scene,
+        "blended, spot",
+        Light::spot(
+            Vec3::new(-0.4, 3.0, -4.0),
+            Vec3::new(0.1, -0.6, 0.8),
+            50f32.to_radians(),
+            1.0,
+            Vec3::ONE,
+        ),
+    );
+}
+
+/// Whitted's transmitted shadow: under a blended panel of alpha 0.3 the
+/// floor receives 0.7 of the light's diffuse term, under two such panels
+/// 0.49, and through an opaque one nothing.
+#[test]
+fn shadow_rays_are_attenuated_by_blended_surfaces() {
+    use pinhole::math::transform::translation;
+    use pinhole::scene::AlphaMode;
+    let floor_term = |panels: &[f32]| {
+        let mut s = Scene::default();
+        s.ambient = Vec3::ZERO;
+        let matte = Material {
+            specular: Vec3::ZERO,
+            ..Material::plastic(Vec3::ONE)
+        };
+        s.add("floor", plane(4.0, 4.0, 1).unwrap(), Mat4::IDENTITY, matte.clone());
+        for (k, &alpha) in panels.iter().enumerate() {
+            s.add(
+                "panel",
+                plane(1.0, 1.0, 1).unwrap(),
+                translation(Vec3::new(0.0, 1.0 + 0.5 * k as f32, 0.0)),
+                Material {
+                    opacity: alpha,
+                    alpha_mode: AlphaMode::Blend,
+                    ..matte.clone()
+                },
+            );
+        }
+        s.lights = vec![Light::directional(-Vec3::Y, Vec3::ONE)];
+        // From beside the panels (the ray passes them) to the floor under
+        // their centre.
+        let cam = Camera::from_parts(
+            Vec3::new(1.6, 3.0, 0.0),
+            Vec3::ZERO,
+            Vec3::Z,
+            ProjectionKind::Perspective,
+            1f32.to_radians(),
+            1.0,
+            0.5,
+            10.0,
+        )
+        .unwrap();
+        let fb = trace(&s, &cam, true);
+        fb.color[(H / 2 * W + W / 2) as usize].x
+    };
+    assert!((floor_term(&[]) - 1.0).abs() < 1e-4);
+    assert!((floor_term(&[0.3]) - 0.7).abs() < 1e-4, "{}", floor_term(&[0.3]));
+    assert!((floor_term(&[0.3, 0.3]) - 0.49).abs() < 1e-4);
+    assert_eq!(floor_term(&[1.0]), 0.0);
 }
 
 /// A small box on a floor two hundred times its size, seen from just

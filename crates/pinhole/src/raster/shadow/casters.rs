@@ -134,9 +134,14 @@ const LEFT_OUT: u8 = 2;
 /// How the triangles of a draw list cast shadows, by their material
 /// (`scene::material::classify`): as the camera sees them. A hidden material
 /// (an untextured mask below its cutoff) casts none; a textured mask
-/// casts where its texels pass the cutoff, tested per fragment of the
-/// light's pass; everything else casts with its whole area (a transparent
-/// surface too, as the ray tracer's shadow rays see it).
+/// casts where its texels pass the cutoff, and a textured blend where its
+/// texels' alpha reaches 0.5 (fully transparent texels never cast), tested
+/// per fragment of the light's pass; an untextured see-through surface
+/// (blended, or of opacity below 1) casts with its whole area when its
+/// alpha reaches 0.5 and not at all below; everything else casts with its
+/// whole area. A map holds one depth, so partial transparency is rounded
+/// to all or nothing at one half, where the ray tracer's shadow rays are
+/// attenuated by `1 − alpha` (the shadow twins classify at one half too).
 #[derive(Default)]
 pub(super) struct Masks {
     /// Per triangle, true when it casts with its whole area; empty when
@@ -163,6 +168,19 @@ impl Masks {
             .map(|m| match (classify(m), m.alpha_mode) {
                 (AlphaClass::Hidden, _) => Cast::None,
                 (AlphaClass::Transparent, AlphaMode::Mask(_)) => Cast::Masked,
+                // Blended: a texture is tested texel by texel (fully
+                // transparent texels cast nothing); an untextured surface
+                // of alpha 0 casts nothing.
+                (AlphaClass::Transparent, AlphaMode::Blend) if m.diffuse_map.is_some() => {
+                    Cast::Masked
+                }
+                // Untextured and see-through (blended, or an opacity below
+                // 1): casts when it stops at least half the light.
+                (AlphaClass::Transparent, _)
+                    if crate::scene::material::fragment_alpha(m, 1.0) < 0.5 =>
+                {
+                    Cast::None
+                }
                 _ => Cast::Plain,
             })
             .collect();

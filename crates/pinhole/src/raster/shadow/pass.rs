@@ -243,10 +243,14 @@ fn depth_tile(
                 fragments += 1;
                 let d = &mut dst[(y - y0) as usize * width + x as usize];
                 // The camera's alpha test, at the texel's footprint in the
-                // map: the fragment is there (alpha 1) or not (0).
+                // map: the fragment is there (alpha 1) or not (0). A
+                // blended fragment casts when it stops at least half the
+                // light (a map holds one depth; shadow rays are attenuated
+                // by 1 − alpha): fully transparent texels never cast.
                 if z < *d {
                     let at = weights.uv_footprint(&uv, x as usize, y as usize);
-                    if fragment_alpha(material, material.diffuse_texel(&at).w) > 0.0 {
+                    let alpha = fragment_alpha(material, material.diffuse_texel(&at).w);
+                    if alpha >= blend_cutoff(material) {
                         *d = z;
                     }
                 }
@@ -293,5 +297,15 @@ fn depth_span(row: &mut [f32], xb: i32, xe: i32, z: RowDepth) {
         if v < *d {
             *d = v;
         }
+    }
+}
+
+/// The least alpha at which a fragment of the shadow pass's alpha-tested
+/// triangles casts: any (above 0) for a mask, whose fragment alpha is 0 or
+/// 1; half for a blend.
+fn blend_cutoff(m: &crate::scene::Material) -> f32 {
+    match m.alpha_mode {
+        crate::scene::AlphaMode::Blend => 0.5,
+        _ => f32::MIN_POSITIVE,
     }
 }
