@@ -17,6 +17,7 @@ pub mod clip;
 pub(crate) mod interpolate;
 pub mod lines;
 pub mod pipeline;
+pub mod probe;
 pub(crate) mod rasterize;
 pub mod settings;
 pub(crate) mod setup;

@@ -45,6 +45,9 @@ pub struct Rasterizer {
     /// The bounds the shadow maps are fitted to, when the casters are a
     /// culled part of the scene (`raster::shadow::casters`); else their own.
     shadow_bounds: Option<crate::geometry::Aabb>,
+    /// The environment probes of reflecting and refracting objects
+    /// (`raster::probe`), when set.
+    probes: Option<std::sync::Arc<super::probe::Probes>>,
 }
 
 impl Rasterizer {
@@ -71,6 +74,12 @@ impl Rasterizer {
     /// shadows.
     pub fn set_shadow_bounds(&mut self, bounds: Option<crate::geometry::Aabb>) {
         self.shadow_bounds = bounds;
+    }
+
+    /// Sets the environment probes of the frames to come (`raster::probe`:
+    /// mirrors and glass in Phong shading); none by default.
+    pub fn set_probes(&mut self, probes: Option<std::sync::Arc<super::probe::Probes>>) {
+        self.probes = probes;
     }
 
     /// The shadow settings.
@@ -249,6 +258,7 @@ impl Rasterizer {
             vertex_color: &self.vertex_color,
             vertex_color_back: &self.vertex_color_back,
             shadows: shadowed.then_some(&self.shadow_maps),
+            probes: self.probes.as_deref(),
         };
         let composer = passes.transparent.as_ref().map(|t| {
             (
@@ -404,6 +414,8 @@ struct Shader<'a> {
     vertex_color_back: &'a [Vec3],
     /// The shadow maps, when shadows are on.
     shadows: Option<&'a ShadowMaps>,
+    /// The environment probes (mirrors and glass), when set.
+    probes: Option<&'a super::probe::Probes>,
 }
 
 impl Shader<'_> {
@@ -482,7 +494,7 @@ impl Shader<'_> {
                     Some((cid, it)) if *cid == id => it,
                     _ => &cached.insert((id, self.interpolant(id))).1,
                 };
-                if self.mode == ShadingMode::Phong && !it.textured {
+                if self.mode == ShadingMode::Phong && !it.textured && !it.scalar {
                     // Phong shading goes eight pixels at a time, the
                     // divide and the interpolation included (textured
                     // materials take the scalar path below).
@@ -620,6 +632,12 @@ impl Shader<'_> {
             },
             textured: self.draw.materials[self.draw.triangle_material[source] as usize]
                 .has_textures(),
+            scalar: {
+                let m = &self.draw.materials[self.draw.triangle_material[source] as usize];
+                m.lighting != crate::scene::Lighting::Lit
+                    || (self.probes.is_some() && m.is_specular_transport())
+            },
+            object: self.draw.triangle_object.get(source).copied().unwrap_or(u32::MAX),
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
         }
@@ -680,7 +698,13 @@ impl Shader<'_> {
                     to_eye: to_eye(self.view, p),
                 };
                 let shadow = |i, l, _| self.shadows.map_or(1.0, |m| m.visibility(i, p, n, l));
-                illuminate(material, draw.ambient, &draw.lights, &s, shadow)
+                let lit = illuminate(material, draw.ambient, &draw.lights, &s, shadow);
+                match self.probes {
+                    Some(probes) if material.is_specular_transport() => {
+                        lit + probes.transport(material, it.object, s.normal, s.to_eye)
+                    }
+                    _ => lit,
+                }
             }
             ShadingMode::Gouraud => {
                 let colors = if it.back_facing && !self.vertex_color_back.is_empty() {
@@ -775,6 +799,11 @@ struct Interpolant {
     /// front side: not turned with `n` for a back face.
     t: [Vec4; 3],
     textured: bool,
+    /// Whether the material needs the scalar path (not the eight lanes):
+    /// a constant colour, or a mirror or glass lit through a probe.
+    scalar: bool,
+    /// The scene object of the triangle (for its probe).
+    object: u32,
     back_facing: bool,
     /// Flat shading's colour, computed on first use.
     flat: std::cell::OnceCell<Vec3>,

@@ -12,6 +12,7 @@
 //! as vector segments ([`wireframe`]).
 
 mod options;
+pub mod probes;
 pub mod settings;
 
 pub use options::{RenderOptions, Renderer};
@@ -176,6 +177,8 @@ fn render_here(
             (cull, cull_time) = (stats, time);
             let mut r = Rasterizer::new();
             r.set_shadows(shadows)?;
+            // Mirrors and glass: environment probes (`render::probes`).
+            r.set_probes(probes::build_probes(scene, options)?.map(std::sync::Arc::new));
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps

@@ -3,6 +3,7 @@
 //!
 //! Consumed by the rasterizer's fragment stage and the ray tracer's shading.
 
+pub mod fresnel;
 pub mod illumination;
 pub(crate) mod lanes;
 

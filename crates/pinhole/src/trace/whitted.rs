@@ -29,6 +29,7 @@ use crate::error::{Error, Result};
 use crate::scene::material::fragment_alpha;
 use crate::scene::emitters::Emitters;
 use crate::scene::{AlphaMode, Lighting, Material};
+use crate::shade::fresnel::{dielectric_f0, schlick};
 use crate::shade::{illuminate, ShadingMode, SurfacePoint};
 
 /// An offset that lifts a secondary ray's origin off the surface it
@@ -316,20 +317,4 @@ impl<'a> Tracer<'a> {
         }
         (colour, Some(hit.t))
     }
-}
-
-/// Schlick's approximation of the Fresnel reflectance: `F0` at normal
-/// incidence rising to 1 at grazing, `F0 + (1 − F0)(1 − cos θ)^5`.
-#[inline]
-pub fn schlick(f0: f32, cos: f32) -> f32 {
-    let c = 1.0 - cos.clamp(0.0, 1.0);
-    let c2 = c * c;
-    f0 + (1.0 - f0) * c2 * c2 * c
-}
-
-/// The reflectance at normal incidence of a dielectric of index `n` in
-/// air, `((n − 1)/(n + 1))²`.
-#[inline]
-pub fn dielectric_f0(n: f32) -> f32 {
-    ((n - 1.0) / (n + 1.0)).powi(2)
 }
