@@ -144,4 +144,8 @@ pub const ASSETS: &[&str] = &[
     "gltf/Duck/glTF-Binary/Duck.glb",
     "gltf/BoxTextured/glTF-Embedded/BoxTextured.gltf",
     "gltf/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
+    "scenes/cornell-box/CornellBox-Original.obj",
+    "scenes/cornell-box/CornellBox-Sphere.obj",
+    "scenes/cornell-box/CornellBox-Mirror.obj",
+    "scenes/cornell-box/CornellBox-Water.obj",
 ];

@@ -38,10 +38,13 @@ pub(super) fn any_translucent<'m>(mut materials: impl Iterator<Item = &'m Materi
 }
 
 /// A hash of a point's coordinates and an index to three numbers in [0, 1).
+/// The coordinates' 8 lowest mantissa bits are left out, so that the last
+/// bits of a hit point's rounding (another platform's libm) rarely change
+/// the numbers.
 fn hash3(p: Vec3, k: u32) -> [f32; 3] {
-    let mut h = p.x.to_bits().wrapping_mul(0x8da6_b343)
-        ^ p.y.to_bits().wrapping_mul(0xd816_3841)
-        ^ p.z.to_bits().wrapping_mul(0xcb1a_b31f)
+    let mut h = (p.x.to_bits() >> 8).wrapping_mul(0x8da6_b343)
+        ^ (p.y.to_bits() >> 8).wrapping_mul(0xd816_3841)
+        ^ (p.z.to_bits() >> 8).wrapping_mul(0xcb1a_b31f)
         ^ k.wrapping_mul(0x9e37_79b9);
     let mut next = || {
         h = h.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
