@@ -42,7 +42,11 @@ fn cornell_boxes_in_both_renderers() {
                 .args(extra)
                 .output()
                 .unwrap();
-            assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+            assert!(
+                o.status.success(),
+                "{name}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
             failures.extend(common::check_png(&out, &name, bless));
         }
     }

@@ -135,7 +135,11 @@ pub(crate) fn write_exr(
         .map(|c| Vec3::new(c[0], c[1], c[2]))
         .collect();
     let sized = |name: &str, got: &[usize], per: usize| {
-        let want: Vec<usize> = if per == 1 { vec![h, w] } else { vec![h, w, per] };
+        let want: Vec<usize> = if per == 1 {
+            vec![h, w]
+        } else {
+            vec![h, w, per]
+        };
         if got == want.as_slice() {
             Ok(())
         } else {
@@ -159,13 +163,16 @@ pub(crate) fn write_exr(
             let vec3 = |name: &str, arr: &Bound<'_, PyAny>| -> PyResult<Vec<Vec3>> {
                 let (v, s) = f32_values(py, arr)?;
                 sized(name, &s, 3)?;
-                Ok(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
+                Ok(v.chunks_exact(3)
+                    .map(|c| Vec3::new(c[0], c[1], c[2]))
+                    .collect())
             };
             let ids = |name: &str, arr: &Bound<'_, PyAny>| -> PyResult<Vec<i32>> {
                 let a = np.call_method1("ascontiguousarray", (arr, "int32"))?;
                 let s: Vec<usize> = a.getattr("shape")?.extract()?;
                 sized(name, &s, 1)?;
-                let flat: numpy::PyReadonlyArray1<i32> = a.call_method1("reshape", (-1,))?.extract()?;
+                let flat: numpy::PyReadonlyArray1<i32> =
+                    a.call_method1("reshape", (-1,))?.extract()?;
                 Ok(flat.as_slice()?.to_vec())
             };
             Some(pinhole::frame::AuxBuffers {

@@ -91,9 +91,12 @@ pub(crate) fn render<'py>(
     }
     let mut options = parse_settings(settings)?;
     options.renderer = renderer;
-    options.aux = wanted
-        .iter()
-        .any(|w| matches!(w.as_str(), "normal" | "albedo" | "instance_id" | "triangle_id"));
+    options.aux = wanted.iter().any(|w| {
+        matches!(
+            w.as_str(),
+            "normal" | "albedo" | "instance_id" | "triangle_id"
+        )
+    });
     let camera = camera.unwrap_or(Camera {
         spec: CameraSpec::default(),
         fixed: None,

@@ -15,13 +15,20 @@ use pinhole::scene::{Material, Scene};
 /// A square emitter of side `a`, radiance `l`, facing down at height `h`
 /// over a white Lambertian floor (no ambient, no other light).
 fn emitter_over_floor(a: f32, h: f32, l: f32) -> Scene {
-    let mut s = Scene::default();
-    s.ambient = Vec3::ZERO;
+    let mut s = Scene {
+        ambient: Vec3::ZERO,
+        ..Scene::default()
+    };
     let matte = Material {
         specular: Vec3::ZERO,
         ..Material::plastic(Vec3::ONE)
     };
-    s.add("floor", plane(40.0, 40.0, 1).unwrap(), Mat4::IDENTITY, matte);
+    s.add(
+        "floor",
+        plane(40.0, 40.0, 1).unwrap(),
+        Mat4::IDENTITY,
+        matte,
+    );
     let lamp = Material {
         emissive: Vec3::splat(l),
         diffuse: Vec3::ZERO,
@@ -33,7 +40,8 @@ fn emitter_over_floor(a: f32, h: f32, l: f32) -> Scene {
     s.add(
         "lamp",
         plane(a, a, 1).unwrap(),
-        Mat4::from_translation(Vec3::new(0.0, h, 0.0)) * Mat4::from_rotation_x(std::f32::consts::PI),
+        Mat4::from_translation(Vec3::new(0.0, h, 0.0))
+            * Mat4::from_rotation_x(std::f32::consts::PI),
         lamp,
     );
     s
@@ -99,7 +107,10 @@ fn a_floor_under_a_square_area_light_has_the_form_factors_irradiance() {
     let expected = l as f64 * 4.0 * corner_form_factor(0.5, 0.5, h as f64);
     let se = sd / (px.len() as f64).sqrt();
     eprintln!("traced {mean:.5} ± {se:.5}, form factor {expected:.5}");
-    assert!((mean - expected).abs() < 4.0 * se + 1e-4, "{mean} vs {expected} (se {se})");
+    assert!(
+        (mean - expected).abs() < 4.0 * se + 1e-4,
+        "{mean} vs {expected} (se {se})"
+    );
     // And it is not trivially near: without the lamp the floor is black.
     assert!(expected > 0.5);
 }
@@ -131,7 +142,11 @@ fn raster_and_trace_agree_on_a_scene_lit_only_by_an_emitter() {
     let mean = |renderer| {
         let o = RenderOptions {
             renderer,
-            area_light_samples: if renderer == Renderer::Raster { 16 } else { 256 },
+            area_light_samples: if renderer == Renderer::Raster {
+                16
+            } else {
+                256
+            },
             ..RenderOptions::default()
         };
         let fb = render(&scene, &cam, 48, 48, &o, None).unwrap().fb;
@@ -214,7 +229,11 @@ f 5 8 7
     let row = (w / 2) as usize;
     let at = |c: usize| fb.color[row * w as usize + c];
     let reflected = at(column(0.625, 5.0));
-    assert_eq!(reflected, Vec3::new(1.0, 0.0, 0.0), "the image in the mirror");
+    assert_eq!(
+        reflected,
+        Vec3::new(1.0, 0.0, 0.0),
+        "the image in the mirror"
+    );
     assert_eq!(at(column(-0.625, 5.0)), Vec3::ZERO, "the other side");
     // The square itself, seen directly at depth 2.
     assert_eq!(at(column(1.0, 2.0)), Vec3::new(1.0, 0.0, 0.0));
@@ -257,7 +276,11 @@ fn through_sphere(o: Vec3, d: Vec3, c: Vec3, r: f32, n: f32, z: f32) -> Option<V
 fn a_glass_sphere_refracts_a_checker_as_snell_predicts() {
     let sphere_mesh = uv_sphere(1.0, 96, 48).unwrap();
     let mtl = |flip: bool| {
-        let (a, b) = if flip { ("0 0 0", "1 1 1") } else { ("1 1 1", "0 0 0") };
+        let (a, b) = if flip {
+            ("0 0 0", "1 1 1")
+        } else {
+            ("1 1 1", "0 0 0")
+        };
         format!(
             "newmtl glass\nKd 0 0 0\nKa 0 0 0\nKs 0 0 0\nNi 1.5\nTf 1 1 1\nillum 7\n\n\
              newmtl a\nKd {a}\nillum 0\n\nnewmtl b\nKd {b}\nillum 0\n"

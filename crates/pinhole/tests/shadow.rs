@@ -327,13 +327,20 @@ fn shadow_rays_are_attenuated_by_blended_surfaces() {
     use pinhole::math::transform::translation;
     use pinhole::scene::AlphaMode;
     let floor_term = |panels: &[f32]| {
-        let mut s = Scene::default();
-        s.ambient = Vec3::ZERO;
+        let mut s = Scene {
+            ambient: Vec3::ZERO,
+            ..Scene::default()
+        };
         let matte = Material {
             specular: Vec3::ZERO,
             ..Material::plastic(Vec3::ONE)
         };
-        s.add("floor", plane(4.0, 4.0, 1).unwrap(), Mat4::IDENTITY, matte.clone());
+        s.add(
+            "floor",
+            plane(4.0, 4.0, 1).unwrap(),
+            Mat4::IDENTITY,
+            matte.clone(),
+        );
         for (k, &alpha) in panels.iter().enumerate() {
             s.add(
                 "panel",
@@ -364,7 +371,11 @@ fn shadow_rays_are_attenuated_by_blended_surfaces() {
         fb.color[(H / 2 * W + W / 2) as usize].x
     };
     assert!((floor_term(&[]) - 1.0).abs() < 1e-4);
-    assert!((floor_term(&[0.3]) - 0.7).abs() < 1e-4, "{}", floor_term(&[0.3]));
+    assert!(
+        (floor_term(&[0.3]) - 0.7).abs() < 1e-4,
+        "{}",
+        floor_term(&[0.3])
+    );
     assert!((floor_term(&[0.3, 0.3]) - 0.49).abs() < 1e-4);
     assert_eq!(floor_term(&[1.0]), 0.0);
 }

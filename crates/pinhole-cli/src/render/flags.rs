@@ -27,8 +27,10 @@ fn parse_rect4(s: &str) -> std::result::Result<[f32; 4], String> {
     let [l, r, b, t]: [f32; 4] = v
         .try_into()
         .map_err(|_| format!("expected l,r,b,t (four numbers), got '{s}'"))?;
-    if !(l < r && b < t) || ![l, r, b, t].iter().all(|x| x.is_finite()) {
-        return Err(format!("l,r,b,t needs left < right and bottom < top, got '{s}'"));
+    if !(l < r && b < t && [l, r, b, t].iter().all(|x| x.is_finite())) {
+        return Err(format!(
+            "l,r,b,t needs left < right and bottom < top, got '{s}'"
+        ));
     }
     Ok([l, r, b, t])
 }

@@ -148,7 +148,9 @@ pub fn prepare(args: &RenderArgs, matches: Option<&ArgMatches>) -> Result<Prepar
     output::check_output(&args.output)?;
     let exr = output::is_exr(&args.output);
     if args.hdr && !exr {
-        return Err(Error::invalid("--hdr needs an .exr output (a PNG is 8-bit)"));
+        return Err(Error::invalid(
+            "--hdr needs an .exr output (a PNG is 8-bit)",
+        ));
     }
     for path in output::aov_paths(args) {
         output::check_output(&path)?;

@@ -85,8 +85,7 @@ pub fn npy_f32(data: &[f32], rows: usize, cols: usize) -> Vec<u8> {
 /// The bytes of a `.npy` file of dtype `descr` and shape `shape` (Python's
 /// tuple as text) holding `body`, `len` bytes.
 fn npy(descr: &str, shape: &str, body: impl Iterator<Item = u8>, len: usize) -> Vec<u8> {
-    let mut header =
-        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
     // Magic (6) + version (2) + header length (2) + header + '\n' must be a
     // multiple of 64 bytes.
     let unpadded = 10 + header.len() + 1;
@@ -112,7 +111,9 @@ pub fn aov_npy(fb: &FrameBuffer, aux: &crate::frame::AuxBuffers, name: &str) -> 
         npy(
             "<f4",
             &format!("({h}, {w}, 3)"),
-            v.iter().flat_map(|c| c.to_array()).flat_map(f32::to_le_bytes),
+            v.iter()
+                .flat_map(|c| c.to_array())
+                .flat_map(f32::to_le_bytes),
             v.len() * 12,
         )
     };

@@ -637,7 +637,12 @@ impl Shader<'_> {
                 m.lighting != crate::scene::Lighting::Lit
                     || (self.probes.is_some() && m.is_specular_transport())
             },
-            object: self.draw.triangle_object.get(source).copied().unwrap_or(u32::MAX),
+            object: self
+                .draw
+                .triangle_object
+                .get(source)
+                .copied()
+                .unwrap_or(u32::MAX),
             back_facing: t.back_facing,
             flat: std::cell::OnceCell::new(),
         }

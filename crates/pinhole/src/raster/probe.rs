@@ -50,9 +50,17 @@ impl Probe {
         let a = d.abs();
         // The face whose axis dominates, then the direction projected on it.
         let k = if a.x >= a.y && a.x >= a.z {
-            if d.x > 0.0 { 0 } else { 1 }
+            if d.x > 0.0 {
+                0
+            } else {
+                1
+            }
         } else if a.y >= a.z {
-            if d.y > 0.0 { 2 } else { 3 }
+            if d.y > 0.0 {
+                2
+            } else {
+                3
+            }
         } else if d.z > 0.0 {
             4
         } else {

@@ -171,7 +171,8 @@ fn render_here(
     let (stats, aux) = match options.renderer {
         Renderer::Raster => {
             // Emissive surfaces light the frame through stand-in spot lights.
-            let lit = crate::scene::emitters::with_emitter_lights(scene, options.area_light_samples);
+            let lit =
+                crate::scene::emitters::with_emitter_lights(scene, options.area_light_samples);
             let scene = lit.as_ref().unwrap_or(scene);
             let (draw, stats, time) = timed_draw_list(scene, camera, options.cull_frustum);
             (cull, cull_time) = (stats, time);

@@ -64,7 +64,8 @@ pub fn build_probes(scene: &Scene, options: &RenderOptions) -> Result<Option<Pro
         let corners = tris
             .iter()
             .flat_map(|&t| full.triangles[t].map(|v| full.positions[v as usize]));
-        let centre = crate::geometry::Aabb::from_points(corners.collect::<Vec<_>>().iter()).center();
+        let centre =
+            crate::geometry::Aabb::from_points(corners.collect::<Vec<_>>().iter()).center();
         // The scene without the surface (hidden: an alpha mask nothing
         // passes).
         let mut draw = full.clone();
@@ -85,7 +86,13 @@ pub fn build_probes(scene: &Scene, options: &RenderOptions) -> Result<Option<Pro
                 reach * 2.0,
             )?;
             let mut fb = FrameBuffer::new(PROBE_SIZE, PROBE_SIZE)?;
-            r.render(&draw, &RasterView::from_camera(&camera), &settings, &mut fb, None)?;
+            r.render(
+                &draw,
+                &RasterView::from_camera(&camera),
+                &settings,
+                &mut fb,
+                None,
+            )?;
             faces[k] = fb.color;
         }
         probes

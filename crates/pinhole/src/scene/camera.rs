@@ -76,8 +76,9 @@ impl CameraSpec {
                 "frustum: left, right, bottom and top lie on the near plane: give near",
             ));
         };
-        let projection = crate::camera::Projection::frustum(l, r, b, t, near, camera.projection.far())
-            .map_err(|e| Error::invalid(format!("frustum: {e}")))?;
+        let projection =
+            crate::camera::Projection::frustum(l, r, b, t, near, camera.projection.far())
+                .map_err(|e| Error::invalid(format!("frustum: {e}")))?;
         Camera::new(camera.view, projection)
     }
 
@@ -191,7 +192,14 @@ impl CameraSpec {
 /// The eye that looks into a room through its open side `side` (a unit
 /// axis) at `target`: on the axis through the opening's centre, as far out
 /// as the opening's frame needs to fit the field of view (2 % margin).
-fn room_eye(b: &crate::geometry::Aabb, side: Vec3, up: Vec3, fovy: f32, aspect: f32, target: Vec3) -> Vec3 {
+fn room_eye(
+    b: &crate::geometry::Aabb,
+    side: Vec3,
+    up: Vec3,
+    fovy: f32,
+    aspect: f32,
+    target: Vec3,
+) -> Vec3 {
     let ext = b.max - b.min;
     let up = up.normalize_or(Vec3::Y);
     let right = side.cross(up).normalize_or(Vec3::X);

@@ -13,7 +13,14 @@ use glam::Vec3;
 use super::Scene;
 
 /// The six axis directions, in the order the faces are tested.
-const AXES: [Vec3; 6] = [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z];
+const AXES: [Vec3; 6] = [
+    Vec3::X,
+    Vec3::NEG_X,
+    Vec3::Y,
+    Vec3::NEG_Y,
+    Vec3::Z,
+    Vec3::NEG_Z,
+];
 
 /// How much of each face of the scene's bounding box its triangles cover
 /// (a fraction of the face's area, capped at 1), in the order of `AXES`.
@@ -28,13 +35,17 @@ pub fn face_cover(scene: &Scene) -> [f32; 6] {
             let [p, q, r] = tri.map(|v| m.transform_point3(o.mesh.positions[v as usize]));
             let cross = (q - p).cross(r - p);
             let a = 0.5 * cross.length();
-            if !(a > 0.0) {
+            if a.is_nan() || a <= 0.0 {
                 continue;
             }
             let n = cross / (2.0 * a);
             let c = (p + q + r) / 3.0;
             for (k, axis) in AXES.iter().enumerate() {
-                let plane = if axis.max_element() > 0.0 { b.max } else { b.min };
+                let plane = if axis.max_element() > 0.0 {
+                    b.max
+                } else {
+                    b.min
+                };
                 let on = (c - plane).dot(*axis).abs() < eps;
                 if on && n.dot(*axis).abs() > 0.9 {
                     area[k] += a;

@@ -102,7 +102,13 @@ impl Tracer<'_> {
 
     /// The light of the area lights at a lit point `s` (normal `normal`,
     /// towards the eye `to_eye`) for material `m`.
-    pub(super) fn area_light(&self, m: &Material, s: &Surface<'_>, normal: Vec3, to_eye: Vec3) -> Vec3 {
+    pub(super) fn area_light(
+        &self,
+        m: &Material,
+        s: &Surface<'_>,
+        normal: Vec3,
+        to_eye: Vec3,
+    ) -> Vec3 {
         let lights = &self.emitters;
         if lights.is_empty() {
             return Vec3::ZERO;
@@ -121,7 +127,7 @@ impl Tracer<'_> {
             let q = e.point(u, v);
             let d = q - s.p;
             let dist2 = d.length_squared();
-            if !(dist2 > 0.0) {
+            if dist2.is_nan() || dist2 <= 0.0 {
                 continue;
             }
             let dist = dist2.sqrt();
@@ -130,8 +136,8 @@ impl Tracer<'_> {
             if cos_e <= 0.0 || normal.dot(l) <= 0.0 {
                 continue;
             }
-            let intensity =
-                e.radiance * cos_e * lights.total_area() / (std::f32::consts::PI * n as f32 * dist2);
+            let intensity = e.radiance * cos_e * lights.total_area()
+                / (std::f32::consts::PI * n as f32 * dist2);
             let (term, _, _) = light_contribution(&Light::point(q, intensity), m, &sp);
             if term == Vec3::ZERO {
                 continue;

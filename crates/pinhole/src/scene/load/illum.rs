@@ -83,8 +83,16 @@ mod tests {
         for illum in 0..=MAX_ILLUM {
             let mut m = base();
             apply_illum(&mut m, illum, tf);
-            let expect_kr = if matches!(illum, 3..=9) { ks } else { Vec3::ZERO };
-            let expect_refr = if matches!(illum, 6 | 7) { tf } else { Vec3::ZERO };
+            let expect_kr = if matches!(illum, 3..=9) {
+                ks
+            } else {
+                Vec3::ZERO
+            };
+            let expect_refr = if matches!(illum, 6 | 7) {
+                tf
+            } else {
+                Vec3::ZERO
+            };
             let expect_spec = if illum == 1 { Vec3::ZERO } else { ks };
             let lighting = match illum {
                 0 => Lighting::Constant,
@@ -95,7 +103,11 @@ mod tests {
             assert_eq!(m.refraction, expect_refr, "illum {illum}: Tf");
             assert_eq!(m.specular, expect_spec, "illum {illum}: Ks");
             assert_eq!(m.fresnel, matches!(illum, 5 | 7), "illum {illum}: Fresnel");
-            assert_eq!(m.trace_rays, !matches!(illum, 8 | 9), "illum {illum}: traced");
+            assert_eq!(
+                m.trace_rays,
+                !matches!(illum, 8 | 9),
+                "illum {illum}: traced"
+            );
             assert_eq!(m.lighting, lighting, "illum {illum}");
             // Dissolve and the index are every model's.
             assert_eq!((m.opacity, m.ior), (0.75, 1.5), "illum {illum}");

@@ -541,7 +541,10 @@ pub fn parse_mtl_with_warnings(
             }
         };
         match key {
-            "Tf" if args.first().is_some_and(|a| *a == "spectral" || *a == "xyz") => {
+            "Tf" if args
+                .first()
+                .is_some_and(|a| *a == "spectral" || *a == "xyz") =>
+            {
                 return Err(at(format!(
                     "Tf: only r g b is supported, not '{}'",
                     args[0]

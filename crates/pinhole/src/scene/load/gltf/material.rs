@@ -72,12 +72,10 @@ impl Loader {
             }
             t.transmission_factor().clamp(0.0, 1.0)
         });
-        let mut coefficients =
-            metallic_roughness_f0(base, metallic, roughness, f0_dielectric);
+        let mut coefficients = metallic_roughness_f0(base, metallic, roughness, f0_dielectric);
         coefficients.diffuse *= 1.0 - transmission;
-        coefficients.ambient = (coefficients.ambient
-            - base * (1.0 - metallic) * transmission)
-            .max(Vec3::ZERO);
+        coefficients.ambient =
+            (coefficients.ambient - base * (1.0 - metallic) * transmission).max(Vec3::ZERO);
         let diffuse_map = match pbr.base_color_texture() {
             Some(info) => self.texture_map(&name, &info, true),
             None => None,
