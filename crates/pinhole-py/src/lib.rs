@@ -38,6 +38,7 @@ fn _pinhole(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<render::Renderer>()?;
     m.add_function(wrap_pyfunction!(render::live_caches, m)?)?;
     m.add_function(wrap_pyfunction!(image::encode_png, m)?)?;
+    m.add_function(wrap_pyfunction!(image::write_exr, m)?)?;
     m.add_function(wrap_pyfunction!(image::cmyk, m)?)?;
     m.add_function(wrap_pyfunction!(image::write_cmyk_tiff, m)?)?;
     m.add_function(wrap_pyfunction!(image::write_cmyk_separations, m)?)?;

@@ -19,7 +19,14 @@ use crate::scene::Scene;
 use crate::settings::parse_settings;
 
 /// The output names `render` knows, in order.
-pub(crate) const OUTPUTS: [&str; 5] = ["color", "depth", "normal", "instance_id", "triangle_id"];
+pub(crate) const OUTPUTS: [&str; 6] = [
+    "color",
+    "depth",
+    "normal",
+    "albedo",
+    "instance_id",
+    "triangle_id",
+];
 
 /// What a render call asks for, checked: the size, the options (with
 /// the renderer and whether the auxiliary outputs are needed) and the
@@ -73,9 +80,12 @@ impl Request {
                 )));
             }
         }
-        options.aux = wanted
-            .iter()
-            .any(|w| matches!(w.as_str(), "normal" | "instance_id" | "triangle_id"));
+        options.aux = wanted.iter().any(|w| {
+            matches!(
+                w.as_str(),
+                "normal" | "albedo" | "instance_id" | "triangle_id"
+            )
+        });
         // Without colour the renderers skip shading (the same depth and ids).
         options.color = wanted.iter().any(|w| w == "color");
         Ok(Request {
@@ -171,6 +181,8 @@ pub(crate) fn render_frames(
 ///   view axis, scene units), +inf for background;
 /// - `normal`: H×W×3 float32 unit world normals facing the viewer, 0 for
 ///   background;
+/// - `albedo`: H×W×3 float32 linear diffuse colour (times its texture) of
+///   the visible surface, 0 for background;
 /// - `instance_id`: H×W int32, the visible object's index (mesh objects in
 ///   the order added, then spheres, then planes), −1 for background;
 /// - `triangle_id`: H×W int32, the visible triangle's index in its mesh
@@ -238,6 +250,11 @@ pub(crate) fn frame_dict<'py>(
                 let a = aux.as_mut().expect("aux requested");
                 let v = flat_vec3(std::mem::take(&mut a.normal));
                 out.set_item("normal", v.into_pyarray(py).reshape([h, w, 3])?)?;
+            }
+            "albedo" => {
+                let a = aux.as_mut().expect("aux requested");
+                let v = flat_vec3(std::mem::take(&mut a.albedo));
+                out.set_item("albedo", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "instance_id" => {
                 let a = aux.as_mut().expect("aux requested");

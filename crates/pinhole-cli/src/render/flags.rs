@@ -17,6 +17,24 @@ use pinhole::Result;
 
 use crate::args::{parse_size, parse_vec3};
 
+/// Four numbers `a,b,c,d` (the frustum's left, right, bottom, top).
+fn parse_rect4(s: &str) -> std::result::Result<[f32; 4], String> {
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|_| format!("expected l,r,b,t (four numbers), got '{s}'"))?;
+    let [l, r, b, t]: [f32; 4] = v
+        .try_into()
+        .map_err(|_| format!("expected l,r,b,t (four numbers), got '{s}'"))?;
+    if !(l < r && b < t && [l, r, b, t].iter().all(|x| x.is_finite())) {
+        return Err(format!(
+            "l,r,b,t needs left < right and bottom < top, got '{s}'"
+        ));
+    }
+    Ok([l, r, b, t])
+}
+
 #[derive(Args, Clone, Debug)]
 pub struct RenderArgs {
     /// The model (.obj, .ply, .stl, .gltf, .glb) or scene file (.toml) to
@@ -31,9 +49,20 @@ pub struct RenderArgs {
     /// model or the built-in scene.
     #[arg(long, value_parser = PossibleValuesParser::new(SHAPE_NAMES), conflicts_with = "model")]
     pub shape: Option<String>,
-    /// Output: .png (image) or .svg (the clipped wireframe as vector lines).
+    /// Output: .png (image), .exr (multi-channel OpenEXR: linear colour,
+    /// Z, N, albedo, instance and triangle ids) or .svg (the clipped
+    /// wireframe as vector lines).
     #[arg(short, long, default_value = "out.png")]
     pub output: PathBuf,
+    /// Also write these auxiliary outputs, comma-separated, each as
+    /// OUTPUT-STEM.NAME.npy beside the output: normal, albedo,
+    /// instance_id, triangle_id, depth.
+    #[arg(long, value_delimiter = ',', value_parser = PossibleValuesParser::new(pinhole::output::AOV_NAMES))]
+    pub aov: Vec<String>,
+    /// Keep the EXR output's colour unclamped (linear HDR; default: clamped
+    /// to [0, 1] like the PNG).
+    #[arg(long)]
+    pub hdr: bool,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u32, u32),
@@ -49,6 +78,14 @@ pub struct RenderArgs {
     /// Vertical field of view in degrees, as gluPerspective.
     #[arg(long, default_value_t = 40.0, allow_hyphen_values = true)]
     pub fov: f32,
+    /// Horizontal field of view in degrees; replaces --fov (the vertical
+    /// one follows from the image's aspect).
+    #[arg(long, allow_hyphen_values = true)]
+    pub fovx: Option<f32>,
+    /// An off-axis perspective frustum l,r,b,t on the near plane
+    /// (glFrustum's); needs --near.
+    #[arg(long, value_parser = parse_rect4, allow_hyphen_values = true)]
+    pub frustum: Option<[f32; 4]>,
     /// Near plane distance (default: fitted to the scene).
     #[arg(long, allow_hyphen_values = true)]
     pub near: Option<f32>,

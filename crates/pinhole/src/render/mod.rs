@@ -14,6 +14,7 @@
 pub mod cache;
 mod options;
 mod prepared;
+pub mod probes;
 pub mod settings;
 
 use cache::ViewScratch;
@@ -39,14 +40,15 @@ use crate::trace::{TraceScene, TraceStats, Tracer};
 
 pub use crate::scene::camera::{CameraSpec, DEFAULT_VIEW_DIRECTION};
 
-/// Gives a scene without lights the two default lights of
+/// Gives a scene without lights (and without emissive surfaces) the two default lights of
 /// [`Scene::add_default_lights`], placed for `camera`. A camera inside the
 /// scene's bounds, well within them (in a room, an atrium), gets a headlight at the eye
 /// instead: lights outside would be shut out by the model's walls, and with
 /// shadows on everything would be dark; a headlight's shadows fall behind
 /// what casts them, out of sight.
 pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
-    if scene.lights.is_empty() {
+    // A scene with emissive surfaces is lit by them (area lights).
+    if scene.lights.is_empty() && !crate::scene::emitters::has_emitters(scene) {
         let bounds = scene.framing_bounds();
         let eye = camera.view.eye;
         // Inside with a margin of a twentieth of the box on every side: a
@@ -172,6 +174,8 @@ impl SceneCache {
         options: &RenderOptions,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> Result<Frame> {
+        let lit = emitter_lights(scene, options);
+        let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
             let fb = cache.views[0].frame_buffer(width, height)?;
             let prepare = cache.sync(scene, options)?;
@@ -199,6 +203,8 @@ impl SceneCache {
         if cameras.is_empty() {
             return Ok(Vec::new());
         }
+        let lit = emitter_lights(scene, options);
+        let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
             let prepare = cache.sync(scene, options)?;
             cache.shared.counts.renders += cameras.len() as u64 - 1;
@@ -293,6 +299,14 @@ impl SceneCache {
     }
 }
 
+/// For the rasterizer, `scene` with stand-in spot lights for its emissive
+/// surfaces (`scene::emitters`), when it has any.
+fn emitter_lights(scene: &Scene, options: &RenderOptions) -> Option<Scene> {
+    (options.renderer == Renderer::Raster)
+        .then(|| crate::scene::emitters::with_emitter_lights(scene, options.area_light_samples))
+        .flatten()
+}
+
 /// One view of a prepared scene into `fb` (cleared here); returns the
 /// frame and how many culled draw lists it flattened.
 fn render_view(
@@ -367,6 +381,8 @@ fn render_view(
             };
             r.set_shadows(shadows)?;
             r.set_shadow_bounds(None);
+            // Mirrors and glass: environment probes (`render::probes`).
+            r.set_probes(probes::build_probes(scene, options)?.map(std::sync::Arc::new));
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps

@@ -26,6 +26,13 @@ pub struct CameraSpec {
     /// Vertical field of view in degrees, as gluPerspective; for parallel
     /// projections the angle whose view at the target distance is the box.
     pub fov_degrees: f32,
+    /// The horizontal field of view in degrees: when set, it replaces
+    /// `fov_degrees` (the vertical one follows from the image's aspect).
+    pub fovx_degrees: Option<f32>,
+    /// An off-axis perspective frustum `[left, right, bottom, top]` on the
+    /// near plane (glFrustum's), which then must be given; replaces the
+    /// symmetric field of view (automatic framing still uses it).
+    pub frustum: Option<[f32; 4]>,
     /// Near plane distance; fitted to the scene when `None`.
     pub near: Option<f32>,
     /// Far plane distance; fitted to the scene when `None`.
@@ -42,6 +49,8 @@ impl Default for CameraSpec {
             target: None,
             up: Vec3::Y,
             fov_degrees: 40.0,
+            fovx_degrees: None,
+            frustum: None,
             near: None,
             far: None,
             projection: ProjectionKind::Perspective,
@@ -55,13 +64,45 @@ impl CameraSpec {
     /// around the whole scene as seen from the final eye (1 % margin).
     /// Errors name the parameter at fault.
     pub fn resolve(&self, scene: &Scene, aspect: f32) -> Result<Camera> {
-        let fovy = self.fov_degrees.to_radians();
-        if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
-            return Err(Error::invalid(format!(
-                "fov {} is outside (0, 180) degrees",
-                self.fov_degrees
-            )));
+        let camera = self.resolve_symmetric(scene, aspect)?;
+        let Some([l, r, b, t]) = self.frustum else {
+            return Ok(camera);
+        };
+        if self.projection != ProjectionKind::Perspective {
+            return Err(Error::invalid("frustum: needs the perspective projection"));
         }
+        let Some(near) = self.near else {
+            return Err(Error::invalid(
+                "frustum: left, right, bottom and top lie on the near plane: give near",
+            ));
+        };
+        let projection =
+            crate::camera::Projection::frustum(l, r, b, t, near, camera.projection.far())
+                .map_err(|e| Error::invalid(format!("frustum: {e}")))?;
+        Camera::new(camera.view, projection)
+    }
+
+    /// [`CameraSpec::resolve`] with the symmetric field of view.
+    fn resolve_symmetric(&self, scene: &Scene, aspect: f32) -> Result<Camera> {
+        let fovy = match self.fovx_degrees {
+            Some(fx) => {
+                if !(fx > 0.0 && fx < 180.0) {
+                    return Err(Error::invalid(format!(
+                        "fovx {fx} is outside (0, 180) degrees"
+                    )));
+                }
+                2.0 * ((0.5 * fx.to_radians()).tan() / aspect).atan()
+            }
+            None => {
+                if !(self.fov_degrees > 0.0 && self.fov_degrees < 180.0) {
+                    return Err(Error::invalid(format!(
+                        "fov {} is outside (0, 180) degrees",
+                        self.fov_degrees
+                    )));
+                }
+                self.fov_degrees.to_radians()
+            }
+        };
         let kind = self.projection;
         // A fully explicit camera needs nothing of the scene.
         if let (Some(eye), Some(target), Some(near), Some(far)) =
@@ -92,9 +133,18 @@ impl CameraSpec {
             aspect,
         )?;
         let target = self.target.unwrap_or(center);
-        let eye = self
-            .eye
-            .unwrap_or_else(|| target + (framed.view.eye - center));
+        let room = match (self.eye, kind) {
+            (None, ProjectionKind::Perspective) => super::room::open_side(scene, self.up),
+            _ => None,
+        };
+        let eye = match room {
+            // A room open on one side (the Cornell box) is seen from the
+            // opening, its frame filling the view.
+            Some(side) => room_eye(&scene.bounds(), side, self.up, fovy, aspect, target),
+            None => self
+                .eye
+                .unwrap_or_else(|| target + (framed.view.eye - center)),
+        };
         // Near and far around the whole scene (not only the framed part) as
         // seen from the camera's final eye (an isometric camera moves it onto
         // the diagonal), unless given.
@@ -137,6 +187,30 @@ impl CameraSpec {
         check_planes(kind, near, far, fitted)?;
         Camera::from_parts(eye, target, self.up, kind, fovy, aspect, near, far)
     }
+}
+
+/// The eye that looks into a room through its open side `side` (a unit
+/// axis) at `target`: on the axis through the opening's centre, as far out
+/// as the opening's frame needs to fit the field of view (2 % margin).
+fn room_eye(
+    b: &crate::geometry::Aabb,
+    side: Vec3,
+    up: Vec3,
+    fovy: f32,
+    aspect: f32,
+    target: Vec3,
+) -> Vec3 {
+    let ext = b.max - b.min;
+    let up = up.normalize_or(Vec3::Y);
+    let right = side.cross(up).normalize_or(Vec3::X);
+    let half_h = 0.5 * ext.dot(up.abs());
+    let half_w = 0.5 * ext.dot(right.abs());
+    let tan_y = (0.5 * fovy).tan();
+    let d = (half_h / tan_y).max(half_w / (tan_y * aspect)) * 1.02;
+    let opening = b.center() + side * (0.5 * ext.dot(side.abs()));
+    // Level with the target along up, centred across the opening.
+    let along = (target - opening).dot(up);
+    opening + up * along + side * d
 }
 
 /// Near must be positive for perspective and closer than far.

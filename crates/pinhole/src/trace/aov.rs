@@ -39,12 +39,14 @@ pub fn render_trace(
             instance as i32,
             triangle as i32,
             trace_scene.shading_normal(ray, hit),
+            trace_scene.albedo(ray, hit),
         )
     };
     let out = AuxOut {
         instance_id: &mut aux.instance_id,
         triangle_id: &mut aux.triangle_id,
         normal: &mut aux.normal,
+        albedo: &mut aux.albedo,
         resolve: &resolve,
     };
     let stats = tracer.render_with_aux(fb, Some(out), progress);

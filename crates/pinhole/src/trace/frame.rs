@@ -27,12 +27,17 @@ pub(crate) struct AuxOut<'a> {
     pub instance_id: &'a mut [i32],
     pub triangle_id: &'a mut [i32],
     pub normal: &'a mut [Vec3],
-    /// (instance id, triangle id, normal) of a primary ray and its hit.
-    pub resolve: &'a (dyn Fn(&Ray, &Hit) -> (i32, i32, Vec3) + Sync),
+    pub albedo: &'a mut [Vec3],
+    /// (instance id, triangle id, normal, albedo) of a primary ray and its
+    /// hit.
+    pub resolve: &'a Resolve<'a>,
 }
 
+/// What [`AuxOut::resolve`] is.
+pub(crate) type Resolve<'a> = dyn Fn(&Ray, &Hit) -> (i32, i32, Vec3, Vec3) + Sync + 'a;
+
 /// One band's rows of the auxiliary outputs.
-type AuxBand<'a> = (&'a mut [i32], &'a mut [i32], &'a mut [Vec3]);
+type AuxBand<'a> = (&'a mut [i32], &'a mut [i32], &'a mut [Vec3], &'a mut [Vec3]);
 
 impl Tracer<'_> {
     /// Renders into `fb`. `progress` gets (rows done, rows).
@@ -82,7 +87,8 @@ impl Tracer<'_> {
                 .chunks_mut(w * TILE)
                 .zip(a.triangle_id.chunks_mut(w * TILE))
                 .zip(a.normal.chunks_mut(w * TILE))
-                .map(|((i, t), n)| Some((i, t, n)))
+                .zip(a.albedo.chunks_mut(w * TILE))
+                .map(|(((i, t), n), al)| Some((i, t, n, al)))
                 .collect(),
             None => (0..bands).map(|_| None).collect(),
         };
@@ -173,10 +179,10 @@ impl Tracer<'_> {
                         -view_row.dot(ray.at(h.t).extend(1.0))
                     });
                 }
-                if let (Some((ids, tris, normals)), Some(resolve)) = (aux_band, resolve) {
+                if let (Some((ids, tris, normals, albedo)), Some(resolve)) = (aux_band, resolve) {
                     for (k, entry) in first_t.iter().enumerate() {
                         if let Some((ray, hit)) = entry {
-                            (ids[k], tris[k], normals[k]) = resolve(ray, hit);
+                            (ids[k], tris[k], normals[k], albedo[k]) = resolve(ray, hit);
                         }
                     }
                 }
