@@ -195,7 +195,7 @@ fn svg_output_is_the_clipped_wireframe() {
         &[&bad, &npy],
     );
     let txt = d.join("x.txt");
-    assert_fails(&["render", "-o", s(&txt)], &[".png or .svg"], &[&txt]);
+    assert_fails(&["render", "-o", s(&txt)], &[".png, .exr or .svg"], &[&txt]);
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! Goldens of McGuire's Cornell boxes (`../shared/assets/scenes/cornell-box`,
-//! all ten variants) in both renderers, as `pinhole render MODEL` frames
+//! Goldens of McGuire's Cornell boxes (`../shared/assets/scenes/cornell-box`)
+//! in both renderers, every variant but Glossy-Floor, whose OBJ is
+//! Glossy's byte for byte and names Glossy's MTL (`mtllib
+//! CornellBox-Glossy.mtl`), so its frames are Glossy's (a test says so), as `pinhole render MODEL` frames
 //! them (from the open side) and lights them (their ceiling lamp, an
 //! emitter, as the only light): 128x96, the ray tracer with 4 samples per
 //! pixel. Regenerate with `PINHOLE_BLESS=1 cargo test --test
@@ -10,13 +12,12 @@ mod common;
 use std::process::Command;
 
 /// The variants, by file stem after `CornellBox-`.
-const VARIANTS: [&str; 10] = [
+const VARIANTS: [&str; 9] = [
     "Original",
     "Sphere",
     "Mirror",
     "Water",
     "Glossy",
-    "Glossy-Floor",
     "Empty-CO",
     "Empty-RG",
     "Empty-Squashed",
@@ -52,4 +53,16 @@ fn cornell_boxes_in_both_renderers() {
     }
     let _ = std::fs::remove_dir_all(&tmp);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Glossy-Floor loads Glossy's MTL: its OBJ is the same file.
+#[test]
+fn glossy_floor_is_glossy() {
+    let (Some(a), Some(b)) = (
+        common::asset("scenes/cornell-box/CornellBox-Glossy.obj"),
+        common::asset("scenes/cornell-box/CornellBox-Glossy-Floor.obj"),
+    ) else {
+        return;
+    };
+    assert_eq!(std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
 }

@@ -97,10 +97,10 @@ pub struct Emitters {
 }
 
 impl Emitters {
-    /// The emitting mesh triangles of `draw` (those whose material's
-    /// emissive colour is not black; an emissive texture is not read:
-    /// its material's factor is the light's colour). Degenerate triangles
-    /// are left out.
+    /// The emitting mesh triangles of `draw` (those whose material
+    /// [`emits`](super::Material::emits): a uniform emissive colour, not
+    /// black, without an emissive texture). Degenerate triangles are left
+    /// out.
     pub fn from_draw(draw: &DrawList) -> Emitters {
         let mut out = Emitters::default();
         let mut total = 0.0;

@@ -148,9 +148,11 @@ impl Material {
         self.reflectivity != Vec3::ZERO || self.refraction != Vec3::ZERO
     }
 
-    /// Whether the surface emits light (an area light in the ray tracer).
+    /// Whether the surface is a light: it emits a uniform colour (no
+    /// emissive texture: a glTF model's glowing details, such as
+    /// DamagedHelmet's, stay unlit emission and light nothing).
     pub fn emits(&self) -> bool {
-        self.emissive.max_element() > 0.0
+        self.emissive.max_element() > 0.0 && self.emissive_map.is_none()
     }
 
     /// Returns the material with a new name.
