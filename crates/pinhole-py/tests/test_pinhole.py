@@ -403,6 +403,7 @@ def test_every_setting_is_accepted():
         "accel": "kdtree",
         "max_depth": 2,
         "samples": 2,
+        "area_light_samples": 2,
         "aperture": 0.01,
         "focus_distance": 5.0,
         "shadows": False,
@@ -521,8 +522,10 @@ def test_each_setting_has_its_effect():
         same(base, go(renderer, texture_filter="nearest"), f"{renderer} filter without texture")
         # No material has a normal map: nothing to turn off.
         same(base, go(renderer, normal_maps=False), f"{renderer} normal_maps")
+        # No emissive surface: no area light to sample.
+        same(base, go(renderer, area_light_samples=9), f"{renderer} area_light_samples")
         checked |= {"shading", "shadows", "threads", "projection", "scissor", "texture",
-                    "texture_wrap", "texture_filter", "normal_maps"}
+                    "texture_wrap", "texture_filter", "normal_maps", "area_light_samples"}
 
     r = go("raster")
     rfin = np.isfinite(r["depth"])
@@ -756,8 +759,8 @@ def test_bad_settings_raise():
             pinhole.render(s, cam, W, H, renderer="trace", **settings)
     with pytest.raises(pinhole.PinholeError, match="unknown renderer 'gpu'"):
         pinhole.render(s, cam, W, H, renderer="gpu")
-    with pytest.raises(pinhole.PinholeError, match="unknown output 'albedo'"):
-        pinhole.render(s, cam, W, H, outputs=("color", "albedo"))
+    with pytest.raises(pinhole.PinholeError, match="unknown output 'gloss'"):
+        pinhole.render(s, cam, W, H, outputs=("color", "gloss"))
     with pytest.raises(pinhole.PinholeError, match="outputs is empty"):
         pinhole.render(s, cam, W, H, outputs=())
     with pytest.raises(pinhole.PinholeError, match="wireframe"):
