@@ -40,7 +40,7 @@ pub struct ScenePrimitives<'a> {
 }
 
 impl ScenePrimitives<'_> {
-    fn triangle(&self, i: usize) -> [Vec3; 3] {
+    fn corners(&self, i: usize) -> [Vec3; 3] {
         self.triangles[i].map(|v| self.positions[v as usize])
     }
 }
@@ -52,7 +52,7 @@ impl Primitives for ScenePrimitives<'_> {
 
     fn bounds(&self, i: usize) -> Aabb {
         if i < self.triangles.len() {
-            Aabb::from_points(self.triangle(i).iter())
+            Aabb::from_points(self.corners(i).iter())
         } else {
             let s = &self.spheres[i - self.triangles.len()];
             Aabb {
@@ -65,12 +65,17 @@ impl Primitives for ScenePrimitives<'_> {
     #[inline]
     fn intersect(&self, i: usize, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
         if i < self.triangles.len() {
-            let [a, b, c] = self.triangle(i);
+            let [a, b, c] = self.corners(i);
             ray_triangle_watertight(ray, a, b, c, t_min, t_max)
         } else {
             let s = &self.spheres[i - self.triangles.len()];
             ray_sphere(ray, s.center, s.radius, t_min, t_max).map(|t| (t, 0.0, 0.0))
         }
+    }
+
+    #[inline]
+    fn triangle(&self, i: usize) -> Option<[Vec3; 3]> {
+        (i < self.triangles.len()).then(|| self.corners(i))
     }
 
     #[inline]
@@ -87,7 +92,7 @@ impl Primitives for ScenePrimitives<'_> {
         for &i in ids {
             let t_max = best.map_or(t_max, |b| b.t);
             let found = if (i as usize) < self.triangles.len() {
-                let [a, b, c] = self.triangle(i as usize);
+                let [a, b, c] = self.corners(i as usize);
                 ray.watertight.intersect(a, b, c, t_min, t_max)
             } else {
                 self.intersect(i as usize, &ray.ray, t_min, t_max)

@@ -171,6 +171,12 @@ macro_rules! triangle_primitives {
             }
 
             #[inline]
+            fn triangle(&self, i: usize) -> Option<[Vec3; 3]> {
+                let ($self, $i) = (self, i);
+                Some($verts)
+            }
+
+            #[inline]
             fn intersect_ids(
                 &self,
                 ids: &[u32],

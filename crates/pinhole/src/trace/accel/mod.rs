@@ -14,6 +14,8 @@
 pub mod brute;
 pub mod bvh;
 
+use glam::Vec3;
+
 use crate::geometry::Aabb;
 use crate::trace::intersect::PreparedRay;
 use crate::trace::{Hit, Ray};
@@ -43,6 +45,18 @@ pub trait Primitives: Sync {
     /// The intersection of `ray` with primitive `i` with
     /// `t_min < t ≤ t_max`: its parameter and surface coordinates.
     fn intersect(&self, i: usize, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)>;
+
+    /// The vertices of primitive `i` when it is a triangle whose
+    /// [`Primitives::intersect`] is the watertight test
+    /// ([`WatertightRay::intersect`](crate::trace::intersect::WatertightRay::intersect))
+    /// on exactly these vertices; `None` (the default) for anything else.
+    /// The BVH copies such triangles into its leaves and tests them four
+    /// at a time; the others it tests through `intersect`.
+    #[inline]
+    fn triangle(&self, i: usize) -> Option<[Vec3; 3]> {
+        let _ = i;
+        None
+    }
 
     /// Tests primitives `ids` (a leaf or a cell) against a prepared ray and
     /// keeps in `best` the closest hit with `t_min < t ≤ t_max` under the

@@ -5,10 +5,13 @@
 //!
 //! Consumes a [`Primitives`] set; produces closest hits and occlusion
 //! answers through [`Accel`], plus build and traversal statistics.
-//! Three parts that know nothing of each other's insides: [`build`] (binned
-//! SAH, parallel top levels) chooses the tree, [`node`] lays it out in
-//! 32-byte nodes, [`traverse`] walks it; `trace::packet` walks the same
-//! nodes with packets of rays.
+//! Parts that know nothing of each other's insides: [`build`] (binned
+//! SAH, parallel from the root) chooses the tree, [`node`] lays it out in
+//! 32-byte binary nodes, [`wide`] collapses those into 8-wide nodes with
+//! the leaves' triangles in leaf order, `kernel` walks the wide layout
+//! with the instruction set [`isa::active`](crate::math::isa::active)
+//! names, [`traverse`] walks the binary nodes (counted queries);
+//! `trace::packet` walks the binary nodes with packets of rays.
 //!
 //! For moving geometry the notes recreate the tree every frame:
 //! [`Bvh::rebuild`] does that with [`BuildOptions::FAST`], and
@@ -16,16 +19,19 @@
 //! (cheaper still, and fine while the motion is small).
 
 pub mod build;
+mod kernel;
 pub mod node;
 pub mod traverse;
+pub mod wide;
 
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
 pub use build::BuildOptions;
-pub use node::{Node, Node4};
+pub use node::Node;
 pub use traverse::{Counter, TraversalCounters};
+pub use wide::{Node8, Tri4, Wide};
 
 use super::{Accel, Primitives};
 use crate::error::{Error, Result};
@@ -46,8 +52,8 @@ pub struct BvhStats {
     pub leaves: usize,
     /// Depth of the deepest leaf (the root is depth 0).
     pub max_depth: usize,
-    /// Bytes of the node arrays (binary and 4-wide) and the primitive
-    /// order.
+    /// Bytes of the node arrays (binary and 8-wide), the leaf triangle
+    /// blocks and the primitive order.
     pub memory_bytes: usize,
     /// The SAH cost of the tree: expected traversal steps plus primitive
     /// tests of a random ray that hits the root, with the build's costs.
@@ -60,9 +66,9 @@ pub struct BvhStats {
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     nodes: Vec<Node>,
-    /// The traversal layout, collapsed from `nodes` (empty when the root is
-    /// a leaf: the binary walk handles that).
-    wide: Vec<Node4>,
+    /// The traversal layout, collapsed from `nodes` (empty only past its
+    /// limits: the binary walk handles that).
+    wide: Wide,
     indices: Vec<u32>,
     options: BuildOptions,
     stats: BvhStats,
@@ -78,7 +84,7 @@ impl Bvh {
     pub fn build_with<P: Primitives + ?Sized>(prims: &P, options: &BuildOptions) -> Bvh {
         let start = Instant::now();
         let (nodes, indices) = build::build(prims, options);
-        let wide = node::collapse(&nodes);
+        let wide = Wide::collapse(&nodes, &indices, prims);
         let mut bvh = Bvh {
             nodes,
             wide,
@@ -133,7 +139,7 @@ impl Bvh {
             };
             self.nodes[k].set_bounds(b);
         }
-        self.wide = node::collapse(&self.nodes);
+        self.wide = Wide::collapse(&self.nodes, &self.indices, prims);
         self.update_stats(start.elapsed());
         Ok(())
     }
@@ -156,6 +162,11 @@ impl Bvh {
     /// The primitive index of each leaf slot.
     pub fn indices(&self) -> &[u32] {
         &self.indices
+    }
+
+    /// The 8-wide traversal layout.
+    pub fn wide(&self) -> &Wide {
+        &self.wide
     }
 
     /// The closest hit with `t_min < t ≤ t_max`, generic over the
@@ -181,7 +192,7 @@ impl Bvh {
         t_min: f32,
         t_max: f32,
     ) -> Option<Hit> {
-        if self.wide.is_empty() {
+        if self.wide.nodes.is_empty() {
             return traverse::closest(
                 &self.nodes,
                 &self.indices,
@@ -192,15 +203,7 @@ impl Bvh {
                 &mut (),
             );
         }
-        traverse::closest4(
-            &self.wide,
-            &self.nodes,
-            &self.indices,
-            prims,
-            ray,
-            t_min,
-            t_max,
-        )
+        kernel::closest(&self.wide, prims, ray, t_min, t_max)
     }
 
     /// True when anything is hit with `t_min < t ≤ t_max`, generic over
@@ -214,7 +217,7 @@ impl Bvh {
         t_max: f32,
     ) -> bool {
         let pr = PreparedRay::new(ray);
-        if self.wide.is_empty() {
+        if self.wide.nodes.is_empty() {
             return traverse::occluded(
                 &self.nodes,
                 &self.indices,
@@ -225,15 +228,7 @@ impl Bvh {
                 &mut (),
             );
         }
-        traverse::occluded4(
-            &self.wide,
-            &self.nodes,
-            &self.indices,
-            prims,
-            &pr,
-            t_min,
-            t_max,
-        )
+        kernel::occluded(&self.wide, prims, &pr, t_min, t_max)
     }
 
     /// [`Bvh::intersect_with`] that also adds its work to `counters`.
@@ -286,7 +281,7 @@ impl Bvh {
             primitives: self.indices.len(),
             nodes: self.nodes.len(),
             memory_bytes: self.nodes.len() * std::mem::size_of::<Node>()
-                + self.wide.len() * std::mem::size_of::<Node4>()
+                + self.wide.memory_bytes()
                 + self.indices.len() * std::mem::size_of::<u32>(),
             ..BvhStats::default()
         };
@@ -388,20 +383,44 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&c| c == 1));
-        // The 4-wide layout reaches every binary leaf exactly once, with
-        // the binary boxes in its lanes.
+        // The 8-wide layout reaches every binary leaf exactly once, with
+        // the binary boxes in its lanes and the leaf's triangles in order.
         let (mut leaves, mut todo) = (0, vec![0u32]);
+        let wide = bvh.wide();
+        let mut slot_of = vec![0u32; mesh.len()];
+        for (slot, &i) in bvh.indices().iter().enumerate() {
+            slot_of[i as usize] = slot as u32;
+        }
+        let leaf_at: std::collections::HashMap<u32, &Node> = bvh
+            .nodes()
+            .iter()
+            .filter(|n| n.is_leaf())
+            .map(|n| (n.first(), n))
+            .collect();
         while let Some(w) = todo.pop() {
-            let w = &bvh.wide[w as usize];
+            let w = &wide.nodes[w as usize];
             assert!(w.lanes.count_ones() >= 2);
-            for l in (0..4).filter(|l| w.lanes >> l & 1 == 1) {
-                let (c, count) = (w.child[l], u32::from(w.count[l]));
-                if count != 0 {
-                    // A leaf's lane holds its range and box.
-                    let n = bvh.nodes().iter().find(|n| n.is_leaf() && n.first() == c);
-                    let n = n.expect("the leaf of this range");
-                    assert_eq!(n.count(), count);
+            for l in (0..8).filter(|l| w.lanes >> l & 1 == 1) {
+                let c = w.child[l];
+                if c & wide::LEAF != 0 {
+                    let first = ((c & !wide::LEAF) >> wide::LEAF_SHIFT) as usize;
+                    let blocks = (c & 15) as usize + 1;
+                    let ids: Vec<u32> = wide.tris[first..first + blocks]
+                        .iter()
+                        .flat_map(|b| b.id)
+                        .filter(|&i| i != u32::MAX)
+                        .collect();
+                    let n = leaf_at[&slot_of[ids[0] as usize]];
+                    assert_eq!(
+                        bvh.indices()[n.first() as usize..][..n.count() as usize],
+                        ids[..]
+                    );
                     assert_eq!([w.min[0][l], w.max[2][l]], [n.min.x, n.max.z]);
+                    for b in &wide.tris[first..first + blocks] {
+                        for (k, &i) in b.id.iter().enumerate().filter(|(_, &i)| i != u32::MAX) {
+                            assert_eq!(b.vertices(k), mesh.vertices(i as usize));
+                        }
+                    }
                     leaves += 1;
                 } else {
                     todo.push(c);
