@@ -406,12 +406,12 @@ impl<'a> TraceScene<'a> {
     }
 
     /// The closest hits of a packet of rays (coherent ones, e.g. a pixel
-    /// tile): traced together through the BVH, bit-identical to
+    /// tile): through [`Bvh::intersect_coherent`], bit-identical to
     /// [`TraceScene::intersect`] ray by ray; other structures go ray by ray.
     pub fn intersect_many(&self, rays: &[Ray], t_min: f32, t_max: f32, out: &mut [Option<Hit>]) {
         match &self.accel {
             Structure::Bvh(b) if self.two_level.is_none() => {
-                super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
+                b.intersect_coherent(&self.prims, rays, t_min, t_max, out);
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
                     *h = self.past_cutouts(r, t_max, self.with_planes(r, t_min, t_max, *h));
                 }

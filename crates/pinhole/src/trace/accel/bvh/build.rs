@@ -12,7 +12,7 @@
 //! subtree is built, never *what* it is, so the tree is the same on any
 //! number of threads.
 
-use glam::Vec3;
+use glam::{IVec3, Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use super::node::Node;
@@ -31,7 +31,8 @@ pub const SAH_DEPTH: usize = 48;
 /// How a BVH is built.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BuildOptions {
-    /// SAH bins per axis (clamped to `2 ..= MAX_BINS`).
+    /// Most SAH bins per axis (clamped to `2 ..= MAX_BINS`); a node over
+    /// `n` primitives uses at most `4 + n / 20`.
     pub bins: usize,
     /// Bin all three axes (better trees) or only the longest axis of the
     /// centroid bounds (faster builds).
@@ -78,7 +79,7 @@ impl Default for BuildOptions {
 /// A primitive as the builder moves it around: its bounds and index in 32
 /// bytes, so partitions stream through memory instead of chasing indices.
 #[derive(Clone, Copy, Debug)]
-#[repr(C)]
+#[repr(C, align(16))]
 struct PrimRef {
     min: Vec3,
     id: u32,
@@ -92,7 +93,36 @@ impl PrimRef {
     fn centroid2(&self) -> Vec3 {
         self.min + self.max
     }
+
+    /// The smallest corner in a vector register (one aligned load; the
+    /// fourth lane holds the id's bits and is never read).
+    #[inline(always)]
+    fn lo(&self) -> Vec3A {
+        // SAFETY: `min` and `id` are the first 16 bytes of the aligned,
+        // `repr(C)` struct.
+        Vec3A::from_vec4(Vec4::from_array(unsafe {
+            *(self as *const PrimRef as *const [f32; 4])
+        }))
+    }
+
+    /// The largest corner in a vector register.
+    #[inline(always)]
+    fn hi(&self) -> Vec3A {
+        // SAFETY: `max` and `_pad` are the second 16 bytes.
+        Vec3A::from_vec4(Vec4::from_array(unsafe {
+            *(self as *const PrimRef as *const [f32; 4]).add(1)
+        }))
+    }
 }
+
+/// References per task when a large node's bins or bounds are gathered in
+/// parallel (fixed, so the work never depends on the thread count; the
+/// merges are exact: minima, maxima and integer counts).
+const CHUNK: usize = 1 << 14;
+
+/// Nodes over at least this many references gather their bins and bounds
+/// in parallel.
+const PARALLEL_BINNING: usize = 4 * CHUNK;
 
 /// Half the surface area of a box (the SAH only compares ratios).
 #[inline(always)]
@@ -104,16 +134,132 @@ fn half_area(b: &Aabb) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
+/// [`half_area`] of the box `lo ..= hi` held in vector registers (the same
+/// operations, so the same value).
+#[inline(always)]
+fn half_area_a(lo: Vec3A, hi: Vec3A) -> f32 {
+    half_area(&Aabb {
+        min: lo.into(),
+        max: hi.into(),
+    })
+}
+
 /// Bounds and (doubled) centroid bounds of a set of references.
 fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
-    let mut b = Aabb::EMPTY;
-    let mut c = Aabb::EMPTY;
-    for r in refs {
-        b.min = b.min.min(r.min);
-        b.max = b.max.max(r.max);
-        c.grow(r.centroid2());
+    type Four = (Vec3A, Vec3A, Vec3A, Vec3A);
+    let one = |refs: &[PrimRef]| -> Four {
+        let (mut lo, mut hi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        let (mut clo, mut chi) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        for r in refs {
+            let (a, b) = (r.lo(), r.hi());
+            lo = lo.min(a);
+            hi = hi.max(b);
+            let c = a + b;
+            clo = clo.min(c);
+            chi = chi.max(c);
+        }
+        (lo, hi, clo, chi)
+    };
+    let (lo, hi, clo, chi) = if refs.len() >= PARALLEL_BINNING {
+        refs.par_chunks(CHUNK).map(one).reduce(
+            || one(&[]),
+            |x, y| (x.0.min(y.0), x.1.max(y.1), x.2.min(y.2), x.3.max(y.3)),
+        )
+    } else {
+        one(refs)
+    };
+    let aabb = |lo: Vec3A, hi: Vec3A| {
+        if refs.is_empty() {
+            Aabb::EMPTY
+        } else {
+            Aabb {
+                min: lo.into(),
+                max: hi.into(),
+            }
+        }
+    };
+    (aabb(lo, hi), aabb(clo, chi))
+}
+
+/// The bins of one node on all three axes: counts and boxes.
+#[derive(Clone, Copy)]
+struct Bins {
+    count: [[u32; MAX_BINS]; 3],
+    lo: [[Vec3A; MAX_BINS]; 3],
+    hi: [[Vec3A; MAX_BINS]; 3],
+}
+
+/// A node's bin mapping on all three axes at once (scale 0 on an axis not
+/// binned: everything in bin 0 there, which the sweep never reads).
+#[derive(Clone, Copy)]
+struct BinMap {
+    origin: Vec3A,
+    scale: Vec3A,
+    last: i32,
+}
+
+impl BinMap {
+    /// The bins of (doubled) centroid `c`: the same function as
+    /// [`Binning::bin`] on each axis (`as` saturates, NaN → 0).
+    #[inline(always)]
+    fn bins(&self, c: Vec3A) -> [usize; 3] {
+        let i = ((c - self.origin) * self.scale)
+            .as_ivec3()
+            .clamp(IVec3::ZERO, IVec3::splat(self.last));
+        [i.x as usize, i.y as usize, i.z as usize]
     }
-    (b, c)
+}
+
+impl Bins {
+    fn new() -> Bins {
+        Bins {
+            count: [[0; MAX_BINS]; 3],
+            lo: [[Vec3A::INFINITY; MAX_BINS]; 3],
+            hi: [[Vec3A::NEG_INFINITY; MAX_BINS]; 3],
+        }
+    }
+
+    fn fill(&mut self, refs: &[PrimRef], map: &BinMap) {
+        let b = self;
+        for r in refs {
+            let (lo, hi) = (r.lo(), r.hi());
+            let k = map.bins(lo + hi);
+            for a in 0..3 {
+                let k = k[a];
+                b.count[a][k] += 1;
+                b.lo[a][k] = b.lo[a][k].min(lo);
+                b.hi[a][k] = b.hi[a][k].max(hi);
+            }
+        }
+    }
+
+    fn merge(mut self, o: &Bins) -> Bins {
+        for a in 0..3 {
+            for k in 0..MAX_BINS {
+                self.count[a][k] += o.count[a][k];
+                self.lo[a][k] = self.lo[a][k].min(o.lo[a][k]);
+                self.hi[a][k] = self.hi[a][k].max(o.hi[a][k]);
+            }
+        }
+        self
+    }
+
+    /// Bins `refs` into `out` (fresh), in parallel over fixed chunks when
+    /// there are many.
+    fn of(refs: &[PrimRef], map: &BinMap, out: &mut Bins) {
+        if refs.len() >= PARALLEL_BINNING {
+            *out = refs
+                .par_chunks(CHUNK)
+                .map(|c| {
+                    let mut b = Bins::new();
+                    b.fill(c, map);
+                    b
+                })
+                .reduce(Bins::new, |x, y| x.merge(&y));
+        } else {
+            out.fill(refs, map);
+        }
+    }
 }
 
 /// A node's bin mapping along one axis: `bin = (c − origin) · scale`,
@@ -168,7 +314,10 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
             Split::Median { axis: longest }
         };
     }
-    let bins = o.bins.clamp(2, MAX_BINS);
+    // Fewer bins for fewer primitives (as Embree's binner: 4 + n / 20),
+    // up to the options' count: a small node's sweep would otherwise cost
+    // more than binning it.
+    let bins = o.bins.clamp(2, MAX_BINS).min(4 + n / 20);
     let exts = ext.to_array();
     let mins = cb.min.to_array();
     let mut binnings = [None; 3];
@@ -197,20 +346,16 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
     }
 
     // Fill the bins of every axis in one pass.
-    let mut counts = [[0u32; MAX_BINS]; 3];
-    let mut boxes = [[Aabb::EMPTY; MAX_BINS]; 3];
-    for r in refs {
-        let c = r.centroid2().to_array();
-        for a in 0..3 {
-            if let Some(bn) = &binnings[a] {
-                let k = bn.bin(c[a]);
-                counts[a][k] += 1;
-                let b = &mut boxes[a][k];
-                b.min = b.min.min(r.min);
-                b.max = b.max.max(r.max);
-            }
-        }
-    }
+    let pick = |f: fn(&Binning) -> f32| {
+        Vec3A::from_array([0, 1, 2].map(|a| binnings[a].as_ref().map_or(0.0, f)))
+    };
+    let map = BinMap {
+        origin: pick(|b| b.origin),
+        scale: pick(|b| b.scale),
+        last: bins as i32 - 1,
+    };
+    let mut filled = Bins::new();
+    Bins::of(refs, &map, &mut filled);
 
     // Sweep: cost of "bins 0..=i left" is A_L·N_L + A_R·N_R.
     let mut best: Option<(f32, usize, usize)> = None;
@@ -218,21 +363,28 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
         if binnings[a].is_none() {
             continue;
         }
+        let (count, lo, hi) = (&filled.count[a], &filled.lo[a], &filled.hi[a]);
         let mut right_cost = [0.0f32; MAX_BINS];
-        let (mut rb, mut rn) = (Aabb::EMPTY, 0u32);
+        let (mut rlo, mut rhi, mut rn) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
         for i in (1..bins).rev() {
-            rb = rb.union(&boxes[a][i]);
-            rn += counts[a][i];
-            right_cost[i] = half_area(&rb) * rn as f32;
+            rlo = rlo.min(lo[i]);
+            rhi = rhi.max(hi[i]);
+            rn += count[i];
+            right_cost[i] = if rn == 0 {
+                0.0
+            } else {
+                half_area_a(rlo, rhi) * rn as f32
+            };
         }
-        let (mut lb, mut ln) = (Aabb::EMPTY, 0u32);
+        let (mut llo, mut lhi, mut ln) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
         for i in 0..bins - 1 {
-            lb = lb.union(&boxes[a][i]);
-            ln += counts[a][i];
+            llo = llo.min(lo[i]);
+            lhi = lhi.max(hi[i]);
+            ln += count[i];
             if ln == 0 || ln as usize == n {
                 continue;
             }
-            let cost = half_area(&lb) * ln as f32 + right_cost[i + 1];
+            let cost = half_area_a(llo, lhi) * ln as f32 + right_cost[i + 1];
             // Strictly less: ties keep the lower axis and bin.
             if best.map_or(true, |(c, _, _)| cost < c) {
                 best = Some((cost, a, i));

@@ -206,6 +206,29 @@ impl Bvh {
         kernel::closest(&self.wide, prims, ray, t_min, t_max)
     }
 
+    /// The closest hits of coherent rays (a pixel tile, say) with
+    /// `t_min < t ≤ t_max`, into `out` (paired in order). With the 8-wide
+    /// layout each ray walks it alone, which measured faster than the
+    /// binary packets (`docs/PERFORMANCE.md`); without it the rays go
+    /// through [`crate::trace::packet::intersect_packet`]. Either way the
+    /// hits equal [`Bvh::intersect_with`]'s, bit for bit.
+    pub fn intersect_coherent<P: Primitives + ?Sized>(
+        &self,
+        prims: &P,
+        rays: &[Ray],
+        t_min: f32,
+        t_max: f32,
+        out: &mut [Option<Hit>],
+    ) {
+        if self.wide.nodes.is_empty() {
+            crate::trace::packet::intersect_packet(self, prims, rays, t_min, t_max, out);
+            return;
+        }
+        for (r, o) in rays.iter().zip(out.iter_mut()) {
+            *o = kernel::closest(&self.wide, prims, &PreparedRay::new(r), t_min, t_max);
+        }
+    }
+
     /// True when anything is hit with `t_min < t ≤ t_max`, generic over
     /// the primitive set.
     #[inline]
@@ -358,7 +381,7 @@ mod tests {
 
     #[test]
     fn tree_is_well_formed_and_deterministic_across_thread_counts() {
-        let m = torus(1.0, 0.3, 200, 100).unwrap();
+        let m = torus(1.0, 0.3, 400, 100).unwrap(); // 80k: the root bins in parallel
         let mesh = TriangleMesh::new(&m.positions, &m.triangles).unwrap();
         let bvh = Bvh::build(&mesh);
         let s = *bvh.stats();

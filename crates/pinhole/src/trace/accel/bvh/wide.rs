@@ -95,18 +95,6 @@ pub struct Wide {
     pub has_generic: bool,
 }
 
-/// Subtrees of at least this many binary nodes are collapsed as parallel
-/// tasks.
-const PARALLEL_NODES: usize = 1 << 14;
-
-/// A collapsed subtree before concatenation: its nodes and blocks with
-/// references relative to their own arrays.
-struct Part {
-    nodes: Vec<Node8>,
-    tris: Vec<Tri4>,
-    generic: bool,
-}
-
 impl Wide {
     /// Collapses the binary tree (root first, as the builder writes it)
     /// over `indices` (the primitive of each leaf slot) into 8-wide nodes:
@@ -127,28 +115,46 @@ impl Wide {
         if !fits || indices.len() / 4 + nodes.len() >= (LEAF >> LEAF_SHIFT) as usize {
             return Wide::default();
         }
-        let ctx = Ctx {
+        let mut ctx = Ctx {
             nodes,
-            indices,
-            prims,
+            out: Vec::with_capacity(nodes.len() / 4 + 1),
+            blocks: Vec::with_capacity(indices.len() / 2 + 1),
         };
-        let part = if root.is_leaf() {
-            let mut p = Part {
-                nodes: vec![empty_node()],
-                tris: Vec::new(),
-                generic: false,
-            };
-            let r = ctx.leaf(root, &mut p);
-            set_lane(&mut p.nodes[0], 0, root, r);
-            p.nodes[0].lanes = 1;
-            p
+        if root.is_leaf() {
+            ctx.out.push(empty_node());
+            let r = ctx.leaf(root);
+            set_lane(&mut ctx.out[0], 0, root, r);
+            ctx.out[0].lanes = 1;
         } else {
-            ctx.part(0)
-        };
+            ctx.collapse_into(0);
+        }
+        // The blocks' triangles, copied in parallel (each block reads its
+        // own slots).
+        let tris: Vec<Tri4> = ctx
+            .blocks
+            .par_iter()
+            .map(|&(first, n)| {
+                let mut b = Tri4::EMPTY;
+                for (l, &i) in indices[first as usize..][..n as usize].iter().enumerate() {
+                    b.id[l] = i;
+                    match prims.triangle(i as usize) {
+                        Some(tri) => {
+                            for (k, v) in tri.iter().enumerate() {
+                                for a in 0..3 {
+                                    b.v[k][a][l] = v[a];
+                                }
+                            }
+                        }
+                        None => b.generic |= 1 << l,
+                    }
+                }
+                b
+            })
+            .collect();
         Wide {
-            nodes: part.nodes,
-            tris: part.tris,
-            has_generic: part.generic,
+            nodes: ctx.out,
+            has_generic: tris.par_iter().any(|b| b.generic != 0),
+            tris,
         }
     }
 
@@ -182,13 +188,14 @@ fn half_area(n: &Node) -> f32 {
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-struct Ctx<'a, P: ?Sized> {
+struct Ctx<'a> {
     nodes: &'a [Node],
-    indices: &'a [u32],
-    prims: &'a P,
+    out: Vec<Node8>,
+    /// Per leaf block: its first primitive slot and its count (1 to 4).
+    blocks: Vec<(u32, u32)>,
 }
 
-impl<P: Primitives + ?Sized> Ctx<'_, P> {
+impl Ctx<'_> {
     /// The (up to eight) binary nodes that become the lanes of the wide
     /// node of binary interior node `k`.
     fn kids(&self, k: usize) -> ([usize; 8], usize) {
@@ -216,126 +223,32 @@ impl<P: Primitives + ?Sized> Ctx<'_, P> {
         (kids, len)
     }
 
-    /// Appends the blocks of binary leaf `n` to `p`; returns its reference
-    /// (relative to `p.tris`).
-    fn leaf(&self, n: &Node, p: &mut Part) -> u32 {
-        let ids = &self.indices[n.first() as usize..][..n.count() as usize];
-        let first = p.tris.len() as u32;
-        for chunk in ids.chunks(4) {
-            let mut b = Tri4::EMPTY;
-            for (l, &i) in chunk.iter().enumerate() {
-                b.id[l] = i;
-                match self.prims.triangle(i as usize) {
-                    Some(tri) => {
-                        for (k, v) in tri.iter().enumerate() {
-                            for a in 0..3 {
-                                b.v[k][a][l] = v[a];
-                            }
-                        }
-                    }
-                    None => {
-                        b.generic |= 1 << l;
-                        p.generic = true;
-                    }
-                }
-            }
-            p.tris.push(b);
+    /// Lays out the blocks of binary leaf `n`; returns its reference.
+    fn leaf(&mut self, n: &Node) -> u32 {
+        let first = self.blocks.len() as u32;
+        let (slot, count) = (n.first(), n.count());
+        for b in (0..count).step_by(4) {
+            self.blocks.push((slot + b, (count - b).min(4)));
         }
-        LEAF | first << LEAF_SHIFT | (ids.len().div_ceil(4) as u32 - 1)
+        LEAF | first << LEAF_SHIFT | (count.div_ceil(4) - 1)
     }
 
-    /// Collapses the subtree of binary interior node `k` into a part of
-    /// its own (large subtrees' children in parallel).
-    fn part(&self, k: usize) -> Part
-    where
-        P: Sync,
-    {
+    /// Writes the wide node of binary interior node `k` and its subtree;
+    /// returns its index.
+    fn collapse_into(&mut self, k: usize) -> u32 {
         let (kids, len) = self.kids(k);
-        let mut p = Part {
-            nodes: vec![empty_node()],
-            tris: Vec::new(),
-            generic: false,
-        };
-        // Children big enough are collapsed as tasks, then appended.
-        let size = |c: usize| -> usize {
-            let n = &self.nodes[c];
-            if n.is_leaf() {
-                1
-            } else {
-                // The subtree occupies c .. the node after its last one;
-                // the second child's index bounds it from below.
-                (n.second_child() as usize - c) * 2
-            }
-        };
-        let big: Vec<Option<Part>> = kids[..len]
-            .par_iter()
-            .map(|&c| (!self.nodes[c].is_leaf() && size(c) >= PARALLEL_NODES).then(|| self.part(c)))
-            .collect();
-        for (lane, (&c, sub)) in kids[..len].iter().zip(big).enumerate() {
-            let n = &self.nodes[c];
-            let r = if n.is_leaf() {
-                self.leaf(n, &mut p)
-            } else {
-                let sub = match sub {
-                    Some(s) => s,
-                    None => self.part_small(c),
-                };
-                append(&mut p, sub)
-            };
-            set_lane(&mut p.nodes[0], lane, n, r);
-        }
-        p.nodes[0].lanes = (1 << len) - 1;
-        p
-    }
-
-    /// [`Ctx::part`] on one thread.
-    fn part_small(&self, k: usize) -> Part {
-        let mut p = Part {
-            nodes: Vec::new(),
-            tris: Vec::new(),
-            generic: false,
-        };
-        self.collapse_into(k, &mut p);
-        p
-    }
-
-    /// Writes the wide node of binary interior node `k` and its subtree
-    /// into `p`; returns its index.
-    fn collapse_into(&self, k: usize, p: &mut Part) -> u32 {
-        let (kids, len) = self.kids(k);
-        let me = p.nodes.len();
-        p.nodes.push(empty_node());
-        p.nodes[me].lanes = (1 << len) - 1;
+        let me = self.out.len();
+        self.out.push(empty_node());
+        self.out[me].lanes = (1 << len) - 1;
         for (lane, &c) in kids[..len].iter().enumerate() {
-            let n = &self.nodes[c];
+            let n = self.nodes[c];
             let r = if n.is_leaf() {
-                self.leaf(n, p)
+                self.leaf(&n)
             } else {
-                self.collapse_into(c, p)
+                self.collapse_into(c)
             };
-            set_lane(&mut p.nodes[me], lane, n, r);
+            set_lane(&mut self.out[me], lane, &n, r);
         }
         me as u32
     }
-}
-
-/// Appends `sub` to `p`, moving its references; returns the reference of
-/// its root.
-fn append(p: &mut Part, sub: Part) -> u32 {
-    let (dn, dt) = (p.nodes.len() as u32, p.tris.len() as u32);
-    p.generic |= sub.generic;
-    p.nodes.extend(sub.nodes.into_iter().map(|mut w| {
-        for l in 0..8 {
-            if w.lanes >> l & 1 == 1 {
-                w.child[l] = if w.child[l] & LEAF != 0 {
-                    w.child[l] + (dt << LEAF_SHIFT)
-                } else {
-                    w.child[l] + dn
-                };
-            }
-        }
-        w
-    }));
-    p.tris.extend(sub.tris);
-    dn
 }
