@@ -94,12 +94,12 @@ pub fn from_env() -> Result<Option<Isa>> {
         return Ok(None);
     }
     let isa: Isa = v.trim().parse().map_err(|e: String| Error::Setting {
-        name: "PINHOLE_ISA".into(),
+        name: "PINHOLE_ISA",
         message: e,
     })?;
     if !isa.supported() {
         return Err(Error::Setting {
-            name: "PINHOLE_ISA".into(),
+            name: "PINHOLE_ISA",
             message: format!(
                 "this CPU cannot run {isa} (it has: {})",
                 names(&available())
@@ -144,7 +144,7 @@ pub fn active() -> Isa {
 pub fn force(isa: Option<Isa>) -> Result<()> {
     match isa {
         Some(i) if !i.supported() => Err(Error::Setting {
-            name: "isa".into(),
+            name: "isa",
             message: format!("this CPU cannot run {i} (it has: {})", names(&available())),
         }),
         Some(i) => {

@@ -359,8 +359,8 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
 
     // Sweep: cost of "bins 0..=i left" is A_L·N_L + A_R·N_R.
     let mut best: Option<(f32, usize, usize)> = None;
-    for a in 0..3 {
-        if binnings[a].is_none() {
+    for (a, binning) in binnings.iter().enumerate() {
+        if binning.is_none() {
             continue;
         }
         let (count, lo, hi) = (&filled.count[a], &filled.lo[a], &filled.hi[a]);
