@@ -403,7 +403,7 @@ fn ties_go_to_the_lower_index_in_every_structure() {
         Vec3::new(0.0, 1.0, 0.0),
     ];
     let mut tris = vec![[Vec3::new(5.0, 5.0, 5.0); 3]; 3];
-    tris.extend(std::iter::repeat(t).take(10));
+    tris.extend(std::iter::repeat_n(t, 10));
     tris.extend((0..100).map(|i| {
         let o = Vec3::new(i as f32 * 0.1, 3.0, -1.0);
         [o, o + Vec3::X * 0.05, o + Vec3::Y * 0.05]

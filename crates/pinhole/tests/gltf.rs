@@ -100,7 +100,7 @@ fn document(
         accessors.push(json!({"bufferView": views.len() - 1, "componentType": 5123, "count": ix.len(), "type": "SCALAR"}));
         primitive["indices"] = json!(accessors.len() - 1);
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let doc = json!({
@@ -142,7 +142,7 @@ fn embedded(mut doc: Value, bin: &[u8]) -> Vec<u8> {
 /// `doc` and `bin` as a GLB container.
 fn glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
     let mut json = serde_json::to_vec(doc).unwrap();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + 8 + bin.len();

@@ -63,7 +63,7 @@ fn document(prims: &[Prim], offset: [f32; 3]) -> Vec<u8> {
     let mut push = |bin: &mut Vec<u8>, bytes: Vec<u8>, acc: Value| -> usize {
         views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len()}));
         bin.extend(bytes);
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let mut acc = acc;

@@ -138,7 +138,7 @@ impl Mesh {
             bucket.sort_unstable();
             let bucket = &*bucket;
             // Both directions of each edge, and no third use of it.
-            if bucket.len() % 2 != 0 {
+            if !bucket.len().is_multiple_of(2) {
                 return false;
             }
             for (k, e) in bucket.chunks_exact(2).enumerate() {

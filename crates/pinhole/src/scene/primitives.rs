@@ -65,7 +65,7 @@ impl PrimitiveMesh {
                 "{what}: index {bad} out of range: the primitive has {n} vertices"
             )));
         }
-        if self.kind == PrimitiveKind::Lines && self.indices.len() % 2 != 0 {
+        if self.kind == PrimitiveKind::Lines && !self.indices.len().is_multiple_of(2) {
             return Err(crate::Error::invalid(format!(
                 "{what}: {} line indices is not a whole number of segments",
                 self.indices.len()

@@ -348,7 +348,7 @@ fn wrap_index(i: f64, n: u32, wrap: Wrap) -> u32 {
 }
 
 fn check_cells(what: &str, n: u32, size: u32) -> Result<()> {
-    if n == 0 || size == 0 || size % n != 0 || size > MAX_TEXTURE_SIDE {
+    if n == 0 || size == 0 || !size.is_multiple_of(n) || size > MAX_TEXTURE_SIDE {
         return Err(Error::invalid(format!(
             "{what} texture: {n} cells must divide the size {size} (1..={MAX_TEXTURE_SIDE})"
         )));

@@ -55,7 +55,7 @@ pub(super) struct DepthMap {
 pub(super) const BLOCK: usize = 4;
 // A tile's rows hold whole blocks (`depth_pass_ranged` takes each tile's
 // ranges from its own rows).
-const _: () = assert!(TILE_ROWS as usize % BLOCK == 0);
+const _: () = assert!((TILE_ROWS as usize).is_multiple_of(BLOCK));
 
 impl DepthMap {
     /// The fraction of light reaching the point whose clip coordinates in

@@ -183,7 +183,7 @@ pub fn image_precision(
                 if !(0.0..=1.0).contains(&z) {
                     continue;
                 }
-                if best.map_or(true, |(bz, _)| z < bz) {
+                if best.is_none_or(|(bz, _)| z < bz) {
                     best = Some((z, t.source));
                 }
             }

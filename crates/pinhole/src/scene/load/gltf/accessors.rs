@@ -180,7 +180,7 @@ impl Loader {
             || idx
                 .offset()
                 .checked_add(n.saturating_mul(size))
-                .map_or(true, |end| end > bytes.len())
+                .is_none_or(|end| end > bytes.len())
         {
             return Err(self.parse(format!(
                 "{what}: {n} sparse indices do not fit their buffer view or exceed the count {count}"
@@ -223,7 +223,7 @@ impl Loader {
                 .checked_mul(stride as u64)
                 .and_then(|x| x.checked_add(size as u64))
                 .and_then(|x| x.checked_add(acc.offset() as u64));
-            if end.map_or(true, |e| e > bytes.len() as u64) {
+            if end.is_none_or(|e| e > bytes.len() as u64) {
                 return Err(self.parse(format!(
                     "accessor {}: {count} elements of {size} bytes (stride {stride}) from byte {} overrun buffer view {} of {} bytes",
                     acc.index(),

@@ -154,7 +154,7 @@ impl Loader {
                 }
             }
             out.material_ids
-                .extend(std::iter::repeat(slot).take(tris.len()));
+                .extend(std::iter::repeat_n(slot, tris.len()));
         }
         if out.triangles.is_empty() {
             self.meshes.insert(mesh.index(), None);

@@ -386,7 +386,7 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
             }
             let cost = half_area_a(llo, lhi) * ln as f32 + right_cost[i + 1];
             // Strictly less: ties keep the lower axis and bin.
-            if best.map_or(true, |(c, _, _)| cost < c) {
+            if best.is_none_or(|(c, _, _)| cost < c) {
                 best = Some((cost, a, i));
             }
         }
