@@ -74,7 +74,16 @@ fn main() -> ExitCode {
             return ExitCode::from(exit::USAGE);
         }
     };
-    ExitCode::from(exit::guarded(|| match cli.command {
+    ExitCode::from(exit::guarded(|| {
+        // A PINHOLE_ISA this CPU cannot run is an error, not a silent
+        // fallback.
+        pinhole::math::isa::from_env()?;
+        run(cli.command, &matches)
+    }))
+}
+
+fn run(command: Command, matches: &clap::ArgMatches) -> pinhole::Result<()> {
+    match command {
         Command::Render(args) => render::run(&args, matches.subcommand_matches("render")),
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
@@ -89,7 +98,7 @@ fn main() -> ExitCode {
             print!("{}", markdown_table(naming));
             Ok(())
         }
-    }))
+    }
 }
 
 /// A clap error as one line: clap's first line, which names the argument

@@ -169,6 +169,7 @@ pub fn run(
         "levels": levels.name(),
         "threads": rayon::current_num_threads(),
         "isa": pinhole::math::isa::active().name(),
+        "memory_bytes": ts.report().memory,
         "build_ms": {"median": round3(build_median), "min": round3(builds[0]), "max": round3(builds[builds.len() - 1]), "n": builds.len()},
         "mrays_per_s": {"median": round3(rate_median), "min": round3(rates[0]), "max": round3(rates[rates.len() - 1]), "n": rates.len()},
         "hit_fraction": round3(hits as f64 / rays.len() as f64),

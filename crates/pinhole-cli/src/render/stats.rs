@@ -80,14 +80,15 @@ pub fn print_raster_stats(stats: &RenderStats, visibility: Visibility) {
 pub fn print_trace_stats(stats: &TraceStats) {
     let a = &stats.accel;
     eprintln!(
-        "trace: {} built in {:.1} ms, {} nodes/cells, {:.1} MiB; {} primary, {} shadow, {} secondary rays",
+        "trace: {} built in {:.1} ms, {} nodes/cells, {:.1} MiB; {} primary, {} shadow, {} secondary rays; isa {}",
         a.kind,
         a.build.as_secs_f64() * 1e3,
         a.nodes,
         a.memory as f64 / (1 << 20) as f64,
         stats.primary_rays,
         stats.shadow_rays,
-        stats.secondary_rays
+        stats.secondary_rays,
+        pinhole::math::isa::active()
     );
     if let Some(i) = &a.instances {
         eprintln!(
