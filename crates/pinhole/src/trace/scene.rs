@@ -49,7 +49,7 @@ impl<'a> ScenePrimitives<'a> {
         }
     }
 
-    fn triangle(&self, i: usize) -> [Vec3; 3] {
+    fn corners(&self, i: usize) -> [Vec3; 3] {
         self.triangles[i].map(|v| self.positions[v as usize])
     }
 }
@@ -61,7 +61,7 @@ impl Primitives for ScenePrimitives<'_> {
 
     fn bounds(&self, i: usize) -> Aabb {
         if i < self.triangles.len() {
-            Aabb::from_points(self.triangle(i).iter())
+            Aabb::from_points(self.corners(i).iter())
         } else {
             let s = &self.spheres[i - self.triangles.len()];
             Aabb {
@@ -74,12 +74,17 @@ impl Primitives for ScenePrimitives<'_> {
     #[inline]
     fn intersect(&self, i: usize, ray: &Ray, t_min: f32, t_max: f32) -> Option<(f32, f32, f32)> {
         if i < self.triangles.len() {
-            let [a, b, c] = self.triangle(i);
+            let [a, b, c] = self.corners(i);
             ray_triangle_watertight(ray, a, b, c, t_min, t_max)
         } else {
             let s = &self.spheres[i - self.triangles.len()];
             ray_sphere(ray, s.center, s.radius, t_min, t_max).map(|t| (t, 0.0, 0.0))
         }
+    }
+
+    #[inline]
+    fn triangle(&self, i: usize) -> Option<[Vec3; 3]> {
+        (i < self.triangles.len()).then(|| self.corners(i))
     }
 
     #[inline]
@@ -96,7 +101,7 @@ impl Primitives for ScenePrimitives<'_> {
         for &i in ids {
             let t_max = best.map_or(t_max, |b| b.t);
             let found = if (i as usize) < self.triangles.len() {
-                let [a, b, c] = self.triangle(i as usize);
+                let [a, b, c] = self.corners(i as usize);
                 ray.watertight.intersect(a, b, c, t_min, t_max)
             } else {
                 self.intersect(i as usize, &ray.ray, t_min, t_max)
@@ -562,12 +567,12 @@ impl<'a> TraceScene<'a> {
     }
 
     /// The closest hits of a packet of rays (coherent ones, e.g. a pixel
-    /// tile): traced together through the BVH, bit-identical to
+    /// tile): through [`Bvh::intersect_coherent`], bit-identical to
     /// [`TraceScene::intersect`] ray by ray; other structures go ray by ray.
     pub fn intersect_many(&self, rays: &[Ray], t_min: f32, t_max: f32, out: &mut [Option<Hit>]) {
         match &self.built.accel {
             Structure::Bvh(b) if self.built.two_level.is_none() => {
-                super::packet::intersect_packet(b, &self.prims, rays, t_min, t_max, out);
+                b.intersect_coherent(&self.prims, rays, t_min, t_max, out);
                 for (r, h) in rays.iter().zip(out.iter_mut()) {
                     *h = self.past_cutouts(r, t_max, self.with_planes(r, t_min, t_max, *h));
                 }
