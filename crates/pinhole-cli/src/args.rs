@@ -1,11 +1,17 @@
 //! Argument helpers every command shares: the value parsers of sizes and
-//! vectors, which flags the user gave, and the worker-thread count. Used by
-//! `render`, `bench` and `scene`; imports none of the commands.
+//! vectors, the help and value parser of a flag that is a render setting
+//! (from the settings table), which flags the user gave, and the
+//! worker-thread count. Used by `render`, `bench` and `scene`; imports
+//! none of the commands.
+
+use std::fmt::Display;
+use std::str::FromStr;
 
 use clap::parser::ValueSource;
 use clap::ArgMatches;
 use glam::Vec3;
-use pinhole::MAX_THREADS;
+use pinhole::render::settings::{setting, Setting, UsedBy, Value};
+use pinhole::render::RenderOptions;
 
 /// `WIDTHxHEIGHT` (either `x` or `X`), each side a `u32`; whether the size
 /// is renderable is the library's `check_size`, later.
@@ -44,18 +50,58 @@ pub fn given(matches: Option<&ArgMatches>, id: &str) -> bool {
     matches.is_some_and(|m| m.value_source(id) == Some(ValueSource::CommandLine))
 }
 
-/// Sets the size of rayon's global pool (all cores when `None`), at most
-/// the library's `MAX_THREADS`.
+/// The settings table's entry `name` (a name the CLI spells in its code:
+/// unknown, it is a bug, and the flags' test finds it).
+pub fn table_setting(name: &str) -> &'static Setting {
+    setting(name).unwrap_or_else(|| panic!("'{name}' is not in the settings table"))
+}
+
+/// The help of a setting's flag, from the table: the renderer that reads
+/// it, its line of help and the values it accepts (without the default,
+/// which clap or the caller adds).
+pub fn setting_help(s: &Setting) -> String {
+    let used = match s.used_by {
+        UsedBy::Both => "",
+        UsedBy::Raster => "Rasterizer: ",
+        UsedBy::Trace => "Ray tracer: ",
+    };
+    let text = s.help.trim_end_matches('.');
+    let text = if used.is_empty() {
+        text.to_string()
+    } else {
+        // "Rasterizer: back-face culling …"
+        let mut c = text.chars();
+        c.next()
+            .map(|f| f.to_lowercase().collect::<String>() + c.as_str())
+            .unwrap_or_default()
+    };
+    format!("{used}{text} ({})", s.kind.describe())
+}
+
+/// The value parser of a flag that is the render setting `name` (a bench's
+/// `--threads`, `--accel`, …): the value checked by the table, as the
+/// render command's flags are, then read as a `T`.
+pub fn setting_parser<T>(
+    name: &'static str,
+) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: FromStr,
+    T::Err: Display,
+{
+    let s = table_setting(name);
+    move |v: &str| {
+        s.check_text(v)?;
+        v.parse::<T>().map_err(|e| e.to_string())
+    }
+}
+
+/// Sets the size of rayon's global pool (all cores when `None`); the count
+/// is checked by the settings table's `threads` entry, as every front
+/// end's is.
 pub fn set_threads(threads: Option<usize>) -> Result<(), pinhole::Error> {
     if let Some(n) = threads {
-        if n == 0 {
-            return Err(pinhole::Error::invalid("--threads must be at least 1"));
-        }
-        if n > MAX_THREADS {
-            return Err(pinhole::Error::Limits(format!(
-                "--threads {n} is too many: at most {MAX_THREADS}"
-            )));
-        }
+        let value = Value::Int(i64::try_from(n).unwrap_or(i64::MAX));
+        table_setting("threads").apply(&mut RenderOptions::default(), &value)?;
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build_global()

@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 
 use pinhole::geometry::Mesh;
 use pinhole::render::SceneCache;
-use pinhole::scene::{Light, Plane, Scene as RsScene, Sphere};
+use pinhole::scene::{Light, LightType, Plane, Scene as RsScene, Sphere};
 
 use crate::convert::{array2, vec3};
 use crate::errors::{err, settings_error};
@@ -353,10 +353,12 @@ impl Scene {
                 Err(settings_error("direction must not be zero"))
             }
         };
-        let light = match kind {
-            "point" => Light::point(need(position, "position")?, color),
-            "directional" => Light::directional(nonzero(need(direction, "direction")?)?, color),
-            "spot" => {
+        let light = match kind.parse::<LightType>().map_err(settings_error)? {
+            LightType::Point => Light::point(need(position, "position")?, color),
+            LightType::Directional => {
+                Light::directional(nonzero(need(direction, "direction")?)?, color)
+            }
+            LightType::Spot => {
                 if !(cone_angle > 0.0 && cone_angle <= 180.0) {
                     return Err(settings_error(format!(
                         "cone_angle {cone_angle} must lie in (0, 180] degrees"
@@ -374,11 +376,6 @@ impl Scene {
                     falloff as f32,
                     color,
                 )
-            }
-            _ => {
-                return Err(settings_error(format!(
-                    "unknown light kind '{kind}' (expected point, directional or spot)"
-                )))
             }
         };
         let a = vec3(attenuation, "attenuation")?;

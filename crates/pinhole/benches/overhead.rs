@@ -56,10 +56,10 @@ fn main() {
         }
     }
     let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
+    let median = pinhole::math::median(&mut sorted);
     println!(
         "{{\"median_ms\": {:.3}, \"min_ms\": {:.3}, \"times_ms\": {:?}, \"runs\": {}, \"triangles\": {}, \"checksum\": {}}}",
-        sorted[sorted.len() / 2],
+        median,
         sorted[0],
         times,
         times.len(),

@@ -439,3 +439,52 @@ fn depth_and_ids_without_colour_are_those_with_it() {
         }
     }
 }
+
+#[test]
+fn bsp_trees_are_built_once_for_many_views_and_again_only_when_the_draw_list_is() {
+    let mut s = scene();
+    let o = RenderOptions {
+        visibility: pinhole::raster::Visibility::Bsp,
+        cull_frustum: false,
+        ..RenderOptions::default()
+    };
+    let mut cache = SceneCache::new();
+    for k in 0..3 {
+        let c = same_as_fresh(&mut cache, &s, &camera(k as f32), &o, "bsp view");
+        assert_eq!(c.bsp_builds, 1, "view {k}: {c:?}");
+    }
+    // The traversal's own trees are the renders' (none built for it).
+    let (tree, built) = cache.bsp_scene().unwrap();
+    assert!(built.is_none() && tree.opaque.polygons() > 0);
+    assert!(cache.memory().bsp > 0);
+    // A light moved: the draw list is patched, the trees kept.
+    if let LightKind::Point { position } = &mut s.lights[0].kind {
+        *position += Vec3::X;
+    }
+    s.lights[0].color *= 0.5;
+    let c = same_as_fresh(&mut cache, &s, &camera(0.5), &o, "bsp, light changed");
+    assert_eq!((c.lighting_updates, c.bsp_builds), (1, 1), "{c:?}");
+    // A material changed: flattened again, the trees built again.
+    s.objects[0].materials[0].diffuse *= 0.5;
+    let c = same_as_fresh(&mut cache, &s, &camera(0.5), &o, "bsp, material changed");
+    assert_eq!((c.draw_lists, c.bsp_builds), (2, 2), "{c:?}");
+    // A culled view draws its own list, with its own trees built in the frame.
+    let culled = RenderOptions {
+        cull_frustum: true,
+        ..o.clone()
+    };
+    let narrow = Camera::from_parts(
+        Vec3::new(2.5, 2.0, 8.0),
+        Vec3::new(2.5, 0.4, 2.0),
+        Vec3::Y,
+        ProjectionKind::Perspective,
+        12f32.to_radians(),
+        W as f32 / H as f32,
+        0.1,
+        60.0,
+    )
+    .unwrap();
+    let mut cache = SceneCache::new();
+    let c = same_as_fresh(&mut cache, &s, &narrow, &culled, "bsp, culled");
+    assert!(c.culled_draw_lists >= 1 && c.bsp_builds == 0, "{c:?}");
+}

@@ -687,7 +687,7 @@ fn light_types_reject_keys_that_are_not_theirs_and_need_theirs() {
     assert!(m.contains("zero vector"), "{m}");
     let (_, _, m) = error_at("[[light]]\ntype = \"laser\"\n");
     assert!(
-        m.contains("unknown variant `laser`, expected one of `point`, `directional`, `spot`"),
+        m.contains("unknown light kind 'laser' (expected point, directional or spot)"),
         "{m}"
     );
 }

@@ -3,17 +3,20 @@
 //!
 //! Scenes of n small cubes at random orientations in a jittered grid; one
 //! tree per scene, then the traversal alone and a whole 640x360 frame from
-//! each of several eyes on a circle around the scene.
+//! each of several eyes on a circle around the scene. The frames render
+//! through the facade's `SceneCache`, which keeps the trees; the build and
+//! the traversal are timed on those same trees (`SceneCache::bsp_scene`),
+//! the tree's size and splits read from the frame's visibility counts.
 
 use std::time::Instant;
 
 use glam::{Mat4, Quat, Vec3};
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::frame::FrameBuffer;
 use pinhole::geometry::procedural::cube;
 use pinhole::raster::visibility::DrawOrder;
-use pinhole::raster::{BspScene, CullMode, RasterSettings, RasterView, Rasterizer, Visibility};
-use pinhole::scene::{DrawList, Light, Material, Scene};
+use pinhole::raster::{CullMode, RasterView, Visibility};
+use pinhole::render::{FrameStats, RenderOptions, SceneCache};
+use pinhole::scene::{Light, Material, Scene};
 use pinhole::{Error, Result};
 
 /// n cubes in a cubic grid of spacing 2 (a cube is at most 1.4 across, so
@@ -53,12 +56,16 @@ pub fn run(threads: Option<usize>, frames: usize, base: usize) -> Result<()> {
         "{:>9} {:>9} {:>9} {:>9} {:>10} {:>12} {:>11} {:>11}",
         "polygons", "tree", "splits", "build ms", "order ms", "ns/polygon", "frame ms", "frames/s"
     );
+    // Through the render facade, as every front end renders: the cache
+    // keeps the trees of the scene's draw list between frames.
+    let options = RenderOptions {
+        visibility: Visibility::Bsp,
+        cull_frustum: false,
+        shadows: false,
+        ..RenderOptions::default()
+    };
     for n in [base, base * 4, base * 16] {
         let scene = cubes(n)?;
-        let draw = DrawList::from_scene(&scene);
-        let t = Instant::now();
-        let bsp = BspScene::build(&draw)?;
-        let build = t.elapsed();
         let radius = (n as f32).cbrt() * 2.0;
         let cameras: Vec<Camera> = (0..frames)
             .map(|k| {
@@ -76,7 +83,12 @@ pub fn run(threads: Option<usize>, frames: usize, base: usize) -> Result<()> {
                 )
             })
             .collect::<Result<_>>()?;
-        // The traversal alone: the redraw's ordering work.
+        let mut cache = SceneCache::new();
+        cache.prepare(&scene, &options)?;
+        // The trees the renders use, built here (the build alone), then the
+        // traversal alone: the redraw's ordering work.
+        let (bsp, build) = cache.bsp_scene()?;
+        let build = build.ok_or_else(|| Error::invalid("the BSP trees were built before"))?;
         let mut order = DrawOrder::default();
         let t = Instant::now();
         for c in &cameras {
@@ -85,41 +97,29 @@ pub fn run(threads: Option<usize>, frames: usize, base: usize) -> Result<()> {
         }
         let order_time = t.elapsed().as_secs_f64() / frames as f64;
         // Whole frames: traversal, setup, overwrite rasterization, shading.
-        let settings = RasterSettings {
-            visibility: Visibility::Bsp,
-            ..RasterSettings::default()
+        let first = cache.render(&scene, &cameras[0], 640, 360, &options, None)?;
+        let FrameStats::Raster(stats) = first.stats else {
+            return Err(Error::invalid("the rasterizer did not run"));
         };
-        let mut fb = FrameBuffer::new(640, 360)?;
-        let mut r = Rasterizer::new();
-        r.render_bsp(
-            &draw,
-            &bsp,
-            &RasterView::from_camera(&cameras[0]),
-            &settings,
-            &mut fb,
-            None,
-        )?;
+        cache.recycle(first);
         let t = Instant::now();
         for c in &cameras {
-            r.render_bsp(
-                &draw,
-                &bsp,
-                &RasterView::from_camera(c),
-                &settings,
-                &mut fb,
-                None,
-            )?;
+            let frame = cache.render(&scene, c, 640, 360, &options, None)?;
+            cache.recycle(frame);
         }
         let frame = t.elapsed().as_secs_f64() / frames as f64;
-        let polygons = draw.triangles.len();
+        if cache.counts().bsp_builds != 1 {
+            return Err(Error::invalid("the frames built their own BSP trees"));
+        }
+        let v = stats.visibility;
         println!(
             "{:>9} {:>9} {:>9} {:>9.1} {:>10.3} {:>12.1} {:>11.2} {:>11.1}",
-            polygons,
-            bsp.opaque.polygons(),
-            bsp.opaque.splits(),
+            scene.triangle_count(),
+            v.tree_polygons,
+            v.splits,
             build.as_secs_f64() * 1e3,
             order_time * 1e3,
-            order_time * 1e9 / bsp.opaque.polygons() as f64,
+            order_time * 1e9 / v.tree_polygons.max(1) as f64,
             frame * 1e3,
             1.0 / frame
         );

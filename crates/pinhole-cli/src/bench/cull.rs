@@ -2,26 +2,31 @@
 //! against unculled frames (without and with shadows, images checked
 //! identical), and optionally the ray tracer's two-level structure against
 //! the flat one.
+//!
+//! Everything renders and builds through the render facade: each
+//! configuration has its own `SceneCache`, so a frame costs what a
+//! front end's repeated render of the view costs (culling, the render; the
+//! draw lists, kept while the view keeps the same objects, are flattened
+//! by the warm-up frame). The counts come from the frames (`Frame::cull`,
+//! `Frame::casters`, the structure's report).
 
 use std::time::Instant;
 
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::frame::FrameBuffer;
-use pinhole::raster::{RasterSettings, RasterView, Rasterizer};
-use pinhole::scene::cull::{FrustumCuller, SceneBounds};
-use pinhole::scene::{DrawList, Scene};
+use pinhole::render::{Frame, RenderOptions, Renderer, SceneCache};
+use pinhole::scene::cull::SceneBounds;
+use pinhole::scene::Scene;
 use pinhole::trace::accel::instance::Levels;
 use pinhole::trace::accel::AccelKind;
-use pinhole::trace::TraceScene;
 use pinhole::{Error, Result};
 
 use super::measure::{median, round3};
 
 /// `pinhole bench cull`: the field of `n × n` instances seen from over a
-/// corner; per frame, culled (cull + visible draw list + render) against
-/// unculled (full draw list + render), end to end, after checking the two
-/// images are identical; with `trace`, the ray tracer's two-level
-/// structure against the flat one on the same scene and view.
+/// corner; per frame, culled (cull + render of the visible objects)
+/// against unculled (render of all), after checking the two images are
+/// identical; with `trace`, the ray tracer's two-level structure against
+/// the flat one on the same scene and view.
 pub fn run(
     n: usize,
     size: (u32, u32),
@@ -39,44 +44,27 @@ pub fn run(
         ProjectionKind::Perspective,
         size.0 as f32 / size.1 as f32,
     )?;
-    let view = RasterView::from_camera(&camera);
-    let settings = RasterSettings::default();
-    let mut rasterizer = Rasterizer::new();
-    let mut fb = FrameBuffer::new(size.0, size.1)?;
-    let mut other = FrameBuffer::new(size.0, size.1)?;
+    // The graph's bounding volumes alone, once (a render through a cache
+    // computes them in its preparation).
     let t = Instant::now();
     let bounds = SceneBounds::new(&scene);
     let bounds_ms = t.elapsed().as_secs_f64() * 1e3;
-    let mut culler = FrustumCuller::new();
-    // One frame of each, compared, as warm-up.
-    let visible = culler.cull(&scene, &bounds, &camera.clip_from_world());
-    rasterizer.render(&visible.draw_list(&scene), &view, &settings, &mut fb, None)?;
-    rasterizer.render(
-        &DrawList::from_scene(&scene),
-        &view,
-        &settings,
-        &mut other,
-        None,
+    drop(bounds);
+    let unshadowed = |cull_frustum| RenderOptions {
+        cull_frustum,
+        shadows: false,
+        ..RenderOptions::default()
+    };
+    let c = compare(
+        &scene,
+        &camera,
+        size,
+        frames,
+        &unshadowed(true),
+        &unshadowed(false),
     )?;
-    if fb.color != other.color || fb.depth != other.depth {
-        return Err(Error::invalid(
-            "the culled image differs from the unculled one",
-        ));
-    }
-    let (mut culled, mut full) = (Vec::new(), Vec::new());
-    for _ in 0..frames {
-        let t = Instant::now();
-        let v = culler.cull(&scene, &bounds, &camera.clip_from_world());
-        let d = v.draw_list(&scene);
-        rasterizer.render(&d, &view, &settings, &mut fb, None)?;
-        culled.push(t.elapsed().as_secs_f64() * 1e3);
-        let t = Instant::now();
-        let d = DrawList::from_scene(&scene);
-        rasterizer.render(&d, &view, &settings, &mut other, None)?;
-        full.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    let (c, f) = (median(&mut culled), median(&mut full));
-    let s = &visible.stats;
+    let s = c.first.cull.unwrap_or_default();
+    let cull_ms = c.first.cull_time.map_or(0.0, |d| d.as_secs_f64() * 1e3);
     let mut line = serde_json::json!({
         "work": "cull",
         "instances": scene.objects.len(),
@@ -85,11 +73,12 @@ pub fn run(
         "threads": rayon::current_num_threads(),
         "frames": frames,
         "bounds_ms": round3(bounds_ms),
-        "culled_frame_ms": round3(c),
-        "unculled_frame_ms": round3(f),
-        "speedup": round3(f / c),
+        "cull_ms": round3(cull_ms),
+        "culled_frame_ms": round3(c.culled_ms),
+        "unculled_frame_ms": round3(c.unculled_ms),
+        "speedup": round3(c.unculled_ms / c.culled_ms),
         "nodes": {"tested": s.nodes_tested, "outside": s.nodes_outside, "inside": s.nodes_inside, "intersecting": s.nodes_intersecting},
-        "objects_drawn": visible.objects.len(),
+        "objects_drawn": scene.objects.len() - s.objects_culled,
         "triangles_drawn": s.triangles_kept,
         "identical": true,
     });
@@ -101,45 +90,70 @@ pub fn run(
     Ok(())
 }
 
-/// The same comparison with shadow maps on, through `pinhole::render`:
-/// culled, the camera's objects and the casters culled per light
-/// (`raster::shadow::casters`); unculled, the whole scene for both. The images
-/// must be identical.
+/// Culled against unculled frames: the culled warm-up frame, and the
+/// median milliseconds of each.
+struct Comparison {
+    first: Frame,
+    culled_ms: f64,
+    unculled_ms: f64,
+}
+
+/// One warm-up frame with each of `culled` and `unculled` (each through
+/// its own cache), which must be identical, then `frames` timed frames of
+/// each, alternating.
+fn compare(
+    scene: &Scene,
+    camera: &Camera,
+    size: (u32, u32),
+    frames: usize,
+    culled: &RenderOptions,
+    unculled: &RenderOptions,
+) -> Result<Comparison> {
+    let (mut a, mut b) = (SceneCache::new(), SceneCache::new());
+    let first = a.render(scene, camera, size.0, size.1, culled, None)?;
+    let other = b.render(scene, camera, size.0, size.1, unculled, None)?;
+    if first.fb.color != other.fb.color || first.fb.depth != other.fb.depth {
+        return Err(Error::invalid(format!(
+            "{}the culled image differs from the unculled one",
+            if culled.shadows { "with shadows, " } else { "" }
+        )));
+    }
+    b.recycle(other);
+    let (mut c, mut f) = (Vec::new(), Vec::new());
+    for _ in 0..frames {
+        for (cache, options, times) in [(&mut a, culled, &mut c), (&mut b, unculled, &mut f)] {
+            let t = Instant::now();
+            let frame = cache.render(scene, camera, size.0, size.1, options, None)?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+            cache.recycle(frame);
+        }
+    }
+    Ok(Comparison {
+        first,
+        culled_ms: median(&mut c),
+        unculled_ms: median(&mut f),
+    })
+}
+
+/// The same comparison with shadow maps on: culled, the camera's objects
+/// and the casters culled per light (`raster::shadow::casters`);
+/// unculled, the whole scene for both. The images must be identical.
 fn shadowed_frames(
-    scene: &pinhole::scene::Scene,
-    camera: &pinhole::camera::Camera,
+    scene: &Scene,
+    camera: &Camera,
     size: (u32, u32),
     frames: usize,
 ) -> Result<serde_json::Value> {
-    let options = |cull_frustum| pinhole::render::RenderOptions {
+    let options = |cull_frustum| RenderOptions {
         cull_frustum,
-        ..pinhole::render::RenderOptions::default()
+        ..RenderOptions::default()
     };
-    let (on, off) = (options(true), options(false));
-    let render = |o: &pinhole::render::RenderOptions| {
-        pinhole::render::render(scene, camera, size.0, size.1, o, None)
-    };
-    let (a, b) = (render(&on)?, render(&off)?);
-    if a.fb.color != b.fb.color || a.fb.depth != b.fb.depth {
-        return Err(Error::invalid(
-            "with shadows, the culled image differs from the unculled one",
-        ));
-    }
-    let (mut culled, mut full) = (Vec::new(), Vec::new());
-    for _ in 0..frames {
-        let t = Instant::now();
-        render(&on)?;
-        culled.push(t.elapsed().as_secs_f64() * 1e3);
-        let t = Instant::now();
-        render(&off)?;
-        full.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    let (c, f) = (median(&mut culled), median(&mut full));
-    let casters = a.casters.map(|(s, _)| s).unwrap_or_default();
+    let c = compare(scene, camera, size, frames, &options(true), &options(false))?;
+    let casters = c.first.casters.map(|(s, _)| s).unwrap_or_default();
     Ok(serde_json::json!({
-        "culled_frame_ms": round3(c),
-        "unculled_frame_ms": round3(f),
-        "speedup": round3(f / c),
+        "culled_frame_ms": round3(c.culled_ms),
+        "unculled_frame_ms": round3(c.unculled_ms),
+        "speedup": round3(c.unculled_ms / c.culled_ms),
         "caster_passes": casters.passes,
         "casters_kept": casters.kept,
         "casters_culled": casters.culled,
@@ -147,11 +161,12 @@ fn shadowed_frames(
     }))
 }
 
-/// Flat against two-level tracing of primary rays on `scene`: build time,
-/// a node moved and the structure updated, rays per second, and the share
-/// of identical hits.
+/// Flat against two-level tracing of primary rays on `scene`, each
+/// structure prepared by a cache of the render facade: build time, rays
+/// per second, the share of identical hits, and for two levels a node
+/// moved and the structure brought up to date as the cache does it (the
+/// top level rebuilt, the meshes' structures kept).
 fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serde_json::Value> {
-    let draw = DrawList::from_scene(scene);
     let gen = pinhole::trace::camera::CameraRays::new(camera, size.0, size.1);
     let rays: Vec<_> = (0..size.1)
         .flat_map(|y| (0..size.0).map(move |x| (x, y)))
@@ -160,9 +175,16 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
     let mut out = serde_json::Map::new();
     let mut ids = Vec::new();
     for levels in [Levels::One, Levels::Two] {
-        let t = Instant::now();
-        let ts = TraceScene::with_levels(scene, &draw, AccelKind::Bvh, levels)?;
-        let build = t.elapsed().as_secs_f64() * 1e3;
+        let options = RenderOptions {
+            renderer: Renderer::Trace,
+            accel: AccelKind::Bvh,
+            levels,
+            ..RenderOptions::default()
+        };
+        let mut cache = SceneCache::new();
+        cache.prepare(scene, &options)?;
+        let ts = cache.trace_scene(scene)?;
+        let build = ts.report().build.as_secs_f64() * 1e3;
         let mut tv = vec![0.0; rays.len()];
         let mut id = vec![0; rays.len()];
         ts.closest_hits(&rays, true, &mut tv, &mut id);
@@ -176,8 +198,8 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
             "build_ms": round3(build),
             "mrays_per_s": round3(median(&mut rates)),
         });
-        if let Some(mut inst) = ts.into_instances() {
-            // Move one block and update: the top level only.
+        if levels == Levels::Two {
+            // Move one block: the cache rebuilds the top level only.
             let mut moved = scene.clone();
             let block = moved.nodes[1].children[0];
             let local = moved.nodes[block].local;
@@ -185,13 +207,16 @@ fn trace_levels(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Result<serd
                 block,
                 glam::Mat4::from_translation(glam::Vec3::new(0.5, 0.0, 0.5)) * local,
             );
-            let t = Instant::now();
-            inst.refit(&moved)?;
-            entry["refit_ms"] = round3(t.elapsed().as_secs_f64() * 1e3).into();
-            let t = Instant::now();
-            inst.rebuild_top(&moved)?;
-            entry["top_rebuild_ms"] = round3(t.elapsed().as_secs_f64() * 1e3).into();
-            entry["mesh_builds"] = inst.mesh_builds().into();
+            cache.prepare(&moved, &options)?;
+            if cache.counts().top_rebuilds != 1 {
+                return Err(Error::invalid(
+                    "moving a node did not rebuild the top level alone",
+                ));
+            }
+            let ts = cache.trace_scene(&moved)?;
+            let report = ts.report();
+            entry["top_rebuild_ms"] = round3(report.build.as_secs_f64() * 1e3).into();
+            entry["mesh_builds"] = report.instances.map_or(0, |i| i.mesh_builds).into();
         }
         out.insert(levels.name().to_string(), entry);
         ids.push(id);

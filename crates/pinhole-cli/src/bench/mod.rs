@@ -5,7 +5,10 @@
 //!
 //! One file per bench (`raster`, `trace`, `cull`, `bsp`, `shadow`), each
 //! using `workload` (the peers' files) and `measure` (median, rounding);
-//! only `run`, here, dispatches to them.
+//! only `run`, here, dispatches to them. A bench flag that is a render
+//! setting (`--threads`, `--accel`, `--levels`, `--shadow-map-size`,
+//! `--shadow-filter`) takes its values, help and default from the settings
+//! table, as `pinhole render`'s flags do.
 
 mod bsp;
 mod cull;
@@ -19,11 +22,21 @@ use std::path::PathBuf;
 
 use clap::builder::PossibleValuesParser;
 use clap::Subcommand;
+use pinhole::raster::shadow::MapSize;
+use pinhole::raster::ShadowFilter;
 use pinhole::scene::builtin;
+use pinhole::trace::accel::instance::Levels;
+use pinhole::trace::accel::AccelKind;
 use pinhole::Result;
 
-use crate::args::parse_size;
+use crate::args::{parse_size, setting_help, setting_parser, table_setting};
 use trace::RaySet;
+
+/// The help of a bench flag that is the render setting `name`: the
+/// table's, as `pinhole render` shows it.
+fn help(name: &str) -> String {
+    setting_help(table_setting(name))
+}
 
 #[derive(Subcommand, Debug)]
 pub enum BenchCommand {
@@ -33,8 +46,7 @@ pub enum BenchCommand {
         /// A NAME.workload.json written by shared/peers/workload.py.
         #[arg(long)]
         workload: PathBuf,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
         /// Frames to time (after two warm-up frames).
         #[arg(long, default_value_t = 20)]
@@ -54,25 +66,24 @@ pub enum BenchCommand {
         /// (the workload's random rays).
         #[arg(long, default_value = "coherent")]
         rays: RaySet,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
-        /// Acceleration structure.
-        #[arg(long, default_value = "bvh")]
-        accel: pinhole::trace::accel::AccelKind,
+        #[arg(long, value_parser = setting_parser::<AccelKind>("accel"),
+              default_value = table_setting("accel").default, help = help("accel"))]
+        accel: AccelKind,
         /// Passes over all rays to time (after one warm-up pass).
         #[arg(long, default_value_t = 5)]
         passes: usize,
-        /// One structure, or the two-level one (a per-mesh structure under
-        /// an instance BVH, here over the single instance).
-        #[arg(long, default_value = "one")]
-        levels: pinhole::trace::accel::instance::Levels,
+        // The table's `levels` (here over the single instance), but one by
+        // default: the bench times the flat structure unless asked.
+        #[arg(long, value_parser = setting_parser::<Levels>("levels"),
+              default_value = "one", help = help("levels"))]
+        levels: Levels,
     },
     /// Every acceleration structure on the built-in "teapot in a stadium"
     /// scene: build time, memory, rays per second and work per ray.
     Accel {
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
         /// Include brute force (slow: every ray tests every triangle).
         #[arg(long)]
@@ -91,8 +102,7 @@ pub enum BenchCommand {
         /// Frames to time of each.
         #[arg(long, default_value_t = 5)]
         frames: usize,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
         /// Also time the ray tracer's two-level structure against the
         /// flat one on the same scene (build, refit, primary rays).
@@ -102,8 +112,7 @@ pub enum BenchCommand {
     /// BSP redraw cost at three scene sizes: one tree per scene, then the
     /// back-to-front traversal (and a whole frame) from several eyes.
     Bsp {
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
         /// Viewpoints to time per size.
         #[arg(long, default_value_t = 16)]
@@ -122,17 +131,16 @@ pub enum BenchCommand {
         /// Image size, WIDTHxHEIGHT.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: (u32, u32),
-        /// Shadow map size, texels per side, or auto (the frame's longer side).
-        #[arg(long, default_value = "auto")]
-        shadow_map_size: pinhole::raster::shadow::MapSize,
-        /// Shadow map filter: none or pcf.
-        #[arg(long, default_value = "pcf")]
-        shadow_filter: pinhole::raster::ShadowFilter,
+        #[arg(long, value_parser = setting_parser::<MapSize>("shadow_map_size"),
+              default_value = table_setting("shadow_map_size").default, help = help("shadow_map_size"))]
+        shadow_map_size: MapSize,
+        #[arg(long, value_parser = setting_parser::<ShadowFilter>("shadow_filter"),
+              default_value = table_setting("shadow_filter").default, help = help("shadow_filter"))]
+        shadow_filter: ShadowFilter,
         /// Timed frames per measurement (median; after one warm-up).
         #[arg(long, default_value_t = 9)]
         frames: usize,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
         threads: Option<usize>,
     },
 }

@@ -5,6 +5,11 @@
 //! size and at the shadow map's size (the pipeline's own front and back
 //! end, as the shadow passes use).
 //!
+//! The frames render through the render facade (a `SceneCache` each); the
+//! depth-only passes and each light's map building are single stages of a
+//! frame, timed on the draw list the facade prepared
+//! (`SceneCache::draw_list`) with the pipeline's own calls.
+//!
 //! Times are CPU time summed over the process's threads (Linux
 //! `/proc/self/task/*/schedstat`), not wall time: on a machine shared with
 //! other work, wall time measures the scheduler as much as the renderer.
@@ -14,10 +19,10 @@ use std::time::Instant;
 
 use glam::Vec3;
 use pinhole::camera::{Camera, ProjectionKind};
-use pinhole::frame::FrameBuffer;
-use pinhole::raster::shadow::{depth_pass, DepthScratch, ShadowMaps};
-use pinhole::raster::{RasterSettings, RasterView, Rasterizer, ShadowFilter, ShadowSettings};
-use pinhole::scene::{DrawList, LightKind, Scene};
+use pinhole::raster::shadow::{depth_pass, DepthScratch, MapSize, ShadowMaps, ShadowStats};
+use pinhole::raster::{RasterView, ShadowFilter};
+use pinhole::render::{Frame, FrameStats, RenderOptions, SceneCache};
+use pinhole::scene::Scene;
 use pinhole::{Error, Result};
 
 use super::measure::{median, round3};
@@ -49,11 +54,46 @@ fn median_ms(frames: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
     Ok(median(&mut t))
 }
 
+/// A frame of `scene` through a cache of the render facade, its frame
+/// buffer given back for the next.
+fn render(
+    cache: &mut SceneCache,
+    scene: &Scene,
+    c: &Camera,
+    size: (u32, u32),
+    o: &RenderOptions,
+) -> Result<Frame> {
+    cache.render(scene, c, size.0, size.1, o, None)
+}
+
+/// Median milliseconds of `frames` frames of `scene` with `options` (after
+/// one warm-up, which prepares the cache), and the last frame's shadow
+/// counts.
+fn frames_ms(
+    scene: &Scene,
+    camera: &Camera,
+    size: (u32, u32),
+    options: &RenderOptions,
+    frames: usize,
+) -> Result<(f64, ShadowStats)> {
+    let mut cache = SceneCache::new();
+    let mut shadow = ShadowStats::default();
+    let ms = median_ms(frames, || {
+        let frame = render(&mut cache, scene, camera, size, options)?;
+        if let FrameStats::Raster(s) = &frame.stats {
+            shadow = s.shadow;
+        }
+        cache.recycle(frame);
+        Ok(())
+    })?;
+    Ok((ms, shadow))
+}
+
 /// Runs the shadow benchmark and prints a table (and one JSON line).
 pub fn run(
     builtin: &str,
     size: (u32, u32),
-    map_size: pinhole::raster::shadow::MapSize,
+    map_size: MapSize,
     filter: ShadowFilter,
     frames: usize,
     threads: Option<usize>,
@@ -64,13 +104,21 @@ pub fn run(
     crate::args::set_threads(threads)?;
     let (width, height) = size;
     pinhole::frame::check_size(width, height)?;
-    let map_size = map_size.resolve(width, height);
-    let shadows = ShadowSettings {
-        enabled: true,
-        map_size,
-        filter,
+    // Every frame through the render facade; no frustum culling (the
+    // camera sees the whole scene), so the maps draw every caster.
+    let on = RenderOptions {
+        shadows: true,
+        shadow_map_size: map_size,
+        shadow_filter: filter,
+        cull_frustum: false,
+        ..RenderOptions::default()
     };
-    shadows.validate()?;
+    let off = RenderOptions {
+        shadows: false,
+        ..on.clone()
+    };
+    let shadows = on.shadow_settings(width, height)?;
+    let map_size = shadows.map_size;
     let scene: Scene = pinhole::scene::builtin::builtin(builtin)?;
     let (center, radius) = scene.framing_bounds().bounding_sphere();
     let camera = Camera::frame_sphere(
@@ -83,29 +131,21 @@ pub fn run(
         width as f32 / height as f32,
     )?;
     let view = RasterView::from_camera(&camera);
-    let settings = RasterSettings::default();
-    let mut fb = FrameBuffer::new(width, height)?;
-    let mut frame = |draw: &DrawList, on: bool| -> Result<f64> {
-        let mut r = Rasterizer::new();
-        r.set_shadows(ShadowSettings {
-            enabled: on,
-            ..shadows
-        })?;
-        median_ms(frames, || {
-            r.render(draw, &view, &settings, &mut fb, None).map(|_| ())
-        })
-    };
-    let draw = DrawList::from_scene(&scene);
-    let off = frame(&draw, false)?;
-    let on = frame(&draw, true)?;
+    let (off_ms, _) = frames_ms(&scene, &camera, size, &off, frames)?;
+    let (on_ms, _) = frames_ms(&scene, &camera, size, &on, frames)?;
     // A depth-only pass of the camera's view, at the frame size and at the
-    // shadow map's size (square, the same camera squeezed).
+    // shadow map's size (square, the same camera squeezed): one stage of a
+    // frame, the pipeline's own (`raster::shadow::depth_pass`, as the
+    // shadow passes draw), over the draw list the facade prepared.
+    let mut cache = SceneCache::new();
+    cache.prepare(&scene, &off)?;
+    let draw = cache.draw_list().expect("prepared");
     let (mut clip, mut chunks, mut out) = (Vec::new(), Vec::new(), Vec::new());
     let mut fragments = 0;
     let mut depth = |w: u32, h: u32| {
         median_ms(frames, || {
             fragments = depth_pass(
-                &draw,
+                draw,
                 &camera.clip_from_world(),
                 w,
                 h,
@@ -122,32 +162,25 @@ pub fn run(
     let depth_map = depth(map_size, map_size)?;
     // The rasterizer's own depth-only frame (`--shading depth`, shadows
     // off): what a user gets asking the pipeline for one more depth pass.
-    let depth_render = {
-        let mut r = Rasterizer::new();
-        let depth_settings = RasterSettings {
-            shading: pinhole::shade::ShadingMode::Depth,
-            ..settings
-        };
-        let mut depth_fb = FrameBuffer::new(width, height)?;
-        median_ms(frames, || {
-            r.render(&draw, &view, &depth_settings, &mut depth_fb, None)
-                .map(|_| ())
-        })?
+    let depth_options = RenderOptions {
+        shading: pinhole::shade::ShadingMode::Depth,
+        ..off.clone()
     };
+    let (depth_render, _) = frames_ms(&scene, &camera, size, &depth_options, frames)?;
     println!("the camera's depth pass at {map_size}x{map_size} generates {fragments} fragments");
     println!(
         "scene: {} triangles, {} lights, {width}x{height}, shadow maps {map_size}² ({filter}), {} threads, median of {frames}, {} ms",
         draw.triangles.len(),
-        draw.lights.len(),
+        scene.lights.len(),
         rayon::current_num_threads(),
         if cpu_ns().is_some() { "CPU" } else { "wall" }
     );
+    let per_light = (on_ms - off_ms) / scene.lights.len().max(1) as f64;
     println!("depth-only pass of the camera's view: {depth_frame:.2} ms at {width}x{height}, {depth_map:.2} ms at {map_size}x{map_size}; the rasterizer's depth-only frame (--shading depth) {depth_render:.2} ms");
     println!(
-        "all lights: shadows off {off:.2} ms, on {on:.2} ms: {:.2} ms per light = {:.2} depth passes at the frame size, {:.2} at the map size",
-        (on - off) / draw.lights.len().max(1) as f64,
-        (on - off) / draw.lights.len().max(1) as f64 / depth_frame,
-        (on - off) / draw.lights.len().max(1) as f64 / depth_map
+        "all lights: shadows off {off_ms:.2} ms, on {on_ms:.2} ms: {per_light:.2} ms per light = {:.2} depth passes at the frame size, {:.2} at the map size",
+        per_light / depth_frame,
+        per_light / depth_map
     );
     println!("| light | passes | fragments | off ms | on ms | overhead ms | maps ms | lookups ms | ÷ depth pass (frame) | ÷ depth pass (map) | ÷ passes × depth pass (map) | ÷ depth-only frame |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -155,24 +188,20 @@ pub fn run(
     for (i, light) in scene.lights.iter().enumerate() {
         let mut one = scene.clone();
         one.lights = vec![*light];
-        let d = DrawList::from_scene(&one);
-        let mut r = Rasterizer::new();
-        r.set_shadows(shadows)?;
-        let mut probe = FrameBuffer::new(width, height)?;
-        let sh = r.render(&d, &view, &settings, &mut probe, None)?.shadow;
+        let (a, _) = frames_ms(&one, &camera, size, &off, frames)?;
+        let (b, sh) = frames_ms(&one, &camera, size, &on, frames)?;
         let passes = sh.passes;
-        let (a, b) = (frame(&d, false)?, frame(&d, true)?);
-        let kind = match light.kind {
-            LightKind::Directional { .. } => "directional",
-            LightKind::Point { .. } => "point",
-            LightKind::Spot { .. } => "spot",
-        };
+        let kind = light.kind.light_type().name();
         let over = b - a;
-        // The map building alone, as the frame does it.
+        // The map building alone, as the frame does it (one stage, timed
+        // in CPU time as the frames are, over the facade's draw list).
+        let mut light_cache = SceneCache::new();
+        light_cache.prepare(&one, &on)?;
+        let d = light_cache.draw_list().expect("prepared");
         let (mut maps, mut clip, mut chunks) = (ShadowMaps::new(), Vec::new(), Vec::new());
         let build = median_ms(frames, || {
             maps.build_for_view(
-                &d,
+                d,
                 &shadows,
                 Some(&view.clip_from_world),
                 DepthScratch {
@@ -202,8 +231,8 @@ pub fn run(
         "filter": filter.to_string(),
         "threads": rayon::current_num_threads(),
         "clock": if cpu_ns().is_some() { "cpu" } else { "wall" },
-        "off_ms": round3(off),
-        "on_ms": round3(on),
+        "off_ms": round3(off_ms),
+        "on_ms": round3(on_ms),
         "depth_pass_frame_ms": round3(depth_frame),
         "depth_pass_map_ms": round3(depth_map),
         "depth_frame_ms": round3(depth_render),

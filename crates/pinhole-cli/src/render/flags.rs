@@ -10,7 +10,7 @@ use clap::builder::PossibleValuesParser;
 use clap::{Arg, ArgAction, ArgMatches, Args};
 use glam::Vec3;
 use pinhole::geometry::procedural::SHAPE_NAMES;
-use pinhole::render::settings::{Kind, Setting, UsedBy, Value, SETTINGS};
+use pinhole::render::settings::{Kind, Setting, Value, SETTINGS};
 use pinhole::render::{RenderOptions, Renderer};
 use pinhole::scene::builtin;
 use pinhole::Result;
@@ -86,26 +86,11 @@ pub fn setting_args() -> Vec<Arg> {
 fn setting_arg(s: &'static Setting) -> Arg {
     let flag = s.flag();
     let long = flag.trim_start_matches("--").to_string();
-    let used = match s.used_by {
-        UsedBy::Both => "",
-        UsedBy::Raster => "Rasterizer: ",
-        UsedBy::Trace => "Ray tracer: ",
-    };
     let default = match s.default {
         "none" => String::new(),
         d => format!(" [default: {d}]"),
     };
-    let text = s.help.trim_end_matches('.');
-    let text = if used.is_empty() {
-        text.to_string()
-    } else {
-        // "Rasterizer: back-face culling …"
-        let mut c = text.chars();
-        c.next()
-            .map(|f| f.to_lowercase().collect::<String>() + c.as_str())
-            .unwrap_or_default()
-    };
-    let help = format!("{used}{text} ({}){default}", s.kind.describe());
+    let help = format!("{}{default}", crate::args::setting_help(s));
     let mut arg = Arg::new(s.name)
         .long(long)
         .help(help)

@@ -134,8 +134,11 @@ impl Rasterizer {
         self.render_with(draw, casters, None, view, settings, fb, progress)
     }
 
+    /// [`render_with_casters`](Self::render_with_casters) with the BSP
+    /// trees of `draw` built beforehand when given (as
+    /// [`render_bsp`](Self::render_bsp)): the render facade's call.
     #[allow(clippy::too_many_arguments)]
-    fn render_with(
+    pub fn render_with(
         &mut self,
         draw: &DrawList,
         casters: &DrawList,

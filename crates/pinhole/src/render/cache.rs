@@ -17,6 +17,10 @@
 //! | an object added or removed, a mesh replaced | flattened again | again | two levels: only new meshes built; one level: built again |
 //! | the structure's settings (`accel`, `levels`) | kept | kept | built again |
 //!
+//! The BSP trees of `visibility = bsp` follow the full draw list: built
+//! by the first render that draws it (not a culled one), kept while it is
+//! (a lighting patch keeps them), dropped when it is flattened again.
+//!
 //! Meshes and textures are compared by identity (their `Arc`s): the key
 //! holds a clone of every mesh's `Arc` and the draw list of every
 //! material's, so a mesh or texture cannot be changed in place behind the
@@ -26,14 +30,15 @@
 //! by value. A render through the cache is bit-identical to a fresh one
 //! (`tests/cache.rs` checks every kind of change in both renderers).
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
 use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Mesh};
+use crate::raster::BspScene;
 use crate::scene::cull::SceneBounds;
 use crate::scene::primitives::Primitives;
 use crate::scene::{AnalyticLeaf, DrawList, Light, Material, NodeId, Plane, Scene, Sphere};
@@ -73,6 +78,8 @@ pub struct CacheCounts {
     /// Two-level structures whose top level alone was rebuilt after nodes
     /// moved.
     pub top_rebuilds: u64,
+    /// BSP trees (`visibility = bsp`) built over the full draw list.
+    pub bsp_builds: u64,
 }
 
 /// Bytes a cache holds, by part (capacities of its arrays, approximately).
@@ -84,6 +91,8 @@ pub struct CacheMemory {
     pub accel: usize,
     /// The scene-graph bounds.
     pub bounds: usize,
+    /// The BSP trees of the full draw list.
+    pub bsp: usize,
     /// Per-view buffers: culled draw lists, the rasterizer's buffers and
     /// shadow maps, spare frames.
     pub views: usize,
@@ -92,7 +101,7 @@ pub struct CacheMemory {
 impl CacheMemory {
     /// All of it.
     pub fn total(&self) -> usize {
-        self.draw_list + self.accel + self.bounds + self.views
+        self.draw_list + self.accel + self.bounds + self.bsp + self.views
     }
 }
 
@@ -241,6 +250,11 @@ pub(super) struct Shared {
     accel: Option<(AccelKind, Levels, SceneAccel)>,
     /// Whether the structure was built for the render in progress.
     accel_fresh: bool,
+    /// The BSP trees of the full draw list, built by the first render
+    /// that draws it with `visibility = bsp` (views share them).
+    bsp: OnceLock<BspScene>,
+    /// How many times `bsp` was built (views build it through `&self`).
+    bsp_builds: AtomicU64,
     pub(super) counts: CacheCounts,
 }
 
@@ -271,6 +285,7 @@ impl Shared {
         let moved = change.geometry || change.transforms;
         if moved || change.materials {
             self.draw = None;
+            self.bsp = OnceLock::new();
         }
         if moved {
             self.graph = None;
@@ -360,11 +375,41 @@ impl Shared {
             .ok_or_else(|| Error::invalid("the acceleration structure was not prepared"))
     }
 
-    fn memory(&self) -> (usize, usize, usize) {
+    /// The BSP trees of the full draw list (after [`Shared::sync`]): the
+    /// kept ones, or built now; with how long building took now (`None`
+    /// when kept). Two views asking at once may both build them (the same
+    /// trees); one is kept.
+    pub(super) fn bsp(&self) -> Result<(&BspScene, Option<Duration>)> {
+        if let Some(b) = self.bsp.get() {
+            return Ok((b, None));
+        }
+        let draw =
+            (self.draw.as_ref()).ok_or_else(|| Error::invalid("the scene was not prepared"))?;
+        let start = Instant::now();
+        let built = BspScene::build(draw)?;
+        let time = start.elapsed();
+        if self.bsp.set(built).is_ok() {
+            self.bsp_builds.fetch_add(1, Ordering::Relaxed);
+        }
+        Ok((self.bsp.get().expect("set"), Some(time)))
+    }
+
+    /// The counts, with the BSP builds of the views.
+    pub(super) fn counts(&self) -> CacheCounts {
+        CacheCounts {
+            bsp_builds: self.counts.bsp_builds + self.bsp_builds.load(Ordering::Relaxed),
+            ..self.counts
+        }
+    }
+
+    fn memory(&self) -> (usize, usize, usize, usize) {
         let draw = self.draw.as_ref().map_or(0, draw_list_bytes);
         let accel = self.accel.as_ref().map_or(0, |(_, _, a)| a.report().memory);
         let bounds = self.graph.as_ref().map_or(0, |g| g.memory_bytes());
-        (draw, accel, bounds)
+        let bsp = self.bsp.get().map_or(0, |b| {
+            b.opaque.memory_bytes() + b.transparent.memory_bytes()
+        });
+        (draw, accel, bounds, bsp)
     }
 }
 
@@ -485,25 +530,34 @@ impl SceneCache {
         SceneCache::default()
     }
 
+    /// The scene's full draw list as the last render or
+    /// [`prepare`](SceneCache::prepare) flattened it (`None` before):
+    /// for the benches that time one stage of a frame on the draw list the
+    /// frames draw (`pinhole bench shadows`' depth-only passes).
+    pub fn draw_list(&self) -> Option<&DrawList> {
+        self.shared.draw.as_ref()
+    }
+
     /// What the cache has built so far.
     pub fn counts(&self) -> CacheCounts {
-        self.shared.counts
+        self.shared.counts()
     }
 
     /// What the cache holds.
     pub fn memory(&self) -> CacheMemory {
-        let (draw_list, accel, bounds) = self.shared.memory();
+        let (draw_list, accel, bounds, bsp) = self.shared.memory();
         CacheMemory {
             draw_list,
             accel,
             bounds,
+            bsp,
             views: self.views.iter().map(ViewScratch::memory).sum(),
         }
     }
 
     /// Drops everything derived (the next render builds it again).
     pub fn clear(&mut self) {
-        let counts = self.shared.counts;
+        let counts = self.shared.counts();
         self.shared = Shared {
             counts,
             ..Shared::default()

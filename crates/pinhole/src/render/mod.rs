@@ -31,7 +31,7 @@ use crate::frame::AuxBuffers;
 use crate::frame::FrameBuffer;
 use crate::raster::lines::vector::Segment;
 use crate::raster::shadow::{cull_casters, CasterStats};
-use crate::raster::{RasterView, RenderStats};
+use crate::raster::{BspScene, RasterView, RenderStats, Visibility};
 use crate::scene::cull::{CullStats, FrustumCuller, SceneBounds};
 use crate::scene::{DrawList, Scene};
 use crate::shade::ShadingMode;
@@ -231,6 +231,14 @@ impl SceneCache {
         })
     }
 
+    /// The BSP trees (`visibility = bsp`) of the full draw list prepared
+    /// for `scene` ([`SceneCache::prepare`] first), as renders use them:
+    /// the kept ones, else built now, with how long building took (`None`
+    /// when kept). For timing the traversal alone (`pinhole bench bsp`).
+    pub fn bsp_scene(&self) -> Result<(&BspScene, Option<Duration>)> {
+        self.shared.bsp()
+    }
+
     /// Brings the cache up to date for renders of `scene` with `options`
     /// without rendering (the benches time this); returns how long it took.
     pub fn prepare(&mut self, scene: &Scene, options: &RenderOptions) -> Result<Duration> {
@@ -283,7 +291,7 @@ impl SceneCache {
     fn finish(&mut self, mut frame: Frame, culled: u64, prepare: Duration) -> Frame {
         self.shared.counts.culled_draw_lists += culled;
         frame.prepare = prepare;
-        frame.cache = self.shared.counts;
+        frame.cache = self.shared.counts();
         frame
     }
 }
@@ -400,7 +408,14 @@ fn render_view(
                 )?;
                 (FrameStats::Raster(s), Some(a))
             } else {
-                let s = r.render_with_casters(draw, casters, &view, settings, &mut fb, progress)?;
+                // BSP trees of the full draw list are kept by the cache; a
+                // culled list gets its own, built in the frame.
+                let full = std::ptr::eq(draw, shared.draw());
+                let bsp = match options.visibility {
+                    Visibility::Bsp if full && !options.wireframe => Some(shared.bsp()?.0),
+                    _ => None,
+                };
+                let s = r.render_with(draw, casters, bsp, &view, settings, &mut fb, progress)?;
                 (FrameStats::Raster(s), None)
             }
         }

@@ -30,6 +30,40 @@ pub enum LightKind {
     },
 }
 
+/// The kinds of light by name, without their parameters: the words scene
+/// files (`type = "spot"`), Python's `add_light(kind)` and the benches'
+/// tables use, declared once here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightType {
+    /// [`LightKind::Point`].
+    Point,
+    /// [`LightKind::Directional`].
+    Directional,
+    /// [`LightKind::Spot`].
+    Spot,
+}
+
+crate::named_words!(
+    LightType,
+    "light kind",
+    [
+        ("point", LightType::Point),
+        ("directional", LightType::Directional),
+        ("spot", LightType::Spot),
+    ]
+);
+
+impl LightKind {
+    /// The kind's name.
+    pub fn light_type(&self) -> LightType {
+        match self {
+            LightKind::Point { .. } => LightType::Point,
+            LightKind::Directional { .. } => LightType::Directional,
+            LightKind::Spot { .. } => LightType::Spot,
+        }
+    }
+}
+
 /// A light source: its kind, its intensity `I_p` per channel and its
 /// attenuation coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,5 +123,32 @@ impl Light {
     pub fn with_attenuation(mut self, a: [f32; 3]) -> Self {
         self.attenuation = a;
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_light_kind_has_its_word_and_parses_back() {
+        let lights = [
+            Light::point(Vec3::ZERO, Vec3::ONE),
+            Light::directional(Vec3::NEG_Y, Vec3::ONE),
+            Light::spot(Vec3::ZERO, Vec3::NEG_Y, 0.5, 1.0, Vec3::ONE),
+        ];
+        let words: Vec<String> = lights
+            .iter()
+            .map(|l| l.kind.light_type().to_string())
+            .collect();
+        assert_eq!(words, ["point", "directional", "spot"]);
+        for w in &words {
+            assert_eq!(w.parse::<LightType>().unwrap().to_string(), *w);
+        }
+        let e = "laser".parse::<LightType>().unwrap_err();
+        assert_eq!(
+            e,
+            "unknown light kind 'laser' (expected point, directional or spot)"
+        );
     }
 }

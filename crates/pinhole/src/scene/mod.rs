@@ -38,7 +38,7 @@ use glam::{Mat3, Mat4, Vec3};
 use crate::geometry::{Aabb, Mesh};
 pub use draw::DrawList;
 
-pub use light::{Light, LightKind};
+pub use light::{Light, LightKind, LightType};
 pub use material::{AlphaMode, Material};
 pub use primitives::{PrimitiveKind, PrimitiveMesh, Primitives};
 pub use texture::{Filter, Sampler, Texture, TextureMap, UvFootprint, Wrap};

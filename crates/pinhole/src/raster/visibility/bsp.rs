@@ -70,6 +70,13 @@ pub struct BspTree {
 }
 
 impl BspTree {
+    /// Bytes of the tree's arrays (capacities).
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.polys.capacity() * std::mem::size_of::<NodePolygon>()
+            + self.cuts.capacity() * std::mem::size_of::<HalfSpace>()
+    }
+
     /// Builds the tree of triangles `set` of `draw` (degenerate triangles,
     /// which cover no pixel, are left out). Errors with `Limits` when
     /// splitting would make more pieces than the rasterizer can index.

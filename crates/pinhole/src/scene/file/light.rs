@@ -9,22 +9,18 @@ use glam::Vec3;
 use toml::Spanned;
 
 use super::build::Builder;
-use super::schema::{LightType, RawLight};
+use super::schema::RawLight;
 use super::values::{in_range, V3};
 use super::Ctx;
 use crate::error::Result;
-use crate::scene::Light;
+use crate::scene::{Light, LightType};
 
 impl Builder<'_> {
     pub(super) fn light(&self, l: &Spanned<RawLight>) -> Result<Light> {
         let ctx = self.ctx;
         let r = l.get_ref();
-        let kind = r.kind;
-        let type_name = match kind {
-            LightType::Point => "point",
-            LightType::Directional => "directional",
-            LightType::Spot => "spot",
-        };
+        let kind = r.kind.0;
+        let type_name = kind.name();
         // Keys that do not belong to the light's type.
         let stray: [(&str, Option<Range<usize>>, bool); 5] = [
             (

@@ -20,6 +20,7 @@ use super::transform::Op;
 use super::values::{Num, Triple, Word, V3};
 use crate::camera::ProjectionKind;
 use crate::scene::texture::{Filter, Wrap};
+use crate::scene::LightType;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -67,19 +68,11 @@ pub(super) struct RawCamera {
     pub(super) projection: Option<Spanned<Word<ProjectionKind>>>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(super) enum LightType {
-    Point,
-    Directional,
-    Spot,
-}
-
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawLight {
     #[serde(rename = "type")]
-    pub(super) kind: LightType,
+    pub(super) kind: Word<LightType>,
     pub(super) position: Option<Spanned<V3>>,
     pub(super) direction: Option<Spanned<V3>>,
     pub(super) color: Option<Triple>,
