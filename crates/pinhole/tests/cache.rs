@@ -77,14 +77,15 @@ fn options(renderer: Renderer, levels: Levels, aux: bool) -> RenderOptions {
     }
 }
 
-/// Every output of a frame as bits.
-fn bits(
-    f: &Frame,
-) -> (
+/// A frame's colour, depth and auxiliary outputs as bits.
+type Bits = (
     Vec<[u32; 3]>,
     Vec<u32>,
     Option<(Vec<i32>, Vec<i32>, Vec<[u32; 3]>)>,
-) {
+);
+
+/// Every output of a frame as bits.
+fn bits(f: &Frame) -> Bits {
     let color =
         f.fb.color
             .iter()

@@ -294,16 +294,15 @@ impl Shared {
         if change.any() {
             self.key = Some(SceneKey::of(scene));
         }
-        if self.draw.is_none() {
-            self.draw = Some(DrawList::from_scene(scene));
-            self.generation += 1;
-            self.counts.draw_lists += 1;
-        } else if change.lighting {
-            let d = self.draw.as_mut().expect("kept");
+        if let (Some(d), true) = (self.draw.as_mut(), change.lighting) {
             d.lights = scene.lights.clone();
             d.ambient = scene.ambient;
             d.background = scene.background;
             self.counts.lighting_updates += 1;
+        } else if self.draw.is_none() {
+            self.draw = Some(DrawList::from_scene(scene));
+            self.generation += 1;
+            self.counts.draw_lists += 1;
         }
         let draw = self.draw.as_ref().expect("flattened");
         if needs.graph && self.graph.is_none() {
@@ -577,7 +576,7 @@ impl SceneCache {
         let Some(n) = threads else {
             return Ok(None);
         };
-        if self.pool.as_ref().is_none_or(|(m, _)| *m != n) {
+        if self.pool.as_ref().map_or(true, |(m, _)| *m != n) {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
