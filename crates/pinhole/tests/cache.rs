@@ -23,12 +23,17 @@ const H: u32 = 64;
 
 fn camera(angle: f32) -> Camera {
     let eye = Vec3::new(9.0 * angle.cos(), 4.0, 9.0 * angle.sin());
+    look(eye, Vec3::new(0.0, 0.8, 0.0), 45.0)
+}
+
+/// A perspective camera at `eye` looking at `target`, `fov` degrees.
+fn look(eye: Vec3, target: Vec3, fov: f32) -> Camera {
     Camera::from_parts(
         eye,
-        Vec3::new(0.0, 0.8, 0.0),
+        target,
         Vec3::Y,
         ProjectionKind::Perspective,
-        45f32.to_radians(),
+        fov.to_radians(),
         W as f32 / H as f32,
         0.1,
         60.0,
@@ -474,17 +479,7 @@ fn bsp_trees_are_built_once_for_many_views_and_again_only_when_the_draw_list_is(
         cull_frustum: true,
         ..o.clone()
     };
-    let narrow = Camera::from_parts(
-        Vec3::new(2.5, 2.0, 8.0),
-        Vec3::new(2.5, 0.4, 2.0),
-        Vec3::Y,
-        ProjectionKind::Perspective,
-        12f32.to_radians(),
-        W as f32 / H as f32,
-        0.1,
-        60.0,
-    )
-    .unwrap();
+    let narrow = look(Vec3::new(2.5, 2.0, 8.0), Vec3::new(2.5, 0.4, 2.0), 12.0);
     let mut cache = SceneCache::new();
     let c = same_as_fresh(&mut cache, &s, &narrow, &culled, "bsp, culled");
     assert!(c.culled_draw_lists >= 1 && c.bsp_builds == 0, "{c:?}");
