@@ -24,6 +24,23 @@ def _unsupported(what, instead):
     )
 
 
+def _positive(name, doc, message):
+    """A float property that refuses values <= 0 with `message`, stored
+    as ``_name`` (pyrender's validated camera attributes)."""
+    attr = "_" + name
+
+    def get(self):
+        return getattr(self, attr)
+
+    def set(self, value):
+        value = float(value)
+        if value <= 0.0:
+            raise ValueError(message)
+        setattr(self, attr, value)
+
+    return property(get, set, doc=doc)
+
+
 class RenderFlags:
     """Flags of `OffscreenRenderer.render`, combined with `|`."""
 
@@ -203,17 +220,7 @@ class PerspectiveCamera(Camera):
         self.zfar = zfar
         self.aspectRatio = aspectRatio
 
-    @property
-    def yfov(self):
-        """float : The vertical field of view in radians."""
-        return self._yfov
-
-    @yfov.setter
-    def yfov(self, value):
-        value = float(value)
-        if value <= 0.0:
-            raise ValueError("Field of view must be positive")
-        self._yfov = value
+    yfov = _positive("yfov", "float : The vertical field of view in radians.", "Field of view must be positive")
 
     @property
     def zfar(self):
@@ -273,41 +280,11 @@ class OrthographicCamera(Camera):
         self.xmag = xmag
         self.ymag = ymag
 
-    @property
-    def xmag(self):
-        """float : The half-width of the view."""
-        return self._xmag
+    xmag = _positive("xmag", "float : The half-width of the view.", "X magnification must be positive")
 
-    @xmag.setter
-    def xmag(self, value):
-        value = float(value)
-        if value <= 0.0:
-            raise ValueError("X magnification must be positive")
-        self._xmag = value
+    ymag = _positive("ymag", "float : The half-height of the view.", "Y magnification must be positive")
 
-    @property
-    def ymag(self):
-        """float : The half-height of the view."""
-        return self._ymag
-
-    @ymag.setter
-    def ymag(self, value):
-        value = float(value)
-        if value <= 0.0:
-            raise ValueError("Y magnification must be positive")
-        self._ymag = value
-
-    @property
-    def znear(self):
-        """float : The distance to the near plane (> 0)."""
-        return self._znear
-
-    @znear.setter
-    def znear(self, value):
-        value = float(value)
-        if value <= 0:
-            raise ValueError("z-near must be > 0.0")
-        self._znear = value
+    znear = _positive("znear", "float : The distance to the near plane (> 0).", "z-near must be > 0.0")
 
     def _xmag_for(self, width, height):
         if width is not None and height is not None:
