@@ -86,6 +86,13 @@ impl Request {
                 "normal" | "albedo" | "instance_id" | "triangle_id"
             )
         });
+        let wants = |name: &str| wanted.iter().any(|w| w == name);
+        options.aux_parts = pinhole::frame::AuxParts {
+            instance_id: wants("instance_id"),
+            triangle_id: wants("triangle_id"),
+            normal: wants("normal"),
+            albedo: wants("albedo"),
+        };
         // Without colour the renderers skip shading (the same depth and ids).
         options.color = wanted.iter().any(|w| w == "color");
         Ok(Request {
@@ -212,24 +219,27 @@ pub(crate) fn render<'py>(
     let cache = Arc::clone(&scene.cache);
     let (mut frames, library_ms) = render_frames(py, scene, &cache, &[camera], &request)?;
     let (frame, srgb) = frames.pop().expect("one camera, one frame");
-    frame_dict(py, frame, srgb, &request, library_ms)
+    let (out, rest) = frame_dict(py, frame, srgb, &request, library_ms)?;
+    recycle(&cache, rest);
+    Ok(out)
 }
 
 /// A frame's requested outputs as numpy arrays (the buffers handed over,
 /// not copied, where the layout allows), with its counters under
-/// `_stats`.
+/// `_stats`; and what is left of the frame (the buffers not handed over,
+/// for the cache to reuse).
 pub(crate) fn frame_dict<'py>(
     py: Python<'py>,
     frame: Frame,
     mut srgb_bytes: Option<Vec<u8>>,
     request: &Request,
     library_ms: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<(Bound<'py, PyDict>, Frame)> {
     let (h, w) = (request.height as usize, request.width as usize);
     let out = PyDict::new(py);
     let stats = stats_dict(py, &frame, library_ms)?;
-    let mut fb = frame.fb;
-    let mut aux = frame.aux;
+    let mut frame = frame;
+    let (fb, aux) = (&mut frame.fb, &mut frame.aux);
     for name in &request.wanted {
         match name.as_str() {
             "color" if request.linear => {
@@ -239,7 +249,7 @@ pub(crate) fn frame_dict<'py>(
             "color" => {
                 let v = srgb_bytes
                     .take()
-                    .unwrap_or_else(|| pinhole::output::to_srgb8(&fb));
+                    .unwrap_or_else(|| pinhole::output::to_srgb8(fb));
                 out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
             }
             "depth" => {
@@ -270,7 +280,16 @@ pub(crate) fn frame_dict<'py>(
         }
     }
     out.set_item("_stats", stats)?;
-    Ok(out)
+    Ok((out, frame))
+}
+
+/// Gives the buffers a frame did not hand over back to `cache`, unless
+/// another thread is rendering through it (then they are dropped: this
+/// thread holds the GIL and must not wait).
+pub(crate) fn recycle(cache: &Mutex<SceneCache>, frame: Frame) {
+    if let Ok(mut c) = cache.try_lock() {
+        c.recycle(frame);
+    }
 }
 
 // glam's `Vec3` is `#[repr(C)] { x, y, z: f32 }`: 12 bytes, aligned as f32.
@@ -402,7 +421,9 @@ impl Renderer {
         let scene = self.scene.borrow(py);
         let (mut frames, ms) = render_frames(py, &scene, &self.cache, &[camera], &request)?;
         let (frame, srgb) = frames.pop().expect("one camera, one frame");
-        frame_dict(py, frame, srgb, &request, ms)
+        let (out, rest) = frame_dict(py, frame, srgb, &request, ms)?;
+        recycle(&self.cache, rest);
+        Ok(out)
     }
 
     /// One frame per camera of `cameras`, prepared once and rendered in
@@ -422,10 +443,17 @@ impl Renderer {
         let scene = self.scene.borrow(py);
         let (frames, ms) = render_frames(py, &scene, &self.cache, &cameras, &request)?;
         let per = ms / frames.len().max(1) as f64;
-        frames
-            .into_iter()
-            .map(|(f, srgb)| frame_dict(py, f, srgb, &request, per))
-            .collect()
+        let mut out = Vec::with_capacity(frames.len());
+        let mut rest = None;
+        for (f, srgb) in frames {
+            let (d, r) = frame_dict(py, f, srgb, &request, per)?;
+            out.push(d);
+            rest = Some(r);
+        }
+        if let Some(r) = rest {
+            recycle(&self.cache, r);
+        }
+        Ok(out)
     }
 
     /// Bytes the renderer keeps, by part: `draw_list`, `accel`, `bounds`,

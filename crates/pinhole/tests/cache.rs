@@ -350,6 +350,28 @@ fn a_recycled_frame_gives_the_same_image() {
             scissor,
             ..RenderOptions::default()
         },
+        // The auxiliary buffers are reused too.
+        RenderOptions {
+            aux: true,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            aux: true,
+            viewport,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            renderer: Renderer::Trace,
+            aux: true,
+            ..RenderOptions::default()
+        },
+        RenderOptions {
+            renderer: Renderer::Trace,
+            aux: true,
+            scissor,
+            color: false,
+            ..RenderOptions::default()
+        },
     ];
     for o in cases {
         let mut r = PreparedRenderer::new(scene(), o.clone()).unwrap();
@@ -480,4 +502,124 @@ fn bsp_trees_are_built_once_for_many_views_and_again_only_when_the_draw_list_is(
     let mut cache = SceneCache::new();
     let c = same_as_fresh(&mut cache, &s, &narrow, &culled, "bsp, culled");
     assert!(c.culled_draw_lists >= 1 && c.bsp_builds == 0, "{c:?}");
+}
+
+/// The rasterizer's environment probes (a mirror) and the stand-in lights
+/// of an emitter are made once for many views, again when what they show
+/// changes, and a cached frame equals a fresh one throughout.
+#[test]
+fn probes_and_emitter_stand_ins_are_kept_while_the_scene_is_unchanged() {
+    let mut s = scene();
+    s.add(
+        "mirror",
+        cube(0.7).unwrap(),
+        Mat4::from_translation(Vec3::new(-1.5, 0.7, 3.0)),
+        Material {
+            reflectivity: Vec3::splat(0.8),
+            ..Material::plastic(Vec3::splat(0.1))
+        },
+    );
+    s.add(
+        "lamp",
+        plane(0.6, 0.6, 1).unwrap(),
+        Mat4::from_translation(Vec3::new(0.0, 3.0, 1.0))
+            * Mat4::from_rotation_x(std::f32::consts::PI),
+        Material {
+            emissive: Vec3::splat(4.0),
+            ..Material::plastic(Vec3::ONE)
+        },
+    );
+    let o = options(Renderer::Raster, Levels::Auto, false);
+    let mut cache = SceneCache::new();
+    for k in 0..3 {
+        same_as_fresh(&mut cache, &s, &camera(0.4 + k as f32), &o, "camera moved");
+    }
+    assert_eq!(
+        cache.counts().probe_builds,
+        1,
+        "probes rebuilt for a new camera"
+    );
+    let mirror = s.objects.iter().position(|o| o.name == "mirror").unwrap();
+    s.objects[mirror].materials[0].reflectivity = Vec3::splat(0.5);
+    same_as_fresh(&mut cache, &s, &camera(0.4), &o, "mirror changed");
+    assert_eq!(cache.counts().probe_builds, 2);
+    let lamp = s.objects.iter().position(|o| o.name == "lamp").unwrap();
+    let node = s.objects[lamp].node;
+    s.set_local(
+        node,
+        Mat4::from_translation(Vec3::new(0.5, 2.5, 1.0))
+            * Mat4::from_rotation_x(std::f32::consts::PI),
+    );
+    same_as_fresh(&mut cache, &s, &camera(0.4), &o, "lamp moved");
+    assert_eq!(cache.counts().probe_builds, 3);
+    // Without colour there are no probes to make.
+    let depth = RenderOptions {
+        color: false,
+        aux: true,
+        ..o.clone()
+    };
+    same_as_fresh(&mut cache, &s, &camera(1.4), &depth, "depth only");
+    assert_eq!(cache.counts().probe_builds, 3);
+}
+
+/// A render asked for some of the auxiliary outputs fills those, equal to
+/// a render of them all, and leaves the others empty.
+#[test]
+fn only_the_auxiliary_outputs_asked_for_are_filled() {
+    use pinhole::frame::AuxParts;
+    let s = scene();
+    for renderer in [Renderer::Raster, Renderer::Trace] {
+        let all = options(renderer, Levels::Auto, true);
+        let full = render(&s, &camera(0.7), W, H, &all, None).unwrap();
+        let full = full.aux.unwrap();
+        for parts in [
+            AuxParts {
+                instance_id: true,
+                triangle_id: false,
+                normal: true,
+                albedo: false,
+            },
+            AuxParts {
+                instance_id: false,
+                triangle_id: true,
+                normal: false,
+                albedo: true,
+            },
+        ] {
+            let o = RenderOptions {
+                aux_parts: parts,
+                ..all.clone()
+            };
+            let mut cache = SceneCache::new();
+            // Twice through one cache: the second reuses the first's arrays.
+            for _ in 0..2 {
+                let f = cache.render(&s, &camera(0.7), W, H, &o, None).unwrap();
+                let a = f.aux.as_ref().unwrap();
+                let check = |want: bool, got: usize, what: &str| {
+                    assert_eq!(
+                        got,
+                        if want { (W * H) as usize } else { 0 },
+                        "{renderer:?} {what}"
+                    );
+                };
+                check(parts.instance_id, a.instance_id.len(), "instance_id");
+                check(parts.triangle_id, a.triangle_id.len(), "triangle_id");
+                check(parts.normal, a.normal.len(), "normal");
+                check(parts.albedo, a.albedo.len(), "albedo");
+                if parts.instance_id {
+                    assert_eq!(a.instance_id, full.instance_id);
+                }
+                if parts.triangle_id {
+                    assert_eq!(a.triangle_id, full.triangle_id);
+                }
+                if parts.normal {
+                    assert_eq!(a.normal, full.normal);
+                }
+                if parts.albedo {
+                    assert_eq!(a.albedo, full.albedo);
+                }
+                cache.recycle(f);
+            }
+        }
+    }
 }

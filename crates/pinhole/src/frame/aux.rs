@@ -32,6 +32,7 @@
 use glam::Vec3;
 
 /// Per-pixel ids and normals of one frame, row-major from the top-left.
+/// A buffer the render was not asked for ([`AuxParts`]) is empty.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuxBuffers {
     /// Width in pixels.
@@ -48,16 +49,94 @@ pub struct AuxBuffers {
     pub albedo: Vec<Vec3>,
 }
 
+/// Which auxiliary buffers a render fills; the others are left empty
+/// (length 0), which saves their memory and the work of filling them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AuxParts {
+    /// [`AuxBuffers::instance_id`].
+    pub instance_id: bool,
+    /// [`AuxBuffers::triangle_id`].
+    pub triangle_id: bool,
+    /// [`AuxBuffers::normal`].
+    pub normal: bool,
+    /// [`AuxBuffers::albedo`].
+    pub albedo: bool,
+}
+
+impl AuxParts {
+    /// Every buffer.
+    pub const ALL: AuxParts = AuxParts {
+        instance_id: true,
+        triangle_id: true,
+        normal: true,
+        albedo: true,
+    };
+}
+
+impl Default for AuxParts {
+    /// Every buffer.
+    fn default() -> Self {
+        AuxParts::ALL
+    }
+}
+
 impl AuxBuffers {
-    pub(crate) fn new(width: u32, height: u32) -> AuxBuffers {
+    /// Buffers of `width`×`height` for the `parts` wanted, the others
+    /// empty: the arrays of `spare` where they have the size (holding an
+    /// earlier frame's values, which a renderer overwrites pixel by pixel),
+    /// new ones (holding the background's values) where not.
+    pub(crate) fn reuse(
+        spare: Option<AuxBuffers>,
+        width: u32,
+        height: u32,
+        parts: AuxParts,
+    ) -> AuxBuffers {
         let n = width as usize * height as usize;
+        let spare = spare.unwrap_or(AuxBuffers {
+            width,
+            height,
+            instance_id: Vec::new(),
+            triangle_id: Vec::new(),
+            normal: Vec::new(),
+            albedo: Vec::new(),
+        });
+        fn pick<T: Clone>(v: Vec<T>, want: bool, n: usize, background: T) -> Vec<T> {
+            match want {
+                false => Vec::new(),
+                true if v.len() == n => v,
+                true => vec![background; n],
+            }
+        }
         AuxBuffers {
             width,
             height,
-            instance_id: vec![-1; n],
-            triangle_id: vec![-1; n],
-            normal: vec![Vec3::ZERO; n],
-            albedo: vec![Vec3::ZERO; n],
+            instance_id: pick(spare.instance_id, parts.instance_id, n, -1),
+            triangle_id: pick(spare.triangle_id, parts.triangle_id, n, -1),
+            normal: pick(spare.normal, parts.normal, n, Vec3::ZERO),
+            albedo: pick(spare.albedo, parts.albedo, n, Vec3::ZERO),
         }
+    }
+
+    /// Bytes the arrays hold.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        (self.instance_id.capacity() + self.triangle_id.capacity()) * 4
+            + (self.normal.capacity() + self.albedo.capacity()) * std::mem::size_of::<Vec3>()
+    }
+}
+
+/// `v` in `count` chunks of `len` elements, as renderers write a buffer in
+/// bands or rows; `count` empty chunks when `v` is empty (a buffer not
+/// asked for).
+pub(crate) fn chunks_or_empty<T>(v: &mut [T], len: usize, count: usize) -> Vec<&mut [T]> {
+    if v.is_empty() {
+        return (0..count).map(|_| <&mut [T]>::default()).collect();
+    }
+    v.chunks_mut(len).collect()
+}
+
+/// `chunk[k] = v` unless the chunk is empty (its buffer not asked for).
+pub(crate) fn put<T>(chunk: &mut [T], k: usize, v: T) {
+    if let Some(slot) = chunk.get_mut(k) {
+        *slot = v;
     }
 }

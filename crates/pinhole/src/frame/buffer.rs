@@ -44,6 +44,30 @@ impl FrameBuffer {
         })
     }
 
+    /// A frame buffer of the given size made of `spare`'s arrays where they
+    /// have that many pixels (holding an earlier frame, which a renderer
+    /// overwrites pixel by pixel: no allocation, no clearing), new ones
+    /// (black and +inf) where not. Sizes as [`FrameBuffer::new`].
+    pub fn reuse(spare: Option<FrameBuffer>, width: u32, height: u32) -> Result<FrameBuffer> {
+        check_size(width, height)?;
+        let n = width as usize * height as usize;
+        let (color, depth) = spare.map_or((Vec::new(), Vec::new()), |f| (f.color, f.depth));
+        Ok(FrameBuffer {
+            width,
+            height,
+            color: if color.len() == n {
+                color
+            } else {
+                vec![Vec3::ZERO; n]
+            },
+            depth: if depth.len() == n {
+                depth
+            } else {
+                vec![f32::INFINITY; n]
+            },
+        })
+    }
+
     /// The colour at pixel (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         self.color[(y * self.width + x) as usize]

@@ -9,12 +9,12 @@
 //! ([`depth_to_grey`]). Neither renderer calls back into `output`; both
 //! fill these types.
 
-mod aux;
+pub(crate) mod aux;
 mod buffer;
 mod scissor;
 mod visualize;
 
-pub use aux::AuxBuffers;
+pub use aux::{AuxBuffers, AuxParts};
 pub use buffer::{check_size, FrameBuffer, MAX_DIMENSION, MAX_PIXELS};
 pub use scissor::{PixelRect, Scissor};
 pub use visualize::depth_to_grey;

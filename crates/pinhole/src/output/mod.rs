@@ -21,11 +21,23 @@ use crate::frame::FrameBuffer;
 
 /// The frame buffer's colours as sRGB 8-bit RGB bytes, row-major.
 pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
-    let enc = SrgbEncoder::new();
-    fb.color
-        .iter()
-        .flat_map(|c| [enc.encode(c.x), enc.encode(c.y), enc.encode(c.z)])
-        .collect()
+    use rayon::prelude::*;
+    static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
+    let enc = ENCODER.get_or_init(SrgbEncoder::new);
+    let mut out = vec![0u8; fb.color.len() * 3];
+    // In runs of rows' worth of pixels, in parallel: each byte depends on
+    // its own channel alone.
+    const RUN: usize = 4096;
+    out.par_chunks_mut(RUN * 3)
+        .zip(fb.color.par_chunks(RUN))
+        .for_each(|(bytes, colors)| {
+            for (b, c) in bytes.chunks_exact_mut(3).zip(colors) {
+                b[0] = enc.encode(c.x);
+                b[1] = enc.encode(c.y);
+                b[2] = enc.encode(c.z);
+            }
+        });
+    out
 }
 
 /// The error of a failed write to `path` (an output, never an input).

@@ -9,7 +9,8 @@ use glam::{DMat3, DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::frame::{AuxBuffers, FrameBuffer};
+use crate::frame::aux::{chunks_or_empty, put};
+use crate::frame::{AuxBuffers, AuxParts, FrameBuffer};
 use crate::raster::lines::overlay::PRIMITIVE_ID;
 use crate::raster::pipeline::Rasterizer;
 use crate::raster::rasterize::fragment;
@@ -49,8 +50,9 @@ pub(crate) fn capture_tile(
 
 /// Rasterizes as [`Rasterizer::render_with_casters`] does (shadow maps
 /// drawn from `casters`; pass `draw` again when nothing is culled) and
-/// returns the auxiliary outputs as well. Errors as `render`, and for wireframe rendering, which
-/// has lines, not surfaces.
+/// returns the auxiliary outputs as well: the `parts` wanted, into the
+/// arrays of `spare` where they fit (`AuxBuffers::reuse`). Errors as
+/// `render`, and for wireframe rendering, which has lines, not surfaces.
 pub fn render_raster(
     rasterizer: &mut Rasterizer,
     draw: &DrawList,
@@ -58,6 +60,8 @@ pub fn render_raster(
     view: &RasterView,
     settings: &RasterSettings,
     fb: &mut FrameBuffer,
+    spare: Option<AuxBuffers>,
+    parts: AuxParts,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<(RenderStats, AuxBuffers)> {
     if settings.wireframe {
@@ -84,41 +88,58 @@ pub fn render_raster(
     let vp = settings
         .viewport
         .unwrap_or(crate::camera::Viewport::full(w, h));
-    let mut aux = AuxBuffers::new(w, h);
+    let mut aux = AuxBuffers::reuse(spare, w, h, parts);
     let first = draw.first_triangles();
     let clip = view.clip_from_world;
-    let wu = w as usize;
+    let (wu, hu) = (w as usize, h as usize);
+    let rows: Vec<_> = chunks_or_empty(&mut aux.instance_id, wu, hu)
+        .into_iter()
+        .zip(chunks_or_empty(&mut aux.triangle_id, wu, hu))
+        .zip(chunks_or_empty(&mut aux.normal, wu, hu))
+        .zip(chunks_or_empty(&mut aux.albedo, wu, hu))
+        .zip(visible.chunks(wu))
+        .collect();
     // In parallel over rows; each pixel's result depends on its entry alone
-    // (the cache below only saves work), so threads do not change it.
-    aux.instance_id
-        .par_chunks_mut(wu)
-        .zip(aux.triangle_id.par_chunks_mut(wu))
-        .zip(aux.normal.par_chunks_mut(wu))
-        .zip(aux.albedo.par_chunks_mut(wu))
-        .zip(visible.par_chunks(wu))
-        .enumerate()
-        .for_each(|(y, ((((ids, tris), normals_out), albedo), row))| {
+    // (the cache below only saves work), so threads do not change it. Every
+    // pixel of each buffer is written (a reused one holds an old frame).
+    rows.into_par_iter().enumerate().for_each(
+        |(y, ((((ids, tris), normals_out), albedo), row))| {
             // Neighbouring pixels mostly show the same triangle: its inverse
             // clip-space matrix is made once per run.
             let mut cached: Option<(u32, DMat3, [Vec3; 3], bool)> = None;
             for (x, &entry) in row.iter().enumerate() {
                 if entry == NONE {
+                    put(ids, x, -1);
+                    put(tris, x, -1);
+                    put(normals_out, x, Vec3::ZERO);
+                    put(albedo, x, Vec3::ZERO);
                     continue;
                 }
                 if entry & (BACK | PRIMITIVE_ID) == PRIMITIVE_ID {
                     // A point or line: ids from its set; no normal.
-                    (ids[x], tris[x]) = draw.primitives.resolve(entry & !PRIMITIVE_ID);
+                    let (id, tri) = draw.primitives.resolve(entry & !PRIMITIVE_ID);
+                    put(ids, x, id);
+                    put(tris, x, tri);
+                    put(normals_out, x, Vec3::ZERO);
+                    put(albedo, x, Vec3::ZERO);
                     continue;
                 }
                 let source = entry & !BACK;
                 let t = source as usize;
                 let object = draw.triangle_object[t];
-                ids[x] = object as i32;
-                tris[x] = if t < draw.mesh_triangles {
-                    (source - first[object as usize]) as i32
-                } else {
-                    0
-                };
+                put(ids, x, object as i32);
+                put(
+                    tris,
+                    x,
+                    if t < draw.mesh_triangles {
+                        (source - first[object as usize]) as i32
+                    } else {
+                        0
+                    },
+                );
+                if normals_out.is_empty() && albedo.is_empty() {
+                    continue;
+                }
                 let (inv, normals, back) = match &cached {
                     Some((s, inv, n, b)) if *s == entry => (*inv, *n, *b),
                     _ => {
@@ -144,22 +165,27 @@ pub fn render_raster(
                 let ndc_y = 1.0 - ((y as f64 + 0.5 - vp.y as f64) / vp.height as f64) * 2.0;
                 let q = inv * DVec3::new(ndc_x, ndc_y, 1.0);
                 let b = (q / (q.x + q.y + q.z)).as_vec3();
-                let n =
-                    (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z).normalize_or(Vec3::Z);
-                normals_out[x] = if back { -n } else { n };
-                let m = &draw.materials[draw.triangle_material[t] as usize];
-                albedo[x] = match &m.diffuse_map {
-                    None => m.diffuse,
-                    Some(_) => {
-                        let uv = draw.triangles[t].map(|v| draw.uvs[v as usize]);
-                        let at = crate::scene::UvFootprint {
-                            uv: uv[0] * b.x + uv[1] * b.y + uv[2] * b.z,
-                            ..Default::default()
-                        };
-                        m.diffuse * m.diffuse_texel(&at).truncate()
-                    }
-                };
+                if !normals_out.is_empty() {
+                    let n = (normals[0] * b.x + normals[1] * b.y + normals[2] * b.z)
+                        .normalize_or(Vec3::Z);
+                    normals_out[x] = if back { -n } else { n };
+                }
+                if !albedo.is_empty() {
+                    let m = &draw.materials[draw.triangle_material[t] as usize];
+                    albedo[x] = match &m.diffuse_map {
+                        None => m.diffuse,
+                        Some(_) => {
+                            let uv = draw.triangles[t].map(|v| draw.uvs[v as usize]);
+                            let at = crate::scene::UvFootprint {
+                                uv: uv[0] * b.x + uv[1] * b.y + uv[2] * b.z,
+                                ..Default::default()
+                            };
+                            m.diffuse * m.diffuse_texel(&at).truncate()
+                        }
+                    };
+                }
             }
-        });
+        },
+    );
     Ok((stats, aux))
 }

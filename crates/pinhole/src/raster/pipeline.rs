@@ -39,6 +39,11 @@ pub struct Rasterizer {
     /// When set, each tile also records its visible source triangles here
     /// (`raster::aov`, the auxiliary outputs).
     pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
+    /// When set, frames compute the view depth (in the same lanes and
+    /// order as the shading does, so the same bits) but no colour: the
+    /// colour buffer then holds no meaningful image (the render facade's
+    /// depth-and-AOV frames).
+    pub(crate) depth_only: bool,
     transparent_chunks: Vec<Chunk>,
     shadow: ShadowSettings,
     shadow_maps: ShadowMaps,
@@ -259,10 +264,11 @@ impl Rasterizer {
                 &mut self.transparent_chunks,
             );
         }
-        if settings.shading == ShadingMode::Gouraud {
+        if settings.shading == ShadingMode::Gouraud && !self.depth_only {
             self.light_vertices(draw, view, settings.cull != CullMode::Back);
         }
         let shader = Shader {
+            depth_only: self.depth_only,
             draw,
             view,
             mode: settings.shading,
@@ -273,16 +279,20 @@ impl Rasterizer {
             shadows: shadowed.then_some(&self.shadow_maps),
             probes: self.probes.as_deref(),
         };
-        let composer = passes.transparent.as_ref().map(|t| {
-            (
-                t,
-                Shader {
-                    chunks: &self.transparent_chunks,
-                    sources: Some(&t.order.sources[..]),
-                    ..shader
-                },
-            )
-        });
+        let composer = passes
+            .transparent
+            .as_ref()
+            .filter(|_| !self.depth_only)
+            .map(|t| {
+                (
+                    t,
+                    Shader {
+                        chunks: &self.transparent_chunks,
+                        sources: Some(&t.order.sources[..]),
+                        ..shader
+                    },
+                )
+            });
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
         let (raster, shaded, composited) = fb
@@ -429,6 +439,8 @@ struct Shader<'a> {
     shadows: Option<&'a ShadowMaps>,
     /// The environment probes (mirrors and glass), when set.
     probes: Option<&'a super::probe::Probes>,
+    /// Depth only, no colour (`Rasterizer::depth_only`).
+    depth_only: bool,
 }
 
 impl Shader<'_> {
@@ -521,6 +533,9 @@ impl Shader<'_> {
                 let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
                 // View depth: the distance from the eye plane along the view axis.
                 depths[x] = -view_row.dot(p.extend(1.0));
+                if self.depth_only {
+                    continue;
+                }
                 let uv = it.textured.then(|| it.uv_footprint(x, y0 + r));
                 colors[x] = self.shade(it, b, p, uv);
             }
@@ -569,6 +584,16 @@ impl Shader<'_> {
             .scale(b.x)
             .add(corner(1, &batch.p).scale(b.y))
             .add(corner(2, &batch.p).scale(b.z));
+        let row = self.view.view_from_world.row(2);
+        let depth = -(V3x8::splat(row.truncate()).dot(p) + wide::f32x8::splat(row.w));
+        if self.depth_only {
+            let d = depth.to_array();
+            for i in 0..n {
+                depths[batch.x[i]] = d[i];
+            }
+            batch.len = 0;
+            return;
+        }
         let raw_n = corner(0, &batch.n)
             .scale(b.x)
             .add(corner(1, &batch.n).scale(b.y))
@@ -576,8 +601,6 @@ impl Shader<'_> {
         let (nrm, len) = raw_n.normalize_with_length();
         // As the scalar path: a vanishing normal becomes +z.
         let nrm = V3x8::select(len.simd_gt(wide::f32x8::ZERO), nrm, V3x8::splat(Vec3::Z));
-        let row = self.view.view_from_world.row(2);
-        let depth = -(V3x8::splat(row.truncate()).dot(p) + wide::f32x8::splat(row.w));
         let v = if self.view.perspective {
             V3x8::splat(self.view.eye).sub(p).normalize_with_length().0
         } else {
@@ -647,8 +670,11 @@ impl Shader<'_> {
                 .has_textures(),
             scalar: {
                 let m = &self.draw.materials[self.draw.triangle_material[source] as usize];
+                // Depth-only frames have no probes but take the path a
+                // colour frame's probes would (the two paths' depths are
+                // an ulp apart).
                 m.lighting != crate::scene::Lighting::Lit
-                    || (self.probes.is_some() && m.is_specular_transport())
+                    || ((self.probes.is_some() || self.depth_only) && m.is_specular_transport())
             },
             object: self
                 .draw

@@ -38,6 +38,7 @@ use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Mesh};
+use crate::raster::probe::Probes;
 use crate::raster::BspScene;
 use crate::scene::cull::SceneBounds;
 use crate::scene::primitives::Primitives;
@@ -80,6 +81,9 @@ pub struct CacheCounts {
     pub top_rebuilds: u64,
     /// BSP trees (`visibility = bsp`) built over the full draw list.
     pub bsp_builds: u64,
+    /// Sets of environment probes (the rasterizer's mirrors and glass)
+    /// rendered.
+    pub probe_builds: u64,
 }
 
 /// Bytes a cache holds, by part (capacities of its arrays, approximately).
@@ -256,6 +260,80 @@ pub(super) struct Shared {
     /// How many times `bsp` was built (views build it through `&self`).
     bsp_builds: AtomicU64,
     pub(super) counts: CacheCounts,
+}
+
+/// What the rasterizer derives from a scene without a camera, kept while
+/// what it depends on is unchanged: the emitters' stand-in lights (on the
+/// geometry, transforms and materials) and the environment probes (on all
+/// of the scene, with those lights, and the settings they are drawn with).
+#[derive(Default)]
+pub(super) struct Extras {
+    stand_ins: Option<(SceneKey, u32, Vec<Light>)>,
+    probes: Option<(SceneKey, ProbeSettings, Option<Arc<Probes>>)>,
+    pub(super) probe_builds: u64,
+}
+
+/// The settings environment probes are drawn with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ProbeSettings {
+    raster: crate::raster::RasterSettings,
+    shadows: bool,
+    filter: crate::raster::ShadowFilter,
+}
+
+impl Extras {
+    /// `scene` with the stand-ins of its emitters among its lights (for
+    /// the rasterizer), `None` when it has no emitter.
+    pub(super) fn with_stand_ins(&mut self, scene: &Scene, n: u32) -> Option<Scene> {
+        if !crate::scene::emitters::has_emitters(scene) {
+            return None;
+        }
+        let kept = match &self.stand_ins {
+            Some((key, m, lights)) if *m == n => {
+                let c = key.compare(scene);
+                (!(c.geometry || c.transforms || c.materials)).then(|| lights.clone())
+            }
+            _ => None,
+        };
+        let lights = kept.unwrap_or_else(|| {
+            let lights = crate::scene::emitters::emitter_stand_ins(scene, n);
+            self.stand_ins = Some((SceneKey::of(scene), n, lights.clone()));
+            lights
+        });
+        let mut lit = scene.clone();
+        lit.lights.extend(lights);
+        Some(lit)
+    }
+
+    /// The environment probes of `scene` for a rasterized frame with
+    /// `options` (`render::probes`): the kept ones while the scene and the
+    /// settings they are drawn with are unchanged.
+    pub(super) fn probes(
+        &mut self,
+        scene: &Scene,
+        options: &crate::render::RenderOptions,
+    ) -> Result<Option<Arc<Probes>>> {
+        let settings = ProbeSettings {
+            raster: crate::raster::RasterSettings {
+                viewport: None,
+                scissor: None,
+                ..options.raster_settings()
+            },
+            shadows: options.shadows,
+            filter: options.shadow_filter,
+        };
+        if let Some((key, s, probes)) = &self.probes {
+            if *s == settings && !key.compare(scene).any() {
+                return Ok(probes.clone());
+            }
+        }
+        let probes = crate::render::probes::build_probes(scene, options)?.map(Arc::new);
+        if probes.is_some() {
+            self.probe_builds += 1;
+        }
+        self.probes = Some((SceneKey::of(scene), settings, probes.clone()));
+        Ok(probes)
+    }
 }
 
 /// What a view needs of the shared state.
@@ -474,6 +552,8 @@ pub(super) struct ViewScratch {
     pub view: Option<Culled>,
     pub casters: Option<Culled>,
     pub spare: Option<crate::frame::FrameBuffer>,
+    /// Spare auxiliary buffers (`frame::AuxBuffers::reuse`).
+    pub spare_aux: Option<crate::frame::AuxBuffers>,
 }
 
 impl ViewScratch {
@@ -483,16 +563,14 @@ impl ViewScratch {
             f.color.capacity() * std::mem::size_of::<Vec3>()
                 + f.depth.capacity() * std::mem::size_of::<f32>()
         });
-        culled(&self.view) + culled(&self.casters) + spare + self.rasterizer.memory_bytes()
+        let aux = self.spare_aux.as_ref().map_or(0, |a| a.memory_bytes());
+        culled(&self.view) + culled(&self.casters) + spare + aux + self.rasterizer.memory_bytes()
     }
 
-    /// A frame buffer of `width`×`height`: the spare one when it has that
-    /// size, else a new one.
+    /// A frame buffer of `width`×`height` made of the spare one's arrays
+    /// where they have that size (`FrameBuffer::reuse`).
     pub fn frame_buffer(&mut self, width: u32, height: u32) -> Result<crate::frame::FrameBuffer> {
-        match self.spare.take() {
-            Some(fb) if fb.width == width && fb.height == height => Ok(fb),
-            _ => crate::frame::FrameBuffer::new(width, height),
-        }
+        crate::frame::FrameBuffer::reuse(self.spare.take(), width, height)
     }
 }
 
@@ -502,6 +580,7 @@ impl ViewScratch {
 /// [`PreparedRenderer`](crate::render::PreparedRenderer).
 pub struct SceneCache {
     pub(super) shared: Shared,
+    pub(super) extras: Extras,
     pub(super) views: Vec<ViewScratch>,
     pub(super) pool: Option<(usize, rayon::ThreadPool)>,
 }
@@ -511,6 +590,7 @@ impl Default for SceneCache {
         LIVE.fetch_add(1, Ordering::Relaxed);
         SceneCache {
             shared: Shared::default(),
+            extras: Extras::default(),
             views: vec![ViewScratch::default()],
             pool: None,
         }
@@ -539,7 +619,10 @@ impl SceneCache {
 
     /// What the cache has built so far.
     pub fn counts(&self) -> CacheCounts {
-        self.shared.counts()
+        CacheCounts {
+            probe_builds: self.extras.probe_builds,
+            ..self.shared.counts()
+        }
     }
 
     /// What the cache holds.
@@ -562,12 +645,20 @@ impl SceneCache {
             ..Shared::default()
         };
         self.views = vec![ViewScratch::default()];
+        self.extras = Extras {
+            probe_builds: self.extras.probe_builds,
+            ..Extras::default()
+        };
     }
 
     /// Gives a finished frame's buffers back for the next render of the
-    /// same size (no allocation then).
+    /// same size (no allocation then). Arrays taken out of the frame
+    /// (left empty) are simply made anew.
     pub fn recycle(&mut self, frame: crate::render::Frame) {
         self.views[0].spare = Some(frame.fb);
+        if frame.aux.is_some() {
+            self.views[0].spare_aux = frame.aux;
+        }
     }
 
     /// The thread pool of `threads` (built once and kept), or `None` for

@@ -174,13 +174,15 @@ impl SceneCache {
         options: &RenderOptions,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> Result<Frame> {
-        let lit = emitter_lights(scene, options);
+        let lit = self.stand_ins(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
             let fb = cache.views[0].frame_buffer(width, height)?;
             let prepare = cache.sync(scene, options)?;
+            let probes = cache.probes(scene, options)?;
             let (shared, view) = (&cache.shared, &mut cache.views[0]);
-            let (frame, culled) = render_view(shared, view, scene, camera, fb, options, progress)?;
+            let (frame, culled) =
+                render_view(shared, view, scene, camera, fb, options, probes, progress)?;
             Ok(cache.finish(frame, culled, prepare))
         })
     }
@@ -203,10 +205,11 @@ impl SceneCache {
         if cameras.is_empty() {
             return Ok(Vec::new());
         }
-        let lit = emitter_lights(scene, options);
+        let lit = self.stand_ins(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
             let prepare = cache.sync(scene, options)?;
+            let probes = cache.probes(scene, options)?;
             cache.shared.counts.renders += cameras.len() as u64 - 1;
             // Views side by side only where one image does not fill the
             // threads (its bands are its parallel work): a lane per 64 Ki
@@ -226,8 +229,8 @@ impl SceneCache {
                 .map(|(view, cams)| {
                     cams.iter()
                         .map(|c| {
-                            let fb = FrameBuffer::new(width, height)?;
-                            render_view(shared, view, scene, c, fb, options, None)
+                            let fb = view.frame_buffer(width, height)?;
+                            render_view(shared, view, scene, c, fb, options, probes.clone(), None)
                         })
                         .collect()
                 })
@@ -302,21 +305,42 @@ impl SceneCache {
     fn finish(&mut self, mut frame: Frame, culled: u64, prepare: Duration) -> Frame {
         self.shared.counts.culled_draw_lists += culled;
         frame.prepare = prepare;
-        frame.cache = self.shared.counts();
+        frame.cache = self.counts();
         frame
+    }
+
+    /// For the rasterizer, `scene` with stand-in spot lights for its
+    /// emissive surfaces (`scene::emitters`), when it has any (kept while
+    /// the emitters are unchanged).
+    fn stand_ins(&mut self, scene: &Scene, options: &RenderOptions) -> Option<Scene> {
+        (options.renderer == Renderer::Raster)
+            .then(|| {
+                self.extras
+                    .with_stand_ins(scene, options.area_light_samples)
+            })
+            .flatten()
+    }
+
+    /// The environment probes of a rasterized colour frame of `scene`
+    /// (`render::probes`), kept while the scene and their settings are
+    /// unchanged; `None` for the ray tracer and for frames without colour.
+    fn probes(
+        &mut self,
+        scene: &Scene,
+        options: &RenderOptions,
+    ) -> Result<Option<std::sync::Arc<crate::raster::probe::Probes>>> {
+        if options.renderer != Renderer::Raster || !options.color {
+            return Ok(None);
+        }
+        self.extras.probes(scene, options)
     }
 }
 
-/// For the rasterizer, `scene` with stand-in spot lights for its emissive
-/// surfaces (`scene::emitters`), when it has any.
-fn emitter_lights(scene: &Scene, options: &RenderOptions) -> Option<Scene> {
-    (options.renderer == Renderer::Raster)
-        .then(|| crate::scene::emitters::with_emitter_lights(scene, options.area_light_samples))
-        .flatten()
-}
-
-/// One view of a prepared scene into `fb` (cleared here); returns the
-/// frame and how many culled draw lists it flattened.
+/// One view of a prepared scene into `fb` (whose old contents every
+/// pixel's write replaces), with the environment probes `probes` (the
+/// rasterizer's); returns the frame and how many culled draw lists it
+/// flattened.
+#[allow(clippy::too_many_arguments)]
 fn render_view(
     shared: &cache::Shared,
     scratch: &mut ViewScratch,
@@ -324,6 +348,7 @@ fn render_view(
     camera: &Camera,
     mut fb: FrameBuffer,
     options: &RenderOptions,
+    probes: Option<std::sync::Arc<crate::raster::probe::Probes>>,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<(Frame, u64)> {
     let (width, height) = (fb.width, fb.height);
@@ -345,12 +370,9 @@ fn render_view(
         };
         &unshaded
     };
-    // The rasterizer writes every pixel; the ray tracer every pixel but
-    // those a scissor leaves out, which a reused buffer must have as a new
-    // one does.
-    if options.renderer == Renderer::Trace && options.scissor.is_some() {
-        fb.clear(Vec3::ZERO);
-    }
+    // Both renderers write every pixel of the frame buffer and of the
+    // auxiliary buffers asked for: reused ones need no clearing.
+    let spare_aux = scratch.spare_aux.take();
     let raster = options.raster_settings();
     let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
@@ -389,8 +411,9 @@ fn render_view(
             };
             r.set_shadows(shadows)?;
             r.set_shadow_bounds(None);
+            r.depth_only = !options.color;
             // Mirrors and glass: environment probes (`render::probes`).
-            r.set_probes(probes::build_probes(scene, options)?.map(std::sync::Arc::new));
+            r.set_probes(probes);
             // Culling keeps what the camera sees, and casters outside it
             // shadow inside: the casters are culled per light instead,
             // against the volumes of the lights' depth passes, and the maps
@@ -425,7 +448,15 @@ fn render_view(
             let settings = &raster;
             if options.aux {
                 let (s, a) = crate::raster::aov::render_raster(
-                    r, draw, casters, &view, settings, &mut fb, progress,
+                    r,
+                    draw,
+                    casters,
+                    &view,
+                    settings,
+                    &mut fb,
+                    spare_aux,
+                    options.aux_parts,
+                    progress,
                 )?;
                 (FrameStats::Raster(s), Some(a))
             } else {
@@ -459,6 +490,7 @@ fn render_view(
             let mut tracer = Tracer::new(&trace_scene, camera, ts)?;
             // Depth as grey comes after the points and lines are drawn.
             tracer.depth_grey = false;
+            tracer.color = options.color;
             let (mut s, mut aux) = if options.aux {
                 let (s, a) = crate::trace::aov::render_trace(
                     &tracer,
@@ -466,6 +498,8 @@ fn render_view(
                     &trace_scene,
                     draw,
                     &mut fb,
+                    spare_aux,
+                    options.aux_parts,
                     progress,
                 );
                 (s, Some(a))
@@ -480,7 +514,7 @@ fn render_view(
                 &mut fb,
                 aux.as_mut(),
             );
-            if ts.shading == ShadingMode::Depth {
+            if ts.shading == ShadingMode::Depth && options.color {
                 crate::frame::depth_to_grey(&mut fb);
             }
             (FrameStats::Trace(s), aux)

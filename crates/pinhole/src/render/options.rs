@@ -4,7 +4,7 @@
 
 use crate::camera::{ProjectionKind, Viewport};
 use crate::error::Result;
-use crate::frame::Scissor;
+use crate::frame::{AuxParts, Scissor};
 use crate::raster::shadow::MapSize;
 use crate::raster::{
     CullMode, LineAlgorithm, RasterSettings, ShadowFilter, ShadowSettings, TriangleAlgorithm,
@@ -98,6 +98,9 @@ pub struct RenderOptions {
     /// Also produce the auxiliary outputs (`frame::AuxBuffers`). Not a
     /// setting: what a front end asks for.
     pub aux: bool,
+    /// Which of the auxiliary outputs `aux` fills (the others are left
+    /// empty). Not a setting: what a front end asks for.
+    pub aux_parts: AuxParts,
     /// The ray tracer also measures its work per primary ray (nodes or
     /// cells visited, primitives tested) on every 4th pixel of every 4th
     /// row, into the frame's `TraceStats::accel.per_ray`: one more pass of
@@ -144,6 +147,7 @@ impl Default for RenderOptions {
             threads: None,
             projection: None,
             aux: false,
+            aux_parts: AuxParts::ALL,
             measure_rays: false,
             color: true,
         }

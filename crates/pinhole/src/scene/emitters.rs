@@ -35,12 +35,21 @@ pub fn with_emitter_lights(scene: &Scene, n: u32) -> Option<Scene> {
     if !has_emitters(scene) {
         return None;
     }
+    let mut lit = scene.clone();
+    lit.lights.extend(emitter_stand_ins(scene, n));
+    Some(lit)
+}
+
+/// The stand-in lights [`with_emitter_lights`] adds to `scene` (none
+/// when it has no emitter).
+pub fn emitter_stand_ins(scene: &Scene, n: u32) -> Vec<super::Light> {
+    if !has_emitters(scene) {
+        return Vec::new();
+    }
     let emitters = Emitters::from_draw(&DrawList::from_scene(scene));
     let b = scene.bounds();
     let lift = 1e-4 * (b.max - b.min).max_element().max(1e-6);
-    let mut lit = scene.clone();
-    lit.lights.extend(emitters.spot_lights(n, lift));
-    Some(lit)
+    emitters.spot_lights(n, lift)
 }
 
 /// One emitting triangle.

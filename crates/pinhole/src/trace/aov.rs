@@ -4,24 +4,28 @@
 //! module).
 
 use super::frame::AuxOut;
-use crate::frame::{AuxBuffers, FrameBuffer};
+use crate::frame::{AuxBuffers, AuxParts, FrameBuffer};
 use crate::scene::{DrawList, Scene};
 use crate::trace::{Hit, Ray};
 use crate::trace::{TraceScene, TraceStats, Tracer};
 
 /// Ray traces as [`Tracer::render`] does and returns the auxiliary outputs
-/// as well, resolved by the frame loop band by band as it goes. `scene`
-/// and `trace_scene` must be the ones the tracer was made from.
+/// as well, resolved by the frame loop band by band as it goes: the
+/// `parts` wanted, into the arrays of `spare` where they fit
+/// (`AuxBuffers::reuse`). `scene` and `trace_scene` must be the ones the
+/// tracer was made from.
 pub fn render_trace(
     tracer: &Tracer<'_>,
     scene: &Scene,
     trace_scene: &TraceScene<'_>,
     draw: &DrawList,
     fb: &mut FrameBuffer,
+    spare: Option<AuxBuffers>,
+    parts: AuxParts,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> (TraceStats, AuxBuffers) {
     let (w, h) = (fb.width, fb.height);
-    let mut aux = AuxBuffers::new(w, h);
+    let mut aux = AuxBuffers::reuse(spare, w, h, parts);
     let first = draw.first_triangles();
     let (objects, spheres) = (scene.objects.len(), scene.spheres.len());
     let mesh = draw.mesh_triangles;
@@ -35,12 +39,8 @@ pub fn render_trace(
         } else {
             (objects + spheres + (p - mesh - spheres), 0)
         };
-        (
-            instance as i32,
-            triangle as i32,
-            trace_scene.shading_normal(ray, hit),
-            trace_scene.albedo(ray, hit),
-        )
+        let (normal, albedo) = trace_scene.normal_albedo(ray, hit, (parts.normal, parts.albedo));
+        (instance as i32, triangle as i32, normal, albedo)
     };
     let out = AuxOut {
         instance_id: &mut aux.instance_id,

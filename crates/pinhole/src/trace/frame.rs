@@ -17,6 +17,7 @@ use super::differentials::RayDiff;
 use super::settings::TraceStats;
 use super::whitted::Tracer;
 use super::{Hit, Ray};
+use crate::frame::aux::{chunks_or_empty, put};
 use crate::frame::FrameBuffer;
 use crate::shade::ShadingMode;
 
@@ -36,8 +37,37 @@ pub(crate) struct AuxOut<'a> {
 /// What [`AuxOut::resolve`] is.
 pub(crate) type Resolve<'a> = dyn Fn(&Ray, &Hit) -> (i32, i32, Vec3, Vec3) + Sync + 'a;
 
-/// One band's rows of the auxiliary outputs.
-type AuxBand<'a> = (&'a mut [i32], &'a mut [i32], &'a mut [Vec3], &'a mut [Vec3]);
+/// One band's rows of the auxiliary outputs (a buffer not asked for is
+/// empty, and each of its bands too).
+struct AuxBand<'a> {
+    instance_id: &'a mut [i32],
+    triangle_id: &'a mut [i32],
+    normal: &'a mut [Vec3],
+    albedo: &'a mut [Vec3],
+}
+
+impl AuxBand<'_> {
+    /// Pixel `k` of the band shows what `resolved` says.
+    fn set(&mut self, k: usize, (id, tri, normal, albedo): (i32, i32, Vec3, Vec3)) {
+        put(self.instance_id, k, id);
+        put(self.triangle_id, k, tri);
+        put(self.normal, k, normal);
+        put(self.albedo, k, albedo);
+    }
+
+    /// Pixel `k` of the band shows the background.
+    fn background(&mut self, k: usize) {
+        self.set(k, (-1, -1, Vec3::ZERO, Vec3::ZERO));
+    }
+}
+
+/// A worker's arrays for one tile's rays, kept between its tiles.
+#[derive(Default)]
+struct Scratch {
+    rays: Vec<Ray>,
+    slots: Vec<usize>,
+    diffs: Vec<RayDiff>,
+}
 
 impl Tracer<'_> {
     /// Renders into `fb`. `progress` gets (rows done, rows).
@@ -49,8 +79,9 @@ impl Tracer<'_> {
         self.render_with_aux(fb, None, progress)
     }
 
-    /// [`Tracer::render`], also writing the auxiliary outputs (background
-    /// pixels and scissored ones are left as they are).
+    /// [`Tracer::render`], also writing the auxiliary outputs (every pixel
+    /// of each buffer `aux` has; background and scissored pixels get the
+    /// background's values).
     pub(crate) fn render_with_aux(
         &self,
         fb: &mut FrameBuffer,
@@ -82,117 +113,141 @@ impl Tracer<'_> {
         let bands = h.div_ceil(TILE);
         let resolve = aux.as_ref().map(|a| a.resolve);
         let aux_bands: Vec<Option<AuxBand<'_>>> = match aux {
-            Some(a) => a
-                .instance_id
-                .chunks_mut(w * TILE)
-                .zip(a.triangle_id.chunks_mut(w * TILE))
-                .zip(a.normal.chunks_mut(w * TILE))
-                .zip(a.albedo.chunks_mut(w * TILE))
-                .map(|(((i, t), n), al)| Some((i, t, n, al)))
+            Some(a) => chunks_or_empty(a.instance_id, w * TILE, bands)
+                .into_iter()
+                .zip(chunks_or_empty(a.triangle_id, w * TILE, bands))
+                .zip(chunks_or_empty(a.normal, w * TILE, bands))
+                .zip(chunks_or_empty(a.albedo, w * TILE, bands))
+                .map(|(((instance_id, triangle_id), normal), albedo)| {
+                    Some(AuxBand {
+                        instance_id,
+                        triangle_id,
+                        normal,
+                        albedo,
+                    })
+                })
                 .collect(),
             None => (0..bands).map(|_| None).collect(),
         };
+        let background = self.scene.draw.background;
         fb.color
             .par_chunks_mut(w * TILE)
             .zip(fb.depth.par_chunks_mut(w * TILE))
             .zip(aux_bands.into_par_iter())
             .enumerate()
-            .for_each(|(band, ((colors, depths), aux_band))| {
-                let rows = colors.len() / w;
-                let mut sum = vec![Vec3::ZERO; w * rows];
-                let mut first_t: Vec<Option<(Ray, Hit)>> = vec![None; w * rows];
-                let mut rays: Vec<Ray> = Vec::with_capacity(TILE * TILE);
-                let mut slots: Vec<usize> = Vec::with_capacity(TILE * TILE);
-                let mut diffs: Vec<RayDiff> = Vec::new();
-                let mut hits = [None; TILE * TILE];
-                for x0 in (0..w).step_by(TILE) {
-                    if let Some(sc) = scissor {
-                        // A tile wholly outside the scissor casts nothing.
-                        let (sx0, sx1) = (sc.x as usize, sc.x as usize + sc.width as usize);
-                        let (sy0, sy1) = (sc.y as usize, sc.y as usize + sc.height as usize);
-                        let y0 = band * TILE;
-                        if x0 >= sx1 || x0 + TILE <= sx0 || y0 >= sy1 || y0 + rows <= sy0 {
-                            continue;
+            .for_each_init(
+                Scratch::default,
+                |scratch, (band, ((colors, depths), mut aux))| {
+                    let rows = colors.len() / w;
+                    let Scratch { rays, slots, diffs } = scratch;
+                    let mut hits = [None; TILE * TILE];
+                    // Every pixel is written (a reused buffer holds an old
+                    // frame): scissored ones get the background here.
+                    for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
+                        if !inside(k % w, band * TILE + k / w) {
+                            *c = background;
+                            *d = f32::INFINITY;
+                            if let Some(a) = aux.as_mut() {
+                                a.background(k);
+                            }
                         }
                     }
-                    for s in 0..n {
-                        rays.clear();
-                        slots.clear();
-                        diffs.clear();
-                        for r in 0..rows {
-                            for x in x0..(x0 + TILE).min(w) {
-                                let y = band * TILE + r;
-                                if !inside(x, y) {
-                                    continue; // Scissored: no ray.
+                    for x0 in (0..w).step_by(TILE) {
+                        if let Some(sc) = scissor {
+                            // A tile wholly outside the scissor casts nothing.
+                            let (sx0, sx1) = (sc.x as usize, sc.x as usize + sc.width as usize);
+                            let (sy0, sy1) = (sc.y as usize, sc.y as usize + sc.height as usize);
+                            let y0 = band * TILE;
+                            if x0 >= sx1 || x0 + TILE <= sx0 || y0 >= sy1 || y0 + rows <= sy0 {
+                                continue;
+                            }
+                        }
+                        for s in 0..n {
+                            rays.clear();
+                            slots.clear();
+                            diffs.clear();
+                            for r in 0..rows {
+                                for x in x0..(x0 + TILE).min(w) {
+                                    let y = band * TILE + r;
+                                    if !inside(x, y) {
+                                        continue; // Scissored: no ray.
+                                    }
+                                    // Stratified: sample s in cell (s mod g, s div g)
+                                    // of a g×g grid, jittered by a hash of pixel and
+                                    // sample; a single sample is the pixel centre.
+                                    let (jx, jy) = if n == 1 {
+                                        (0.5, 0.5)
+                                    } else {
+                                        let (hx, hy) = hash2(x as u32, y as u32, s);
+                                        (
+                                            ((s % grid) as f32 + hx) / grid as f32,
+                                            ((s / grid) as f32 + hy) / grid as f32,
+                                        )
+                                    };
+                                    let lens = if self.settings.aperture > 0.0 {
+                                        hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
+                                    } else {
+                                        (0.5, 0.5)
+                                    };
+                                    let (sx, sy) = (x as f32 + jx, y as f32 + jy);
+                                    rays.push(rays_gen.ray(sx, sy, lens));
+                                    if self.textured && self.color {
+                                        // The neighbours one pixel right and down.
+                                        diffs.push(RayDiff {
+                                            dx: rays_gen.ray(sx + 1.0, sy, lens),
+                                            dy: rays_gen.ray(sx, sy + 1.0, lens),
+                                        });
+                                    }
+                                    slots.push(r * w + x);
                                 }
-                                // Stratified: sample s in cell (s mod g, s div g)
-                                // of a g×g grid, jittered by a hash of pixel and
-                                // sample; a single sample is the pixel centre.
-                                let (jx, jy) = if n == 1 {
-                                    (0.5, 0.5)
+                            }
+                            let hits = &mut hits[..rays.len()];
+                            primary.fetch_add(rays.len(), Ordering::Relaxed);
+                            self.scene.intersect_many(rays, 0.0, 1.0, hits);
+                            for (k, ((ray, hit), &slot)) in
+                                rays.iter().zip(hits.iter()).zip(slots.iter()).enumerate()
+                            {
+                                // The colour is the mean of the samples, summed
+                                // from zero in sample order.
+                                let colour = if self.color {
+                                    self.shade_hit(ray, *hit, 1, diffs.get(k)).0
                                 } else {
-                                    let (hx, hy) = hash2(x as u32, y as u32, s);
-                                    (
-                                        ((s % grid) as f32 + hx) / grid as f32,
-                                        ((s / grid) as f32 + hy) / grid as f32,
-                                    )
+                                    background
                                 };
-                                let lens = if self.settings.aperture > 0.0 {
-                                    hash2(y as u32, x as u32, s ^ 0x9e37_79b9)
-                                } else {
-                                    (0.5, 0.5)
-                                };
-                                let (sx, sy) = (x as f32 + jx, y as f32 + jy);
-                                rays.push(rays_gen.ray(sx, sy, lens));
-                                if self.textured {
-                                    // The neighbours one pixel right and down.
-                                    diffs.push(RayDiff {
-                                        dx: rays_gen.ray(sx + 1.0, sy, lens),
-                                        dy: rays_gen.ray(sx, sy + 1.0, lens),
+                                if s == 0 {
+                                    colors[slot] = Vec3::ZERO + colour;
+                                    // Depth and the auxiliary outputs are the
+                                    // first sample's.
+                                    depths[slot] = hit.map_or(f32::INFINITY, |h| {
+                                        -view_row.dot(ray.at(h.t).extend(1.0))
                                     });
+                                    if let (Some(a), Some(resolve)) = (aux.as_mut(), resolve) {
+                                        match hit {
+                                            Some(h) => a.set(slot, resolve(ray, h)),
+                                            None => a.background(slot),
+                                        }
+                                    }
+                                } else {
+                                    colors[slot] += colour;
                                 }
-                                slots.push(r * w + x);
-                            }
-                        }
-                        let hits = &mut hits[..rays.len()];
-                        primary.fetch_add(rays.len(), Ordering::Relaxed);
-                        self.scene.intersect_many(&rays, 0.0, 1.0, hits);
-                        for (k, ((ray, hit), &slot)) in
-                            rays.iter().zip(hits.iter()).zip(&slots).enumerate()
-                        {
-                            let (colour, _) = self.shade_hit(ray, *hit, 1, diffs.get(k));
-                            sum[slot] += colour;
-                            if s == 0 {
-                                first_t[slot] = hit.map(|h| (*ray, h));
                             }
                         }
                     }
-                }
-                for (k, (c, d)) in colors.iter_mut().zip(depths.iter_mut()).enumerate() {
-                    if !inside(k % w, band * TILE + k / w) {
-                        *c = self.scene.draw.background;
-                        *d = f32::INFINITY;
-                        continue;
-                    }
-                    *c = sum[k] / n as f32;
-                    *d = first_t[k].map_or(f32::INFINITY, |(ray, h)| {
-                        -view_row.dot(ray.at(h.t).extend(1.0))
-                    });
-                }
-                if let (Some((ids, tris, normals, albedo)), Some(resolve)) = (aux_band, resolve) {
-                    for (k, entry) in first_t.iter().enumerate() {
-                        if let Some((ray, hit)) = entry {
-                            (ids[k], tris[k], normals[k], albedo[k]) = resolve(ray, hit);
+                    if n > 1 {
+                        for (k, c) in colors.iter_mut().enumerate() {
+                            if inside(k % w, band * TILE + k / w) {
+                                *c /= n as f32;
+                            }
                         }
                     }
-                }
-                if let Some(p) = progress {
-                    p(
-                        ((done.fetch_add(1, Ordering::Relaxed) + 1) * TILE).min(h),
-                        h,
-                    );
-                }
-            });
+                    if let Some(p) = progress {
+                        p(
+                            ((done.fetch_add(1, Ordering::Relaxed) + 1) * TILE).min(h),
+                            h,
+                        );
+                    }
+                },
+            );
         if self.depth_grey && self.settings.shading == ShadingMode::Depth {
             crate::frame::depth_to_grey(fb);
         }

@@ -34,23 +34,26 @@ pub(super) struct Surface<'a> {
 
 impl TraceScene<'_> {
     /// The unit shading normal at a hit, turned to the side the ray comes
-    /// from (what `Normals` shading shows).
-    pub(crate) fn shading_normal(&self, ray: &Ray, hit: &Hit) -> Vec3 {
-        self.surface(ray, hit).ns
-    }
-
-    /// The diffuse colour at a hit, times the diffuse map's texel at the
-    /// finest level (the albedo output, `frame::AuxBuffers`).
-    pub(crate) fn albedo(&self, ray: &Ray, hit: &Hit) -> Vec3 {
-        let s = self.surface(ray, hit);
-        if s.material.diffuse_map.is_none() {
-            return s.material.diffuse;
+    /// from (what `Normals` shading shows), and the diffuse colour there
+    /// times the diffuse map's texel at the finest level (the albedo
+    /// output, `frame::AuxBuffers`); each zero when not `wanted`.
+    pub(crate) fn normal_albedo(&self, ray: &Ray, hit: &Hit, wanted: (bool, bool)) -> (Vec3, Vec3) {
+        if wanted == (false, false) {
+            return (Vec3::ZERO, Vec3::ZERO);
         }
-        let at = UvFootprint {
-            uv: self.uv_at(s.primitive, s.p, s.corners.map(|c| c.1)),
-            ..UvFootprint::default()
+        let s = self.surface(ray, hit);
+        let albedo = match (wanted.1, &s.material.diffuse_map) {
+            (false, _) => Vec3::ZERO,
+            (true, None) => s.material.diffuse,
+            (true, Some(_)) => {
+                let at = UvFootprint {
+                    uv: self.uv_at(s.primitive, s.p, s.corners.map(|c| c.1)),
+                    ..UvFootprint::default()
+                };
+                s.material.diffuse * s.material.diffuse_texel(&at).truncate()
+            }
         };
-        s.material.diffuse * s.material.diffuse_texel(&at).truncate()
+        (if wanted.0 { s.ns } else { Vec3::ZERO }, albedo)
     }
 
     /// The surface at a hit: position, shading and geometric normals (both

@@ -60,6 +60,10 @@ pub struct Tracer<'a> {
     /// (the `depth` shading mode); the render facade defers it until the
     /// scene's points and lines are drawn over the traced image.
     pub(crate) depth_grey: bool,
+    /// Whether the colour is wanted: off, the frame loop casts the primary
+    /// rays for depth and the auxiliary outputs and shades nothing (the
+    /// colour buffer holds the background).
+    pub(crate) color: bool,
 }
 
 impl<'a> Tracer<'a> {
@@ -86,6 +90,7 @@ impl<'a> Tracer<'a> {
             shadow_rays: AtomicUsize::new(0),
             secondary_rays: AtomicUsize::new(0),
             depth_grey: true,
+            color: true,
         })
     }
 

@@ -25,6 +25,7 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use super::algorithms::{draw_line, point, LineAlgorithm};
 use super::clip::clip_line_homogeneous;
+use crate::frame::aux::put;
 use crate::frame::FrameBuffer;
 use crate::raster::settings::RasterView;
 use crate::raster::setup::WindowMap;
@@ -87,7 +88,7 @@ impl Window {
 /// tracer's: no ray hits a line, which has no area), against its depth, as
 /// the rasterizer draws them over its triangles. With `aux`, the pixels
 /// they win take their ids (the numbering of `frame::AuxBuffers`) and a
-/// zero normal.
+/// zero normal and albedo.
 pub fn overlay(
     list: &PrimitiveList,
     camera: &crate::camera::Camera,
@@ -96,6 +97,9 @@ pub fn overlay(
     fb: &mut FrameBuffer,
     aux: Option<&mut crate::frame::AuxBuffers>,
 ) -> PrimitiveStats {
+    if list.is_empty() {
+        return PrimitiveStats::default();
+    }
     let window = Window::full(fb.width, fb.height, scissor);
     let view = RasterView::from_camera(camera);
     let Some(aux) = aux else {
@@ -105,8 +109,11 @@ pub fn overlay(
     let stats = draw(list, &view, algorithm, &window, fb, Some(&mut ids));
     for (i, &entry) in ids.iter().enumerate() {
         if entry != u32::MAX {
-            (aux.instance_id[i], aux.triangle_id[i]) = list.resolve(entry & !PRIMITIVE_ID);
-            aux.normal[i] = Vec3::ZERO;
+            let (id, tri) = list.resolve(entry & !PRIMITIVE_ID);
+            put(&mut aux.instance_id, i, id);
+            put(&mut aux.triangle_id, i, tri);
+            put(&mut aux.normal, i, Vec3::ZERO);
+            put(&mut aux.albedo, i, Vec3::ZERO);
         }
     }
     stats
