@@ -10,7 +10,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::frame::aux::{chunks_or_empty, put};
-use crate::frame::{AuxBuffers, AuxParts, FrameBuffer};
+use crate::frame::{AuxBuffers, FrameBuffer};
 use crate::raster::lines::overlay::PRIMITIVE_ID;
 use crate::raster::pipeline::Rasterizer;
 use crate::raster::rasterize::fragment;
@@ -50,9 +50,10 @@ pub(crate) fn capture_tile(
 
 /// Rasterizes as [`Rasterizer::render_with_casters`] does (shadow maps
 /// drawn from `casters`; pass `draw` again when nothing is culled) and
-/// returns the auxiliary outputs as well: the `parts` wanted, into the
-/// arrays of `spare` where they fit (`AuxBuffers::reuse`). Errors as
+/// returns the auxiliary outputs as well, written into every pixel of
+/// `aux`'s non-empty arrays. Errors as
 /// `render`, and for wireframe rendering, which has lines, not surfaces.
+#[allow(clippy::too_many_arguments)]
 pub fn render_raster(
     rasterizer: &mut Rasterizer,
     draw: &DrawList,
@@ -60,8 +61,7 @@ pub fn render_raster(
     view: &RasterView,
     settings: &RasterSettings,
     fb: &mut FrameBuffer,
-    spare: Option<AuxBuffers>,
-    parts: AuxParts,
+    aux: AuxBuffers,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> Result<(RenderStats, AuxBuffers)> {
     if settings.wireframe {
@@ -88,7 +88,7 @@ pub fn render_raster(
     let vp = settings
         .viewport
         .unwrap_or(crate::camera::Viewport::full(w, h));
-    let mut aux = AuxBuffers::reuse(spare, w, h, parts);
+    let mut aux = aux;
     let first = draw.first_triangles();
     let clip = view.clip_from_world;
     let (wu, hu) = (w as usize, h as usize);

@@ -372,7 +372,9 @@ fn render_view(
     };
     // Both renderers write every pixel of the frame buffer and of the
     // auxiliary buffers asked for: reused ones need no clearing.
-    let spare_aux = scratch.spare_aux.take();
+    let aux_buffers = options.aux.then(|| {
+        AuxBuffers::reuse(scratch.spare_aux.take(), width, height, options.aux_parts)
+    });
     let raster = options.raster_settings();
     let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
@@ -446,7 +448,7 @@ fn render_view(
             }
             let view = RasterView::from_camera(camera);
             let settings = &raster;
-            if options.aux {
+            if let Some(aux) = aux_buffers {
                 let (s, a) = crate::raster::aov::render_raster(
                     r,
                     draw,
@@ -454,8 +456,7 @@ fn render_view(
                     &view,
                     settings,
                     &mut fb,
-                    spare_aux,
-                    options.aux_parts,
+                    aux,
                     progress,
                 )?;
                 (FrameStats::Raster(s), Some(a))
@@ -491,15 +492,14 @@ fn render_view(
             // Depth as grey comes after the points and lines are drawn.
             tracer.depth_grey = false;
             tracer.color = options.color;
-            let (mut s, mut aux) = if options.aux {
+            let (mut s, mut aux) = if let Some(aux) = aux_buffers {
                 let (s, a) = crate::trace::aov::render_trace(
                     &tracer,
                     scene,
                     &trace_scene,
                     draw,
                     &mut fb,
-                    spare_aux,
-                    options.aux_parts,
+                    aux,
                     progress,
                 );
                 (s, Some(a))

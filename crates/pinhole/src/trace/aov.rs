@@ -4,28 +4,26 @@
 //! module).
 
 use super::frame::AuxOut;
-use crate::frame::{AuxBuffers, AuxParts, FrameBuffer};
+use crate::frame::{AuxBuffers, FrameBuffer};
 use crate::scene::{DrawList, Scene};
 use crate::trace::{Hit, Ray};
 use crate::trace::{TraceScene, TraceStats, Tracer};
 
 /// Ray traces as [`Tracer::render`] does and returns the auxiliary outputs
-/// as well, resolved by the frame loop band by band as it goes: the
-/// `parts` wanted, into the arrays of `spare` where they fit
-/// (`AuxBuffers::reuse`). `scene` and `trace_scene` must be the ones the
-/// tracer was made from.
+/// as well, resolved by the frame loop band by band as it goes into every
+/// pixel of `aux`'s non-empty arrays. `scene` and `trace_scene` must be
+/// the ones the tracer was made from.
 pub fn render_trace(
     tracer: &Tracer<'_>,
     scene: &Scene,
     trace_scene: &TraceScene<'_>,
     draw: &DrawList,
     fb: &mut FrameBuffer,
-    spare: Option<AuxBuffers>,
-    parts: AuxParts,
+    aux: AuxBuffers,
     progress: Option<&(dyn Fn(usize, usize) + Sync)>,
 ) -> (TraceStats, AuxBuffers) {
-    let (w, h) = (fb.width, fb.height);
-    let mut aux = AuxBuffers::reuse(spare, w, h, parts);
+    let mut aux = aux;
+    let wanted = (!aux.normal.is_empty(), !aux.albedo.is_empty());
     let first = draw.first_triangles();
     let (objects, spheres) = (scene.objects.len(), scene.spheres.len());
     let mesh = draw.mesh_triangles;
@@ -39,7 +37,7 @@ pub fn render_trace(
         } else {
             (objects + spheres + (p - mesh - spheres), 0)
         };
-        let (normal, albedo) = trace_scene.normal_albedo(ray, hit, (parts.normal, parts.albedo));
+        let (normal, albedo) = trace_scene.normal_albedo(ray, hit, wanted);
         (instance as i32, triangle as i32, normal, albedo)
     };
     let out = AuxOut {
