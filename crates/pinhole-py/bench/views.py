@@ -27,10 +27,15 @@ back to back by scripts/bench-views.sh.
 import argparse
 import json
 import math
+import os
 import statistics
 import time
 
-import numpy as np
+# The harness's own numpy (the orbit's few vector operations) must not keep
+# BLAS threads spinning beside the renderer on the machine's cores.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
 
 try:
     import pinhole

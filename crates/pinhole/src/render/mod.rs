@@ -372,9 +372,9 @@ fn render_view(
     };
     // Both renderers write every pixel of the frame buffer and of the
     // auxiliary buffers asked for: reused ones need no clearing.
-    let aux_buffers = options.aux.then(|| {
-        AuxBuffers::reuse(scratch.spare_aux.take(), width, height, options.aux_parts)
-    });
+    let aux_buffers = options
+        .aux
+        .then(|| AuxBuffers::reuse(scratch.spare_aux.take(), width, height, options.aux_parts));
     let raster = options.raster_settings();
     let shadows = options.shadow_settings(width, height)?;
     let (mut cull, mut cull_time) = (None, None);
@@ -450,14 +450,7 @@ fn render_view(
             let settings = &raster;
             if let Some(aux) = aux_buffers {
                 let (s, a) = crate::raster::aov::render_raster(
-                    r,
-                    draw,
-                    casters,
-                    &view,
-                    settings,
-                    &mut fb,
-                    aux,
-                    progress,
+                    r, draw, casters, &view, settings, &mut fb, aux, progress,
                 )?;
                 (FrameStats::Raster(s), Some(a))
             } else {

@@ -94,6 +94,60 @@ impl CameraRays {
     }
 }
 
+/// The rays through the pixel centres of a pinhole camera (no lens), the
+/// same bits as [`CameraRays::ray`] gives for `(x + 0.5, y + 0.5)`, made
+/// with the unprojection's per-column and per-row products computed once
+/// per frame: `world_from_clip · (ndc_x, ndc_y, ∓1, 1)` sums its columns
+/// in the order glam's `mul_vec4` does (x, y, z, w terms), and the z and w
+/// terms are the matrix's columns exactly (times ∓1 and 1), so only the
+/// sums and the divides are left per ray.
+#[derive(Clone, Debug)]
+pub(crate) struct CentreRays {
+    /// `x_axis · ndc_x` of each column's centre, one more column at the end.
+    cols: Vec<DVec4>,
+    /// `y_axis · ndc_y` of each row's centre, one more row at the end.
+    rows: Vec<DVec4>,
+    z_axis: DVec4,
+    w_axis: DVec4,
+}
+
+impl CentreRays {
+    /// The ray through the centre of pixel (x, y), for `x ≤ width` and
+    /// `y ≤ height` (one past the edge for ray differentials).
+    #[inline]
+    pub(crate) fn ray(&self, x: usize, y: usize) -> Ray {
+        let xy = self.cols[x] + self.rows[y];
+        let near = (xy + self.z_axis * -1.0) + self.w_axis * 1.0;
+        let far = (xy + self.z_axis * 1.0) + self.w_axis * 1.0;
+        let near = near.truncate() / near.w;
+        let far = far.truncate() / far.w;
+        Ray::new(near.as_vec3(), (far - near).as_vec3())
+    }
+}
+
+impl CameraRays {
+    /// The pixel-centre rays of this camera ([`CentreRays`]); `None` with
+    /// a lens.
+    pub(crate) fn centres(&self) -> Option<CentreRays> {
+        if self.lens.is_some_and(|l| l.0 > 0.0) {
+            return None;
+        }
+        let m = &self.world_from_clip;
+        let centre = |i: usize| (i as f32 + 0.5) as f64;
+        let (w, h) = (self.width as usize, self.height as usize);
+        Some(CentreRays {
+            cols: (0..=w)
+                .map(|x| m.x_axis * (2.0 * centre(x) / self.width - 1.0))
+                .collect(),
+            rows: (0..=h)
+                .map(|y| m.y_axis * (1.0 - 2.0 * centre(y) / self.height))
+                .collect(),
+            z_axis: m.z_axis,
+            w_axis: m.w_axis,
+        })
+    }
+}
+
 /// Shirley and Chiu's concentric map of the unit square onto the unit disc.
 fn concentric_disc(a: f64, b: f64) -> (f64, f64) {
     let (x, y) = (2.0 * a - 1.0, 2.0 * b - 1.0);
@@ -114,6 +168,34 @@ mod tests {
     use super::*;
     use crate::camera::{ProjectionKind, Viewport};
     use glam::Vec3;
+
+    /// The per-frame tables give the bits `ray` gives, for every
+    /// projection, at pixel centres and one past the edges.
+    #[test]
+    fn centre_rays_are_the_rays_through_pixel_centres() {
+        for cam in cameras() {
+            let (w, h) = (37u32, 23u32);
+            let rays = CameraRays::new(&cam, w, h);
+            let centres = rays.centres().expect("a pinhole camera");
+            for y in 0..=h as usize {
+                for x in 0..=w as usize {
+                    let a = rays.ray(x as f32 + 0.5, y as f32 + 0.5, (0.5, 0.5));
+                    let b = centres.ray(x, y);
+                    assert_eq!(
+                        (a.origin.to_array(), a.direction.to_array()),
+                        (b.origin.to_array(), b.direction.to_array()),
+                        "{:?} pixel ({x}, {y})",
+                        cam.projection
+                    );
+                }
+            }
+        }
+        let cam = &cameras()[0];
+        assert!(CameraRays::new(cam, 4, 4)
+            .with_lens(0.1, 2.0)
+            .centres()
+            .is_none());
+    }
 
     fn cameras() -> Vec<Camera> {
         [

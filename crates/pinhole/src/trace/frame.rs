@@ -97,6 +97,13 @@ impl Tracer<'_> {
                 .unwrap_or_else(|| self.default_focus());
             rays_gen = rays_gen.with_lens(self.settings.aperture, focus);
         }
+        // A single sample per pixel without a lens: the pixel-centre rays
+        // from per-frame tables (the same bits, less arithmetic).
+        let centres = if self.settings.samples == 1 {
+            rays_gen.centres()
+        } else {
+            None
+        };
         let n = self.settings.samples;
         let grid = (n as f32).sqrt().ceil() as u32;
         let view_row = self.camera.view.view_from_world().row(2);
