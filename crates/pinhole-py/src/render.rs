@@ -366,6 +366,8 @@ pub(crate) fn counts_dict<'py>(py: Python<'py>, c: &CacheCounts) -> PyResult<Bou
     d.set_item("accel_builds", c.accel_builds)?;
     d.set_item("accel_rebuilds", c.accel_rebuilds)?;
     d.set_item("top_rebuilds", c.top_rebuilds)?;
+    d.set_item("bsp_builds", c.bsp_builds)?;
+    d.set_item("probe_builds", c.probe_builds)?;
     Ok(d)
 }
 

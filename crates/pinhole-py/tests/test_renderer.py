@@ -161,3 +161,25 @@ def test_a_renderer_refuses_bad_settings_and_an_empty_view_list():
         pinhole.Renderer(s, "painter")
     with pytest.raises(pinhole.SettingsError):
         pinhole.Renderer(s).render_many([], W, H)
+
+
+@pytest.mark.parametrize("renderer", RENDERERS)
+def test_outputs_asked_for_in_turn_equal_a_fresh_render_of_them_all(renderer):
+    """Each render fills only the outputs asked for, and buffers the cache
+    gets back from one render (those numpy was not given) and reuses in
+    the next do not show through."""
+    r = pinhole.Renderer(build()[0], renderer)
+    asks = [
+        ("depth", "normal"),
+        ("color", "instance_id"),
+        ("triangle_id", "albedo", "depth"),
+        ("normal",),
+        ("color", "depth", "normal", "albedo", "instance_id", "triangle_id"),
+    ]
+    for k, outputs in enumerate(asks):
+        cam = orbit(k)
+        got = r.render(cam, W, H, outputs=outputs)
+        fresh = pinhole.render(build()[0], cam, W, H, renderer=renderer)
+        assert set(got) == set(outputs)
+        for name in outputs:
+            assert np.array_equal(got[name], fresh[name], equal_nan=True), (outputs, name)

@@ -3,8 +3,6 @@
 //! [`capture_tile`]) resolved into the frame's [`AuxBuffers`] (definitions
 //! in `frame::AuxBuffers`' module).
 
-use std::sync::Mutex;
-
 use glam::{DMat3, DVec3, Vec3};
 use rayon::prelude::*;
 
@@ -15,7 +13,7 @@ use crate::raster::lines::overlay::PRIMITIVE_ID;
 use crate::raster::pipeline::Rasterizer;
 use crate::raster::rasterize::fragment;
 use crate::raster::settings::{RasterSettings, RasterView};
-use crate::raster::setup::{Chunk, TILE_ROWS};
+use crate::raster::setup::Chunk;
 use crate::raster::stats::RenderStats;
 use crate::scene::DrawList;
 
@@ -25,19 +23,11 @@ pub(crate) const NONE: u32 = u32::MAX;
 /// The back-facing flag of a visibility entry.
 const BACK: u32 = 1 << 31;
 
-/// Hook of the rasterizer's tile loop: stores tile `tile`'s visible source
-/// triangles (and whether each is back-facing) into the full-image `out`.
-pub(crate) fn capture_tile(
-    out: &Mutex<Vec<u32>>,
-    chunks: &[Chunk],
-    tile: usize,
-    width: usize,
-    ids: &[u32],
-) {
-    let mut all = out.lock().unwrap_or_else(|e| e.into_inner());
-    let start = tile * TILE_ROWS as usize * width;
-    let n = ids.len().min(all.len().saturating_sub(start));
-    for (dst, &packed) in all[start..start + n].iter_mut().zip(ids) {
+/// Hook of the rasterizer's tile loop: stores a tile's visible source
+/// triangles (and whether each is back-facing) into its band `out` of the
+/// full-image capture buffer, every entry of it.
+pub(crate) fn capture_tile(out: &mut [u32], chunks: &[Chunk], ids: &[u32]) {
+    for (dst, &packed) in out.iter_mut().zip(ids) {
         *dst = match fragment(packed) {
             None => NONE,
             Some(id) => {
@@ -77,13 +67,13 @@ pub fn render_raster(
         )));
     }
     let (w, h) = (fb.width, fb.height);
-    rasterizer.capture = Some(Mutex::new(vec![NONE; w as usize * h as usize]));
+    let n = w as usize * h as usize;
+    // The last frame's capture array when it has the size (every entry is
+    // written again).
+    let spare = rasterizer.capture_spare.take().filter(|v| v.len() == n);
+    rasterizer.capture = Some(spare.unwrap_or_else(|| vec![NONE; n]));
     let stats = rasterizer.render_with_casters(draw, casters, view, settings, fb, progress);
-    let visible = rasterizer
-        .capture
-        .take()
-        .map(|m| m.into_inner().unwrap_or_else(|e| e.into_inner()))
-        .unwrap_or_default();
+    let visible = rasterizer.capture.take().unwrap_or_default();
     let stats = stats?;
     let vp = settings
         .viewport
@@ -187,5 +177,6 @@ pub fn render_raster(
             }
         },
     );
+    rasterizer.capture_spare = Some(visible);
     Ok((stats, aux))
 }

@@ -36,9 +36,12 @@ pub struct Rasterizer {
     chunks: Vec<Chunk>,
     vertex_color: Vec<Vec3>,
     vertex_color_back: Vec<Vec3>,
-    /// When set, each tile also records its visible source triangles here
-    /// (`raster::aov`, the auxiliary outputs).
-    pub(crate) capture: Option<std::sync::Mutex<Vec<u32>>>,
+    /// When set (one entry per pixel), each tile also records its visible
+    /// source triangles here (`raster::aov`, the auxiliary outputs); every
+    /// entry is written, so a reused array needs no clearing.
+    pub(crate) capture: Option<Vec<u32>>,
+    /// The last frame's capture array, kept for the next.
+    pub(crate) capture_spare: Option<Vec<u32>>,
     /// When set, frames compute the view depth (in the same lanes and
     /// order as the shading does, so the same bits) but no colour: the
     /// colour buffer then holds no meaningful image (the render facade's
@@ -231,7 +234,8 @@ impl Rasterizer {
         if settings.wireframe {
             let mut stats =
                 super::lines::wireframe::draw(draw, view, settings, &self.clip, &map, fb);
-            stats.primitives = self.draw_primitives(draw, view, settings, &map, fb);
+            let ids = self.capture.as_deref_mut();
+            stats.primitives = draw_primitives(draw, view, settings, &map, fb, ids);
             return Ok(stats);
         }
         // Visible-surface ordering and transparency: when either is in play,
@@ -295,50 +299,62 @@ impl Rasterizer {
             });
         let done = std::sync::atomic::AtomicUsize::new(0);
         let band = width * TILE_ROWS as usize;
+        let mut capture = self.capture.take();
+        let capture_bands = crate::frame::aux::chunks_or_empty(
+            capture.as_deref_mut().unwrap_or_default(),
+            band,
+            fb.color.len().div_ceil(band),
+        );
         let (raster, shaded, composited) = fb
             .color
             .par_chunks_mut(band)
             .zip(fb.depth.par_chunks_mut(band))
+            .zip(capture_bands.into_par_iter())
             .enumerate()
-            .map_init(TileBuffer::default, |buf, (tile, (color, depth))| {
-                let rs = rasterize_tile_with(
-                    &self.chunks,
-                    tile,
-                    width,
-                    map.clip,
-                    settings.triangle_algorithm,
-                    passes.test,
-                    opaque.map(|p| &p.filter),
-                    buf,
-                );
-                let shaded = shader.shade_tile(tile, width, buf, color, depth);
-                if let Some(c) = &self.capture {
-                    super::aov::capture_tile(c, &self.chunks, tile, width, &buf.id);
-                }
-                let composited = composer.as_ref().map_or(0, |(t, s)| {
-                    s.composite_tile(
-                        t,
+            .map_init(
+                TileBuffer::default,
+                |buf, (tile, ((color, depth), visible))| {
+                    let rs = rasterize_tile_with(
+                        &self.chunks,
                         tile,
                         width,
                         map.clip,
                         settings.triangle_algorithm,
+                        passes.test,
+                        opaque.map(|p| &p.filter),
                         buf,
-                        color,
-                    )
-                });
-                if let Some(p) = progress {
-                    p(
-                        done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                        tiles,
                     );
-                }
-                (rs, shaded, composited)
-            })
+                    let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                    if !visible.is_empty() {
+                        super::aov::capture_tile(visible, &self.chunks, &buf.id);
+                    }
+                    let composited = composer.as_ref().map_or(0, |(t, s)| {
+                        s.composite_tile(
+                            t,
+                            tile,
+                            width,
+                            map.clip,
+                            settings.triangle_algorithm,
+                            buf,
+                            color,
+                        )
+                    });
+                    if let Some(p) = progress {
+                        p(
+                            done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                            tiles,
+                        );
+                    }
+                    (rs, shaded, composited)
+                },
+            )
             .reduce(
                 || (RasterStats::default(), 0, 0),
                 |a, b| (a.0 + b.0, a.1 + b.1, a.2 + b.2),
             );
-        let primitives = self.draw_primitives(draw, view, settings, &map, fb);
+        self.capture = capture;
+        let ids = self.capture.as_deref_mut();
+        let primitives = draw_primitives(draw, view, settings, &map, fb, ids);
         if settings.shading == ShadingMode::Depth {
             crate::frame::depth_to_grey(fb);
         }
@@ -351,32 +367,6 @@ impl Rasterizer {
             shadow: shadow_stats,
             primitives,
         })
-    }
-
-    /// Draws the points and lines over the finished triangles, recording
-    /// the pixels they win in the capture buffer when there is one.
-    fn draw_primitives(
-        &self,
-        draw: &DrawList,
-        view: &RasterView,
-        settings: &RasterSettings,
-        map: &WindowMap,
-        fb: &mut FrameBuffer,
-    ) -> super::lines::overlay::PrimitiveStats {
-        let window = super::lines::overlay::Window::from_map(map);
-        let mut ids = self
-            .capture
-            .as_ref()
-            .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()));
-        let ids = ids.as_mut().map(|g| g.as_mut_slice());
-        super::lines::overlay::draw(
-            &draw.primitives,
-            view,
-            settings.line_algorithm,
-            &window,
-            fb,
-            ids,
-        )
     }
 
     /// Gouraud shading's per-vertex pass: the illumination equation at every
@@ -412,6 +402,27 @@ impl Rasterizer {
             );
         }
     }
+}
+
+/// Draws the points and lines over the finished triangles, recording the
+/// pixels they win in the capture buffer `ids` when there is one.
+fn draw_primitives(
+    draw: &DrawList,
+    view: &RasterView,
+    settings: &RasterSettings,
+    map: &WindowMap,
+    fb: &mut FrameBuffer,
+    ids: Option<&mut [u32]>,
+) -> super::lines::overlay::PrimitiveStats {
+    let window = super::lines::overlay::Window::from_map(map);
+    super::lines::overlay::draw(
+        &draw.primitives,
+        view,
+        settings.line_algorithm,
+        &window,
+        fb,
+        ids,
+    )
 }
 
 #[inline]

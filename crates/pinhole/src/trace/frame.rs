@@ -197,13 +197,27 @@ impl Tracer<'_> {
                                         (0.5, 0.5)
                                     };
                                     let (sx, sy) = (x as f32 + jx, y as f32 + jy);
-                                    rays.push(rays_gen.ray(sx, sy, lens));
-                                    if self.textured && self.color {
-                                        // The neighbours one pixel right and down.
-                                        diffs.push(RayDiff {
-                                            dx: rays_gen.ray(sx + 1.0, sy, lens),
-                                            dy: rays_gen.ray(sx, sy + 1.0, lens),
-                                        });
+                                    let diff = self.textured && self.color;
+                                    match &centres {
+                                        Some(c) => {
+                                            rays.push(c.ray(x, y));
+                                            if diff {
+                                                // The neighbours one pixel right and down.
+                                                diffs.push(RayDiff {
+                                                    dx: c.ray(x + 1, y),
+                                                    dy: c.ray(x, y + 1),
+                                                });
+                                            }
+                                        }
+                                        None => {
+                                            rays.push(rays_gen.ray(sx, sy, lens));
+                                            if diff {
+                                                diffs.push(RayDiff {
+                                                    dx: rays_gen.ray(sx + 1.0, sy, lens),
+                                                    dy: rays_gen.ray(sx, sy + 1.0, lens),
+                                                });
+                                            }
+                                        }
                                     }
                                     slots.push(r * w + x);
                                 }
