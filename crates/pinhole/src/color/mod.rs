@@ -62,11 +62,62 @@ impl SrgbEncoder {
         let i = (c.min(1.0) * (TABLE_SIZE - 1) as f32 + 0.5) as usize;
         self.table[i]
     }
+
+    /// Encodes `src` into `dst` (equal lengths), each byte exactly as
+    /// [`encode`](Self::encode) gives it: the table indices of a run are
+    /// computed first (a loop the compiler vectorises), then looked up, then
+    /// the values of the linear segment and NaNs redone one by one.
+    pub fn encode_slice(&self, src: &[f32], dst: &mut [u8]) {
+        const RUN: usize = 64;
+        let mut idx = [0u16; RUN];
+        for (s, d) in src.chunks(RUN).zip(dst.chunks_mut(RUN)) {
+            let mut small = false;
+            for (i, &c) in idx.iter_mut().zip(s) {
+                small |= !(c >= 0.002);
+                // NaN and negatives give some index here; they are redone.
+                *i = (c.min(1.0) * (TABLE_SIZE - 1) as f32 + 0.5) as u16;
+            }
+            for (b, &i) in d.iter_mut().zip(&idx) {
+                *b = self.table[i as usize & (TABLE_SIZE - 1)];
+            }
+            if small {
+                for (b, &c) in d.iter_mut().zip(s) {
+                    if !(c >= 0.002) {
+                        *b = self.encode(c);
+                    }
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The run encoder gives `encode`'s bytes, for every kind of value.
+    #[test]
+    fn encode_slice_is_encode() {
+        let enc = SrgbEncoder::new();
+        let mut v: Vec<f32> = (0..20_000).map(|i| i as f32 / 16_000.0 - 0.1).collect();
+        v.extend([
+            f32::NAN,
+            -0.0,
+            0.0,
+            0.002,
+            0.001_999_9,
+            1.0,
+            1.5,
+            f32::INFINITY,
+            -f32::INFINITY,
+        ]);
+        v.extend((0..300).map(|i| (i as f32 * 0.618).fract() * 0.004));
+        let mut out = vec![0u8; v.len()];
+        enc.encode_slice(&v, &mut out);
+        for (c, b) in v.iter().zip(&out) {
+            assert_eq!(*b, enc.encode(*c), "{c}");
+        }
+    }
 
     #[test]
     fn round_trip() {

@@ -31,11 +31,8 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
     out.par_chunks_mut(RUN * 3)
         .zip(fb.color.par_chunks(RUN))
         .for_each(|(bytes, colors)| {
-            for (b, c) in bytes.chunks_exact_mut(3).zip(colors) {
-                b[0] = enc.encode(c.x);
-                b[1] = enc.encode(c.y);
-                b[2] = enc.encode(c.z);
-            }
+            let flat: Vec<f32> = colors.iter().flat_map(|c| c.to_array()).collect();
+            enc.encode_slice(&flat, bytes);
         });
     out
 }
