@@ -73,7 +73,7 @@ impl SrgbEncoder {
         for (s, d) in src.chunks(RUN).zip(dst.chunks_mut(RUN)) {
             let mut small = false;
             for (i, &c) in idx.iter_mut().zip(s) {
-                small |= !(c >= 0.002);
+                small |= c.is_nan() || c < 0.002;
                 // NaN and negatives give some index here; they are redone.
                 *i = (c.min(1.0) * (TABLE_SIZE - 1) as f32 + 0.5) as u16;
             }
@@ -82,7 +82,7 @@ impl SrgbEncoder {
             }
             if small {
                 for (b, &c) in d.iter_mut().zip(s) {
-                    if !(c >= 0.002) {
+                    if c.is_nan() || c < 0.002 {
                         *b = self.encode(c);
                     }
                 }
