@@ -31,6 +31,13 @@ PY
 done
 "$py" crates/pinhole-py/bench/views.py --views "$views" --json "$out/pinhole.jsonl" \
     "$dir/bunny.workload.json" "$dir/knot_1m.workload.json"
+# The floors' references, in the same run: `bench raster` (a Phong frame)
+# and `bench trace` (coherent rays, closest hits) at each size.
+bin=${PINHOLE:-target/release/pinhole}
+for f in "$out"/*.workload.json; do
+    "$bin" bench raster --workload "$f" --threads 2 --frames 20 >> "$out/bench.jsonl"
+    "$bin" bench trace --workload "$f" --threads 2 >> "$out/bench.jsonl"
+done
 PYOPENGL_PLATFORM=egl "$py" crates/pinhole-py/bench/views.py --pyrender-only --views "$views" \
     --json "$out/pyrender.jsonl" "$dir/bunny.workload.json" "$dir/knot_1m.workload.json"
 if [ -n "${MITSUBA_PYTHON:-}" ]; then
