@@ -13,6 +13,7 @@
 //! it. Nothing here imports `pipeline` but `aov`, which runs it.
 
 pub(crate) mod aov;
+pub(crate) mod background;
 pub mod clip;
 pub(crate) mod interpolate;
 pub mod lines;

@@ -272,6 +272,11 @@ impl Rasterizer {
             vertex_color_back: &self.vertex_color_back,
             shadows: shadowed.then_some(&self.shadow_maps),
             probes: self.probes.as_deref(),
+            background: super::background::BackgroundRays::new(
+                &view.clip_from_world,
+                vp,
+                settings.scissor,
+            ),
         };
         let composer = passes.transparent.as_ref().map(|t| {
             (
@@ -383,6 +388,7 @@ impl Rasterizer {
                 to_eye: to_eye(view, p),
             };
             illuminate(m, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+                + draw.environment_diffuse(m, s.normal)
         };
         let n = draw.positions.len();
         self.vertex_color.clear();
@@ -429,6 +435,8 @@ struct Shader<'a> {
     shadows: Option<&'a ShadowMaps>,
     /// The environment probes (mirrors and glass), when set.
     probes: Option<&'a super::probe::Probes>,
+    /// The environment behind uncovered pixels (`raster::background`).
+    background: super::background::BackgroundRays,
 }
 
 impl Shader<'_> {
@@ -498,7 +506,7 @@ impl Shader<'_> {
             );
             for x in 0..width {
                 let Some(id) = fragment(ids[x]) else {
-                    colors[x] = self.draw.background;
+                    colors[x] = self.background.colour(self.draw, x, y0 + r);
                     depths[x] = f32::INFINITY;
                     continue;
                 };
@@ -610,7 +618,13 @@ impl Shader<'_> {
         };
         let d = depth.to_array();
         for i in 0..n {
-            colors[batch.x[i]] = c.lane(i);
+            // The environment's diffuse light, lane by lane.
+            let env = match &draw.environment {
+                Some(_) => draw
+                    .environment_diffuse(&draw.materials[batch.material[i] as usize], nrm.lane(i)),
+                None => Vec3::ZERO,
+            };
+            colors[batch.x[i]] = c.lane(i) + env;
             depths[batch.x[i]] = d[i];
         }
         batch.len = 0;
@@ -648,7 +662,8 @@ impl Shader<'_> {
             scalar: {
                 let m = &self.draw.materials[self.draw.triangle_material[source] as usize];
                 m.lighting != crate::scene::Lighting::Lit
-                    || (self.probes.is_some() && m.is_specular_transport())
+                    || ((self.probes.is_some() || self.draw.environment.is_some())
+                        && m.is_specular_transport())
             },
             object: self
                 .draw
@@ -716,12 +731,28 @@ impl Shader<'_> {
                     to_eye: to_eye(self.view, p),
                 };
                 let shadow = |i, l, _| self.shadows.map_or(1.0, |m| m.visibility(i, p, n, l));
-                let lit = illuminate(material, draw.ambient, &draw.lights, &s, shadow);
+                let lit = illuminate(material, draw.ambient, &draw.lights, &s, shadow)
+                    + draw.environment_diffuse(material, s.normal);
+                if !material.is_specular_transport() {
+                    return lit;
+                }
+                // Mirrors and glass: their probe, where the environment
+                // shows where the probe sees nothing; a surface without a
+                // probe sees the environment alone.
+                let sky = |d: Vec3| {
+                    draw.environment
+                        .as_ref()
+                        .map_or(Vec3::ZERO, |e| e.radiance(d))
+                };
                 match self.probes {
-                    Some(probes) if material.is_specular_transport() => {
-                        lit + probes.transport(material, it.object, s.normal, s.to_eye)
+                    Some(probes) => {
+                        lit + probes.transport(material, it.object, s.normal, s.to_eye, sky)
                     }
-                    _ => lit,
+                    None if draw.environment.is_some() => {
+                        lit + super::probe::Probes::default()
+                            .transport(material, it.object, s.normal, s.to_eye, sky)
+                    }
+                    None => lit,
                 }
             }
             ShadingMode::Gouraud => {
@@ -740,12 +771,13 @@ impl Shader<'_> {
                 let maps = self.shadows.expect("checked by the guard");
                 illuminate(material, draw.ambient, &draw.lights, &s, |i, l, _| {
                     maps.visibility(i, p, n, l)
-                })
+                }) + draw.environment_diffuse(material, n)
             }
             ShadingMode::Flat => *it.flat.get_or_init(|| {
                 // Once per triangle: at the centroid, with the face normal.
-                let (s, _) = flat_point(self.view, it);
+                let (s, n) = flat_point(self.view, it);
                 illuminate(material, draw.ambient, &draw.lights, &s, |_, _, _| 1.0)
+                    + draw.environment_diffuse(material, n)
             }),
             ShadingMode::Unlit => material.diffuse,
             ShadingMode::Normals => {

@@ -92,17 +92,23 @@ impl Probes {
     /// object `object` receives from the scene through the probe of that
     /// object's material of `m`'s name: `k_r`
     /// (or Fresnel) times the reflected direction's colour, plus the
-    /// refracted share through `Tf`; zero without a probe. `n` is the unit
+    /// refracted share through `Tf`; without a probe, the colours are
+    /// `sky`'s in those directions (the environment). `n` is the unit
     /// normal facing the viewer, `v` the unit direction to the eye.
-    pub fn transport(&self, m: &Material, object: u32, n: Vec3, v: Vec3) -> Vec3 {
-        let Some(probe) = self
+    pub fn transport(
+        &self,
+        m: &Material,
+        object: u32,
+        n: Vec3,
+        v: Vec3,
+        sky: impl Fn(Vec3) -> Vec3,
+    ) -> Vec3 {
+        let probe = self
             .owners
             .iter()
             .position(|(o, name)| *o == object && *name == m.name)
-            .map(|i| &self.probes[i])
-        else {
-            return Vec3::ZERO;
-        };
+            .map(|i| &self.probes[i]);
+        let look = |d: Vec3| probe.map_or_else(|| sky(d), |p| p.lookup(d));
         let cos = n.dot(v).clamp(0.0, 1.0);
         let r = 2.0 * n.dot(v) * n - v;
         if m.refraction != Vec3::ZERO {
@@ -111,14 +117,14 @@ impl Probes {
             } else {
                 m.reflectivity
             };
-            kr * probe.lookup(r) + (Vec3::ONE - kr) * m.refraction * probe.lookup(-v)
+            kr * look(r) + (Vec3::ONE - kr) * m.refraction * look(-v)
         } else {
             let kr = if m.fresnel {
                 m.reflectivity.map(|f0| schlick(f0, cos))
             } else {
                 m.reflectivity
             };
-            kr * probe.lookup(r)
+            kr * look(r)
         }
     }
 }

@@ -11,7 +11,7 @@
 //! | change | draw list | graph bounds | acceleration structure |
 //! |---|---|---|---|
 //! | camera only | kept | kept | kept |
-//! | lights, ambient, background | lights patched | kept | kept |
+//! | lights, ambient, background, environment | lights patched | kept | kept |
 //! | a material (a texture replaced) | flattened again | kept | kept |
 //! | a node moved | flattened again | again | two levels: top level rebuilt, meshes kept; one level: built again |
 //! | an object added or removed, a mesh replaced | flattened again | again | two levels: only new meshes built; one level: built again |
@@ -40,6 +40,7 @@ use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Mesh};
 use crate::raster::BspScene;
 use crate::scene::cull::SceneBounds;
+use crate::scene::environment::Environment;
 use crate::scene::primitives::Primitives;
 use crate::scene::{AnalyticLeaf, DrawList, Light, Material, NodeId, Plane, Scene, Sphere};
 use crate::trace::accel::instance::{InstanceAccel, Levels};
@@ -118,6 +119,7 @@ struct SceneKey {
     lights: Vec<Light>,
     ambient: Vec3,
     background: Vec3,
+    environment: Option<Arc<Environment>>,
 }
 
 /// What differs between a scene and a key.
@@ -130,7 +132,7 @@ struct Change {
     transforms: bool,
     /// Materials of objects, spheres or planes, colours of points and lines.
     materials: bool,
-    /// Lights, ambient, background.
+    /// Lights, ambient, background, environment (by identity).
     lighting: bool,
 }
 
@@ -154,6 +156,7 @@ impl SceneKey {
             lights: scene.lights.clone(),
             ambient: scene.ambient,
             background: scene.background,
+            environment: scene.environment.clone(),
         }
     }
 
@@ -227,13 +230,24 @@ impl SceneKey {
                 .all(|(a, b)| a.color == b.color && a.emissive == b.emissive);
         let lighting = self.lights != scene.lights
             || self.ambient != scene.ambient
-            || self.background != scene.background;
+            || self.background != scene.background
+            || !same_environment(&self.environment, &scene.environment);
         Change {
             geometry,
             transforms,
             materials,
             lighting,
         }
+    }
+}
+
+/// Whether two environments are the same one (by `Arc` identity, as
+/// meshes are: an environment is not changed in place).
+fn same_environment(a: &Option<Arc<Environment>>, b: &Option<Arc<Environment>>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+        _ => false,
     }
 }
 
@@ -298,6 +312,7 @@ impl Shared {
             d.lights = scene.lights.clone();
             d.ambient = scene.ambient;
             d.background = scene.background;
+            d.environment = scene.environment.clone();
             self.counts.lighting_updates += 1;
         } else if self.draw.is_none() {
             self.draw = Some(DrawList::from_scene(scene));

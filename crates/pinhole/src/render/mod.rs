@@ -70,14 +70,20 @@ pub fn light_if_unlit(scene: &mut Scene, camera: &Camera) {
     }
 }
 
-/// Edits `scene` as the texture and normal-map settings ask (a diffuse map
-/// on every material, every texture's filter and wrap, normal maps off);
-/// returns the warnings of the texture override. Front ends call it once
-/// after loading, before [`render`], which draws the scene as it is.
+/// Edits `scene` as the texture, normal-map and environment settings ask
+/// (a diffuse map on every material, every texture's filter and wrap,
+/// normal maps off, the environment loaded); returns the warnings of the
+/// texture override. Front ends call it once after loading, before
+/// [`render`], which draws the scene as it is.
 pub fn prepare_scene(scene: &mut Scene, options: &RenderOptions) -> Result<Vec<String>> {
     let warnings = crate::scene::retexture::apply(scene, &options.texture_override())?;
     if !options.normal_maps {
         crate::scene::normal_map::strip_normal_maps(scene);
+    }
+    if let Some(text) = &options.environment {
+        let env =
+            crate::scene::load::environment::load_environment(text, options.environment_light)?;
+        scene.environment = Some(std::sync::Arc::new(env));
     }
     Ok(warnings)
 }

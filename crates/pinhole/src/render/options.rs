@@ -89,6 +89,13 @@ pub struct RenderOptions {
     pub texture_filter: Option<Filter>,
     /// The wrap of every texture; each texture's own when `None`.
     pub texture_wrap: Option<Wrap>,
+    /// The environment: an equirectangular `.hdr`, `.exr` or `.png` map,
+    /// a colour `#rrggbb` or `r,g,b`, or `gradient:#top,#bottom`
+    /// (`scene::environment`); the scene's background colour when `None`.
+    pub environment: Option<String>,
+    /// The strength of the environment's diffuse light (0: seen and
+    /// reflected only).
+    pub environment_light: f32,
     /// Materials' normal maps are used (else the interpolated normals).
     pub normal_maps: bool,
     /// Worker threads; all cores when `None`.
@@ -140,6 +147,8 @@ impl Default for RenderOptions {
             texture: None,
             texture_filter: None,
             texture_wrap: None,
+            environment: None,
+            environment_light: 1.0,
             normal_maps: true,
             threads: None,
             projection: None,

@@ -657,6 +657,27 @@ pub static SETTINGS: &[Setting] = &[
         show: |o| opt(o.texture_wrap.map(|w| w.to_string())),
     },
     Setting {
+        name: "environment",
+        kind: Kind::Text,
+        default: "none",
+        help: "Light from far away, seen behind the scene and in mirrors and glass: an equirectangular .hdr, .exr or .png map (y up, its centre +z), a colour #rrggbb or r,g,b (linear), or gradient:#zenith,#nadir (unset: the background colour).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.environment = Some(text(p)),
+        show: |o| opt(o.environment.clone()),
+    },
+    Setting {
+        name: "environment_light",
+        kind: Kind::Number {
+            min: 0.0,
+            strict: false,
+        },
+        default: "1",
+        help: "The environment's diffuse light on surfaces (its irradiance × k_d / π, unshadowed), this many times; 0: seen and reflected only.",
+        used_by: UsedBy::Both,
+        set: |o, p| o.environment_light = real(p),
+        show: |o| o.environment_light.to_string(),
+    },
+    Setting {
         name: "normal_maps",
         kind: Kind::Switch,
         default: "on",

@@ -50,8 +50,10 @@ pub struct DrawList {
     pub lights: Vec<Light>,
     /// `I_a`.
     pub ambient: Vec3,
-    /// Background colour, linear.
+    /// Background colour, linear (where there is no environment).
     pub background: Vec3,
+    /// The scene's environment.
+    pub environment: Option<std::sync::Arc<super::environment::Environment>>,
     /// Triangles before this index come from meshes; from it on they are
     /// the rasterizer's stand-ins for analytic spheres and planes, which
     /// the ray tracer intersects exactly instead.
@@ -284,6 +286,26 @@ fn flatten_split(o: &super::Object, oi: u32, with_tangents: bool) -> DrawList {
 }
 
 impl DrawList {
+    /// What a ray leaving the scene in direction `d` sees: the
+    /// environment's radiance, else the background colour.
+    #[inline]
+    pub fn sky(&self, d: Vec3) -> Vec3 {
+        self.environment
+            .as_ref()
+            .map_or(self.background, |e| e.radiance(d))
+    }
+
+    /// The environment's diffuse light reflected by lit material `m` at
+    /// unit normal `n` (`Environment::diffuse`); zero without an
+    /// environment and for materials that are not lit.
+    #[inline]
+    pub fn environment_diffuse(&self, m: &Material, n: Vec3) -> Vec3 {
+        match &self.environment {
+            Some(e) if m.lighting == super::Lighting::Lit => e.diffuse(m.diffuse, n),
+            _ => Vec3::ZERO,
+        }
+    }
+
     /// The index of each object's first triangle in the draw list, by object
     /// (objects without triangles get the next one's start).
     pub(crate) fn first_triangles(&self) -> Vec<u32> {
@@ -318,6 +340,7 @@ impl DrawList {
             lights: scene.lights.clone(),
             ambient: scene.ambient,
             background: scene.background,
+            environment: scene.environment.clone(),
             ..DrawList::default()
         };
         let with_tangents = objects

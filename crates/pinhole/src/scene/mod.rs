@@ -20,6 +20,7 @@ pub mod cull;
 pub mod default;
 pub mod draw;
 pub mod emitters;
+pub mod environment;
 pub mod field;
 pub mod file;
 pub mod light;
@@ -232,8 +233,13 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// `I_a`, the ambient light intensity per channel.
     pub ambient: Vec3,
-    /// The colour of pixels nothing covers (linear).
+    /// The colour of pixels nothing covers (linear), when there is no
+    /// environment.
     pub background: Vec3,
+    /// The environment (`scene::environment`): seen where rays leave the
+    /// scene, reflected, refracted, and lighting diffuse surfaces; the
+    /// `background` colour when `None`.
+    pub environment: Option<Arc<environment::Environment>>,
     /// The region automatic framing should fit, when not the whole scene
     /// (the default scene frames its shapes, not its large floor).
     pub focus: Option<Aabb>,
@@ -253,6 +259,7 @@ impl Default for Scene {
             lights: Vec::new(),
             ambient: Vec3::splat(0.1),
             background: Vec3::new(0.02, 0.02, 0.025),
+            environment: None,
             focus: None,
             primitives: Vec::new(),
             analytic: Vec::new(),

@@ -114,7 +114,8 @@ impl<'a> Tracer<'a> {
     ) -> (Vec3, Option<f32>) {
         let draw = self.scene.draw;
         let Some(hit) = hit else {
-            return (draw.background, None);
+            // Leaving the scene: the environment in the ray's direction.
+            return (draw.sky(ray.direction), None);
         };
         let s = self.scene.surface(ray, &hit);
         let to_eye = (-ray.direction).normalize_or(Vec3::Z);
@@ -156,6 +157,7 @@ impl<'a> Tracer<'a> {
                 to_eye,
             };
             illuminate(m, draw.ambient, &draw.lights, &sp, shadow)
+                + draw.environment_diffuse(m, normal)
                 + if m.lighting == Lighting::Lit {
                     self.area_light(m, &s, normal, to_eye)
                 } else {
@@ -192,6 +194,7 @@ impl<'a> Tracer<'a> {
                                 .normalize_or(Vec3::Z),
                         };
                         illuminate(m, draw.ambient, &draw.lights, &sp, |_, _, _| 1.0)
+                            + draw.environment_diffuse(m, sp.normal)
                     });
                     c[0] * w.x + c[1] * w.y + c[2] * w.z
                 }
@@ -258,14 +261,14 @@ impl<'a> Tracer<'a> {
             if m.trace_rays {
                 reflect(dir)
             } else {
-                draw.background
+                draw.sky(dir)
             }
         };
         let refract = |dir: Vec3| {
             if m.trace_rays {
                 refract(dir)
             } else {
-                draw.background
+                draw.sky(dir)
             }
         };
         if m.refraction != Vec3::ZERO {

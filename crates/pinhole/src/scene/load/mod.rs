@@ -29,6 +29,7 @@
 //! Things a library cannot print, such as a missing MTL file, are recorded
 //! in [`Model::warnings`].
 
+pub mod environment;
 pub mod gltf;
 pub mod illum;
 pub mod obj;
