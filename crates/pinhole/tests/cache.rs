@@ -265,6 +265,33 @@ fn a_culled_view_is_flattened_once_while_the_same_part_is_seen() {
     assert_eq!(again.draw_lists, 1);
 }
 
+/// A lighting change (a light, the environment) reaches a view whose
+/// culled draw list is kept: the patch of the shared list is the culled
+/// list's too.
+#[test]
+fn a_kept_culled_view_sees_changed_lights_and_environment() {
+    let mut s = pinhole::scene::builtin::builtin("field").unwrap();
+    let cam = pinhole::render::CameraSpec::default()
+        .resolve(&s, W as f32 / H as f32)
+        .unwrap();
+    let o = RenderOptions {
+        cull_frustum: true,
+        ..RenderOptions::default()
+    };
+    let mut cache = SceneCache::new();
+    let first = same_as_fresh(&mut cache, &s, &cam, &o, "culled");
+    assert!(first.culled_draw_lists >= 1, "nothing was culled");
+    s.lights[0].color *= 0.25;
+    let lit = same_as_fresh(&mut cache, &s, &cam, &o, "a light dimmed");
+    assert_eq!(lit.draw_lists, first.draw_lists);
+    for spec in ["gradient:#ffffff,#000000", "#ff8000"] {
+        let sky = pinhole::scene::load::environment::load_environment(spec, 1.0).unwrap();
+        s.environment = Some(Arc::new(sky));
+        let c = same_as_fresh(&mut cache, &s, &cam, &o, spec);
+        assert_eq!(c.draw_lists, first.draw_lists, "{spec}");
+    }
+}
+
 #[test]
 fn the_structure_is_built_once_for_many_views_and_render_many_equals_a_loop() {
     for renderer in [Renderer::Raster, Renderer::Trace] {

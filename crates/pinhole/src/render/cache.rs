@@ -477,7 +477,20 @@ impl Culled {
                 draw: DrawList::from_objects(scene, objects, spheres),
             });
         }
-        &slot.as_ref().expect("set").draw
+        let draw = &mut slot.as_mut().expect("set").draw;
+        // A lighting change patches the shared list without a new
+        // generation: the kept culled list takes the same patch.
+        if draw.lights != scene.lights
+            || draw.ambient != scene.ambient
+            || draw.background != scene.background
+            || !same_environment(&draw.environment, &scene.environment)
+        {
+            draw.lights = scene.lights.clone();
+            draw.ambient = scene.ambient;
+            draw.background = scene.background;
+            draw.environment = scene.environment.clone();
+        }
+        draw
     }
 }
 

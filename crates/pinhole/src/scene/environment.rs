@@ -417,7 +417,8 @@ mod tests {
         assert_eq!(m.sample(0.375, 0.25).x, 1.0);
         // On the seam (u = 0): halfway between the last and the first column.
         assert_eq!(m.sample(0.0, 0.25).x, 1.5);
-        assert_eq!(m.sample(0.999_999, 0.25).x, m.sample(0.0, 0.25).x);
+        // Just left of the seam: nearly the same.
+        assert!((m.sample(0.999_999, 0.25).x - 1.5).abs() < 1e-4);
         // Above the first row's centres: that row.
         assert_eq!(m.sample(0.375, 0.0).x, 1.0);
         assert_eq!(m.sample(0.375, 1.0).x, 11.0);
