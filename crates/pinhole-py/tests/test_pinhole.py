@@ -419,6 +419,8 @@ def test_every_setting_is_accepted():
         "texture_filter": "bilinear",
         "texture_wrap": "clamp",
         "normal_maps": False,
+        "environment": "gradient:#8fb4e8,#3a3028",
+        "environment_light": 0.5,
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
@@ -524,8 +526,16 @@ def test_each_setting_has_its_effect():
         same(base, go(renderer, normal_maps=False), f"{renderer} normal_maps")
         # No emissive surface: no area light to sample.
         same(base, go(renderer, area_light_samples=9), f"{renderer} area_light_samples")
+        # An environment: seen behind the scene and lighting it, depth as it was.
+        sky = go(renderer, environment="#334455")
+        colour_changed(base, sky, f"{renderer} environment")
+        same_surfaces(base, sky, f"{renderer} environment")
+        colour_changed(sky, go(renderer, environment="#334455", environment_light=0),
+                       f"{renderer} environment_light")
+        same(base, go(renderer, environment_light=0), f"{renderer} environment_light alone")
         checked |= {"shading", "shadows", "threads", "projection", "scissor", "texture",
-                    "texture_wrap", "texture_filter", "normal_maps", "area_light_samples"}
+                    "texture_wrap", "texture_filter", "normal_maps", "area_light_samples",
+                    "environment", "environment_light"}
 
     r = go("raster")
     rfin = np.isfinite(r["depth"])
