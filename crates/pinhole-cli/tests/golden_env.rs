@@ -22,7 +22,9 @@ fn sun() -> [f32; 3] {
 fn sky(d: [f32; 3]) -> [f32; 3] {
     let s = sun();
     let cos = d[0] * s[0] + d[1] * s[1] + d[2] * s[2];
-    let mix = |a: [f32; 3], b: [f32; 3], t: f32| std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t);
+    let mix = |a: [f32; 3], b: [f32; 3], t: f32| -> [f32; 3] {
+        std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t)
+    };
     let base = if d[1] >= 0.0 {
         // Zenith blue to a pale horizon.
         mix([0.85, 0.9, 1.0], [0.18, 0.35, 0.85], d[1].powf(0.5))
@@ -106,11 +108,20 @@ fn goldens_under_an_environment() {
             format!("default.{renderer}.gradient.png"),
             with(&["--environment", "gradient:#8fb4e8,#3a3028"]),
         ));
-        let model = "gltf/MetalRoughSpheresNoTextures/glTF/MetalRoughSpheresNoTextures.gltf";
+        let model = "gltf/DamagedHelmet/glTF-Binary/DamagedHelmet.glb";
         if let Some(m) = common::asset(model) {
-            let mut v = with(&["--environment", &map]);
+            let mut v = with(&[
+                "--environment",
+                &map,
+                "--eye",
+                "2.6,0.9,4.6",
+                "--target",
+                "0,0,0",
+                "--fov",
+                "35",
+            ]);
             v.insert(0, m.to_str().unwrap().to_string());
-            jobs.push((format!("metal-rough-spheres.{renderer}.environment.png"), v));
+            jobs.push((format!("damaged-helmet.{renderer}.environment.png"), v));
         }
     }
     let mut failures = Vec::new();
