@@ -35,8 +35,11 @@ done
 # and `bench trace` (coherent rays, closest hits) at each size.
 bin=${PINHOLE:-target/release/pinhole}
 for f in "$out"/*.workload.json; do
-    "$bin" bench raster --workload "$f" --threads 2 --frames 20 >> "$out/bench.jsonl"
-    "$bin" bench trace --workload "$f" --threads 2 >> "$out/bench.jsonl"
+    size=$(basename "$f" | cut -d. -f2)  # NAME.WxH.workload.json
+    for work in raster trace; do
+        "$bin" bench "$work" --workload "$f" --threads 2 | grep '^{' |
+            sed "s/}\$/,\"size\":\"$size\"}/" >> "$out/bench.jsonl"
+    done
 done
 PYOPENGL_PLATFORM=egl "$py" crates/pinhole-py/bench/views.py --pyrender-only --views "$views" \
     --json "$out/pyrender.jsonl" "$dir/bunny.workload.json" "$dir/knot_1m.workload.json"
