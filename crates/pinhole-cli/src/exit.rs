@@ -39,6 +39,10 @@ pub fn status(group: ErrorGroup) -> u8 {
     }
 }
 
+/// What a panic's line asks of the user.
+pub const REPORT: &str =
+    "this is a bug in pinhole: please report it with the command and its input files";
+
 /// Runs a command and returns its exit status: its error printed as one
 /// line with its group's status, a panic (a worker thread's too, which
 /// rayon passes on) printed as one line "error: internal error: …" with
@@ -57,7 +61,7 @@ pub fn guarded(command: impl FnOnce() -> pinhole::Result<()>) -> u8 {
             .unwrap_or_default();
         // One line, even when the message has several.
         let message = message.lines().collect::<Vec<_>>().join(" ");
-        eprintln!("error: internal error: {message}{place}");
+        eprintln!("error: internal error: {message}{place}; {REPORT}");
     }));
     match panic::catch_unwind(AssertUnwindSafe(command)) {
         Ok(Ok(())) => OK,
@@ -91,6 +95,9 @@ pub fn in_flags(e: &pinhole::Error) -> String {
                 Some(_) => format!("--{m}"),
                 None => m.clone(),
             }
+        }
+        pinhole::Error::Limits(m) if m.starts_with("max_memory: ") => {
+            format!("--max-memory: {}", &m["max_memory: ".len()..])
         }
         other => other.to_string(),
     }

@@ -78,6 +78,11 @@ fn main() -> ExitCode {
         // A PINHOLE_ISA this CPU cannot run is an error, not a silent
         // fallback.
         pinhole::math::isa::from_env()?;
+        // The test of the internal-error path (crates/pinhole-cli/tests/
+        // robust.rs) sets this: there is no input that panics on purpose.
+        if std::env::var_os("PINHOLE_INTERNAL_PANIC").is_some() {
+            panic!("PINHOLE_INTERNAL_PANIC is set");
+        }
         run(cli.command, &matches)
     }))
 }

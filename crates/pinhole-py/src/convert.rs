@@ -44,6 +44,15 @@ pub(crate) fn array2<'py, T: numpy::Element>(
             "{what}: expected an array of shape (N, {cols}), got shape {shape:?}"
         )));
     }
+    // Before the contiguous copy: a broadcast view may claim more rows
+    // than memory holds.
+    if shape[0] > pinhole::scene::load::MAX_VERTICES {
+        return Err(limits_error(format!(
+            "{what}: {} rows exceed the limit of {}",
+            shape[0],
+            pinhole::scene::load::MAX_VERTICES
+        )));
+    }
     let arr = np.call_method1("ascontiguousarray", (arr, dtype))?;
     Ok(arr.extract()?)
 }

@@ -166,6 +166,8 @@ pub(crate) fn limits_error(msg: impl Into<String>) -> PyErr {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("PinholeError", py.get_type::<PinholeError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    m.add_function(pyo3::wrap_pyfunction!(_internal_panic, m)?)?;
     let c = classes(py)?;
     let all = [
         &c.input,
@@ -179,4 +181,47 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add(*name, class.bind(py))?;
     }
     Ok(())
+}
+
+pyo3::create_exception!(
+    _pinhole,
+    InternalError,
+    pyo3::exceptions::PyRuntimeError,
+    "A bug in pinhole: the library panicked. The message says where; please report it."
+);
+
+/// The message of a caught panic's payload.
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".into())
+}
+
+/// Runs the library's work `f` with the GIL released (`Python::detach`),
+/// a panic in it (a worker thread's too, which rayon passes on) caught and
+/// raised as `InternalError`: "internal error: …; this is a bug in
+/// pinhole: please report it …", never an abort or a `PanicException`.
+pub(crate) fn detach<T, F>(py: Python<'_>, f: F) -> PyResult<T>
+where
+    F: pyo3::marker::Ungil + FnOnce() -> T + Send,
+    T: pyo3::marker::Ungil + Send,
+{
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|payload| {
+            let message = panic_message(payload.as_ref());
+            let message = message.lines().collect::<Vec<_>>().join(" ");
+            InternalError::new_err(format!(
+                "internal error: {message}; this is a bug in pinhole: please report it \
+                 with the script and its input files"
+            ))
+        })
+}
+
+/// Panics inside [`detach`], for the test of the internal-error path (not
+/// part of the public API).
+#[pyfunction]
+pub(crate) fn _internal_panic(py: Python<'_>) -> PyResult<()> {
+    detach(py, || panic!("a deliberate panic (pinhole._pinhole._internal_panic)"))
 }

@@ -50,7 +50,7 @@ pub(crate) fn write_cmyk_tiff(
     image: &Bound<'_, PyAny>,
 ) -> PyResult<()> {
     let (rgb, w, h) = rgb8_image(py, image)?;
-    py.detach(|| pinhole::output::cmyk::write_cmyk_tiff_rgb8(&rgb, w, h, &path))
+    crate::errors::detach(py, || pinhole::output::cmyk::write_cmyk_tiff_rgb8(&rgb, w, h, &path))?
         .map_err(err)
 }
 
@@ -64,8 +64,7 @@ pub(crate) fn write_cmyk_separations(
     image: &Bound<'_, PyAny>,
 ) -> PyResult<Vec<PathBuf>> {
     let (rgb, w, h) = rgb8_image(py, image)?;
-    let paths = py
-        .detach(|| pinhole::output::cmyk::write_separations_rgb8(&rgb, w, h, &prefix))
+    let paths = crate::errors::detach(py, || pinhole::output::cmyk::write_separations_rgb8(&rgb, w, h, &prefix))?
         .map_err(err)?;
     Ok(paths.to_vec())
 }
@@ -186,6 +185,6 @@ pub(crate) fn write_exr(
         }
         _ => None,
     };
-    py.detach(|| pinhole::output::exr::write_exr(&fb, aux.as_ref(), hdr, &path))
+    crate::errors::detach(py, || pinhole::output::exr::write_exr(&fb, aux.as_ref(), hdr, &path))?
         .map_err(err)
 }

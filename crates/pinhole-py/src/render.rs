@@ -121,8 +121,7 @@ pub(crate) fn render_frames(
     let (w, h, options) = (request.width, request.height, &request.options);
     let srgb = request.srgb();
     let start = std::time::Instant::now();
-    let (frames, warnings) = py
-        .detach(|| {
+    let (frames, warnings) = crate::errors::detach(py, || {
             let projection = options.projection;
             let cams = cameras
                 .iter()
@@ -158,7 +157,7 @@ pub(crate) fn render_frames(
                 })
                 .collect();
             Ok::<_, pinhole::Error>((frames, warnings))
-        })
+        })?
         .map_err(err)?;
     let library_ms = start.elapsed().as_secs_f64() * 1e3;
     for w in warnings {
@@ -498,7 +497,7 @@ pub(crate) fn render_svg(
     let options = parse_settings(settings)?;
     let camera = camera.unwrap_or_else(Camera::framed);
     let scene = &scene.inner;
-    py.detach(|| -> pinhole::Result<String> {
+    crate::errors::detach(py, || -> pinhole::Result<String> {
         let cam = camera.resolve(scene, width, height, options.projection)?;
         let wire = pinhole::render::wireframe(scene, &cam, width, height, &options)?;
         Ok(pinhole::raster::lines::vector::svg(
@@ -507,6 +506,6 @@ pub(crate) fn render_svg(
             height,
             wire.background,
         ))
-    })
+    })?
     .map_err(err)
 }

@@ -77,6 +77,6 @@ pub(crate) fn write_vcd(
     let mode: pinhole::output::scanout::VideoMode =
         mode.parse().map_err(|e: String| settings_error(e))?;
     let scan = pinhole::output::scanout::ScanOut::new(mode, w, h, &rgb, frames).map_err(err)?;
-    py.detach(|| pinhole::output::scanout::write_vcd_file(scan, &path))
+    crate::errors::detach(py, || pinhole::output::scanout::write_vcd_file(scan, &path))?
         .map_err(err)
 }

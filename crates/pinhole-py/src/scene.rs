@@ -69,10 +69,9 @@ impl Scene {
     /// Loader warnings are issued as Python `UserWarning`s.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let (scene, cameras, warnings) = py
-            .detach(|| {
+        let (scene, cameras, warnings) = crate::errors::detach(py, || {
                 pinhole::scene::load::load_scene(&path).map(|l| (l.scene, l.cameras, l.warnings))
-            })
+            })?
             .map_err(err)?;
         for w in warnings {
             PyErr::warn(
@@ -248,8 +247,7 @@ impl Scene {
                 ));
             }
         }
-        let mesh = py
-            .detach(move || mesh.validate(name).map(|()| mesh))
+        let mesh = crate::errors::detach(py, move || mesh.validate(name).map(|()| mesh))?
             .map_err(err)?;
         let node = match node {
             Some(node) => node,

@@ -24,7 +24,9 @@ fix, each also the built-in that fits: `MissingInputError` (an input file
 does not exist; also a FileNotFoundError), `InputError` (it cannot be
 read; an OSError), `ParseError` (its content is malformed), `SettingsError`
 (a setting or parameter is impossible), `LimitsError` (a request exceeds a
-limit) and `OutputError` (a file cannot be written; an OSError).
+limit) and `OutputError` (a file cannot be written; an OSError). A bug
+in pinhole (a panic in the library) is an `InternalError` (a RuntimeError)
+whose message asks for a report; it never aborts the interpreter.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from . import _pinhole
 from ._pinhole import (
     Camera,
     InputError,
+    InternalError,
     LimitsError,
     Material,
     MissingInputError,
@@ -56,6 +59,7 @@ __all__ = [
     "BUILTIN_SCENES",
     "Camera",
     "InputError",
+    "InternalError",
     "LimitsError",
     "Material",
     "MissingInputError",

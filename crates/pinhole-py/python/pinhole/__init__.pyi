@@ -35,6 +35,9 @@ class LimitsError(PinholeError, ValueError):
 class OutputError(PinholeError, OSError):
     """An output file could not be created or written."""
 
+class InternalError(RuntimeError):
+    """A bug in pinhole (the library panicked); the message asks for a report."""
+
 class Material:
     def __init__(
         self,

@@ -12,6 +12,7 @@
 //! as vector segments ([`wireframe`]).
 
 pub mod cache;
+pub mod memory;
 mod options;
 mod prepared;
 pub mod probes;
@@ -174,6 +175,7 @@ impl SceneCache {
         options: &RenderOptions,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> Result<Frame> {
+        memory::check(scene, width, height, 1, options)?;
         let lit = emitter_lights(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
@@ -203,6 +205,7 @@ impl SceneCache {
         if cameras.is_empty() {
             return Ok(Vec::new());
         }
+        memory::check(scene, width, height, cameras.len(), options)?;
         let lit = emitter_lights(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {

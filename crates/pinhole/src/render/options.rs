@@ -93,6 +93,9 @@ pub struct RenderOptions {
     pub normal_maps: bool,
     /// Worker threads; all cores when `None`.
     pub threads: Option<usize>,
+    /// The memory a render may hold, in MiB (`render::memory`); unbounded
+    /// when `None`.
+    pub max_memory: Option<u32>,
     /// The projection; the camera's own when `None`.
     pub projection: Option<ProjectionKind>,
     /// Also produce the auxiliary outputs (`frame::AuxBuffers`). Not a
@@ -142,6 +145,7 @@ impl Default for RenderOptions {
             texture_wrap: None,
             normal_maps: true,
             threads: None,
+            max_memory: None,
             projection: None,
             aux: false,
             measure_rays: false,

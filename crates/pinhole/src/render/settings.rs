@@ -677,6 +677,18 @@ pub static SETTINGS: &[Setting] = &[
         set: |o, p| o.threads = Some(count(p) as usize),
         show: |o| opt(o.threads.map(|t| t.to_string())),
     },
+    Setting {
+        name: "max_memory",
+        kind: Kind::Count {
+            min: 1,
+            max: u32::MAX,
+        },
+        default: "none",
+        help: "The memory a render may hold, in MiB (frame, scene, shadow maps; unset: no bound).",
+        used_by: UsedBy::Both,
+        set: |o, p| o.max_memory = Some(count(p)),
+        show: |o| opt(o.max_memory.map(|m| m.to_string())),
+    },
 ];
 
 /// The setting called `name`.

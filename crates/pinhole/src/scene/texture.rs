@@ -42,6 +42,52 @@ use crate::error::{Error, Result};
 /// The largest texture side accepted.
 pub const MAX_TEXTURE_SIDE: u32 = 16384;
 
+/// The most texels a texture may have (8192², 64 Mi): its linear texels and
+/// mip pyramid take about 1.4 GB. Checked from the image's header, before
+/// it is decoded.
+pub const MAX_TEXTURE_PIXELS: u64 = 1 << 26;
+
+/// The most memory the image decoder may allocate for one image (the
+/// decoded pixels of the largest texture at 16 bits a channel, and some).
+pub const MAX_DECODE_BYTES: u64 = 640 << 20;
+
+/// Decodes an encoded PNG or JPEG (`what` names it in messages) into 8-bit
+/// RGBA, checking its size against [`MAX_TEXTURE_SIDE`] and
+/// [`MAX_TEXTURE_PIXELS`] from its header before decoding, and the
+/// decoder's allocations against [`MAX_DECODE_BYTES`] (`image::Limits`).
+/// Errors are [`Error::Limits`] for a size beyond the caps and
+/// [`Error::Parse`] for anything that is not a readable image.
+pub fn decode_rgba8(what: &std::path::Path, bytes: &[u8]) -> Result<image::RgbaImage> {
+    use image::ImageDecoder;
+    let bad = |e: String| Error::parse(what, format!("not a readable PNG or JPEG image: {e}"));
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| bad(e.to_string()))?;
+    let mut decoder = reader.into_decoder().map_err(|e| bad(e.to_string()))?;
+    let (w, h) = decoder.dimensions();
+    if w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE || u64::from(w) * u64::from(h) > MAX_TEXTURE_PIXELS
+    {
+        return Err(Error::Limits(format!(
+            "{}: a {w}×{h} image exceeds the texture limits ({MAX_TEXTURE_SIDE} a side, \
+             {MAX_TEXTURE_PIXELS} texels)",
+            what.display()
+        )));
+    }
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+    limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    decoder.set_limits(limits).map_err(|e| match e {
+        image::ImageError::Limits(e) => Error::Limits(format!("{}: {e}", what.display())),
+        e => bad(e.to_string()),
+    })?;
+    let img = image::DynamicImage::from_decoder(decoder).map_err(|e| match e {
+        image::ImageError::Limits(e) => Error::Limits(format!("{}: {e}", what.display())),
+        e => bad(e.to_string()),
+    })?;
+    Ok(img.into_rgba8())
+}
+
 /// An image texture: linear RGBA texels, row by row from the top.
 #[derive(Clone, Debug)]
 pub struct Texture {
@@ -171,23 +217,14 @@ impl Texture {
     /// decodable image, or larger than [`MAX_TEXTURE_SIDE`], is
     /// [`Error::Parse`] naming it.
     pub fn load(path: &Path) -> Result<Texture> {
-        let io = |e: std::io::Error| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        };
-        let bad = |e: image::ImageError| match e {
-            image::ImageError::IoError(e) => io(e),
-            e => Error::parse(path, format!("not a readable PNG or JPEG image: {e}")),
-        };
-        let mut reader = image::ImageReader::open(path)
-            .map_err(io)?
-            .with_guessed_format()
-            .map_err(io)?;
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(MAX_TEXTURE_SIDE);
-        limits.max_image_height = Some(MAX_TEXTURE_SIDE);
-        reader.limits(limits);
-        let img = reader.decode().map_err(bad)?.into_rgba8();
+        let bytes = crate::scene::load::read_file(path)?;
+        Texture::decode(path, &bytes)
+    }
+
+    /// Decodes an encoded PNG or JPEG held in memory ([`decode_rgba8`]);
+    /// `path` names it (its file name is the texture's name).
+    pub fn decode(path: &Path, bytes: &[u8]) -> Result<Texture> {
+        let img = decode_rgba8(path, bytes)?;
         let name = path.file_name().map_or_else(
             || path.display().to_string(),
             |n| n.to_string_lossy().into(),

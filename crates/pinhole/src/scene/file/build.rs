@@ -299,8 +299,15 @@ impl<'a> Builder<'a> {
             (Geometry::Model(Arc::new(loaded)), warnings)
         } else {
             let model = crate::scene::load::load(&path).map_err(failed)?;
-            let shared = (Arc::new(model.mesh), model.materials);
-            (Geometry::Mesh(shared), model.warnings)
+            if model.primitives.is_empty() {
+                let shared = (Arc::new(model.mesh), model.materials);
+                (Geometry::Mesh(shared), model.warnings)
+            } else {
+                // Points or lines too: the model as a one-node scene.
+                let loaded = crate::scene::load::LoadedScene::from_model(&path, model);
+                let warnings = loaded.warnings.clone();
+                (Geometry::Model(Arc::new(loaded)), warnings)
+            }
         };
         for w in warnings {
             self.warnings.push(format!("{}: {w}", path.display()));

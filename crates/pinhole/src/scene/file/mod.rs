@@ -104,11 +104,83 @@ pub fn parse(text: &str, file: &Path) -> Result<SceneFile> {
         text,
         dir: file.parent().map(Path::to_path_buf).unwrap_or_default(),
     };
+    if let Some((at, message)) = nesting_error(text) {
+        return Err(ctx.err(at..at, message));
+    }
     let raw: RawFile = toml::from_str(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         ctx.err(span, e.message().trim_end().replace('\n', "; "))
     })?;
     Builder::new(&ctx).build(raw)
+}
+
+/// The deepest a scene file's values may nest (arrays and inline tables
+/// in one another, or the parts of one dotted key): far beyond what a
+/// scene needs, and checked before the TOML parser, whose deserializer
+/// recurses, sees the text.
+pub const MAX_NESTING: usize = 64;
+
+/// Where and why the text nests deeper than [`MAX_NESTING`]: brackets and
+/// braces outside strings and comments, and the dots of a line outside
+/// strings that are not a number's decimal point.
+fn nesting_error(text: &str) -> Option<(usize, String)> {
+    let b = text.as_bytes();
+    let (mut depth, mut dots, mut i) = (0usize, 0usize, 0usize);
+    while i < b.len() {
+        match b[i] {
+            b'#' => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'\n' => dots = 0,
+            q @ (b'"' | b'\'') => {
+                let triple = b[i..].starts_with(if q == b'"' { b"\"\"\"" } else { b"'''" });
+                i += if triple { 3 } else { 1 };
+                while i < b.len() {
+                    if q == b'"' && b[i] == b'\\' {
+                        i += 2;
+                        continue;
+                    }
+                    if b[i] == q && (!triple || b[i..].starts_with(&[q, q, q])) {
+                        i += if triple { 3 } else { 1 };
+                        break;
+                    }
+                    if b[i] == b'\n' && !triple {
+                        break;
+                    }
+                    i += 1;
+                }
+                continue;
+            }
+            b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some((
+                        i,
+                        format!("values nest deeper than the limit of {MAX_NESTING}"),
+                    ));
+                }
+            }
+            b']' | b'}' => depth = depth.saturating_sub(1),
+            b'.' => {
+                let digit = |j: Option<&u8>| j.is_some_and(u8::is_ascii_digit);
+                if !(i > 0 && digit(b.get(i - 1)) && digit(b.get(i + 1))) {
+                    dots += 1;
+                    if dots > MAX_NESTING {
+                        return Some((
+                            i,
+                            format!("a dotted key nests deeper than the limit of {MAX_NESTING}"),
+                        ));
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
 }
 
 /// The built-in scene file, parsed.

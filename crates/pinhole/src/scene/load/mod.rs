@@ -15,8 +15,13 @@
 //! - there is at least one material (`Material::default()` when the file
 //!   names none) and every `material_ids` entry indexes `materials`;
 //!   `material_ids` is empty when every triangle uses material 0;
-//! - a file with no triangles is an error, as is one with more than
-//!   [`MAX_TRIANGLES`];
+//! - a file with nothing to draw (no triangle, line or point) is an error;
+//!   points and lines (OBJ `p` and `l`, a PLY without faces) are returned
+//!   in [`Model::primitives`], drawn by the point and line rasterizers as
+//!   glTF's are;
+//! - the limits below ([`MAX_FILE_BYTES`], [`MAX_VERTICES`],
+//!   [`MAX_TRIANGLES`]) are checked before the memory they would cost is
+//!   allocated: a header's counts are compared with the file's size first;
 //! - a file that cannot be opened or read is [`Error::Io`] with its path; a
 //!   malformed one is [`Error::Parse`] naming the file, the line where the
 //!   format has lines, and what is wrong. No input makes a loader panic.
@@ -27,7 +32,8 @@
 //! samples an image flips `v` once, where rows are addressed top-down.
 //!
 //! Things a library cannot print, such as a missing MTL file, are recorded
-//! in [`Model::warnings`].
+//! in [`Model::warnings`]: one per file and kind of oddity (text that is
+//! UTF-16 or Latin-1, an empty material name, partial vertex colours, …).
 
 pub mod gltf;
 pub mod illum;
@@ -35,6 +41,7 @@ pub mod obj;
 pub mod paths;
 pub mod ply;
 pub mod stl;
+pub mod text;
 
 use std::path::Path;
 
@@ -49,6 +56,15 @@ use crate::scene::Material;
 /// file claims more.
 pub const MAX_TRIANGLES: usize = 50_000_000;
 
+/// The most vertices a model may have (OBJ, PLY, STL, and the vertices of a
+/// glTF scene's meshes): twice [`MAX_TRIANGLES`], as a closed mesh has about
+/// half as many vertices as triangles and a point cloud none.
+pub const MAX_VERTICES: usize = 100_000_000;
+
+/// The largest model file read (2 GiB): beyond it a file is refused before
+/// a byte of it is read. A glTF buffer is capped the same way.
+pub const MAX_FILE_BYTES: u64 = 2 << 30;
+
 /// The file formats [`load`] understands, by extension (compared without
 /// regard to case).
 pub const SUPPORTED_EXTENSIONS: [&str; 3] = ["obj", "ply", "stl"];
@@ -61,6 +77,10 @@ pub struct Model {
     pub mesh: Mesh,
     /// The materials `mesh.material_ids` index; never empty.
     pub materials: Vec<Material>,
+    /// Points and lines (OBJ `p` and `l`, the vertices of a PLY without
+    /// faces), in the file's coordinates, validated; drawn unlit with white
+    /// (times their vertex colours).
+    pub primitives: Vec<crate::scene::PrimitiveMesh>,
     /// Problems that did not stop the load (a missing MTL file, faces with
     /// fewer than three vertices skipped, …), one sentence each, for the
     /// caller to show.
@@ -103,6 +123,16 @@ impl LoadedScene {
             render: Default::default(),
             warnings,
         }
+    }
+
+    /// A one-mesh format's model (from `path`) on one node under the root:
+    /// its mesh as an object, its points and lines as primitive sets.
+    pub fn from_model(path: &Path, model: Model) -> LoadedScene {
+        let mut scene = crate::scene::Scene::default();
+        let name = path.display().to_string();
+        let node = scene.add_node(crate::scene::Scene::ROOT, &name, glam::Mat4::IDENTITY);
+        add_model(&mut scene, node, &name, model.mesh, model.materials, model.primitives);
+        LoadedScene::plain(scene, model.warnings)
     }
 
     /// A scene file's active camera, if it has one.
@@ -156,24 +186,78 @@ pub fn load_scene(path: &Path) -> Result<LoadedScene> {
         }
         other => other,
     })?;
-    let mut scene = crate::scene::Scene::default();
-    let name = path.display().to_string();
-    let node = scene.add_node(crate::scene::Scene::ROOT, &name, glam::Mat4::IDENTITY);
-    scene.add_instance(
-        node,
-        &name,
-        std::sync::Arc::new(model.mesh),
-        model.materials,
-    );
-    Ok(LoadedScene::plain(scene, model.warnings))
+    Ok(LoadedScene::from_model(path, model))
+}
+
+/// Hangs a loaded model on `node`: its mesh as an object (when it has
+/// triangles) and its points and lines as primitive sets, white.
+pub fn add_model(
+    scene: &mut crate::scene::Scene,
+    node: crate::scene::NodeId,
+    name: &str,
+    mesh: Mesh,
+    materials: Vec<Material>,
+    primitives: Vec<crate::scene::PrimitiveMesh>,
+) {
+    if !mesh.triangles.is_empty() {
+        scene.add_instance(node, name, std::sync::Arc::new(mesh), materials);
+    }
+    for p in primitives {
+        let label = format!("{name} ({})", match p.kind {
+            crate::scene::PrimitiveKind::Points => "points",
+            crate::scene::PrimitiveKind::Lines => "lines",
+        });
+        scene.add_primitives(
+            node,
+            &label,
+            std::sync::Arc::new(p),
+            glam::Vec3::ONE,
+            glam::Vec3::ZERO,
+        );
+    }
 }
 
 /// Loads a model file, choosing the format by extension, and returns the
 /// validated mesh and its materials (never empty). See [`load`] for the
-/// warnings too.
+/// warnings too. A file of only points or lines is an error here (there is
+/// no mesh to return).
 pub fn load_model(path: &Path) -> Result<(Mesh, Vec<Material>)> {
     let model = load(path)?;
+    if model.mesh.triangles.is_empty() {
+        return Err(Error::parse(
+            path,
+            format!(
+                "no triangles in {} (only points or lines, which need a scene)",
+                path.display()
+            ),
+        ));
+    }
     Ok((model.mesh, model.materials))
+}
+
+/// Reads a whole model file after checking its size against
+/// [`MAX_FILE_BYTES`].
+pub fn read_file(path: &Path) -> Result<Vec<u8>> {
+    let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
+    let size = file.metadata().map_err(|e| io_error(path, e))?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(Error::Limits(format!(
+            "{}: {size} bytes exceed the file size limit of {MAX_FILE_BYTES}",
+            path.display()
+        )));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    use std::io::Read;
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_error(path, e))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(Error::Limits(format!(
+            "{}: more than {MAX_FILE_BYTES} bytes exceed the file size limit",
+            path.display()
+        )));
+    }
+    Ok(bytes)
 }
 
 /// Loads a model file, choosing the format by extension (`obj`, `ply`,
@@ -183,10 +267,25 @@ pub fn load(path: &Path) -> Result<Model> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if matches!(ext.as_deref(), Some("obj" | "ply" | "stl")) {
+        let bytes = read_file(path)?;
+        return from_bytes(path, &bytes);
+    }
+    from_bytes(path, &[])
+}
+
+/// Reads a model held in memory, choosing the format by `path`'s extension
+/// as [`load`] does; `path` names it in messages and its folder is where
+/// an OBJ's MTL files and textures are looked for. The fuzz targets enter
+/// here.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Model> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
     let mut model = match ext.as_deref() {
-        Some("obj") => obj::load(path)?,
-        Some("ply") => ply::load(path)?,
-        Some("stl") => stl::load(path)?,
+        Some("obj") => obj::from_bytes(path, bytes)?,
+        Some("ply") => ply::from_bytes(path, bytes)?,
+        Some("stl") => stl::from_bytes(path, bytes)?,
         Some(other) => {
             return Err(Error::Unsupported(format!(
                 "model format '.{other}' of {} (supported: {})",
@@ -209,13 +308,27 @@ pub fn load(path: &Path) -> Result<Model> {
 /// Enforces the common contract on what a format module returned.
 fn finish(path: &Path, model: &mut Model) -> Result<()> {
     let mesh = &mut model.mesh;
+    let what = path.display().to_string();
+    for p in &model.primitives {
+        p.validate(&what).map_err(|e| file_fault(path, &what, e))?;
+    }
+    model.primitives.retain(|p| !p.indices.is_empty());
     if mesh.triangles.is_empty() {
-        return Err(Error::parse(
-            path,
-            format!("no triangles in {}", path.display()),
-        ));
+        if model.primitives.is_empty() {
+            return Err(Error::parse(
+                path,
+                format!(
+                    "nothing to draw: no triangles, lines or points in {}",
+                    path.display()
+                ),
+            ));
+        }
+        // Points or lines alone: the mesh stays empty (and unvalidated).
+        *mesh = Mesh::default();
+        return Ok(());
     }
     check_triangle_limit(path, mesh.triangles.len())?;
+    check_vertex_limit(path, mesh.positions.len())?;
     if model.materials.is_empty() {
         model.materials.push(Material::default());
     }
@@ -226,10 +339,13 @@ fn finish(path: &Path, model: &mut Model) -> Result<()> {
     if mesh.material_ids.iter().all(|&m| m == 0) {
         mesh.material_ids.clear();
     }
-    let what = path.display().to_string();
-    mesh.validate(&what).map_err(|e| match e {
-        // Bad geometry in a file is the file's fault: report it as a parse
-        // error on that file, without repeating its name.
+    mesh.validate(&what).map_err(|e| file_fault(path, &what, e))
+}
+
+/// Bad geometry in a file is the file's fault: a validation error becomes a
+/// parse error on that file, without repeating its name.
+fn file_fault(path: &Path, what: &str, e: Error) -> Error {
+    match e {
         Error::InvalidParameter(message) => {
             let message = message
                 .strip_prefix(&format!("{what}: "))
@@ -238,7 +354,19 @@ fn finish(path: &Path, model: &mut Model) -> Result<()> {
             Error::parse(path, message)
         }
         other => other,
-    })
+    }
+}
+
+/// [`Error::Limits`] when `vertices` exceeds [`MAX_VERTICES`]; format
+/// modules call it as soon as they know a count, before allocating.
+pub(crate) fn check_vertex_limit(path: &Path, vertices: usize) -> Result<()> {
+    if vertices > MAX_VERTICES {
+        return Err(Error::Limits(format!(
+            "{}: {vertices} vertices exceed the limit of {MAX_VERTICES}",
+            path.display()
+        )));
+    }
+    Ok(())
 }
 
 /// [`Error::Limits`] when `triangles` exceeds [`MAX_TRIANGLES`]; format

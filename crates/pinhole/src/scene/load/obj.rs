@@ -4,20 +4,26 @@
 //! by [`super::load`], which validates the result. Geometry goes through
 //! `tobj` with `single_index` (one index per vertex, so positions, normals
 //! and texture coordinates line up) and `triangulate` (polygons of any size
-//! become fans around their first vertex). Points and lines are ignored.
+//! become fans around their first vertex). Points and lines are read by
+//! the checking pass below.
 //!
 //! Around `tobj`, and why:
 //! - **A checking pass first.** Before `tobj` sees the file, a pass of
-//!   ours reads it once and checks every face: each index an integer, not
-//!   0, and referring to a vertex, texture coordinate or normal already
-//!   defined (negative indices count back from the last one; forward
-//!   references, which the OBJ format does not allow, are refused). `tobj`
-//!   4.0 would otherwise panic (an arithmetic overflow, in builds with
-//!   overflow checks) on a relative texture or normal index that reaches
-//!   before the first one, reports bad indices without a line, and takes a
-//!   texture or normal index of 0 as "absent". The pass also counts
-//!   triangles against [`MAX_TRIANGLES`](super::MAX_TRIANGLES) and rejects
-//!   text that is not UTF-8.
+//!   ours reads it once (decoded by [`super::text::decode`]: UTF-16 with a
+//!   byte-order mark and Latin-1 lines are read, with a warning) and checks
+//!   every face: each index an integer, not 0, and referring to a vertex,
+//!   texture coordinate or normal already defined (negative indices count
+//!   back from the last one; forward references, which the OBJ format does
+//!   not allow, are refused). `tobj` 4.0 would otherwise panic (an
+//!   arithmetic overflow, in builds with overflow checks) on a relative
+//!   texture or normal index that reaches before the first one, reports bad
+//!   indices without a line, and takes a texture or normal index of 0 as
+//!   "absent". The pass also counts vertices and triangles against the
+//!   limits, and reads the points (`p`) and polylines (`l`) itself: they
+//!   become [`Model::primitives`] (with the vertex colours `v x y z r g b`
+//!   gives, taken as sRGB; vertices without one are white, with a warning).
+//!   `tobj` is shown neither them nor the colours (it refuses colours on
+//!   only some vertices).
 //! - **Line numbers.** `tobj` reports errors without a line; it reads
 //!   through a line-counting reader, so a syntax error (a coordinate that is
 //!   not a number, too few coordinates) is reported at the line where `tobj`
@@ -26,17 +32,19 @@
 //!   three numbers (`Kd 0.5 0.5`), so MTL files are read by
 //!   [`parse_mtl_with_warnings`] and handed to `tobj` through its
 //!   material-loader hook.
-//! - **Finite numbers.** `tobj` parses `nan` and `inf` like Rust does; any
-//!   non-finite position, normal or texture coordinate is an error, at the
-//!   line that holds it.
+//! - **Numbers.** Rust's parser takes `.5`, `5.`, `+1e+3`, `nan`, `-nan`;
+//!   MSVC's `1.#QNAN`, `1.#IND`, `1.#INF` are read as the values they stand
+//!   for ([`super::text::normalize_number`]). A non-finite position is an
+//!   error at its line; a non-finite normal is replaced by a smooth one
+//!   (computed), a non-finite texture coordinate by `(0, 0)`, each kind
+//!   with one warning.
 //! - **Comments end lines.** A `#` that begins a word starts a comment
 //!   running to the end of the line, in OBJ and MTL alike and after any
 //!   statement (`Ka 0.63 0.065 0.05 # Red`, as McGuire's Cornell boxes
 //!   write): our passes cut each line there, and `tobj` is given the OBJ
 //!   text already cut ([`comment_start`]). A `#` inside a word is kept:
 //!   a file name such as `wall#2.png` still loads, and MSVC's `1.#INF` or
-//!   `1.#IND` stays a number that does not parse (an error) instead of
-//!   being cut to a silent `1.`. A name that has a `#` after a space
+//!   `1.#IND` is not cut to a silent `1.`. A name that has a `#` after a space
 //!   (`map_Kd my #1.png`) is cut there; no file we have seen does that.
 //!
 //! Materials map as ambient = `Ka`, diffuse = `Kd`, specular = `Ks`,
@@ -64,47 +72,25 @@ use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};
 
-use super::{check_triangle_limit, io_error, parse_error_at, Model};
+use super::{check_triangle_limit, check_vertex_limit, io_error, parse_error_at, Model};
 use crate::error::{Error, Result};
 use crate::geometry::Mesh;
-use crate::scene::{Material, Texture, TextureMap, Wrap};
+use crate::scene::{Material, PrimitiveKind, PrimitiveMesh, Texture, TextureMap, Wrap};
 
 /// Reads an OBJ file and the MTL libraries it names into one mesh (not yet
 /// validated: [`super::load`] does that) and its materials.
 pub fn load(path: &Path) -> Result<Model> {
-    scan(path)?;
+    let bytes = super::read_file(path)?;
+    from_bytes(path, &bytes)
+}
 
-    // tobj 4 reads polylines (`l a b c …`) as polygons and triangulates
-    // them; an `l` statement draws no surface, so it is turned into a
-    // comment here (keeping the line numbers of everything after it).
-    let mut text = Vec::new();
-    File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut text))
-        .map_err(|e| io_error(path, e))?;
-    // Trailing comments are cut too, the line ends kept, since `tobj` reads
-    // `usemtl red # wall` as the material "red # wall".
-    let mut filtered = Vec::with_capacity(text.len() + 64);
-    for line in text.split_inclusive(|&b| b == b'\n') {
-        let body = line.trim_ascii_start();
-        if body.first() == Some(&b'l') && body.get(1).is_some_and(|b| b.is_ascii_whitespace()) {
-            filtered.push(b'#');
-        }
-        match comment_start(line) {
-            Some(hash) => {
-                filtered.extend_from_slice(&line[..hash]);
-                let ending = if line.ends_with(b"\r\n") {
-                    &b"\r\n"[..]
-                } else if line.ends_with(b"\n") {
-                    &b"\n"[..]
-                } else {
-                    &[]
-                };
-                filtered.extend_from_slice(ending);
-            }
-            None => filtered.extend_from_slice(line),
-        }
-    }
-    let mut reader = LineCounter::new(std::io::Cursor::new(filtered));
+/// Reads OBJ content held in memory; `path` names it in messages and its
+/// folder is where MTL libraries and textures are looked for.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Model> {
+    let mut warnings = Vec::new();
+    let text = super::text::decode(path, bytes, &mut warnings);
+    let pass = scan(path, &text, &mut warnings)?;
+    let mut reader = LineCounter::new(std::io::Cursor::new(pass.filtered.into_bytes()));
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -126,8 +112,210 @@ pub fn load(path: &Path) -> Result<Model> {
     };
 
     let mut model = merge(path, models, libs.materials)?;
-    model.warnings.extend(libs.warnings);
+    warnings.append(&mut model.warnings);
+    warnings.extend(libs.warnings);
+    model.warnings = warnings;
+    model.primitives = pass.primitives;
     Ok(model)
+}
+
+/// What the checking pass found besides errors: the text `tobj` is to
+/// read, and the points and lines.
+struct Pass {
+    filtered: String,
+    primitives: Vec<PrimitiveMesh>,
+}
+
+/// The checking pass (see the module documentation): face indices, the
+/// triangle limit and non-finite numbers, each error with its line; it
+/// also gathers the points (`p`) and lines (`l`), which `tobj` is not
+/// shown, and writes the text `tobj` reads: comments cut, MSVC's number
+/// spellings normalised, vertex colours dropped (they are only used by
+/// points and lines), bad normals and texture coordinates zeroed.
+fn scan(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Pass> {
+    // Vertices, texture coordinates and normals defined so far.
+    let mut counts = [0i64; 3];
+    let mut triangles = 0usize;
+    let mut filtered = String::with_capacity(text.len() + 64);
+    let mut positions: Vec<Vec3> = Vec::new();
+    // Colours of the vertices so far, once one has a colour (white before).
+    let mut colors: Vec<Vec3> = Vec::new();
+    let mut uncoloured = 0usize;
+    let (mut points, mut segments) = (Vec::new(), Vec::new());
+    let (mut bad_normals, mut bad_uvs, mut short_lines) = (0usize, 0usize, 0usize);
+    let mut first_line = [0usize; 3];
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        let line_no = i + 1;
+        let at = |message: String| parse_error_at(path, line_no, message);
+        let body = strip_comment(line);
+        let ending = &line[line.trim_end_matches(['\r', '\n']).len()..];
+        let mut words = body.split_whitespace();
+        let key = words.next();
+        let numbers: Vec<std::borrow::Cow<str>> = match key {
+            Some("v" | "vt" | "vn") => words.clone().map(super::text::normalize_number).collect(),
+            _ => Vec::new(),
+        };
+        let parsed: Vec<f32> = numbers.iter().map_while(|w| w.parse().ok()).collect();
+        match key {
+            Some("v") => {
+                counts[0] += 1;
+                check_vertex_limit(path, counts[0] as usize)?;
+                let mut p = Vec3::ZERO;
+                let mut c = None;
+                if parsed.len() == numbers.len() && parsed.len() >= 3 {
+                    p = Vec3::new(parsed[0], parsed[1], parsed[2]);
+                    match parsed.len() {
+                        4 => p /= parsed[3],
+                        6 => c = Some(Vec3::new(parsed[3], parsed[4], parsed[5])),
+                        _ => {}
+                    }
+                    if !p.is_finite() && (parsed.len() != 4 || parsed[3] != 0.0) {
+                        return Err(at(format!(
+                            "vertex position has a non-finite coordinate (nan or inf): '{}'",
+                            body.trim()
+                        )));
+                    }
+                }
+                positions.push(p);
+                match c {
+                    Some(c) => {
+                        if colors.is_empty() {
+                            colors.resize(positions.len() - 1, Vec3::ONE);
+                        }
+                        colors.push(c.map(|x| crate::color::srgb_to_linear(x.clamp(0.0, 1.0))));
+                    }
+                    None => {
+                        uncoloured += 1;
+                        if !colors.is_empty() {
+                            colors.push(Vec3::ONE);
+                        }
+                    }
+                }
+                let keep = if numbers.len() == 6 { 3 } else { numbers.len() };
+                filtered.push('v');
+                for w in &numbers[..keep] {
+                    filtered.push(' ');
+                    filtered.push_str(w);
+                }
+            }
+            Some(kind @ ("vt" | "vn")) => {
+                let (k, bad) = if kind == "vt" {
+                    (1, &mut bad_uvs)
+                } else {
+                    (2, &mut bad_normals)
+                };
+                counts[k] += 1;
+                let finite = parsed.len() == numbers.len() && parsed.iter().all(|x| x.is_finite());
+                filtered.push_str(kind);
+                if !finite && parsed.len() == numbers.len() && parsed.len() >= 2 {
+                    // A number that is nan or inf: understood, but unusable.
+                    *bad += 1;
+                    if *bad == 1 {
+                        first_line[k] = line_no;
+                    }
+                    // A zero normal is replaced by a smooth one in validation.
+                    filtered.push_str(if kind == "vt" { " 0 0" } else { " 0 0 0" });
+                } else {
+                    for w in &numbers {
+                        filtered.push(' ');
+                        filtered.push_str(w);
+                    }
+                }
+            }
+            Some("f") => {
+                let mut corners = 0;
+                for word in words {
+                    check_face_corner(word, &counts).map_err(at)?;
+                    corners += 1;
+                }
+                if corners < 3 {
+                    return Err(at(format!(
+                        "a face needs at least 3 vertices, this one has {corners}"
+                    )));
+                }
+                triangles += corners - 2;
+                check_triangle_limit(path, triangles)?;
+                filtered.push_str(body);
+            }
+            Some(kind @ ("p" | "l")) => {
+                // Points and lines are not shown to tobj (kept as a comment
+                // so the line numbers stay).
+                filtered.push('#');
+                let mut ids = Vec::new();
+                for word in words {
+                    let v = word.split('/').next().unwrap_or_default();
+                    if kind == "p" && word.contains('/') {
+                        return Err(at(format!("point '{word}' is not a vertex index")));
+                    }
+                    check_face_corner(word, &counts).map_err(at)?;
+                    let index: i64 = v.parse().map_err(|_| at(format!("'{v}' is not an index")))?;
+                    let index = if index > 0 { index - 1 } else { counts[0] + index };
+                    ids.push(index as u32);
+                }
+                if kind == "p" {
+                    points.extend(ids);
+                } else if ids.len() < 2 {
+                    short_lines += 1;
+                    if short_lines == 1 {
+                        first_line[0] = line_no;
+                    }
+                } else {
+                    for pair in ids.windows(2) {
+                        segments.extend_from_slice(pair);
+                    }
+                }
+                if points.len() + segments.len() / 2 > super::MAX_TRIANGLES {
+                    return Err(Error::Limits(format!(
+                        "{}: more than {} points and lines",
+                        path.display(),
+                        super::MAX_TRIANGLES
+                    )));
+                }
+            }
+            _ => filtered.push_str(body),
+        }
+        filtered.push_str(ending);
+    }
+    let what = path.display();
+    if !colors.is_empty() && uncoloured > 0 {
+        warnings.push(format!(
+            "{what}: {uncoloured} of {} vertices have no colour: they are white",
+            positions.len()
+        ));
+    }
+    if bad_normals > 0 {
+        warnings.push(format!(
+            "{what}:{}: {bad_normals} normals are not finite (nan or inf): smooth normals are computed for their vertices",
+            first_line[2]
+        ));
+    }
+    if bad_uvs > 0 {
+        warnings.push(format!(
+            "{what}:{}: {bad_uvs} texture coordinates are not finite (nan or inf): they are (0, 0)",
+            first_line[1]
+        ));
+    }
+    if short_lines > 0 {
+        warnings.push(format!(
+            "{what}:{}: {short_lines} lines ('l') with fewer than 2 vertices were skipped",
+            first_line[0]
+        ));
+    }
+    let mut primitives = Vec::new();
+    for (kind, indices) in [(PrimitiveKind::Points, points), (PrimitiveKind::Lines, segments)] {
+        if !indices.is_empty() {
+            primitives.push(PrimitiveMesh {
+                kind,
+                positions: positions.clone(),
+                colors: colors.clone(),
+                indices,
+            });
+        }
+    }
+    Ok(Pass {
+        filtered,
+        primitives,
+    })
 }
 
 /// Joins `tobj`'s models into one mesh. A default material is appended when
@@ -221,60 +409,17 @@ fn merge(path: &Path, models: Vec<tobj::Model>, mut materials: Vec<Material>) ->
         && mesh.normals.iter().all(|n| n.is_finite())
         && mesh.uvs.iter().all(|t| t.is_finite());
     if !finite {
-        return Err(non_finite_error(path));
+        return Err(Error::parse(
+            path,
+            "a vertex has a non-finite coordinate (nan or inf)",
+        ));
     }
     Ok(Model {
         mesh,
         materials,
+        primitives: Vec::new(),
         warnings,
     })
-}
-
-/// The checking pass (see the module documentation): face indices, text
-/// encoding and the triangle limit, each error with its line.
-fn scan(path: &Path) -> Result<()> {
-    let file = File::open(path).map_err(|e| io_error(path, e))?;
-    let mut reader = BufReader::new(file);
-    let mut bytes = Vec::new();
-    // Vertices, texture coordinates and normals defined so far.
-    let mut counts = [0i64; 3];
-    let mut triangles = 0usize;
-    let mut line_no = 0;
-    loop {
-        bytes.clear();
-        if reader
-            .read_until(b'\n', &mut bytes)
-            .map_err(|e| io_error(path, e))?
-            == 0
-        {
-            return Ok(());
-        }
-        line_no += 1;
-        let at = |message: String| parse_error_at(path, line_no, message);
-        let line = std::str::from_utf8(&bytes)
-            .map_err(|_| at("the line is not UTF-8 text".to_string()))?;
-        let mut words = strip_comment(line).split_whitespace();
-        match words.next() {
-            Some("v") => counts[0] += 1,
-            Some("vt") => counts[1] += 1,
-            Some("vn") => counts[2] += 1,
-            Some("f") => {
-                let mut corners = 0;
-                for word in words {
-                    check_face_corner(word, &counts).map_err(at)?;
-                    corners += 1;
-                }
-                if corners < 3 {
-                    return Err(at(format!(
-                        "a face needs at least 3 vertices, this one has {corners}"
-                    )));
-                }
-                triangles += corners - 2;
-                check_triangle_limit(path, triangles)?;
-            }
-            _ => {}
-        }
-    }
 }
 
 /// Checks one `v`, `v/vt`, `v//vn` or `v/vt/vn` corner of a face against the
@@ -308,44 +453,6 @@ fn check_face_corner(word: &str, counts: &[i64; 3]) -> std::result::Result<(), S
         }
     }
     Ok(())
-}
-
-/// Finds the first `v`, `vt` or `vn` line with a non-finite number (a `w`
-/// that makes the position infinite counts) and reports it. Only called once
-/// the loaded mesh is known to hold one.
-fn non_finite_error(path: &Path) -> Error {
-    let fallback = || Error::parse(path, "a vertex has a non-finite coordinate (nan or inf)");
-    let Ok(file) = File::open(path) else {
-        return fallback();
-    };
-    for (i, line) in BufReader::new(file).lines().enumerate() {
-        let Ok(line) = line else {
-            return fallback();
-        };
-        let mut words = strip_comment(&line).split_whitespace();
-        let kind = match words.next() {
-            Some("v") => "vertex position",
-            Some("vt") => "texture coordinate",
-            Some("vn") => "normal",
-            _ => continue,
-        };
-        let nums: Vec<f32> = words.filter_map(|w| w.parse().ok()).collect();
-        let mut bad = nums.iter().any(|x| !x.is_finite());
-        if kind == "vertex position" && nums.len() == 4 {
-            bad |= nums[..3].iter().any(|x| !(x / nums[3]).is_finite());
-        }
-        if bad {
-            return parse_error_at(
-                path,
-                i + 1,
-                format!(
-                    "{kind} has a non-finite coordinate (nan or inf): '{}'",
-                    line.trim()
-                ),
-            );
-        }
-    }
-    fallback()
 }
 
 /// Turns a `tobj` error into ours. Syntax errors stop `tobj` at the line
@@ -486,14 +593,25 @@ pub fn parse_mtl_with_warnings(
     let mut out: Vec<Partial> = Vec::new();
     // The statement kinds already warned about for extra numbers.
     let mut warned_extra: Vec<String> = Vec::new();
-    for (i, line) in reader.lines().enumerate() {
+    // The oddities already warned about (an empty name, `Ni 0`, a
+    // non-finite number), each once per file.
+    let mut warned: Vec<&str> = Vec::new();
+    let mut once = |kind: &'static str, message: String, warnings: &mut Vec<String>| {
+        if !warned.contains(&kind) {
+            warned.push(kind);
+            warnings.push(message);
+        }
+    };
+    let mut reader = reader;
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .map_err(|e| io_error(path, e))?;
+    let text = super::text::decode(path, &bytes, warnings);
+    for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;
         let at = |message: String| parse_error_at(path, line_no, message);
-        let line = line.map_err(|e| match e.kind() {
-            std::io::ErrorKind::InvalidData => at("the line is not UTF-8 text".to_string()),
-            _ => io_error(path, e),
-        })?;
-        let line = strip_comment(&line).trim();
+        let line = strip_comment(line).trim();
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else {
             continue;
@@ -501,7 +619,14 @@ pub fn parse_mtl_with_warnings(
         if key == "newmtl" {
             let name = line[key.len()..].trim();
             if name.is_empty() {
-                return Err(at("newmtl needs a material name".to_string()));
+                once(
+                    "name",
+                    format!(
+                        "{}:{line_no}: newmtl without a name: the material is called ''",
+                        path.display()
+                    ),
+                    warnings,
+                );
             }
             out.push(Partial {
                 m: Material::default().named(name),
@@ -522,7 +647,22 @@ pub fn parse_mtl_with_warnings(
         let Some(cur) = out.last_mut() else {
             return Err(at(format!("'{key}' before any 'newmtl'")));
         };
-        let args: Vec<&str> = words.collect();
+        let normalized: Vec<std::borrow::Cow<str>> =
+            words.map(super::text::normalize_number).collect();
+        let args: Vec<&str> = normalized.iter().map(|w| w.as_ref()).collect();
+        if key != "map_Kd" && args.iter().any(|a| a.parse::<f32>().is_ok_and(|v| !v.is_finite())) {
+            // `nan`, `1.#QNAN`: understood, but no value to use.
+            once(
+                "finite",
+                format!(
+                    "{}:{line_no}: {key} has a non-finite number (nan or inf): the statement is \
+                     ignored (here and on any later such line of this file)",
+                    path.display()
+                ),
+                warnings,
+            );
+            continue;
+        }
         // Says once per statement kind that numbers beyond `takes` were
         // left unused.
         let mut extra = |takes: &str, found: usize| {
@@ -618,9 +758,19 @@ pub fn parse_mtl_with_warnings(
                 cur.m.shininess = v.max(0.0);
             }
             "Ni" => {
-                let v = number(&args, &mut extra).map_err(|m| at(format!("Ni: {m}")))?;
+                let mut v = number(&args, &mut extra).map_err(|m| at(format!("Ni: {m}")))?;
                 if v <= 0.0 {
-                    return Err(at(format!("Ni: index of refraction {v} must be positive")));
+                    // Exporters write `Ni 0` for "not refractive".
+                    once(
+                        "ior",
+                        format!(
+                            "{}:{line_no}: Ni {v} is not an index of refraction: taken as 1 \
+                             (here and on any later such line of this file)",
+                            path.display()
+                        ),
+                        warnings,
+                    );
+                    v = 1.0;
                 }
                 cur.m.ior = v;
             }

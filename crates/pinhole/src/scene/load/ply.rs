@@ -23,11 +23,26 @@
 //! field that is not a number, a negative or out-of-range index, a
 //! non-finite coordinate, a missing `vertex` element or `x y z` property.
 //! Binary files have no lines; their errors name the element and its number.
-//! Files without a `face` element (point clouds) have no triangles, which
-//! [`super::load`] reports.
+//!
+//! Limits, before any payload is read: every element's count times the
+//! fewest bytes one of its rows can take (binary: its scalars and list
+//! counts; ASCII: one character and a separator per property) must fit in
+//! what follows the header, and the vertex and face counts must be within
+//! [`super::MAX_VERTICES`] and [`super::MAX_TRIANGLES`]; so a header
+//! claiming 4·10⁹ vertices is refused without allocating for them.
+//!
+//! Liberal, each with one warning per file:
+//! - a header line that is none of PLY's statements (free text some tools
+//!   write without `comment`) is skipped;
+//! - in an ASCII file, a face list whose counts or indices do not fit the
+//!   types the header declares (a count over 255 in a `uchar`, an index
+//!   written `3.0`) is read again with wide types; float index types are
+//!   read when every index is a whole number;
+//! - a file without faces (a point cloud) is its vertices as points
+//!   ([`Model::primitives`]), with their colours (`red green blue`, bytes
+//!   or 0..1 floats, taken as sRGB) where it has them.
 
-use std::fs::File;
-use std::io::{BufReader, ErrorKind};
+use std::io::ErrorKind;
 use std::path::Path;
 
 use glam::{Vec2, Vec3};
@@ -54,12 +69,119 @@ const INDEX_NAMES: [&str; 2] = ["vertex_indices", "vertex_index"];
 /// Reads a PLY file into one mesh (not yet validated: [`super::load`] does
 /// that) with no materials.
 pub fn load(path: &Path) -> Result<Model> {
-    let file = File::open(path).map_err(|e| io_error(path, e))?;
-    let mut reader = Reader::new(BufReader::new(file));
-    let header = Parser::<Skip>::new()
+    let bytes = super::read_file(path)?;
+    from_bytes(path, &bytes)
+}
+
+/// Reads PLY content held in memory; `path` names it in messages.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Model> {
+    let mut warnings = Vec::new();
+    let filtered = filter_header(path, bytes, &mut warnings);
+    let bytes = filtered.as_deref().unwrap_or(bytes);
+    let mut model = match read(path, bytes, false) {
+        Err(e @ Error::Parse { .. }) if bytes_are_ascii_ply(bytes) => {
+            // Read the faces again with wide list types; keep the first
+            // error when that does not help either.
+            match read(path, bytes, true) {
+                Ok(mut m) => {
+                    m.warnings.insert(
+                        0,
+                        format!(
+                            "{}: the face list does not fit the types its header declares \
+                             ({e}): read with wider types",
+                            path.display()
+                        ),
+                    );
+                    m
+                }
+                Err(_) => return Err(e),
+            }
+        }
+        other => other?,
+    };
+    warnings.append(&mut model.warnings);
+    model.warnings = warnings;
+    Ok(model)
+}
+
+/// Whether the header says `format ascii`.
+fn bytes_are_ascii_ply(bytes: &[u8]) -> bool {
+    let head = &bytes[..bytes.len().min(4096)];
+    head.split(|&b| b == b'\n')
+        .take_while(|l| !l.starts_with(b"end_header"))
+        .any(|l| l.starts_with(b"format ascii"))
+}
+
+/// The PLY statements a header line may start with.
+const HEADER_KEYWORDS: [&str; 7] = [
+    "ply",
+    "format",
+    "element",
+    "property",
+    "comment",
+    "obj_info",
+    "end_header",
+];
+
+/// The file with the header lines that are no PLY statement removed (and
+/// one warning), or `None` when there are none (or no header end).
+fn filter_header(path: &Path, bytes: &[u8], warnings: &mut Vec<String>) -> Option<Vec<u8>> {
+    let mut end = None;
+    let mut dropped = Vec::new();
+    let mut at = 0;
+    for (i, line) in bytes.split_inclusive(|&b| b == b'\n').enumerate() {
+        let start = at;
+        at += line.len();
+        let text = String::from_utf8_lossy(line);
+        let word = text.split_whitespace().next().unwrap_or_default();
+        if word == "end_header" {
+            end = Some(at);
+            break;
+        }
+        if i > 0 && !HEADER_KEYWORDS.contains(&word) {
+            dropped.push((i + 1, start..at));
+        }
+        if at > 1 << 20 {
+            return None;
+        }
+    }
+    let end = end?;
+    let (first, _) = dropped.first()?.clone();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut from = 0;
+    for (_, range) in &dropped {
+        out.extend_from_slice(&bytes[from..range.start]);
+        from = range.end;
+    }
+    out.extend_from_slice(&bytes[from..end]);
+    out.extend_from_slice(&bytes[end..]);
+    warnings.push(format!(
+        "{}:{first}: {} header lines are not PLY statements (free text without 'comment'): skipped",
+        path.display(),
+        dropped.len()
+    ));
+    Some(out)
+}
+
+/// Reads the (filtered) file; `wide`: the face list's types widened, for
+/// an ASCII file whose face list does not fit its declared types.
+fn read(path: &Path, bytes: &[u8], wide: bool) -> Result<Model> {
+    let mut reader = Reader::new(std::io::Cursor::new(bytes));
+    let mut header = Parser::<Skip>::new()
         .read_header(&mut reader)
         .map_err(|e| ply_error(path, "header", e, true))?;
     let ascii = header.encoding == Encoding::Ascii;
+    let header_bytes = reader.get_ref().position() as usize;
+    check_sizes(path, &header, bytes.len().saturating_sub(header_bytes))?;
+    if wide {
+        if let Some(face) = header.elements.get_mut("face") {
+            for p in face.properties.values_mut() {
+                if INDEX_NAMES.contains(&p.name.as_str()) {
+                    p.data_type = PropertyType::List(ScalarType::UInt, ScalarType::Double);
+                }
+            }
+        }
+    }
 
     // Check the header before reading any data.
     let vertex_def = header
@@ -83,14 +205,7 @@ pub fn load(path: &Path) -> Result<Model> {
             }
         }
     }
-    if vertex_def.count > u32::MAX as usize {
-        return Err(Error::Limits(format!(
-            "{}: {} vertices exceed the limit of {}",
-            path.display(),
-            vertex_def.count,
-            u32::MAX
-        )));
-    }
+    super::check_vertex_limit(path, vertex_def.count)?;
     let scalar = |name: &str| {
         matches!(
             vertex_def.properties.get(name).map(|p| &p.data_type),
@@ -99,8 +214,15 @@ pub fn load(path: &Path) -> Result<Model> {
     };
     let has_normals = ["nx", "ny", "nz"].iter().all(|n| scalar(n));
     let has_uvs = UV_NAMES.iter().any(|(u, v)| scalar(u) && scalar(v));
+    let has_colors = ["red", "green", "blue"].iter().all(|n| scalar(n));
+    let mut warnings = Vec::new();
     if let Some(face_def) = header.elements.get("face") {
-        check_face_def(path, face_def)?;
+        if check_face_def(path, face_def)? && !wide {
+            warnings.push(format!(
+                "{}: the face list's indices are declared as floats: read as whole numbers",
+                path.display()
+            ));
+        }
         check_triangle_limit(path, face_def.count)?;
     }
 
@@ -147,7 +269,13 @@ pub fn load(path: &Path) -> Result<Model> {
         positions: Vec::with_capacity(vertices.len()),
         ..Mesh::default()
     };
+    let mut colors = Vec::new();
     for (i, v) in vertices.iter().enumerate() {
+        if has_colors {
+            colors.push(Vec3::from_array(v.rgb.map(|c| {
+                crate::color::srgb_to_linear((c as f32).clamp(0.0, 1.0))
+            })));
+        }
         let p = Vec3::new(v.p[0] as f32, v.p[1] as f32, v.p[2] as f32);
         let n = Vec3::new(v.n[0] as f32, v.n[1] as f32, v.n[2] as f32);
         let t = Vec2::new(v.uv[0] as f32, v.uv[1] as f32);
@@ -179,6 +307,13 @@ pub fn load(path: &Path) -> Result<Model> {
     let mut corners = Vec::new();
     for (f, face) in faces.iter().enumerate() {
         corners.clear();
+        if face.fractional {
+            return Err(at(
+                face_line,
+                f,
+                format!("face {f} has a vertex index that is not a whole number"),
+            ));
+        }
         for &i in &face.indices {
             if i < 0 {
                 return Err(at(
@@ -207,21 +342,75 @@ pub fn load(path: &Path) -> Result<Model> {
         check_triangle_limit(path, mesh.triangles.len())?;
     }
 
-    let mut warnings = Vec::new();
     if skipped > 0 {
         warnings.push(format!(
             "{skipped} faces with fewer than 3 vertices were skipped"
         ));
     }
+    let mut primitives = Vec::new();
+    if faces.is_empty() && !mesh.positions.is_empty() {
+        // A point cloud: its vertices are the points.
+        primitives.push(crate::scene::PrimitiveMesh {
+            kind: crate::scene::PrimitiveKind::Points,
+            indices: (0..mesh.positions.len() as u32).collect(),
+            positions: std::mem::take(&mut mesh.positions),
+            colors,
+        });
+        mesh = Mesh::default();
+    }
     Ok(Model {
         mesh,
         materials: Vec::new(),
+        primitives,
         warnings,
     })
 }
 
-/// Checks that the face element has a list of integer vertex indices.
-fn check_face_def(path: &Path, def: &ElementDef) -> Result<()> {
+/// Checks each element's count against the bytes after the header (see
+/// the module documentation), before anything is allocated for it.
+fn check_sizes(path: &Path, header: &ply_rs_bw::ply::Header, payload: usize) -> Result<()> {
+    let ascii = header.encoding == Encoding::Ascii;
+    let mut need: u128 = 0;
+    for (name, def) in &header.elements {
+        let row: u128 = if ascii {
+            // One character and one separator (or line end) per property;
+            // a line end alone for an element without properties.
+            (2 * def.properties.len()).max(1) as u128
+        } else {
+            def.properties
+                .values()
+                .map(|p| match &p.data_type {
+                    PropertyType::Scalar(t) | PropertyType::List(t, _) => scalar_bytes(t),
+                })
+                .sum()
+        };
+        need += row * def.count as u128;
+        // The last line of an ASCII file may lack its line end.
+        if need > payload as u128 + 1 {
+            return Err(Error::Limits(format!(
+                "{}: the header announces {} '{name}' elements, more than the {payload} bytes \
+                 after it can hold",
+                path.display(),
+                def.count
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The size of a binary scalar.
+fn scalar_bytes(t: &ScalarType) -> u128 {
+    match t {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+/// Checks that the face element has a list of vertex indices; `true` when
+/// they are declared as floats (read when whole numbers).
+fn check_face_def(path: &Path, def: &ElementDef) -> Result<bool> {
     let list = INDEX_NAMES
         .iter()
         .find_map(|name| def.properties.get(*name))
@@ -232,14 +421,8 @@ fn check_face_def(path: &Path, def: &ElementDef) -> Result<()> {
             )
         })?;
     match &list.data_type {
-        PropertyType::List(_, ScalarType::Float | ScalarType::Double) => Err(Error::parse(
-            path,
-            format!(
-                "face property '{}' holds floats, not vertex indices",
-                list.name
-            ),
-        )),
-        PropertyType::List(..) => Ok(()),
+        PropertyType::List(_, ScalarType::Float | ScalarType::Double) => Ok(true),
+        PropertyType::List(..) => Ok(false),
         PropertyType::Scalar(_) => Err(Error::parse(
             path,
             format!("face property '{}' is a number, not a list", list.name),
@@ -317,11 +500,16 @@ struct VertexRow {
     p: [f64; 3],
     n: [f64; 3],
     uv: [f64; 2],
+    /// `red green blue` in 0..1.
+    rgb: [f64; 3],
 }
 
 impl VertexRow {
     fn set(&mut self, name: &str, value: f64) -> PropertyAccessResult {
         let slot = match name {
+            "red" => &mut self.rgb[0],
+            "green" => &mut self.rgb[1],
+            "blue" => &mut self.rgb[2],
             "x" => &mut self.p[0],
             "y" => &mut self.p[1],
             "z" => &mut self.p[2],
@@ -345,7 +533,13 @@ impl PropertyAccess for VertexRow {
         self.set(name, value.into())
     }
     fn set_uchar(&mut self, name: &str, value: u8) -> PropertyAccessResult {
-        self.set(name, value.into())
+        // Colours as bytes are 0..=255.
+        let scale = if matches!(name, "red" | "green" | "blue") {
+            1.0 / 255.0
+        } else {
+            1.0
+        };
+        self.set(name, f64::from(value) * scale)
     }
     fn set_short(&mut self, name: &str, value: i16) -> PropertyAccessResult {
         self.set(name, value.into())
@@ -372,6 +566,8 @@ impl PropertyAccess for VertexRow {
 #[derive(Default)]
 struct FaceRow {
     indices: Vec<i64>,
+    /// An index read as a float was not a whole number.
+    fractional: bool,
 }
 
 impl FaceRow {
@@ -406,6 +602,23 @@ impl PropertyAccess for FaceRow {
     }
     fn set_list_uint(&mut self, name: &str, values: Vec<u32>) -> PropertyAccessResult {
         self.set(name, values)
+    }
+    fn set_list_float(&mut self, name: &str, values: Vec<f32>) -> PropertyAccessResult {
+        self.set_list_double(name, values.into_iter().map(f64::from).collect())
+    }
+    fn set_list_double(&mut self, name: &str, values: Vec<f64>) -> PropertyAccessResult {
+        if !INDEX_NAMES.contains(&name) {
+            return PropertyAccessResult::Ignored;
+        }
+        // Whole numbers within i64 (±2⁵³ is exact); anything else is marked.
+        self.fractional = values
+            .iter()
+            .any(|v| v.fract() != 0.0 || !v.is_finite() || v.abs() > 9.0e15);
+        self.indices = values
+            .into_iter()
+            .map(|v| if v.is_finite() { v as i64 } else { -1 })
+            .collect();
+        PropertyAccessResult::Set
     }
 }
 

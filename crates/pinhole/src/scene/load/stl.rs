@@ -27,8 +27,7 @@
 //! from outside, by the format's right-hand rule).
 
 use std::collections::HashMap;
-use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::io::{BufRead, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use glam::Vec3;
@@ -45,9 +44,14 @@ const BINARY_TRIANGLE: u64 = 50;
 /// Reads an STL file into one welded mesh (not yet validated: [`super::load`]
 /// does that, and computes its normals), with no materials.
 pub fn load(path: &Path) -> Result<Model> {
-    let file = File::open(path).map_err(|e| io_error(path, e))?;
-    let size = file.metadata().map_err(|e| io_error(path, e))?.len();
-    let mut reader = BufReader::new(file);
+    let bytes = super::read_file(path)?;
+    from_bytes(path, &bytes)
+}
+
+/// Reads STL content held in memory; `path` names it in messages.
+pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Model> {
+    let size = bytes.len() as u64;
+    let mut reader = std::io::Cursor::new(bytes);
     let mut head = Vec::with_capacity(BINARY_HEADER as usize);
     (&mut reader)
         .take(BINARY_HEADER)
@@ -94,6 +98,7 @@ pub fn load(path: &Path) -> Result<Model> {
     Ok(Model {
         mesh,
         materials: Vec::new(),
+        primitives: Vec::new(),
         warnings: Vec::new(),
     })
 }

@@ -30,6 +30,19 @@ impl Loader {
             })
     }
 
+    /// An accessor without a buffer view (zeros, or sparse values only)
+    /// may not have more elements than [`MAX_VERTICES`](crate::scene::load::MAX_VERTICES).
+    fn check_viewless(&self, what: &str, count: usize) -> Result<()> {
+        if count > crate::scene::load::MAX_VERTICES {
+            return Err(Error::Limits(format!(
+                "{}: {what}: {count} elements without a buffer view exceed the limit of {}",
+                self.path.display(),
+                crate::scene::load::MAX_VERTICES
+            )));
+        }
+        Ok(())
+    }
+
     /// Reads an accessor as `count × width` floats (integer components
     /// normalised where the accessor says so), every byte bounds-checked,
     /// sparse substitutions applied.
@@ -47,14 +60,22 @@ impl Loader {
             )));
         }
         let count = acc.count();
+        // The count is checked against its buffer view (or, without one,
+        // the vertex limit) before the output is allocated.
+        let elements = match acc.view() {
+            Some(view) => Some(self.elements(acc, &view, count)?),
+            None => {
+                self.check_viewless(&what, count)?;
+                None
+            }
+        };
         let mut out = vec![
             0.0f32;
             count.checked_mul(width).ok_or_else(
                 || self.parse(format!("{what}: count {count} too large"))
             )?
         ];
-        if let Some(view) = acc.view() {
-            let elements = self.elements(acc, &view, count)?;
+        if let Some(elements) = elements {
             let size = acc.data_type().size();
             let normalized = acc.normalized();
             for i in 0..count {
@@ -139,9 +160,15 @@ impl Loader {
             )));
         }
         let count = acc.count();
+        let elements = match acc.view() {
+            Some(view) => Some(self.elements(acc, &view, count)?),
+            None => {
+                self.check_viewless(&what, count)?;
+                None
+            }
+        };
         let mut out = vec![0u32; count];
-        if let Some(view) = acc.view() {
-            let el = self.elements(acc, &view, count)?;
+        if let Some(el) = elements {
             for (i, o) in out.iter_mut().enumerate() {
                 *o = uint(el.bytes, el.start + i * el.stride, acc.data_type());
             }

@@ -152,7 +152,7 @@ impl Loader {
                 .map_err(|e| self.parse(format!("{what}: bad base64 in data URI: {e}")));
         }
         let file = self.resolve(what, uri)?;
-        std::fs::read(&file).map_err(|e| crate::scene::load::io_error(&file, e))
+        crate::scene::load::read_file(&file)
     }
 
     pub(super) fn load_buffers(

@@ -82,6 +82,11 @@ pub const MAX_SHININESS: f32 = 1000.0;
 /// keeps a hostile file's node count from reaching the scene graph).
 pub const MAX_NODES: usize = 1_000_000;
 
+/// The deepest a node may sit below its scene's root (a chain longer than
+/// any modelling tool writes; the walk is iterative, so this bounds the
+/// scene graph the renderers get, not a stack).
+pub const MAX_NODE_DEPTH: usize = 4096;
+
 /// A glTF file loaded as a scene.
 #[derive(Clone, Debug)]
 pub struct GltfScene {
@@ -104,7 +109,7 @@ pub struct GltfScene {
 /// the model's folder), [`Error::Unsupported`] for a required extension
 /// this loader lacks, [`Error::Limits`] past [`MAX_TRIANGLES`](super::MAX_TRIANGLES).
 pub fn load(path: &Path) -> Result<GltfScene> {
-    let bytes = std::fs::read(path).map_err(|e| super::io_error(path, e))?;
+    let bytes = super::read_file(path)?;
     from_bytes(path, &bytes)
 }
 

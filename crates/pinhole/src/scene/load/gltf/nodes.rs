@@ -8,7 +8,7 @@
 
 use glam::{Mat4, Quat, Vec3};
 
-use super::{GltfScene, Loader, MAX_NODES};
+use super::{GltfScene, Loader, MAX_NODES, MAX_NODE_DEPTH};
 use crate::error::{Error, Result};
 use crate::scene::load::MAX_TRIANGLES;
 use crate::scene::{NodeId, Scene};
@@ -34,9 +34,16 @@ impl Loader {
         let mut visited = vec![false; doc.nodes().len()];
         let mut triangles = 0usize;
         let mut primitives = 0usize;
-        let mut stack: Vec<(gltf::Node, NodeId)> =
-            roots.into_iter().rev().map(|n| (n, Scene::ROOT)).collect();
-        while let Some((node, parent)) = stack.pop() {
+        let mut stack: Vec<(gltf::Node, NodeId, usize)> =
+            roots.into_iter().rev().map(|n| (n, Scene::ROOT, 1)).collect();
+        while let Some((node, parent, depth)) = stack.pop() {
+            if depth > MAX_NODE_DEPTH {
+                return Err(Error::Limits(format!(
+                    "{}: node {} is {depth} levels deep, beyond the limit of {MAX_NODE_DEPTH}",
+                    self.path.display(),
+                    node.index()
+                )));
+            }
             if std::mem::replace(&mut visited[node.index()], true) {
                 return Err(self.parse(format!(
                     "node {} has two parents or is its own ancestor (the nodes must form trees)",
@@ -93,7 +100,7 @@ impl Loader {
                 scene.lights.push(l);
             }
             let children: Vec<gltf::Node> = node.children().collect();
-            stack.extend(children.into_iter().rev().map(|c| (c, id)));
+            stack.extend(children.into_iter().rev().map(|c| (c, id, depth + 1)));
         }
         if scene.objects.is_empty() && scene.primitives.is_empty() {
             return Err(self.parse("no triangles, lines or points in the file's scene"));

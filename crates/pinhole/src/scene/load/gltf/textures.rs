@@ -11,7 +11,7 @@ use std::sync::Arc;
 use glam::{Affine2, Mat2, Vec2};
 
 use super::Loader;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::scene::{Filter, Sampler, Texture, TextureMap, Wrap};
 
 impl Loader {
@@ -130,17 +130,15 @@ impl Loader {
 
     pub(super) fn decode(&self, image: &gltf::Image) -> Result<image::RgbaImage> {
         let bytes = self.image_bytes(image)?;
-        let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
-            .with_guessed_format()
-            .map_err(|e| self.parse(format!("image {}: {e}", image.index())))?;
-        let mut limits = image::Limits::default();
-        limits.max_image_width = Some(crate::scene::texture::MAX_TEXTURE_SIDE);
-        limits.max_image_height = Some(crate::scene::texture::MAX_TEXTURE_SIDE);
-        reader.limits(limits);
-        let img = reader
-            .decode()
-            .map_err(|e| self.parse(format!("image {}: cannot decode: {e}", image.index())))?;
-        Ok(img.to_rgba8())
+        let what = std::path::PathBuf::from(format!(
+            "{}: image {}",
+            self.path.display(),
+            image.index()
+        ));
+        crate::scene::texture::decode_rgba8(&what, &bytes).map_err(|e| match e {
+            Error::Parse { message, .. } => self.parse(format!("image {}: {message}", image.index())),
+            other => other,
+        })
     }
 
     pub(super) fn image(&mut self, image: &gltf::Image, srgb: bool) -> Option<Arc<Texture>> {
