@@ -56,7 +56,7 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
     );
     add(
         "viewless.gltf",
-        accessor(r#"{"componentType":5126,"count":4000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}"#),
+        accessor(r#"{"componentType":5126,"count":4000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1],"sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}}}"#),
         69,
     );
     let n = 1_000_000;
@@ -85,6 +85,10 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
     png.extend(100_000u32.to_be_bytes());
     png.extend([8, 6, 0, 0, 0]);
     png.extend(crc32(&png[12..]).to_be_bytes());
+    let idat = [b"IDAT".as_slice(), &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]].concat();
+    png.extend(8u32.to_be_bytes());
+    png.extend(&idat);
+    png.extend(crc32(&idat).to_be_bytes());
     add("huge.png", png, 0);
     add("m.mtl", b"newmtl a\nmap_Kd huge.png\n".to_vec(), 0);
     add(

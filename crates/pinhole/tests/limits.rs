@@ -164,12 +164,12 @@ fn a_gltf_accessor_beyond_its_buffer_is_refused_before_allocating() {
     assert_eq!(e.group(), ErrorGroup::BadData, "{e}");
     assert!(e.to_string().contains("overrun buffer view"), "{e}");
     assert!(largest < MIB && peak < 4 * MIB, "{largest} {peak}");
-    // Without a buffer view (zeros): the vertex limit.
+    // Without a buffer view (zeros and sparse values): the vertex limit.
     let path = write(
         "gltf",
         "viewless.gltf",
         &gltf_with_accessor(
-            r#"{"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}"#,
+            r#"{"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1],"sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}}}"#,
         ),
     );
     let (e, largest, _) = refused(&path);
@@ -215,7 +215,7 @@ fn a_gltf_node_cycle_and_a_million_deep_chain_are_refused_without_recursion() {
     );
 }
 
-/// A PNG of `w × h` that is only its header (no pixel data).
+/// A PNG of `w × h` that is only its header (and no pixel data).
 fn png_header(w: u32, h: u32) -> Vec<u8> {
     fn crc32(bytes: &[u8]) -> u32 {
         let mut c = 0xFFFF_FFFFu32;
@@ -235,6 +235,12 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
     png.extend(13u32.to_be_bytes());
     png.extend(&chunk);
     png.extend(crc32(&chunk).to_be_bytes());
+    // An IDAT chunk (an empty zlib stream): the decoder reads the header
+    // up to the first one.
+    let idat = [b"IDAT".as_slice(), &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]].concat();
+    png.extend(8u32.to_be_bytes());
+    png.extend(&idat);
+    png.extend(crc32(&idat).to_be_bytes());
     png.extend(0u32.to_be_bytes());
     png.extend(b"IEND");
     png.extend(crc32(b"IEND").to_be_bytes());
@@ -303,10 +309,10 @@ fn max_memory_refuses_a_render_before_allocating_its_frame() {
     let scene = pinhole::scene::builtin::builtin("default").unwrap();
     let camera = pinhole::CameraSpec::default().resolve(&scene, 1.0).unwrap();
     let mut options = pinhole::RenderOptions::default();
-    options.set("max_memory", &pinhole::render::settings::Value::Int(64)).unwrap();
+    options.set("max_memory", &pinhole::render::settings::Value::Int(256)).unwrap();
     let (r, largest, _) =
         measured(|| pinhole::render(&scene, &camera, 16_384, 16_384, &options, None));
-    let e = r.err().expect("a 16384² frame rendered within 64 MiB");
+    let e = r.err().expect("a 16384² frame rendered within 256 MiB");
     assert_eq!(e.group(), ErrorGroup::Limits, "{e}");
     assert!(e.to_string().starts_with("max_memory: "), "{e}");
     assert!(largest < MIB, "{largest}");

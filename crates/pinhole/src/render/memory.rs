@@ -13,14 +13,18 @@
 //!   vertex of the meshes, 16 bytes a point or segment corner, and the
 //!   texels of every texture (16 bytes each, a third more for the mip
 //!   levels), each texture once;
-//! - shadow maps: 4 bytes a texel, six maps a light (a cube), at the
-//!   setting's size (`auto`: the frame's longer side, at least 1024).
+//! - shadow maps: 4 bytes a texel, six maps a point or spot light (a
+//!   cube), a directional light's cascades, at the setting's size (`auto`:
+//!   the frame's longer side, at least 1024).
 
 use std::collections::HashSet;
 
 use super::RenderOptions;
 use crate::error::{Error, Result};
 use crate::raster::shadow::MapSize;
+
+/// The most maps a directional light's cascades take.
+const MAX_CASCADES: u64 = 4;
 use crate::scene::Scene;
 
 /// Frame bytes a pixel.
@@ -91,7 +95,15 @@ pub fn estimate(
             MapSize::Auto => u64::from(width.max(height)).next_multiple_of(64).max(1024),
             MapSize::Texels(n) => u64::from(n),
         };
-        scene.lights.len() as u64 * 6 * side * side * 4
+        let maps: u64 = scene
+            .lights
+            .iter()
+            .map(|l| match l.kind {
+                crate::scene::LightKind::Directional { .. } => MAX_CASCADES,
+                _ => 6,
+            })
+            .sum();
+        maps * side * side * 4
     } else {
         0
     };
