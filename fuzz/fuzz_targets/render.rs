@@ -54,7 +54,10 @@ fuzz_target!(|input: Input| {
             continue;
         }
         let mesh = Mesh {
-            positions: m.positions[..n].iter().map(|&p| coord(p, m.scale)).collect(),
+            positions: m.positions[..n]
+                .iter()
+                .map(|&p| coord(p, m.scale))
+                .collect(),
             triangles: m
                 .triangles
                 .iter()
@@ -130,7 +133,10 @@ fuzz_target!(|input: Input| {
     for (i, w) in input.settings.iter().take(6) {
         let s = &SETTINGS[usize::from(*i) % SETTINGS.len()];
         // Skip what would make a tiny fuzz render slow or write files.
-        if matches!(s.name, "threads" | "samples" | "area_light_samples" | "texture" | "shadow_map_size") {
+        if matches!(
+            s.name,
+            "threads" | "samples" | "area_light_samples" | "texture" | "shadow_map_size"
+        ) {
             continue;
         }
         let words = s.kind.words();
@@ -142,7 +148,10 @@ fuzz_target!(|input: Input| {
         let _ = s.apply(&mut options, &value);
     }
     options.threads = Some(1);
-    let (w, h) = (u32::from(input.width % 24) + 1, u32::from(input.height % 24) + 1);
+    let (w, h) = (
+        u32::from(input.width % 24) + 1,
+        u32::from(input.height % 24) + 1,
+    );
     let spec = CameraSpec {
         eye: input.eye.map(|p| coord(p, 0)),
         target: input.target.map(|p| coord(p, 0)),

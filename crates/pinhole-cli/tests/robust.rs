@@ -51,12 +51,16 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
     };
     add(
         "count.gltf",
-        accessor(r#"{"bufferView":0,"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}"#),
+        accessor(
+            r#"{"bufferView":0,"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}"#,
+        ),
         65,
     );
     add(
         "viewless.gltf",
-        accessor(r#"{"componentType":5126,"count":4000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1],"sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}}}"#),
+        accessor(
+            r#"{"componentType":5126,"count":4000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1],"sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":0}}}"#,
+        ),
         69,
     );
     let n = 1_000_000;
@@ -71,12 +75,17 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
         .collect();
     add(
         "deep.gltf",
-        gltf_json(&format!(r#""nodes":[{}],"scenes":[{{"nodes":[0]}}]"#, nodes.join(","))).into_bytes(),
+        gltf_json(&format!(
+            r#""nodes":[{}],"scenes":[{{"nodes":[0]}}]"#,
+            nodes.join(",")
+        ))
+        .into_bytes(),
         69,
     );
     add(
         "cycle.gltf",
-        gltf_json(r#""nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}]"#).into_bytes(),
+        gltf_json(r#""nodes":[{"children":[1]},{"children":[0]}],"scenes":[{"nodes":[0]}]"#)
+            .into_bytes(),
         65,
     );
     // A PNG header of 100000 × 100000 pixels, named by an MTL.
@@ -85,7 +94,11 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
     png.extend(100_000u32.to_be_bytes());
     png.extend([8, 6, 0, 0, 0]);
     png.extend(crc32(&png[12..]).to_be_bytes());
-    let idat = [b"IDAT".as_slice(), &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]].concat();
+    let idat = [
+        b"IDAT".as_slice(),
+        &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+    ]
+    .concat();
     png.extend(8u32.to_be_bytes());
     png.extend(&idat);
     png.extend(crc32(&idat).to_be_bytes());
@@ -101,7 +114,12 @@ fn hostile(d: &Path) -> Vec<(PathBuf, i32)> {
     add("count.stl", stl, 65);
     add(
         "deep.toml",
-        format!("[[node]]\nname = {}1{}\n", "[".repeat(200_000), "]".repeat(200_000)).into_bytes(),
+        format!(
+            "[[node]]\nname = {}1{}\n",
+            "[".repeat(200_000),
+            "]".repeat(200_000)
+        )
+        .into_bytes(),
         65,
     );
     out.retain(|(_, s)| *s != 0);
@@ -113,7 +131,11 @@ fn crc32(bytes: &[u8]) -> u32 {
     for &b in bytes {
         c ^= u32::from(b);
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -174,7 +196,14 @@ fn fuzz_findings_load_or_fail_cleanly() {
                 continue;
             }
             let out = d.join("out.png");
-            let o = run(&["render", "--size", "16x12", "-o", out.to_str().unwrap(), input.path().to_str().unwrap()]);
+            let o = run(&[
+                "render",
+                "--size",
+                "16x12",
+                "-o",
+                out.to_str().unwrap(),
+                input.path().to_str().unwrap(),
+            ]);
             let err = String::from_utf8_lossy(&o.stderr);
             assert_ne!(o.status.code(), Some(70), "{name}: {err}");
             assert!(o.status.code().is_some(), "{name}: killed: {err}");
@@ -195,7 +224,10 @@ fn a_panic_is_one_internal_error_line_asking_for_a_report() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(70), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.starts_with("error: internal error: PINHOLE_INTERNAL_PANIC is set"), "{err}");
+    assert!(
+        err.starts_with("error: internal error: PINHOLE_INTERNAL_PANIC is set"),
+        "{err}"
+    );
     assert!(err.contains("please report"), "{err}");
 }
 
@@ -203,17 +235,56 @@ fn a_panic_is_one_internal_error_line_asking_for_a_report() {
 fn max_memory_refuses_a_render_that_would_exceed_it() {
     let d = scratch("memory");
     let out = d.join("out.png");
-    let o = run(&["render", "--shape", "cube", "--size", "8000x8000", "--max-memory", "64", "-o", out.to_str().unwrap()]);
+    let o = run(&[
+        "render",
+        "--shape",
+        "cube",
+        "--size",
+        "8000x8000",
+        "--max-memory",
+        "64",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(69), "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.starts_with("error: --max-memory: this render needs about"), "{err}");
+    assert!(
+        err.starts_with("error: --max-memory: this render needs about"),
+        "{err}"
+    );
     assert!(!out.exists());
-    let o = run(&["render", "--shape", "cube", "--size", "64x64", "--max-memory", "64", "-o", out.to_str().unwrap()]);
+    let o = run(&[
+        "render",
+        "--shape",
+        "cube",
+        "--size",
+        "64x64",
+        "--max-memory",
+        "64",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The scene file's key, the same check.
     let scene = d.join("s.toml");
-    std::fs::write(&scene, "[render]\nmax_memory = 1\n\n[[node]]\nplane = { size_x = 8, size_z = 8 }\n").unwrap();
-    let o = run(&["render", "--size", "2000x2000", "-o", out.to_str().unwrap(), scene.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(69), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(
+        &scene,
+        "[render]\nmax_memory = 1\n\n[[node]]\nplane = { size_x = 8, size_z = 8 }\n",
+    )
+    .unwrap();
+    let o = run(&[
+        "render",
+        "--size",
+        "2000x2000",
+        "-o",
+        out.to_str().unwrap(),
+        scene.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(69),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }

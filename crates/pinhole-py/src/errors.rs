@@ -223,5 +223,7 @@ where
 /// part of the public API).
 #[pyfunction]
 pub(crate) fn _internal_panic(py: Python<'_>) -> PyResult<()> {
-    detach(py, || panic!("a deliberate panic (pinhole._pinhole._internal_panic)"))
+    detach(py, || {
+        panic!("a deliberate panic (pinhole._pinhole._internal_panic)")
+    })
 }

@@ -50,8 +50,10 @@ pub(crate) fn write_cmyk_tiff(
     image: &Bound<'_, PyAny>,
 ) -> PyResult<()> {
     let (rgb, w, h) = rgb8_image(py, image)?;
-    crate::errors::detach(py, || pinhole::output::cmyk::write_cmyk_tiff_rgb8(&rgb, w, h, &path))?
-        .map_err(err)
+    crate::errors::detach(py, || {
+        pinhole::output::cmyk::write_cmyk_tiff_rgb8(&rgb, w, h, &path)
+    })?
+    .map_err(err)
 }
 
 /// Writes an H×W×3 image's four separations, `PREFIX.c.png` … `PREFIX.k.png`
@@ -64,8 +66,10 @@ pub(crate) fn write_cmyk_separations(
     image: &Bound<'_, PyAny>,
 ) -> PyResult<Vec<PathBuf>> {
     let (rgb, w, h) = rgb8_image(py, image)?;
-    let paths = crate::errors::detach(py, || pinhole::output::cmyk::write_separations_rgb8(&rgb, w, h, &prefix))?
-        .map_err(err)?;
+    let paths = crate::errors::detach(py, || {
+        pinhole::output::cmyk::write_separations_rgb8(&rgb, w, h, &prefix)
+    })?
+    .map_err(err)?;
     Ok(paths.to_vec())
 }
 
@@ -185,6 +189,8 @@ pub(crate) fn write_exr(
         }
         _ => None,
     };
-    crate::errors::detach(py, || pinhole::output::exr::write_exr(&fb, aux.as_ref(), hdr, &path))?
-        .map_err(err)
+    crate::errors::detach(py, || {
+        pinhole::output::exr::write_exr(&fb, aux.as_ref(), hdr, &path)
+    })?
+    .map_err(err)
 }

@@ -122,43 +122,43 @@ pub(crate) fn render_frames(
     let srgb = request.srgb();
     let start = std::time::Instant::now();
     let (frames, warnings) = crate::errors::detach(py, || {
-            let projection = options.projection;
-            let cams = cameras
-                .iter()
-                .map(|c| c.resolve(&snapshot, w, h, projection))
-                .collect::<pinhole::Result<Vec<_>>>()?;
-            let warnings = pinhole::render::prepare_scene(&mut snapshot, options)?;
-            let mut cache = cache
-                .lock()
-                .map_err(|_| pinhole::Error::invalid("an earlier render of this scene failed"))?;
-            let frames = if snapshot.lights.is_empty() || cams.len() == 1 {
-                // An unlit scene is lit per camera.
-                let mut out = Vec::with_capacity(cams.len());
-                for cam in &cams {
-                    let frame = if snapshot.lights.is_empty() {
-                        let mut lit = snapshot.clone();
-                        pinhole::render::light_if_unlit(&mut lit, cam);
-                        cache.render(&lit, cam, w, h, options, None)?
-                    } else {
-                        cache.render(&snapshot, cam, w, h, options, None)?
-                    };
-                    out.push(frame);
-                }
-                out
-            } else {
-                cache.render_many(&snapshot, &cams, w, h, options)?
-            };
-            // sRGB encoding too runs without the GIL.
-            let frames: Vec<Rendered> = frames
-                .into_iter()
-                .map(|f| {
-                    let bytes = srgb.then(|| pinhole::output::to_srgb8(&f.fb));
-                    (f, bytes)
-                })
-                .collect();
-            Ok::<_, pinhole::Error>((frames, warnings))
-        })?
-        .map_err(err)?;
+        let projection = options.projection;
+        let cams = cameras
+            .iter()
+            .map(|c| c.resolve(&snapshot, w, h, projection))
+            .collect::<pinhole::Result<Vec<_>>>()?;
+        let warnings = pinhole::render::prepare_scene(&mut snapshot, options)?;
+        let mut cache = cache
+            .lock()
+            .map_err(|_| pinhole::Error::invalid("an earlier render of this scene failed"))?;
+        let frames = if snapshot.lights.is_empty() || cams.len() == 1 {
+            // An unlit scene is lit per camera.
+            let mut out = Vec::with_capacity(cams.len());
+            for cam in &cams {
+                let frame = if snapshot.lights.is_empty() {
+                    let mut lit = snapshot.clone();
+                    pinhole::render::light_if_unlit(&mut lit, cam);
+                    cache.render(&lit, cam, w, h, options, None)?
+                } else {
+                    cache.render(&snapshot, cam, w, h, options, None)?
+                };
+                out.push(frame);
+            }
+            out
+        } else {
+            cache.render_many(&snapshot, &cams, w, h, options)?
+        };
+        // sRGB encoding too runs without the GIL.
+        let frames: Vec<Rendered> = frames
+            .into_iter()
+            .map(|f| {
+                let bytes = srgb.then(|| pinhole::output::to_srgb8(&f.fb));
+                (f, bytes)
+            })
+            .collect();
+        Ok::<_, pinhole::Error>((frames, warnings))
+    })?
+    .map_err(err)?;
     let library_ms = start.elapsed().as_secs_f64() * 1e3;
     for w in warnings {
         PyErr::warn(

@@ -70,9 +70,9 @@ impl Scene {
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let (scene, cameras, warnings) = crate::errors::detach(py, || {
-                pinhole::scene::load::load_scene(&path).map(|l| (l.scene, l.cameras, l.warnings))
-            })?
-            .map_err(err)?;
+            pinhole::scene::load::load_scene(&path).map(|l| (l.scene, l.cameras, l.warnings))
+        })?
+        .map_err(err)?;
         for w in warnings {
             PyErr::warn(
                 py,
@@ -247,8 +247,8 @@ impl Scene {
                 ));
             }
         }
-        let mesh = crate::errors::detach(py, move || mesh.validate(name).map(|()| mesh))?
-            .map_err(err)?;
+        let mesh =
+            crate::errors::detach(py, move || mesh.validate(name).map(|()| mesh))?.map_err(err)?;
         let node = match node {
             Some(node) => node,
             None => self.inner.add_node(RsScene::ROOT, name, m),

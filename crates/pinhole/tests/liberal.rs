@@ -25,7 +25,11 @@ fn write(d: &Path, file: &str, bytes: &[u8]) -> PathBuf {
 /// must be exactly one).
 fn loads_with_one_warning(path: &Path, kind: &str) -> LoadedScene {
     let loaded = pinhole::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let matching: Vec<&String> = loaded.warnings.iter().filter(|w| w.contains(kind)).collect();
+    let matching: Vec<&String> = loaded
+        .warnings
+        .iter()
+        .filter(|w| w.contains(kind))
+        .collect();
     assert_eq!(matching.len(), 1, "{kind}: {:?}", loaded.warnings);
     loaded
 }
@@ -36,9 +40,17 @@ const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 fn utf16_with_a_byte_order_mark_is_decoded() {
     let d = dir("utf16");
     for (name, little) in [("le.obj", true), ("be.obj", false)] {
-        let mut bytes = if little { vec![0xFF, 0xFE] } else { vec![0xFE, 0xFF] };
+        let mut bytes = if little {
+            vec![0xFF, 0xFE]
+        } else {
+            vec![0xFE, 0xFF]
+        };
         for u in format!("# Unicode\n{TRIANGLE}# é ü\n").encode_utf16() {
-            bytes.extend(if little { u.to_le_bytes() } else { u.to_be_bytes() });
+            bytes.extend(if little {
+                u.to_le_bytes()
+            } else {
+                u.to_be_bytes()
+            });
         }
         let loaded = loads_with_one_warning(&write(&d, name, &bytes), "UTF-16");
         assert_eq!(loaded.scene.triangle_count(), 1);
@@ -56,11 +68,18 @@ fn latin1_bytes_in_comments_and_material_names_are_read() {
     ]
     .concat();
     let loaded = pinhole::load(&write(&d, "m.obj", &obj)).unwrap();
-    let latin: Vec<_> = loaded.warnings.iter().filter(|w| w.contains("Latin-1")).collect();
+    let latin: Vec<_> = loaded
+        .warnings
+        .iter()
+        .filter(|w| w.contains("Latin-1"))
+        .collect();
     // One for the OBJ, one for the MTL: each file once.
     assert_eq!(latin.len(), 2, "{:?}", loaded.warnings);
     let o = &loaded.scene.objects[0];
-    assert!(o.materials.iter().any(|m| m.name == "café" && m.diffuse == Vec3::X));
+    assert!(o
+        .materials
+        .iter()
+        .any(|m| m.name == "café" && m.diffuse == Vec3::X));
     // The second face uses "café" (the first none): the name matched.
     assert_eq!(o.materials[o.mesh.material_ids[1] as usize].name, "café");
 }
@@ -68,7 +87,11 @@ fn latin1_bytes_in_comments_and_material_names_are_read() {
 #[test]
 fn an_empty_material_name_and_ni_0_load_with_one_warning_each() {
     let d = dir("mtl");
-    write(&d, "m.mtl", b"newmtl\nKd 0 1 0\nNi 0\nnewmtl\nNi 0\nnewmtl b\nNi 1.5\n");
+    write(
+        &d,
+        "m.mtl",
+        b"newmtl\nKd 0 1 0\nNi 0\nnewmtl\nNi 0\nnewmtl b\nNi 1.5\n",
+    );
     let obj = format!("mtllib m.mtl\n{TRIANGLE}usemtl b\nf 1 2 3\n");
     let path = write(&d, "m.obj", obj.as_bytes());
     loads_with_one_warning(&path, "without a name");
@@ -93,7 +116,11 @@ fn number_spellings_of_other_tools_are_read() {
     // The normals are computed: finite and unit.
     assert!(m.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-5));
     // In an MTL: a nan is understood and ignored, once.
-    write(&d, "m.mtl", b"newmtl a\nKd .5 5. +1e-1\nNs 1.#QNAN\nNi -nan\nd 1.#IND\n");
+    write(
+        &d,
+        "m.mtl",
+        b"newmtl a\nKd .5 5. +1e-1\nNs 1.#QNAN\nNi -nan\nd 1.#IND\n",
+    );
     let path = write(&d, "m.obj", format!("mtllib m.mtl\n{TRIANGLE}").as_bytes());
     let loaded = loads_with_one_warning(&path, "non-finite");
     let mat = &loaded.scene.objects[0].materials[0];
@@ -121,7 +148,11 @@ fn ascii_ply(header_extra: &str, face_list: &str, faces: &str) -> String {
 #[test]
 fn free_text_ply_header_lines_are_skipped() {
     let d = dir("plyheader");
-    let ply = ascii_ply("made with ScanTool 3.1\nanother free line\n", "uchar int", "3 0 1 2\n");
+    let ply = ascii_ply(
+        "made with ScanTool 3.1\nanother free line\n",
+        "uchar int",
+        "3 0 1 2\n",
+    );
     let loaded = loads_with_one_warning(&write(&d, "h.ply", ply.as_bytes()), "not PLY statements");
     assert_eq!(loaded.scene.triangle_count(), 1);
 }
@@ -130,7 +161,10 @@ fn free_text_ply_header_lines_are_skipped() {
 fn a_face_list_that_does_not_fit_its_declared_types_is_read_wide() {
     let d = dir("plylist");
     // Indices written as floats in an int list, and counts in a char list.
-    for (list, faces) in [("uchar int", "3 0.0 1.0 2.0\n"), ("uchar uchar", "3 0 1 2\n")] {
+    for (list, faces) in [
+        ("uchar int", "3 0.0 1.0 2.0\n"),
+        ("uchar uchar", "3 0 1 2\n"),
+    ] {
         let ply = ascii_ply("", list, faces);
         let path = write(&d, "l.ply", ply.as_bytes());
         let loaded = pinhole::load(&path).unwrap_or_else(|e| panic!("{list}: {e}"));
@@ -143,7 +177,9 @@ fn a_face_list_that_does_not_fit_its_declared_types_is_read_wide() {
     loads_with_one_warning(&write(&d, "f.ply", ply.as_bytes()), "declared as floats");
     // A fraction stays an error.
     let ply = ascii_ply("", "uchar float", "3 0 1.5 2\n");
-    let e = pinhole::load(&write(&d, "g.ply", ply.as_bytes())).err().unwrap();
+    let e = pinhole::load(&write(&d, "g.ply", ply.as_bytes()))
+        .err()
+        .unwrap();
     assert_eq!(e.group(), ErrorGroup::BadData, "{e}");
 }
 
@@ -175,7 +211,11 @@ fn white_pixels(loaded: &LoadedScene, renderer: Renderer) -> usize {
 #[test]
 fn obj_points_and_lines_and_a_faceless_ply_are_drawn_by_both_renderers() {
     let d = dir("prims");
-    let points = write(&d, "p.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\np 1 2 3 4\n");
+    let points = write(
+        &d,
+        "p.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\np 1 2 3 4\n",
+    );
     let lines = write(&d, "l.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\nl 1 2 3 -3\n");
     let cloud = write(
         &d,

@@ -113,13 +113,25 @@ fn a_ply_claiming_4e9_vertices_is_refused_before_allocating() {
         let (e, largest, peak) = refused(&path);
         assert_eq!(e.group(), ErrorGroup::Limits, "{format}: {e}");
         assert!(e.to_string().contains("4000000000"), "{e}");
-        assert!(largest < MIB && peak < 4 * MIB, "{format}: {largest} {peak}");
+        assert!(
+            largest < MIB && peak < 4 * MIB,
+            "{format}: {largest} {peak}"
+        );
     }
-    // Within the vertex limit but far beyond the file: the same check.
-    let path = write("ply", "small.ply", &ply_header("binary_little_endian", 1_000_000));
+    // Within the vertex limit but far beyond the file: a truncated file,
+    // found before allocating too.
+    let path = write(
+        "ply",
+        "small.ply",
+        &ply_header("binary_little_endian", 1_000_000),
+    );
     let (e, largest, _) = refused(&path);
-    assert_eq!(e.group(), ErrorGroup::Limits, "{e}");
-    assert!(e.to_string().contains("bytes after it"), "{e}");
+    assert_eq!(e.group(), ErrorGroup::BadData, "{e}");
+    assert!(
+        e.to_string()
+            .contains("bytes after it can hold (the file is truncated)"),
+        "{e}"
+    );
     assert!(largest < MIB);
 }
 
@@ -210,7 +222,8 @@ fn a_gltf_node_cycle_and_a_million_deep_chain_are_refused_without_recursion() {
         .expect("the deep chain loaded");
     assert_eq!(e.group(), ErrorGroup::Limits, "{e}");
     assert!(
-        e.to_string().contains(&format!("limit of {}", load::gltf::MAX_NODE_DEPTH)),
+        e.to_string()
+            .contains(&format!("limit of {}", load::gltf::MAX_NODE_DEPTH)),
         "{e}"
     );
 }
@@ -222,7 +235,11 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
         for &b in bytes {
             c ^= u32::from(b);
             for _ in 0..8 {
-                c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
             }
         }
         !c
@@ -237,7 +254,11 @@ fn png_header(w: u32, h: u32) -> Vec<u8> {
     png.extend(crc32(&chunk).to_be_bytes());
     // An IDAT chunk (an empty zlib stream): the decoder reads the header
     // up to the first one.
-    let idat = [b"IDAT".as_slice(), &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01]].concat();
+    let idat = [
+        b"IDAT".as_slice(),
+        &[0x78, 0x9c, 0x03, 0x00, 0x00, 0x00, 0x00, 0x01],
+    ]
+    .concat();
     png.extend(8u32.to_be_bytes());
     png.extend(&idat);
     png.extend(crc32(&idat).to_be_bytes());
@@ -262,8 +283,11 @@ fn a_100000_square_png_is_refused_from_its_header() {
     // Through an MTL's map_Kd, the same error reaches the model's loader.
     let d = dir("png");
     std::fs::write(d.join("m.mtl"), "newmtl a\nmap_Kd huge.png\n").unwrap();
-    std::fs::write(d.join("m.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n")
-        .unwrap();
+    std::fs::write(
+        d.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n",
+    )
+    .unwrap();
     let (e, largest, _) = refused(&d.join("m.obj"));
     assert_eq!(e.group(), ErrorGroup::Limits, "{e}");
     assert!(largest < MIB);
@@ -309,7 +333,9 @@ fn max_memory_refuses_a_render_before_allocating_its_frame() {
     let scene = pinhole::scene::builtin::builtin("default").unwrap();
     let camera = pinhole::CameraSpec::default().resolve(&scene, 1.0).unwrap();
     let mut options = pinhole::RenderOptions::default();
-    options.set("max_memory", &pinhole::render::settings::Value::Int(256)).unwrap();
+    options
+        .set("max_memory", &pinhole::render::settings::Value::Int(256))
+        .unwrap();
     let (r, largest, _) =
         measured(|| pinhole::render(&scene, &camera, 16_384, 16_384, &options, None));
     let e = r.err().expect("a 16384² frame rendered within 256 MiB");

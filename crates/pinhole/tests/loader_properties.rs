@@ -18,36 +18,35 @@ struct Random {
 }
 
 fn random_mesh() -> impl Strategy<Value = Random> {
-    (3usize..40).prop_flat_map(|n| {
-        let coords = proptest::collection::vec(
-            (-4096i32..4096, -4096i32..4096, -4096i32..4096),
-            n,
-        );
-        let tris = proptest::collection::vec((0..n as u32, 1..n as u32, 1..n as u32), 1..60);
-        (coords, tris).prop_map(move |(c, t)| Random {
-            positions: c
-                .into_iter()
-                .map(|(x, y, z)| Vec3::new(x as f32, y as f32, z as f32) / 64.0)
-                .collect(),
-            triangles: t
-                .into_iter()
-                .map(|(a, db, dc)| {
-                    let n = n as u32;
-                    let b = (a + db) % n;
-                    let mut c = (a + dc) % n;
-                    if c == b {
-                        c = (b + 1) % n;
-                        if c == a {
-                            c = (c + 1) % n;
+    (3usize..40)
+        .prop_flat_map(|n| {
+            let coords =
+                proptest::collection::vec((-4096i32..4096, -4096i32..4096, -4096i32..4096), n);
+            let tris = proptest::collection::vec((0..n as u32, 1..n as u32, 1..n as u32), 1..60);
+            (coords, tris).prop_map(move |(c, t)| Random {
+                positions: c
+                    .into_iter()
+                    .map(|(x, y, z)| Vec3::new(x as f32, y as f32, z as f32) / 64.0)
+                    .collect(),
+                triangles: t
+                    .into_iter()
+                    .map(|(a, db, dc)| {
+                        let n = n as u32;
+                        let b = (a + db) % n;
+                        let mut c = (a + dc) % n;
+                        if c == b {
+                            c = (b + 1) % n;
+                            if c == a {
+                                c = (c + 1) % n;
+                            }
                         }
-                    }
-                    [a, b, c]
-                })
-                .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-                .collect(),
+                        [a, b, c]
+                    })
+                    .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                    .collect(),
+            })
         })
-    })
-    .prop_filter("a triangle", |m| !m.triangles.is_empty())
+        .prop_filter("a triangle", |m| !m.triangles.is_empty())
 }
 
 fn corners(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<[Vec3; 3]> {
@@ -93,10 +92,18 @@ fn ply(m: &Random, format: &str) -> Vec<u8> {
     .into_bytes();
     let big = format == "binary_big_endian";
     let f = |out: &mut Vec<u8>, x: f32| {
-        out.extend(if big { x.to_be_bytes() } else { x.to_le_bytes() })
+        out.extend(if big {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        })
     };
     let i = |out: &mut Vec<u8>, x: u32| {
-        out.extend(if big { x.to_be_bytes() } else { x.to_le_bytes() })
+        out.extend(if big {
+            x.to_be_bytes()
+        } else {
+            x.to_le_bytes()
+        })
     };
     for p in &m.positions {
         if format == "ascii" {

@@ -660,18 +660,6 @@ fn obj_malformed_inputs_are_parse_errors_with_lines() {
             vec!["non-finite"],
         ),
         (
-            "nan normal",
-            format!("{tri}vn 0 nan 1\nf 1//1 2//1 3//1\n"),
-            Some(4),
-            vec!["normal", "non-finite"],
-        ),
-        (
-            "nan uv",
-            format!("{tri}vt 0 inf\nf 1/1 2/1 3/1\n"),
-            Some(4),
-            vec!["texture", "non-finite"],
-        ),
-        (
             "w zero",
             "v 0 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".into(),
             Some(1),
@@ -683,8 +671,9 @@ fn obj_malformed_inputs_are_parse_errors_with_lines() {
             Some(1),
             vec!["non-finite"],
         ),
-        ("no faces", tri.into(), None, vec!["no triangles in"]),
-        ("empty", String::new(), None, vec!["no triangles in"]),
+        // A nan normal or texture coordinate loads (tests/liberal.rs).
+        ("no faces", tri.into(), None, vec!["nothing to draw"]),
+        ("empty", String::new(), None, vec!["nothing to draw"]),
     ];
     for (what, text, line, words) in cases {
         let path = write(&format!("{}.obj", what.replace(' ', "-")), text);
@@ -694,12 +683,7 @@ fn obj_malformed_inputs_are_parse_errors_with_lines() {
         }
         assert_eq!(at, line, "{what}: {message}");
     }
-    // Not UTF-8.
-    let path = write(
-        "latin1.obj",
-        b"v 0 0 0\nv 1 0 0\n# caf\xe9\nv 0 1 0\nf 1 2 3\n",
-    );
-    assert_parse_error(&path, Some(3), &["UTF-8"]);
+    // Text that is not UTF-8 is read as Latin-1 (tests/liberal.rs).
 }
 
 #[test]
@@ -709,7 +693,7 @@ fn obj_malformed_mtl_is_a_parse_error_on_the_mtl() {
         ("Kd 0.5 0.5", 2, "expected 3 numbers"),
         ("Kd 0.5 x 1", 2, "'x' is not a number"),
         ("Ns", 2, "expected 1 number"),
-        ("d nan", 2, "not finite"),
+        // `d nan` is ignored with a warning (tests/liberal.rs).
         // Too few numbers, or a word that is not one, even where extra
         // numbers would be let pass, and with a comment after them.
         ("Tr", 2, "Tr: expected 1 number, found 0"),
@@ -726,9 +710,8 @@ fn obj_malformed_mtl_is_a_parse_error_on_the_mtl() {
             "Kd: expected 3 numbers (r g b) or 1, found 2",
         ),
         ("Kd 1 1 1 x", 2, "Kd: 'x' is not a number"),
-        // A `#` inside a word is not a comment: MSVC's infinity stays an error.
-        ("Ns 1.#INF", 2, "Ns: '1.#INF' is not a number"),
-        ("newmtl # no name", 2, "newmtl needs a material name"),
+        // MSVC's `1.#INF` and a `newmtl` without a name load with a
+        // warning (tests/liberal.rs).
     ];
     for (bad, line, words) in cases {
         let dir = temp_dir();
@@ -929,9 +912,7 @@ fn every_shared_obj_with_an_mtl_loads() {
         ("invalid-face-definition.obj", "at least 3 vertices"),
         ("issue-140-zero-face-idx.obj", "index 0 is invalid"),
         // Only `usemtl`, `newmtl` and `Ka` lines: no geometry.
-        ("issue-356-leading-spaces-newmtl.obj", "no triangles"),
-        ("line-prim.obj", "no triangles"),
-        ("points-prim.obj", "no triangles"),
+        ("issue-356-leading-spaces-newmtl.obj", "nothing to draw"),
         // `nan`, `inf` and MSVC's `1.#IND` as coordinates.
         ("test-nan.obj", "vertex position"),
     ];
@@ -951,7 +932,8 @@ fn every_shared_obj_with_an_mtl_loads() {
             },
             None => {
                 let model = result.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-                assert!(model.mesh.triangle_count() > 0);
+                // line-prim.obj and points-prim.obj are lines and points.
+                assert!(model.mesh.triangle_count() > 0 || !model.primitives.is_empty());
                 loaded += 1;
             }
         }
@@ -1194,17 +1176,17 @@ fn ply_malformed_inputs_are_parse_errors() {
         ("float for int", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n3 0 1.5 2\n"), Some(13), vec!["'3 0 1.5 2'"]),
         ("out of range", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), Some(13), vec!["index 3", "only 3 vertices"]),
         ("negative", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), Some(13), vec!["negative vertex index -1"]),
-        ("truncated ascii", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n"), None, vec!["element 'face'", "truncated"]),
+        ("truncated ascii", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n"), None, vec!["'face' elements", "truncated"]),
         ("short list", format!("{ascii_head}0 0 0\n1 0 0\n0 1 0\n3 0 1\n"), Some(13), vec!["element 'face'", "3 list elements"]),
         ("short vertex", format!("{ascii_head}0 0 0\n1 0\n0 1 0\n3 0 1 2\n"), Some(11), vec!["element 'vertex'"]),
         ("no vertex", "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n".into(), None, vec!["no 'vertex' element"]),
         ("no z", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n".into(), None, vec!["no 'z' property"]),
         ("no index list", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int corners\nend_header\n0 0 0\n3 0 0 0\n".into(), None, vec!["vertex_indices"]),
-        ("float indices", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n3 0 0 0\n".into(), None, vec!["floats"]),
+        ("fractional indices", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n3 0 0.5 0\n".into(), Some(11), vec!["not a whole number"]),
         ("no end_header", "ply\nformat ascii 1.0\nelement vertex 1\n".into(), None, vec!["header", "end_header"]),
         ("not ply", "hello\nworld\n".into(), Some(1), vec!["header", "ply"]),
         ("bad format", "ply\nformat binary_middle_endian 1.0\nend_header\n".into(), Some(2), vec!["header"]),
-        ("point cloud", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n".into(), None, vec!["no triangles in"]),
+        ("no vertices", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n".into(), None, vec!["nothing to draw"]),
         ("empty", String::new(), None, vec!["header"]),
     ];
     for (what, text, line, words) in cases {
@@ -1282,7 +1264,7 @@ fn ply_binary_errors_never_panic() {
     assert_parse_error(&path, None, &["negative vertex index -5"]);
     // Truncated in the middle of the vertices.
     let path = write("cut-binary.ply", &out[..head + 20]);
-    assert_parse_error(&path, None, &["element 'vertex'", "truncated"]);
+    assert_parse_error(&path, None, &["'vertex' elements", "truncated"]);
 }
 
 /// The Stanford scans, when the shared assets are present.
@@ -1457,7 +1439,7 @@ fn stl_malformed_inputs_are_parse_errors() {
             "no triangles",
             "solid t\nendsolid t\n".into(),
             None,
-            vec!["no triangles in"],
+            vec!["nothing to draw"],
         ),
         ("garbage", "hello".into(), None, vec!["not an STL file"]),
     ];

@@ -65,7 +65,9 @@ pub fn decode_rgba8(what: &std::path::Path, bytes: &[u8]) -> Result<image::RgbaI
         .map_err(|e| bad(e.to_string()))?;
     let mut decoder = reader.into_decoder().map_err(|e| bad(e.to_string()))?;
     let (w, h) = decoder.dimensions();
-    if w > MAX_TEXTURE_SIDE || h > MAX_TEXTURE_SIDE || u64::from(w) * u64::from(h) > MAX_TEXTURE_PIXELS
+    if w > MAX_TEXTURE_SIDE
+        || h > MAX_TEXTURE_SIDE
+        || u64::from(w) * u64::from(h) > MAX_TEXTURE_PIXELS
     {
         return Err(Error::Limits(format!(
             "{}: a {w}×{h} image exceeds the texture limits ({MAX_TEXTURE_SIDE} a side, \

@@ -131,7 +131,14 @@ impl LoadedScene {
         let mut scene = crate::scene::Scene::default();
         let name = path.display().to_string();
         let node = scene.add_node(crate::scene::Scene::ROOT, &name, glam::Mat4::IDENTITY);
-        add_model(&mut scene, node, &name, model.mesh, model.materials, model.primitives);
+        add_model(
+            &mut scene,
+            node,
+            &name,
+            model.mesh,
+            model.materials,
+            model.primitives,
+        );
         LoadedScene::plain(scene, model.warnings)
     }
 
@@ -203,10 +210,13 @@ pub fn add_model(
         scene.add_instance(node, name, std::sync::Arc::new(mesh), materials);
     }
     for p in primitives {
-        let label = format!("{name} ({})", match p.kind {
-            crate::scene::PrimitiveKind::Points => "points",
-            crate::scene::PrimitiveKind::Lines => "lines",
-        });
+        let label = format!(
+            "{name} ({})",
+            match p.kind {
+                crate::scene::PrimitiveKind::Points => "points",
+                crate::scene::PrimitiveKind::Lines => "lines",
+            }
+        );
         scene.add_primitives(
             node,
             &label,

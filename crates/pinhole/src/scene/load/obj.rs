@@ -248,8 +248,14 @@ fn scan(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Pass> {
                         return Err(at(format!("point '{word}' is not a vertex index")));
                     }
                     check_face_corner(word, &counts).map_err(at)?;
-                    let index: i64 = v.parse().map_err(|_| at(format!("'{v}' is not an index")))?;
-                    let index = if index > 0 { index - 1 } else { counts[0] + index };
+                    let index: i64 = v
+                        .parse()
+                        .map_err(|_| at(format!("'{v}' is not an index")))?;
+                    let index = if index > 0 {
+                        index - 1
+                    } else {
+                        counts[0] + index
+                    };
                     ids.push(index as u32);
                 }
                 if kind == "p" {
@@ -302,7 +308,10 @@ fn scan(path: &Path, text: &str, warnings: &mut Vec<String>) -> Result<Pass> {
         ));
     }
     let mut primitives = Vec::new();
-    for (kind, indices) in [(PrimitiveKind::Points, points), (PrimitiveKind::Lines, segments)] {
+    for (kind, indices) in [
+        (PrimitiveKind::Points, points),
+        (PrimitiveKind::Lines, segments),
+    ] {
         if !indices.is_empty() {
             primitives.push(PrimitiveMesh {
                 kind,
@@ -650,7 +659,11 @@ pub fn parse_mtl_with_warnings(
         let normalized: Vec<std::borrow::Cow<str>> =
             words.map(super::text::normalize_number).collect();
         let args: Vec<&str> = normalized.iter().map(|w| w.as_ref()).collect();
-        if key != "map_Kd" && args.iter().any(|a| a.parse::<f32>().is_ok_and(|v| !v.is_finite())) {
+        if key != "map_Kd"
+            && args
+                .iter()
+                .any(|a| a.parse::<f32>().is_ok_and(|v| !v.is_finite()))
+        {
             // `nan`, `1.#QNAN`: understood, but no value to use.
             once(
                 "finite",

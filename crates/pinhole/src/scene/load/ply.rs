@@ -272,9 +272,10 @@ fn read(path: &Path, bytes: &[u8], wide: bool) -> Result<Model> {
     let mut colors = Vec::new();
     for (i, v) in vertices.iter().enumerate() {
         if has_colors {
-            colors.push(Vec3::from_array(v.rgb.map(|c| {
-                crate::color::srgb_to_linear((c as f32).clamp(0.0, 1.0))
-            })));
+            colors
+                .push(Vec3::from_array(v.rgb.map(|c| {
+                    crate::color::srgb_to_linear((c as f32).clamp(0.0, 1.0))
+                })));
         }
         let p = Vec3::new(v.p[0] as f32, v.p[1] as f32, v.p[2] as f32);
         let n = Vec3::new(v.n[0] as f32, v.n[1] as f32, v.n[2] as f32);
@@ -366,10 +367,19 @@ fn read(path: &Path, bytes: &[u8], wide: bool) -> Result<Model> {
     })
 }
 
-/// Checks each element's count against the bytes after the header (see
-/// the module documentation), before anything is allocated for it.
+/// Checks the vertex and face counts against the limits ([`Error::Limits`])
+/// and each element's count against the bytes after the header (a parse
+/// error: the file is truncated), before anything is allocated for them.
 fn check_sizes(path: &Path, header: &ply_rs_bw::ply::Header, payload: usize) -> Result<()> {
     let ascii = header.encoding == Encoding::Ascii;
+    // The limits first (a count beyond them is refused as such), then the
+    // payload (a count it cannot hold is a truncated file).
+    if let Some(v) = header.elements.get("vertex") {
+        super::check_vertex_limit(path, v.count)?;
+    }
+    if let Some(f) = header.elements.get("face") {
+        check_triangle_limit(path, f.count)?;
+    }
     let mut need: u128 = 0;
     for (name, def) in &header.elements {
         let row: u128 = if ascii {
@@ -387,12 +397,14 @@ fn check_sizes(path: &Path, header: &ply_rs_bw::ply::Header, payload: usize) -> 
         need += row * def.count as u128;
         // The last line of an ASCII file may lack its line end.
         if need > payload as u128 + 1 {
-            return Err(Error::Limits(format!(
-                "{}: the header announces {} '{name}' elements, more than the {payload} bytes \
-                 after it can hold",
-                path.display(),
-                def.count
-            )));
+            return Err(Error::parse(
+                path,
+                format!(
+                    "the header announces {} '{name}' elements, more than the {payload} bytes \
+                     after it can hold (the file is truncated)",
+                    def.count
+                ),
+            ));
         }
     }
     Ok(())

@@ -34,8 +34,11 @@ impl Loader {
         let mut visited = vec![false; doc.nodes().len()];
         let mut triangles = 0usize;
         let mut primitives = 0usize;
-        let mut stack: Vec<(gltf::Node, NodeId, usize)> =
-            roots.into_iter().rev().map(|n| (n, Scene::ROOT, 1)).collect();
+        let mut stack: Vec<(gltf::Node, NodeId, usize)> = roots
+            .into_iter()
+            .rev()
+            .map(|n| (n, Scene::ROOT, 1))
+            .collect();
         while let Some((node, parent, depth)) = stack.pop() {
             if depth > MAX_NODE_DEPTH {
                 return Err(Error::Limits(format!(

@@ -130,13 +130,12 @@ impl Loader {
 
     pub(super) fn decode(&self, image: &gltf::Image) -> Result<image::RgbaImage> {
         let bytes = self.image_bytes(image)?;
-        let what = std::path::PathBuf::from(format!(
-            "{}: image {}",
-            self.path.display(),
-            image.index()
-        ));
+        let what =
+            std::path::PathBuf::from(format!("{}: image {}", self.path.display(), image.index()));
         crate::scene::texture::decode_rgba8(&what, &bytes).map_err(|e| match e {
-            Error::Parse { message, .. } => self.parse(format!("image {}: {message}", image.index())),
+            Error::Parse { message, .. } => {
+                self.parse(format!("image {}: {message}", image.index()))
+            }
             other => other,
         })
     }
