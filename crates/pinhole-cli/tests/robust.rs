@@ -188,7 +188,7 @@ fn fuzz_findings_load_or_fail_cleanly() {
         return;
     };
     let d = scratch("fuzz");
-    for target in targets.flatten() {
+    for target in targets.flatten().filter(|t| t.path().is_dir()) {
         for input in std::fs::read_dir(target.path()).unwrap().flatten() {
             let name = input.file_name().to_string_lossy().to_string();
             let ext = name.rsplit('.').next().unwrap_or_default().to_string();
