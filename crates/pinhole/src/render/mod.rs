@@ -12,6 +12,7 @@
 //! as vector segments ([`wireframe`]).
 
 pub mod cache;
+pub mod memory;
 mod options;
 mod prepared;
 pub mod probes;
@@ -180,6 +181,7 @@ impl SceneCache {
         options: &RenderOptions,
         progress: Option<&(dyn Fn(usize, usize) + Sync)>,
     ) -> Result<Frame> {
+        memory::check(scene, width, height, 1, options)?;
         let lit = self.stand_ins(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {
@@ -211,6 +213,7 @@ impl SceneCache {
         if cameras.is_empty() {
             return Ok(Vec::new());
         }
+        memory::check(scene, width, height, cameras.len(), options)?;
         let lit = self.stand_ins(scene, options);
         let scene = lit.as_ref().unwrap_or(scene);
         self.in_pool(options.threads, |cache| {

@@ -100,6 +100,9 @@ pub struct RenderOptions {
     pub normal_maps: bool,
     /// Worker threads; all cores when `None`.
     pub threads: Option<usize>,
+    /// The memory a render may hold, in MiB (`render::memory`); unbounded
+    /// when `None`.
+    pub max_memory: Option<u32>,
     /// The projection; the camera's own when `None`.
     pub projection: Option<ProjectionKind>,
     /// Also produce the auxiliary outputs (`frame::AuxBuffers`). Not a
@@ -154,6 +157,7 @@ impl Default for RenderOptions {
             environment_light: 1.0,
             normal_maps: true,
             threads: None,
+            max_memory: None,
             projection: None,
             aux: false,
             aux_parts: AuxParts::ALL,
