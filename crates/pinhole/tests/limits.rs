@@ -338,7 +338,9 @@ fn max_memory_refuses_a_render_before_allocating_its_frame() {
         .unwrap();
     let (r, largest, _) =
         measured(|| pinhole::render(&scene, &camera, 16_384, 16_384, &options, None));
-    let e = r.err().expect("a 16384² frame rendered within 256 MiB");
+    let Err(e) = r else {
+        panic!("a 16384² frame rendered within 256 MiB");
+    };
     assert_eq!(e.group(), ErrorGroup::Limits, "{e}");
     assert!(e.to_string().starts_with("max_memory: "), "{e}");
     assert!(largest < MIB, "{largest}");

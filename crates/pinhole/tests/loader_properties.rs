@@ -63,7 +63,7 @@ fn file(name: &str) -> PathBuf {
 }
 
 /// The triangles' corners of the one mesh `path` loads as.
-fn read_back(path: &PathBuf) -> Vec<[Vec3; 3]> {
+fn read_back(path: &std::path::Path) -> Vec<[Vec3; 3]> {
     let loaded = pinhole::load(path).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.scene.objects.len(), 1);
     let o = &loaded.scene.objects[0];
