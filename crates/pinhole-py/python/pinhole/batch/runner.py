@@ -221,7 +221,7 @@ def drive(
             idle_since = time.monotonic()
         for tok, outcome in backend.poll(0.5):
             job, w = inflight.pop(tok)
-            load[w] -= 1
+            load[w] = load.get(w, 1) - 1
             if "record" in outcome:
                 if collect:
                     store.write_files(outcome["record"], outcome["data"])
@@ -235,8 +235,8 @@ def drive(
                 if progress:
                     progress.step(failed=True)
             else:
+                # (worker ids are never reused: a lost one is not seen again)
                 summary.workers_lost += 1
-                load.pop(w, None)
                 queue.forget(w)
                 n = attempts[job["id"]] = attempts.get(job["id"], 0) + 1
                 if n > retries:
