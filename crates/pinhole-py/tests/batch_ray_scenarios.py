@@ -54,6 +54,20 @@ def manifest_lines(out):
         return 0
 
 
+def children(pid):
+    """The processes whose parent is `pid` (from /proc)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    if int(f.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(d))
+            except (OSError, ValueError, IndexError):
+                pass
+    return out
+
+
 def start_cluster(temp):
     cluster = Cluster(
         initialize_head=True,
@@ -112,8 +126,18 @@ def node_removed(work, cluster, nodes):
         while manifest_lines(remote) < 2 and time.monotonic() < deadline:
             time.sleep(0.01)
         removed["after"] = manifest_lines(remote)
+        # A machine lost: its raylet and, at once, its worker processes
+        # (which would otherwise go on rendering until they notice their
+        # raylet is gone).
+        raylet = nodes[0].all_processes["raylet"][0].process.pid
+        workers = children(raylet)
         cluster.remove_node(nodes[0], allow_graceful=False)
-        removed["at"] = time.monotonic()
+        for pid in workers:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        removed["workers"] = len(workers)
 
     t = threading.Thread(target=remove)
     t.start()
@@ -122,9 +146,10 @@ def node_removed(work, cluster, nodes):
     return {
         "jobs": [j["id"] for j in jobs],
         "removed_after": removed.get("after"),
+        "removed_workers": removed.get("workers"),
         "rendered": s.rendered,
         "failed": s.failed,
-        "workers_lost": s.workers_lost,
+        "frames_lost": s.frames_lost,
         "ids": manifest_ids(remote),
         "local": digests(local),
         "ray": digests(remote),

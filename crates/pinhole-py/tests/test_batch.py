@@ -263,6 +263,7 @@ def test_every_bad_line_is_reported_with_its_number_before_anything_renders(tmp_
         json.dumps({"id": "ok", "scene": "builtin:default"}),
         json.dumps({"id": "../up", "scene": "builtin:default"}),
         json.dumps({"id": "e", "scene": "builtin:nope", "size": [0, 4]}),
+        json.dumps({"id": "f", "scene": "builtin:default", "settings": {"projection": "fisheye"}}),
     ]
     jf = tmp_path / "jobs.jsonl"
     jf.write_text("\n".join(lines) + "\n")
@@ -279,10 +280,11 @@ def test_every_bad_line_is_reported_with_its_number_before_anything_renders(tmp_
         (8, "repeats line 1"),
         (9, "id"),
         (10, "nope"),
+        (11, "fisheye"),
     ]:
         assert f"jobs.jsonl:{n}: " in err and words in err, (n, err)
     assert "jobs.jsonl:1:" not in err and "jobs.jsonl:4:" not in err
-    assert "8 invalid job line(s); nothing rendered" in err
+    assert "9 invalid job line(s); nothing rendered" in err
     assert not out.exists() or not any(out.iterdir())
     with pytest.raises(pb.JobError) as e:
         pb.validate([{"id": "x"}, {"scene": "builtin:default"}])
@@ -317,6 +319,33 @@ def test_frames_are_byte_identical_whatever_the_worker_count_and_format(tmp_path
     # A format change renders again (other files).
     s = pb.run(jobs, tmp_path / "one", format="exr", workers=1, progress=False)
     assert len(s.rendered) == 5
+
+
+def test_a_worker_process_killed_mid_run_loses_and_duplicates_no_frame(tmp_path):
+    import multiprocessing
+    import threading
+
+    jobs = pb.orbit("builtin:default", 16, radius=6.0, size=(128, 96),
+                    settings={"renderer": "trace", "samples": 4})
+    pb.run(jobs, tmp_path / "ref", workers=1, progress=False)
+    out = tmp_path / "out"
+    result = {}
+    t = threading.Thread(target=lambda: result.update(s=pb.run(jobs, out, workers=2, progress=False)))
+    t.start()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        m = out / "manifest.jsonl"
+        if m.exists() and m.read_text().count("\n") >= 2:
+            break
+        time.sleep(0.01)
+    victims = [p for p in multiprocessing.active_children() if p.name.startswith("pinhole-batch-")]
+    assert victims
+    os.kill(victims[0].pid, signal.SIGKILL)
+    t.join(120)
+    s = result["s"]
+    assert s.frames_lost >= 1 and not s.failed
+    assert sorted(r["id"] for r in manifest(out)) == [j["id"] for j in jobs]
+    assert digests(out) == digests(tmp_path / "ref")
 
 
 def test_a_worker_loads_each_scene_once_and_again_when_its_file_changes(tmp_path):

@@ -68,7 +68,8 @@ def test_ray_renders_every_frame_once_byte_identical_to_local(tmp_path):
 def test_a_worker_node_removed_mid_job_loses_and_duplicates_no_frame(tmp_path):
     r = scenario("node_removed", tmp_path)
     assert r["removed_after"] is not None and r["removed_after"] < len(r["jobs"])
-    assert r["workers_lost"] >= 1, "the removed node had frames in flight"
+    assert r["removed_workers"] >= 1, "the node's worker processes were found and killed"
+    assert r["frames_lost"] >= 1, "the removed node had frames in flight"
     assert not r["failed"]
     assert sorted(r["ids"]) == sorted(r["jobs"]), "every frame once in the manifest"
     assert r["ray"] == r["local"]

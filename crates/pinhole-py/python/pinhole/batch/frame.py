@@ -199,7 +199,7 @@ class Worker:
             return self._render(job, out_dir, fmt, collect, t0)
         except FrameError as e:
             return {"error": str(e)}
-        except (pinhole.PinholeError, TypeError, ValueError, KeyError) as e:
+        except (pinhole.PinholeError, TypeError, ValueError) as e:
             return {"error": f"{type(e).__name__}: {e}"}
         except OSError as e:
             return {"error": f"writing the frame: {e}"}

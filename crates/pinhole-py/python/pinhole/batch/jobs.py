@@ -127,8 +127,15 @@ def check_settings(settings: Dict[str, Any]) -> None:
     if key not in _checked_settings:
         s = dict(settings)
         renderer = s.pop("renderer", "raster")
-        s.pop("projection", None)  # applied to the camera, checked there
+        # The projection is applied to the camera (a setting would override
+        # the camera the manifest describes): checked against its words.
+        projection = s.pop("projection", None)
+        words = next(d["words"] for d in pinhole.SETTING_TABLE if d["name"] == "projection")
         try:
+            if projection is not None and projection not in words:
+                raise pinhole.SettingsError(
+                    f"setting projection: expected {', '.join(words)}, got {projection!r}"
+                )
             pinhole.Renderer(pinhole.Scene(), renderer, **s)
             _checked_settings[key] = None
         except (pinhole.PinholeError, TypeError, ValueError) as e:

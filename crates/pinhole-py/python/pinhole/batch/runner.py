@@ -38,7 +38,8 @@ class Summary:
     skipped: List[str] = field(default_factory=list)
     failed: List[str] = field(default_factory=list)
     seconds: float = 0.0
-    workers_lost: int = 0
+    #: Frames whose worker died with them in flight (each given to another).
+    frames_lost: int = 0
 
     def line(self) -> str:
         """The one-line summary the command prints."""
@@ -236,7 +237,7 @@ def drive(
                     progress.step(failed=True)
             else:
                 # (worker ids are never reused: a lost one is not seen again)
-                summary.workers_lost += 1
+                summary.frames_lost += 1
                 queue.forget(w)
                 n = attempts[job["id"]] = attempts.get(job["id"], 0) + 1
                 if n > retries:
