@@ -17,9 +17,8 @@ import pytest
 
 import pinhole
 import pinhole.batch as pb
+from test_pinhole import ASSETS, need_asset
 
-REPO = pathlib.Path(__file__).resolve().parents[3]
-ASSETS = REPO.parent / "shared" / "assets"
 BUNNY = ASSETS / "stanford" / "bunny" / "reconstruction" / "bun_zipper.ply"
 W, H = 64, 48
 CLI = [sys.executable, "-m", "pinhole.batch.cli"]
@@ -33,17 +32,6 @@ TRIANGLES = [
     [(-1.5, -1.4, 0.2), (-0.3, -1.2, -0.1), (-0.8, -0.3, 0.0)],
     [(0.4, -1.5, 0.0), (1.6, -0.9, 0.4), (0.6, -0.2, -0.2)],
 ]
-
-
-def need_asset(path):
-    """Skips when the shared asset is absent; fails under
-    PINHOLE_REQUIRE_ASSETS=1 (scripts/test and CI set it)."""
-    if path.exists():
-        return
-    message = f"{path} is absent (the shared assets are not beside this clone)"
-    if os.environ.get("PINHOLE_REQUIRE_ASSETS") == "1":
-        pytest.fail(f"{message} and PINHOLE_REQUIRE_ASSETS=1")
-    pytest.skip(message)
 
 
 def write_triangles(path):
@@ -110,8 +98,9 @@ def test_orbit_renders_every_frame_with_its_files_and_manifest_line(tmp_path):
         assert r["size"] == [W, H] and r["scene"] == "builtin:default"
         assert r["pinhole_version"] and r["worker"].startswith("local-")
         assert r["render_time_s"] > 0
-    # No temporary file is left behind.
+    # No temporary file is left behind; no failures, no failed.jsonl.
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+    assert not (tmp_path / "failed.jsonl").exists()
 
 
 @pytest.mark.parametrize("renderer", ["raster", "trace"])
@@ -244,6 +233,7 @@ def test_failed_frames_are_recorded_the_others_rendered_and_the_status_counts_th
     assert "not found" in fails["nofile"]["error"] and "missing/bunny.ply" in fails["nofile"]["error"]
     assert fails["nofile"]["line"] == 2 and fails["badcam"]["line"] == 5
     assert "eye" in fails["badcam"]["error"] or "target" in fails["badcam"]["error"]
+    assert fails["badcam"]["worker"].startswith("local-") and fails["badcam"]["attempts"] == 1
     assert sorted(r["id"] for r in manifest(out)) == ["default-000", "default-001", "default-002"]
     # A rerun tries the failed frames again (and only them).
     p = subprocess.run(CLI + [str(jf), "--out", str(out)], capture_output=True, text=True)

@@ -198,13 +198,14 @@ class Worker:
         try:
             return self._render(job, out_dir, fmt, collect, t0)
         except FrameError as e:
-            return {"error": str(e)}
+            error = str(e)
         except (pinhole.PinholeError, TypeError, ValueError) as e:
-            return {"error": f"{type(e).__name__}: {e}"}
+            error = f"{type(e).__name__}: {e}"
         except OSError as e:
-            return {"error": f"writing the frame: {e}"}
+            error = f"writing the frame: {e}"
         except Exception:  # pragma: no cover - a bug: keep the trace in failed.jsonl
-            return {"error": "internal error: " + traceback.format_exc(limit=5)}
+            error = "internal error: " + traceback.format_exc(limit=5)
+        return {"error": error, "worker": self.name}
 
     def _render(
         self, job: Dict[str, Any], out_dir: str, fmt: str, collect: bool, t0: float

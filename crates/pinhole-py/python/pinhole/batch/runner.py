@@ -231,7 +231,7 @@ def drive(
                 if progress:
                     progress.step()
             elif "error" in outcome:
-                store.fail(job, outcome["error"], attempts.get(job["id"], 0) + 1)
+                store.fail(job, outcome["error"], attempts.get(job["id"], 0) + 1, outcome.get("worker", ""))
                 summary.failed.append(job["id"])
                 if progress:
                     progress.step(failed=True)
@@ -241,7 +241,7 @@ def drive(
                 queue.forget(w)
                 n = attempts[job["id"]] = attempts.get(job["id"], 0) + 1
                 if n > retries:
-                    store.fail(job, f"{outcome['lost']} ({n} times)", n)
+                    store.fail(job, f"{outcome['lost']} ({n} times)", n, "")
                     summary.failed.append(job["id"])
                     if progress:
                         progress.step(failed=True)

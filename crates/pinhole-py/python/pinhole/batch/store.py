@@ -13,7 +13,7 @@ import json
 import os
 import sys
 import time
-from typing import Any, Dict, Iterable, List, Optional, TextIO
+from typing import Any, Dict, List, Optional, TextIO
 
 from .frame import file_names, write_atomic
 from .jobs import job_hash, public
@@ -78,7 +78,8 @@ class Store:
     def plan(self, jobs: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
         """The jobs still to render; rewrites the manifest without the
         records of those (stale or broken) and without a truncated last
-        line, and starts a fresh ``failed.jsonl``."""
+        line, and starts a fresh ``failed.jsonl`` (the last run's
+        failures are tried again)."""
         records = read_manifest(self.out_dir)
         todo = [j for j in jobs if not is_done(j, records.get(j["id"]), self.out_dir, self.fmt)]
         stale = {j["id"] for j in todo}
@@ -119,12 +120,16 @@ class Store:
         self._failed.flush()
 
     def close(self) -> None:
-        """Flushes both files to disk and closes them."""
+        """Flushes both files to disk and closes them; an empty
+        ``failed.jsonl`` is removed (no frame failed)."""
         for f in (self._manifest, self._failed):
             if f is not None and not f.closed:
                 f.flush()
                 os.fsync(f.fileno())
+                empty = f.tell() == 0
                 f.close()
+                if empty and f is self._failed:
+                    os.unlink(self.failed_path)
 
 
 class Progress:
@@ -178,7 +183,3 @@ def summary_line(total: int, rendered: int, skipped: int, failed: int, seconds: 
         f"{failed} failed in {seconds:.1f} s ({rate:.2f} frames/s)"
     )
 
-
-def ids(records: Iterable[Dict[str, Any]]) -> List[str]:
-    """The ids of records, in order."""
-    return [r["id"] for r in records]
