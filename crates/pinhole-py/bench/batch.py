@@ -14,7 +14,8 @@ with loopback alone, as root:
 
 Prints a Markdown table; every run renders to a fresh temporary folder.
 Wall times include starting the workers (processes or actors) and, for
-Ray, connecting the driver, but not starting the cluster.
+Ray, connecting the driver, but not starting the cluster; the steady rate
+counts the frames after the first manifest line over the time to the last.
 """
 
 import argparse
@@ -23,6 +24,7 @@ import os
 import shutil
 import statistics
 import tempfile
+import threading
 import time
 
 import pinhole.batch as pb
@@ -35,14 +37,40 @@ def manifest(out):
 
 def timed(label, jobs, **kw):
     out = tempfile.mkdtemp(prefix="pinhole-batch-bench-")
+    seen = {}
+    stop = threading.Event()
+
+    def watch():
+        # When the first and the last manifest lines appear: the steady
+        # rate between them leaves out starting the workers.
+        path = os.path.join(out, "manifest.jsonl")
+        while not stop.is_set():
+            try:
+                n = os.path.getsize(path) and open(path).read().count("\n")
+            except OSError:
+                n = 0
+            now = time.perf_counter()
+            if n >= 1 and "first" not in seen:
+                seen["first"] = (now, n)
+            if n >= len(jobs):
+                seen["last"] = (now, n)
+                return
+            time.sleep(0.005)
+
+    t = threading.Thread(target=watch)
     try:
         t0 = time.perf_counter()
+        t.start()
         s = pb.run(jobs, out, progress=False, **kw)
         wall = time.perf_counter() - t0
+        t.join(5)
         assert not s.failed and len(s.rendered) == len(jobs), s.failed
         recs = manifest(out)
     finally:
+        stop.set()
         shutil.rmtree(out, ignore_errors=True)
+    (t_first, n_first), (t_last, _) = seen["first"], seen["last"]
+    steady = (len(jobs) - n_first) / (t_last - t_first)
     first = [r["render_time_s"] for r in recs if r["scene_load_s"] is not None]
     rest = [r["render_time_s"] for r in recs if r["scene_load_s"] is None]
     loads = [r["scene_load_s"] for r in recs if r["scene_load_s"] is not None]
@@ -50,6 +78,7 @@ def timed(label, jobs, **kw):
         "label": label,
         "wall_s": wall,
         "fps": len(jobs) / wall,
+        "steady_fps": steady,
         "first_frame_s": statistics.median(first),
         "scene_load_s": statistics.median(loads),
         "rest_median_s": statistics.median(rest),
@@ -104,10 +133,11 @@ def main():
             print(json.dumps(r))
     print(f"\n{args.frames} frames of {os.path.basename(args.model)} at {w}x{h}, "
           "outputs color+depth+normal+instance_id, png+npy\n")
-    print("| run | wall s | frames/s | first frame s (of which load) | median later frame s | scene loads |")
-    print("|---|---|---|---|---|---|")
+    print("| run | wall s | frames/s (wall) | frames/s (steady) | first frame s (of which load) "
+          "| median later frame s | scene loads |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['label']} | {r['wall_s']:.2f} | {r['fps']:.2f} | "
+        print(f"| {r['label']} | {r['wall_s']:.2f} | {r['fps']:.2f} | {r['steady_fps']:.2f} | "
               f"{r['first_frame_s']:.3f} ({r['scene_load_s']:.3f}) | {r['rest_median_s']:.4f} | {r['loads']} |")
 
 

@@ -10,7 +10,9 @@ JSON line of results last.
 - ``node_removed``: a worker node is killed mid-job; the job completes,
   every frame once, identical;
 - ``driver_killed``: ``pinhole-batch --backend ray`` is killed after some
-  frames; the rerun renders only the rest.
+  frames; the rerun renders only the rest;
+- ``local_ray``: no cluster: ``backend="ray"`` without an address starts
+  a Ray of its own, renders the same files and stops it.
 """
 
 import hashlib
@@ -184,7 +186,27 @@ def driver_killed(work, cluster, nodes):
     }
 
 
-SCENARIOS = {"once": once, "node_removed": node_removed, "driver_killed": driver_killed}
+def local_ray(work, cluster, nodes):
+    jobs = job_set(6)
+    local, remote = os.path.join(work, "local"), os.path.join(work, "ray")
+    pb.run(jobs, local, workers=2, progress=False)
+    s = pb.run(jobs, remote, backend="ray", workers=2, progress=False)
+    return {
+        "jobs": [j["id"] for j in jobs],
+        "rendered": s.rendered,
+        "ids": manifest_ids(remote),
+        "still_connected": ray.is_initialized(),
+        "local": digests(local),
+        "ray": digests(remote),
+    }
+
+
+SCENARIOS = {
+    "once": once,
+    "node_removed": node_removed,
+    "driver_killed": driver_killed,
+    "local_ray": local_ray,
+}
 
 
 def main():
@@ -196,7 +218,8 @@ def main():
     temp = tempfile.mkdtemp(prefix="rb", dir="/tmp")
     cluster = None
     try:
-        cluster, nodes = start_cluster(temp)
+        # local_ray: no cluster; the backend starts (and stops) its own Ray.
+        cluster, nodes = start_cluster(temp) if scenario != "local_ray" else (None, [])
         result = SCENARIOS[scenario](work, cluster, nodes)
     finally:
         signal.alarm(0)

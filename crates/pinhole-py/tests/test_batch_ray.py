@@ -86,3 +86,10 @@ def test_a_killed_driver_leaves_a_job_the_rerun_finishes_rendering_only_the_rest
     assert sorted(r["ids"]) == sorted(r["jobs"]), "every frame once in the manifest"
     assert r["ids"][: len(before)] == [i for i in r["ids"] if i in before]
     assert r["ray"] == r["local"]
+
+
+def test_ray_without_an_address_starts_and_stops_its_own(tmp_path):
+    r = scenario("local_ray", tmp_path)
+    assert sorted(r["ids"]) == sorted(r["jobs"]) == sorted(r["rendered"])
+    assert r["ray"] == r["local"]
+    assert not r["still_connected"], "the Ray it started is shut down"

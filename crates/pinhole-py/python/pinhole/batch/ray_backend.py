@@ -77,7 +77,10 @@ class RayBackend:
         if not ray.is_initialized():
             kwargs: Dict[str, Any] = {"log_to_driver": False}
             if self.address is None:
-                kwargs.update(num_cpus=self.n or os.cpu_count() or 1, include_dashboard=False)
+                # A new Ray on this machine (not one `ray start` left running).
+                kwargs.update(
+                    address="local", num_cpus=self.n or os.cpu_count() or 1, include_dashboard=False
+                )
             else:
                 kwargs["address"] = self.address
             ray.init(**kwargs)
