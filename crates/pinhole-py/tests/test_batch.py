@@ -405,3 +405,22 @@ def test_the_bunny_orbit(tmp_path):
         assert (ids == 0).sum() > 100
         assert (ids[0] == -1).all() and (ids[-1] == -1).all()
         assert (ids[:, 0] == -1).all() and (ids[:, -1] == -1).all()
+
+
+def test_the_progress_bar_shows_frames_rate_and_eta_on_a_terminal():
+    import io
+
+    from pinhole.batch.store import Progress
+
+    buf = io.StringIO()
+    bar = Progress(3, stream=buf, enabled=True)
+    for k in range(3):
+        bar.step(failed=k == 1)
+        time.sleep(0.11)
+    bar.close()
+    text = buf.getvalue()
+    assert "\r[" in text and "3/3 frames" in text and "frames/s" in text and "ETA" in text
+    assert "1 failed" in text and text.endswith("\n")
+    quiet = io.StringIO()
+    Progress(3, stream=quiet).step()  # a StringIO is no terminal
+    assert quiet.getvalue() == ""
