@@ -189,7 +189,8 @@ def test_resume_renders_only_frames_missing_broken_or_changed(tmp_path):
     (out / "manifest.jsonl").write_text("\n".join(kept) + "\n")
     jobs[4]["settings"] = {"shading": "flat"}
     pb.write_jobs(jobs, jf)
-    third = pb.run(jf, out, workers=2, progress=False)
+    # Jobs read from the file (scenes relative to it) pass to run as dicts.
+    third = pb.run(pb.read_jobs(jf), out, workers=2, progress=False)
     assert sorted(third.rendered) == ["default-001", "default-002", "default-003", "default-004"]
     assert third.skipped == ["default-000"]
     after = digests(out)
@@ -222,22 +223,26 @@ def test_failed_frames_are_recorded_the_others_rendered_and_the_status_counts_th
             "size": [W, H],
         }
     )
+    # A relative scene path is relative to the job file's folder, not to
+    # the current one.
+    write_triangles(tmp_path / "tris.obj")
+    jobs.append({"id": "relative", "scene": "tris.obj", "size": [W, H]})
     jf = tmp_path / "jobs.jsonl"
     pb.write_jobs(jobs, jf)
     out = tmp_path / "out"
     p = subprocess.run(CLI + [str(jf), "--out", str(out), "--workers", "2"], capture_output=True, text=True)
     assert p.returncode == 2, p.stderr
-    assert "3 rendered, 0 already done, 2 failed" in p.stderr
+    assert "4 rendered, 0 already done, 2 failed" in p.stderr
     fails = {f["id"]: f for f in failed(out)}
     assert set(fails) == {"nofile", "badcam"}
     assert "not found" in fails["nofile"]["error"] and "missing/bunny.ply" in fails["nofile"]["error"]
     assert fails["nofile"]["line"] == 2 and fails["badcam"]["line"] == 5
     assert "eye" in fails["badcam"]["error"] or "target" in fails["badcam"]["error"]
     assert fails["badcam"]["worker"].startswith("local-") and fails["badcam"]["attempts"] == 1
-    assert sorted(r["id"] for r in manifest(out)) == ["default-000", "default-001", "default-002"]
+    assert sorted(r["id"] for r in manifest(out)) == ["default-000", "default-001", "default-002", "relative"]
     # A rerun tries the failed frames again (and only them).
     p = subprocess.run(CLI + [str(jf), "--out", str(out)], capture_output=True, text=True)
-    assert p.returncode == 2 and "0 rendered, 3 already done, 2 failed" in p.stderr
+    assert p.returncode == 2 and "0 rendered, 4 already done, 2 failed" in p.stderr
 
 
 def test_every_bad_line_is_reported_with_its_number_before_anything_renders(tmp_path):

@@ -223,7 +223,11 @@ def validate(jobs: Iterable[Any], source: str = "jobs") -> List[Dict[str, Any]]:
     seen: Dict[str, int] = {}
     for n, line in enumerate(jobs, 1):
         try:
-            job = normalize(line)
+            # (jobs from read_jobs keep their private keys: the folder
+            # their scenes are relative to)
+            job = normalize(public(line) if isinstance(line, dict) else line)
+            if isinstance(line, dict) and "_base" in line:
+                job["_base"] = line["_base"]
         except ValueError as e:
             problems.append((n, str(e)))
             continue

@@ -255,7 +255,7 @@ def _load_jobs(jobs: Union[str, "os.PathLike[str]", Iterable[Dict[str, Any]]]) -
     out = validate(jobs)
     base = os.getcwd()
     for job in out:
-        job["_base"] = base
+        job.setdefault("_base", base)
     return out
 
 
