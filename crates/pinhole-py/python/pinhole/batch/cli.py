@@ -5,7 +5,8 @@ Exit status: 0 when every frame is finished; 1–63 that many frames failed
 each error); 64 a bad command line; 65 an invalid job file (every bad
 line reported first); 66 a job file that does not exist (74 one that
 cannot be read); 69 no worker left to render on (Ray: the cluster is
-gone or full), or Ray not installed.
+gone or full), or Ray not installed; 70 anything else (one line; the
+frames finished so far are kept); 130 interrupted.
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ from .frame import FORMATS
 from .jobs import JobError
 from .runner import BACKENDS, Lost, run
 
-EXIT_USAGE, EXIT_JOBS, EXIT_MISSING, EXIT_UNAVAILABLE, EXIT_UNREADABLE = 64, 65, 66, 69, 74
+EXIT_USAGE, EXIT_JOBS, EXIT_MISSING, EXIT_UNAVAILABLE, EXIT_INTERNAL, EXIT_UNREADABLE = (
+    64, 65, 66, 69, 70, 74
+)
 MAX_FAILED_STATUS = 63
 
 
@@ -113,6 +116,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         return _fail(str(e), EXIT_UNAVAILABLE if "Ray is not installed" in str(e) else EXIT_USAGE)
     except KeyboardInterrupt:
         return _fail("interrupted; run again to render the rest", 130)
+    except Exception as e:  # a Ray connection lost, a bug: one line, not a trace
+        return _fail(f"internal error: {type(e).__name__}: {e}; run again to resume", EXIT_INTERNAL)
     sys.stderr.write(summary.line() + "\n")
     if summary.failed:
         sys.stderr.write(f"pinhole-batch: {len(summary.failed)} frame(s) failed; see {args.out}/failed.jsonl\n")
