@@ -86,8 +86,11 @@ class RayBackend:
             ray.init(**kwargs)
             self._started = True
         if self.n is None:
-            self.n = max(1, int(ray.cluster_resources().get("CPU", 1)))
-        self._cls = ray.remote(num_cpus=1, max_restarts=0, max_task_retries=0)(RayWorker)
+            self.n = max(1, int(ray.cluster_resources().get("CPU", 1)) // self.threads)
+        # Each actor reserves the CPUs its render threads use.
+        self._cls = ray.remote(num_cpus=self.threads, max_restarts=0, max_task_retries=0)(
+            RayWorker
+        )
         for _ in range(self.n):
             self._spawn()
 
