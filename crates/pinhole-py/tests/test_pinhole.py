@@ -421,6 +421,7 @@ def test_every_setting_is_accepted():
         "normal_maps": False,
         "environment": "gradient:#8fb4e8,#3a3028",
         "environment_light": 0.5,
+        "max_memory": 512,
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
