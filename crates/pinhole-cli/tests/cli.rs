@@ -299,8 +299,11 @@ fn ray_tracer_flags_work() {
     assert!(o.status.success() && err.contains("culled"), "{err}");
 }
 
+/// An OBJ `l` polyline is drawn as lines (issue 18: points and lines from
+/// OBJ as from glTF), not triangulated: the triangle count stays one, and
+/// the image differs from the file without the `l` statement.
 #[test]
-fn obj_polylines_are_not_drawn() {
+fn obj_polylines_are_drawn_as_lines_not_triangles() {
     let d = scratch("lines");
     let path = write(
         &d,
@@ -318,9 +321,6 @@ fn obj_polylines_are_not_drawn() {
     ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success() && err.contains(" 1 triangles"), "{err}");
-    // Absent from the image too: the same bytes as the file without the
-    // `l` statement (were the polyline drawn or triangulated, its
-    // triangle (0,0,0), (1,0,0), (5,5,0) would cover the frame's middle).
     let plain = write(
         &d,
         "p.obj",
@@ -336,7 +336,10 @@ fn obj_polylines_are_not_drawn() {
         out2.to_str().unwrap(),
     ]);
     assert!(o.status.success());
-    assert_eq!(png(&out), png(&out2), "the polyline shows");
+    assert_ne!(png(&out), png(&out2), "the polyline is not drawn");
+    // Its unlit white pixels.
+    let white = png(&out).pixels().filter(|p| p.0 == [255, 255, 255]).count();
+    assert!(white >= 5, "{white} white pixels");
 }
 
 /// Reads a float32 depth map written by `--depth-out` (npy).
