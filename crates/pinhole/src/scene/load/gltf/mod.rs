@@ -126,13 +126,18 @@ pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<GltfScene> {
     let mut root: gltf::json::Root = gltf::json::deserialize::from_slice(json)
         .map_err(|e| Error::parse(path, format!("not valid glTF JSON: {e}")))?;
     loader.check_extensions(&mut root)?;
-    // An image in a buffer view must name its MIME type (glTF 2.0, 5.17);
-    // the gltf crate panics on one that does not. The bytes are sniffed
-    // when decoded, so the missing type is only warned about.
+    // An image in a buffer view must name its MIME type, and one without a
+    // buffer view its URI (glTF 2.0, 5.17); the gltf crate panics on one
+    // that does not. The bytes are sniffed when decoded, so a missing type
+    // is only warned about; an image with no data at all is not loaded.
     for (k, image) in root.images.iter_mut().enumerate() {
         if image.buffer_view.is_some() && image.mime_type.is_none() {
             loader.warn(format!("image {k}: in a buffer view without a mimeType"));
             image.mime_type = Some(gltf::json::image::MimeType(String::new()));
+        }
+        if image.buffer_view.is_none() && image.uri.is_none() {
+            loader.warn(format!("image {k}: neither a uri nor a bufferView"));
+            image.uri = Some(String::new());
         }
     }
     let document = gltf::Document::from_json(root).map_err(|e| loader.gltf_error(e))?;
