@@ -534,9 +534,14 @@ def test_each_setting_has_its_effect():
         colour_changed(sky, go(renderer, environment="#334455", environment_light=0),
                        f"{renderer} environment_light")
         same(base, go(renderer, environment_light=0), f"{renderer} environment_light alone")
+        # A memory bound the render fits in changes nothing; one it does
+        # not is refused before rendering.
+        same(base, go(renderer, max_memory=4096), f"{renderer} max_memory")
+        with pytest.raises(pinhole.LimitsError, match="max_memory"):
+            pinhole.render(s, cam, 2000, 2000, renderer=renderer, outputs=outs, max_memory=1)
         checked |= {"shading", "shadows", "threads", "projection", "scissor", "texture",
                     "texture_wrap", "texture_filter", "normal_maps", "area_light_samples",
-                    "environment", "environment_light"}
+                    "environment", "environment_light", "max_memory"}
 
     r = go("raster")
     rfin = np.isfinite(r["depth"])
