@@ -338,7 +338,10 @@ fn obj_polylines_are_drawn_as_lines_not_triangles() {
     assert!(o.status.success());
     assert_ne!(png(&out), png(&out2), "the polyline is not drawn");
     // Its unlit white pixels.
-    let white = png(&out).pixels().filter(|p| p.0 == [255, 255, 255]).count();
+    let white = png(&out)
+        .pixels()
+        .filter(|p| p.0 == [255, 255, 255])
+        .count();
     assert!(white >= 5, "{white} white pixels");
 }
 
