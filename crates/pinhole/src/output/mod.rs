@@ -30,9 +30,11 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
     const RUN: usize = 4096;
     out.par_chunks_mut(RUN * 3)
         .zip(fb.color.par_chunks(RUN))
-        .for_each(|(bytes, colors)| {
-            let flat: Vec<f32> = colors.iter().flat_map(|c| c.to_array()).collect();
-            enc.encode_slice(&flat, bytes);
+        .for_each_init(Vec::new, |flat: &mut Vec<f32>, (bytes, colors)| {
+            // The run's channels in a worker's array, kept between runs.
+            flat.clear();
+            flat.extend(colors.iter().flat_map(|c| c.to_array()));
+            enc.encode_slice(flat, bytes);
         });
     out
 }
