@@ -20,6 +20,7 @@ mod camera;
 mod convert;
 mod errors;
 mod image;
+mod lend;
 mod material;
 mod render;
 mod scanout;

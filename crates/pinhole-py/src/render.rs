@@ -3,7 +3,7 @@
 //! buffer, the auxiliary outputs and the counters into numpy arrays and
 //! dicts (`render`) or SVG text (`render_svg`).
 
-use numpy::{IntoPyArray, PyArrayMethods};
+use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -15,6 +15,7 @@ use pinhole::render::{CacheCounts, Frame, FrameStats, RenderOptions, SceneCache}
 
 use crate::camera::Camera;
 use crate::errors::{err, settings_error};
+use crate::lend::{flat_vec3, lend, Buf, Pool};
 use crate::scene::Scene;
 use crate::settings::parse_settings;
 
@@ -104,6 +105,16 @@ impl Request {
         })
     }
 
+    /// Whether a frame's array `name` (an output name, or `linear color`
+    /// for the frame's float colour) is handed to numpy.
+    fn hands(&self, name: &str) -> bool {
+        match name {
+            "linear color" => self.linear && self.wanted.iter().any(|w| w == "color"),
+            "color" => false,
+            _ => self.wanted.iter().any(|w| w == name),
+        }
+    }
+
     fn srgb(&self) -> bool {
         !self.linear && self.wanted.iter().any(|w| w == "color")
     }
@@ -121,6 +132,7 @@ pub(crate) fn render_frames(
     py: Python<'_>,
     scene: &Scene,
     cache: &Mutex<SceneCache>,
+    pool: &Pool,
     cameras: &[Camera],
     request: &Request,
 ) -> PyResult<(Vec<Rendered>, f64)> {
@@ -138,6 +150,12 @@ pub(crate) fn render_frames(
         let mut cache = cache
             .lock()
             .map_err(|_| pinhole::Error::invalid("an earlier render of this scene failed"))?;
+        if !pool.is_empty() {
+            // The arrays of earlier frames that numpy has freed, for the
+            // first of these frames.
+            let (fb, aux) = pool.frame(w, h, |name| request.hands(name));
+            cache.give_back(fb, Some(aux));
+        }
         let frames = if snapshot.lights.is_empty() || cams.len() == 1 {
             // An unlit scene is lit per camera.
             let mut out = Vec::with_capacity(cams.len());
@@ -159,7 +177,11 @@ pub(crate) fn render_frames(
         let frames: Vec<Rendered> = frames
             .into_iter()
             .map(|f| {
-                let bytes = srgb.then(|| pinhole::output::to_srgb8(&f.fb));
+                let bytes = srgb.then(|| {
+                    let mut bytes = pool.take_u8(3 * f.fb.color.len());
+                    pinhole::output::to_srgb8_into(&f.fb, &mut bytes);
+                    bytes
+                });
                 (f, bytes)
             })
             .collect();
@@ -216,67 +238,61 @@ pub(crate) fn render<'py>(
     let request = Request::new(width, height, renderer, outputs, linear, options)?;
     let camera = camera.unwrap_or_else(Camera::framed);
     let cache = Arc::clone(&scene.cache);
-    let (mut frames, library_ms) = render_frames(py, scene, &cache, &[camera], &request)?;
+    let pool = &scene.pool;
+    let (mut frames, library_ms) = render_frames(py, scene, &cache, pool, &[camera], &request)?;
     let (frame, srgb) = frames.pop().expect("one camera, one frame");
-    let (out, rest) = frame_dict(py, frame, srgb, &request, library_ms)?;
+    let (out, rest) = frame_dict(py, frame, srgb, &request, library_ms, pool)?;
     recycle(&cache, rest);
     Ok(out)
 }
 
 /// A frame's requested outputs as numpy arrays (the buffers handed over,
-/// not copied, where the layout allows), with its counters under
-/// `_stats`; and what is left of the frame (the buffers not handed over,
-/// for the cache to reuse).
+/// not copied, lent from `pool`: see `crate::lend`), with its counters
+/// under `_stats`; and what is left of the frame (the buffers not handed
+/// over, for the cache to reuse).
 pub(crate) fn frame_dict<'py>(
     py: Python<'py>,
     frame: Frame,
     mut srgb_bytes: Option<Vec<u8>>,
     request: &Request,
     library_ms: f64,
+    pool: &Arc<Pool>,
 ) -> PyResult<(Bound<'py, PyDict>, Frame)> {
     let (h, w) = (request.height as usize, request.width as usize);
     let out = PyDict::new(py);
     let stats = stats_dict(py, &frame, library_ms)?;
     let mut frame = frame;
     let (fb, aux) = (&mut frame.fb, &mut frame.aux);
+    let f32s = |v: Vec<f32>, shape: &[usize]| -> PyResult<Bound<'py, PyAny>> {
+        Ok(lend(py, v, shape.to_vec(), pool, Buf::F32)?.into_any())
+    };
+    let i32s = |v: Vec<i32>| -> PyResult<Bound<'py, PyAny>> {
+        Ok(lend(py, v, [h, w], pool, Buf::I32)?.into_any())
+    };
     for name in &request.wanted {
-        match name.as_str() {
+        let array = match name.as_str() {
             "color" if request.linear => {
-                let v = flat_vec3(std::mem::take(&mut fb.color));
-                out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
+                f32s(flat_vec3(std::mem::take(&mut fb.color)), &[h, w, 3])?
             }
             "color" => {
                 let v = srgb_bytes
                     .take()
                     .unwrap_or_else(|| pinhole::output::to_srgb8(fb));
-                out.set_item("color", v.into_pyarray(py).reshape([h, w, 3])?)?;
+                lend(py, v, [h, w, 3], pool, Buf::U8)?.into_any()
             }
-            "depth" => {
-                let v = std::mem::take(&mut fb.depth);
-                out.set_item("depth", v.into_pyarray(py).reshape([h, w])?)?
-            }
-            "normal" => {
+            "depth" => f32s(std::mem::take(&mut fb.depth), &[h, w])?,
+            "normal" | "albedo" | "instance_id" | "triangle_id" => {
                 let a = aux.as_mut().expect("aux requested");
-                let v = flat_vec3(std::mem::take(&mut a.normal));
-                out.set_item("normal", v.into_pyarray(py).reshape([h, w, 3])?)?;
+                match name.as_str() {
+                    "normal" => f32s(flat_vec3(std::mem::take(&mut a.normal)), &[h, w, 3])?,
+                    "albedo" => f32s(flat_vec3(std::mem::take(&mut a.albedo)), &[h, w, 3])?,
+                    "instance_id" => i32s(std::mem::take(&mut a.instance_id))?,
+                    _ => i32s(std::mem::take(&mut a.triangle_id))?,
+                }
             }
-            "albedo" => {
-                let a = aux.as_mut().expect("aux requested");
-                let v = flat_vec3(std::mem::take(&mut a.albedo));
-                out.set_item("albedo", v.into_pyarray(py).reshape([h, w, 3])?)?;
-            }
-            "instance_id" => {
-                let a = aux.as_mut().expect("aux requested");
-                let v = std::mem::take(&mut a.instance_id);
-                out.set_item("instance_id", v.into_pyarray(py).reshape([h, w])?)?;
-            }
-            "triangle_id" => {
-                let a = aux.as_mut().expect("aux requested");
-                let v = std::mem::take(&mut a.triangle_id);
-                out.set_item("triangle_id", v.into_pyarray(py).reshape([h, w])?)?;
-            }
-            _ => {}
-        }
+            _ => continue,
+        };
+        out.set_item(name, array)?;
     }
     out.set_item("_stats", stats)?;
     Ok((out, frame))
@@ -289,23 +305,6 @@ pub(crate) fn recycle(cache: &Mutex<SceneCache>, frame: Frame) {
     if let Ok(mut c) = cache.try_lock() {
         c.recycle(frame);
     }
-}
-
-// glam's `Vec3` is `#[repr(C)] { x, y, z: f32 }`: 12 bytes, aligned as f32.
-const _: () =
-    assert!(std::mem::size_of::<glam::Vec3>() == 12 && std::mem::align_of::<glam::Vec3>() == 4);
-
-/// `n` vectors as `3n` floats in the same allocation (handed to numpy
-/// without a copy).
-fn flat_vec3(v: Vec<glam::Vec3>) -> Vec<f32> {
-    let mut v = std::mem::ManuallyDrop::new(v);
-    let (ptr, len, cap) = (v.as_mut_ptr(), v.len(), v.capacity());
-    // SAFETY: a `Vec3` is three `f32`s with no padding and the alignment of
-    // one (asserted above), so `len` vectors are `3·len` floats laid out
-    // alike, and the allocation (`12·cap` bytes, aligned 4) is that of
-    // `3·cap` floats, which the new `Vec` frees with the same layout. The
-    // old `Vec` is not dropped.
-    unsafe { Vec::from_raw_parts(ptr.cast::<f32>(), len * 3, cap * 3) }
 }
 
 /// A frame's counters as a dict.
@@ -381,6 +380,7 @@ pub(crate) struct Renderer {
     options: RenderOptions,
     renderer: String,
     cache: Arc<Mutex<SceneCache>>,
+    pool: Arc<Pool>,
 }
 
 #[pymethods]
@@ -402,6 +402,7 @@ impl Renderer {
             options,
             renderer: renderer.to_string(),
             cache: Arc::new(Mutex::new(SceneCache::new())),
+            pool: Arc::default(),
         })
     }
 
@@ -420,9 +421,10 @@ impl Renderer {
         let request = self.request(width, height, outputs, linear)?;
         let camera = camera.unwrap_or_else(Camera::framed);
         let scene = self.scene.borrow(py);
-        let (mut frames, ms) = render_frames(py, &scene, &self.cache, &[camera], &request)?;
+        let (mut frames, ms) =
+            render_frames(py, &scene, &self.cache, &self.pool, &[camera], &request)?;
         let (frame, srgb) = frames.pop().expect("one camera, one frame");
-        let (out, rest) = frame_dict(py, frame, srgb, &request, ms)?;
+        let (out, rest) = frame_dict(py, frame, srgb, &request, ms, &self.pool)?;
         recycle(&self.cache, rest);
         Ok(out)
     }
@@ -442,12 +444,12 @@ impl Renderer {
     ) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let request = self.request(width, height, outputs, linear)?;
         let scene = self.scene.borrow(py);
-        let (frames, ms) = render_frames(py, &scene, &self.cache, &cameras, &request)?;
+        let (frames, ms) = render_frames(py, &scene, &self.cache, &self.pool, &cameras, &request)?;
         let per = ms / frames.len().max(1) as f64;
         let mut out = Vec::with_capacity(frames.len());
         let mut rest = None;
         for (f, srgb) in frames {
-            let (d, r) = frame_dict(py, f, srgb, &request, per)?;
+            let (d, r) = frame_dict(py, f, srgb, &request, per, &self.pool)?;
             out.push(d);
             rest = Some(r);
         }

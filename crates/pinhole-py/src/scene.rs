@@ -33,6 +33,9 @@ pub(crate) struct Scene {
     /// (`pinhole::render::SceneCache`: keyed by the scene's contents, so
     /// edits need no notice). Renders of one scene take turns on it.
     pub(crate) cache: Arc<Mutex<SceneCache>>,
+    /// The buffers of this scene's frames that numpy has freed, for its
+    /// next renders (`crate::lend`).
+    pub(crate) pool: Arc<crate::lend::Pool>,
 }
 
 impl Scene {
@@ -42,6 +45,7 @@ impl Scene {
             inner,
             cameras,
             cache: Arc::new(Mutex::new(SceneCache::new())),
+            pool: Arc::default(),
         }
     }
 }

@@ -183,3 +183,26 @@ def test_outputs_asked_for_in_turn_equal_a_fresh_render_of_them_all(renderer):
         assert set(got) == set(outputs)
         for name in outputs:
             assert np.array_equal(got[name], fresh[name], equal_nan=True), (outputs, name)
+
+
+@pytest.mark.parametrize("renderer", RENDERERS)
+@pytest.mark.parametrize("linear", [False, True])
+def test_arrays_freed_by_the_user_are_reused_and_kept_ones_are_never_overwritten(renderer, linear):
+    """A frame's arrays go back to the renderer when numpy frees them (the
+    next frames write into them); an array, or a view of one, that is still
+    alive keeps its pixels whatever is rendered after it."""
+    r = pinhole.Renderer(build()[0], renderer)
+    fresh = [pinhole.render(build()[0], orbit(k), W, H, renderer=renderer, linear=linear)
+             for k in range(4)]
+    kept = r.render(orbit(0), W, H, linear=linear)
+    views = {name: a[::2, 1:] for name, a in r.render(orbit(1), W, H, linear=linear).items()
+             if name != "_stats"}
+    for k in [2, 3, 2, 3]:
+        # Each frame dropped at once: its buffers serve the next.
+        same(r.render(orbit(k), W, H, linear=linear), fresh[k])
+    same(kept, fresh[0])
+    for name, v in views.items():
+        assert np.array_equal(v, fresh[1][name][::2, 1:], equal_nan=True), name
+    # The arrays are numpy's to write into as well.
+    kept["depth"][:] = 0
+    assert np.array_equal(r.render(orbit(0), W, H, linear=linear)["depth"], fresh[0]["depth"])

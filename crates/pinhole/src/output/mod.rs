@@ -21,10 +21,18 @@ use crate::frame::FrameBuffer;
 
 /// The frame buffer's colours as sRGB 8-bit RGB bytes, row-major.
 pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
+    let mut out = Vec::new();
+    to_srgb8_into(fb, &mut out);
+    out
+}
+
+/// [`to_srgb8`] into `out`, whose allocation is reused when it holds
+/// enough bytes (every byte is overwritten: nothing needs clearing).
+pub fn to_srgb8_into(fb: &FrameBuffer, out: &mut Vec<u8>) {
     use rayon::prelude::*;
     static ENCODER: std::sync::OnceLock<SrgbEncoder> = std::sync::OnceLock::new();
     let enc = ENCODER.get_or_init(SrgbEncoder::new);
-    let mut out = vec![0u8; fb.color.len() * 3];
+    out.resize(fb.color.len() * 3, 0);
     // In runs of rows' worth of pixels, in parallel: each byte depends on
     // its own channel alone.
     const RUN: usize = 4096;
@@ -36,7 +44,6 @@ pub fn to_srgb8(fb: &FrameBuffer) -> Vec<u8> {
             flat.extend(colors.iter().flat_map(|c| c.to_array()));
             enc.encode_slice(flat, bytes);
         });
-    out
 }
 
 /// The error of a failed write to `path` (an output, never an input).

@@ -683,9 +683,44 @@ impl SceneCache {
     /// same size (no allocation then). Arrays taken out of the frame
     /// (left empty) are simply made anew.
     pub fn recycle(&mut self, frame: crate::render::Frame) {
-        self.views[0].spare = Some(frame.fb);
-        if frame.aux.is_some() {
-            self.views[0].spare_aux = frame.aux;
+        self.give_back(frame.fb, frame.aux);
+    }
+
+    /// Arrays of an earlier frame handed back for the next render (a
+    /// finished frame's, or a binding's whose user has freed them): each
+    /// non-empty one takes its slot in the spare frame unless the slot
+    /// already holds an array of that length.
+    pub fn give_back(
+        &mut self,
+        fb: crate::frame::FrameBuffer,
+        aux: Option<crate::frame::AuxBuffers>,
+    ) {
+        /// The array kept of `old` and `new`.
+        fn keep<T>(old: &mut Vec<T>, new: Vec<T>) {
+            if !new.is_empty() && old.len() != new.len() {
+                *old = new;
+            }
+        }
+        let view = &mut self.views[0];
+        match &mut view.spare {
+            Some(old) => {
+                keep(&mut old.color, fb.color);
+                keep(&mut old.depth, fb.depth);
+                (old.width, old.height) = (fb.width, fb.height);
+            }
+            None => view.spare = Some(fb),
+        }
+        if let Some(aux) = aux {
+            match &mut view.spare_aux {
+                Some(old) => {
+                    keep(&mut old.instance_id, aux.instance_id);
+                    keep(&mut old.triangle_id, aux.triangle_id);
+                    keep(&mut old.normal, aux.normal);
+                    keep(&mut old.albedo, aux.albedo);
+                    (old.width, old.height) = (aux.width, aux.height);
+                }
+                None => view.spare_aux = Some(aux),
+            }
         }
     }
 
