@@ -1,10 +1,17 @@
 """The Ray backend (``pip install pinhole[ray]``): one actor per worker on
 an existing Ray cluster (or a new local one), each holding its loaded
 scenes (a `Worker`); the driver (`runner.drive`) routes frames to the
-actor that has their scene, keeps at most two frames in flight per actor
-(so the driver's memory does not grow with the number of jobs) and gives
-the frames of an actor that died (its node removed, its process killed)
-to the others, replacing the actor when the cluster has room.
+actor that has their scene, keeps at most `RayBackend.depth` frames in
+flight per actor (so the driver's memory does not grow with the number of
+jobs) and gives the frames of an actor that died (its node removed, its
+process killed) to the others, replacing the actor when the cluster has
+room.
+
+The frames given to one actor between two polls of the driver go in one
+actor call (`RayWorker.render_many`): with four frames in flight an actor
+gets them two at a time, and always has a call queued behind the one it
+renders, so it never waits on the driver, and each Ray call (its
+scheduling, its messages, its result) serves two frames.
 
 Actors are created with ``max_restarts=0`` and their calls with no Ray
 retries: a lost frame is retried by the driver, on any live actor, at
@@ -17,6 +24,7 @@ from __future__ import annotations
 
 import os
 import socket
+import time
 from typing import Any, Dict, List, Optional, Tuple
 
 import pinhole
@@ -42,6 +50,11 @@ class RayWorker:
     def render(self, job: Dict[str, Any], out_dir: str, fmt: str, collect: bool) -> Dict[str, Any]:
         return self.worker.render(job, out_dir, fmt, collect)
 
+    def render_many(
+        self, jobs: List[Dict[str, Any]], out_dir: str, fmt: str, collect: bool
+    ) -> List[Dict[str, Any]]:
+        return [self.worker.render(job, out_dir, fmt, collect) for job in jobs]
+
 
 def _import_ray() -> Any:
     try:
@@ -56,6 +69,11 @@ def _import_ray() -> Any:
 class RayBackend:
     """Actors on a Ray cluster; see the module's docstring."""
 
+    #: Frames in flight per actor (`runner.drive`'s depth).
+    depth = 4
+    #: How long the first frames wait for every first actor to start.
+    gather_s = 30.0
+
     def __init__(
         self, workers: Optional[int] = None, address: Optional[str] = None, threads: Optional[int] = None
     ) -> None:
@@ -67,8 +85,12 @@ class RayBackend:
         self._actors: Dict[int, Any] = {}
         self._ready: Dict[int, Any] = {}
         self._pings: Dict[Any, int] = {}
-        self._refs: Dict[Any, Tuple[int, int]] = {}
+        # An actor call's result: its frames' tokens and the actor.
+        self._refs: Dict[Any, Tuple[List[int], int]] = {}
+        # Frames submitted since the last poll, by actor: sent at the poll.
+        self._queued: Dict[int, List[Tuple[int, Dict[str, Any]]]] = {}
         self._next = 0
+        self._gather_until: Optional[float] = None
         self.replaced = 0
 
     def start(self, out_dir: str, fmt: str, collect: bool) -> None:
@@ -93,6 +115,9 @@ class RayBackend:
         )
         for _ in range(self.n):
             self._spawn()
+        # Frames go out once every first actor is up (or after a while), so
+        # that the first one up does not take them all.
+        self._gather_until = time.monotonic() + self.gather_s
 
     def _spawn(self) -> None:
         aid = self._next
@@ -125,17 +150,38 @@ class RayBackend:
                     self._ready[aid] = self._actors[aid]
                 except Exception:
                     self._lost(aid)
+        if self._gather_until is not None:
+            if self._pings and time.monotonic() < self._gather_until:
+                return []
+            self._gather_until = None
         return list(self._ready)
 
     def pending(self) -> bool:
         return bool(self._pings)
 
     def submit(self, aid: int, token: int, job: Dict[str, Any]) -> None:
-        ref = self._ready[aid].render.remote(job, *self._args)
-        self._refs[ref] = (token, aid)
+        self._queued.setdefault(aid, []).append((token, job))
+
+    def _send(self) -> List[Tuple[int, Dict[str, Any]]]:
+        """Sends the queued frames, one call per actor; the frames of an
+        actor lost meanwhile come back as lost."""
+        lost: List[Tuple[int, Dict[str, Any]]] = []
+        for aid, frames in self._queued.items():
+            tokens = [t for t, _ in frames]
+            actor = self._ready.get(aid)
+            if actor is None:
+                lost += [(t, {"lost": "Ray worker lost before its call"}) for t in tokens]
+                continue
+            ref = actor.render_many.remote([j for _, j in frames], *self._args)
+            self._refs[ref] = (tokens, aid)
+        self._queued.clear()
+        return lost
 
     def poll(self, timeout: float) -> List[Tuple[int, Dict[str, Any]]]:
         ray = self.ray
+        lost = self._send()
+        if lost:
+            return lost
         if not self._refs:
             if self._pings:
                 ray.wait(list(self._pings), num_returns=1, timeout=timeout)
@@ -145,11 +191,11 @@ class RayBackend:
             done, _ = ray.wait(list(self._refs), num_returns=len(self._refs), timeout=0)
         out: List[Tuple[int, Dict[str, Any]]] = []
         for ref in done:
-            token, aid = self._refs.pop(ref)
+            tokens, aid = self._refs.pop(ref)
             try:
-                out.append((token, ray.get(ref)))
+                out += zip(tokens, ray.get(ref))
             except Exception as e:  # the actor or its node died
-                out.append((token, {"lost": f"Ray worker lost: {type(e).__name__}"}))
+                out += [(t, {"lost": f"Ray worker lost: {type(e).__name__}"}) for t in tokens]
                 self._lost(aid)
         return out
 

@@ -313,7 +313,8 @@ def run(
             bar = Progress(len(todo), enabled=progress)
             impl.start(store.out_dir, format, collect)
             try:
-                drive(impl, todo, store, summary, retries, collect, progress=bar)
+                drive(impl, todo, store, summary, retries, collect,
+                      depth=getattr(impl, "depth", 2), progress=bar)
             finally:
                 bar.close()
                 impl.close()
