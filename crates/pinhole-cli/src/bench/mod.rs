@@ -3,7 +3,7 @@
 //! Embree's, and the renderer's own measurements (structures, culling,
 //! BSP, shadows).
 //!
-//! One file per bench (`raster`, `trace`, `cull`, `bsp`, `shadow`), each
+//! One file per bench (`raster`, `frame`, `trace`, `cull`, `bsp`, `shadow`), each
 //! using `workload` (the peers' files) and `measure` (median, rounding);
 //! only `run`, here, dispatches to them. A bench flag that is a render
 //! setting (`--threads`, `--accel`, `--levels`, `--shadow-map-size`,
@@ -12,6 +12,7 @@
 
 mod bsp;
 mod cull;
+mod frame;
 mod measure;
 mod raster;
 mod shadow;
@@ -24,6 +25,7 @@ use clap::builder::PossibleValuesParser;
 use clap::Subcommand;
 use pinhole::raster::shadow::MapSize;
 use pinhole::raster::ShadowFilter;
+use pinhole::render::Renderer;
 use pinhole::scene::builtin;
 use pinhole::trace::accel::instance::Levels;
 use pinhole::trace::accel::AccelKind;
@@ -79,6 +81,33 @@ pub enum BenchCommand {
         #[arg(long, value_parser = setting_parser::<Levels>("levels"),
               default_value = "one", help = help("levels"))]
         levels: Levels,
+    },
+    /// A whole frame of the workload through the prepared renderer, with
+    /// either renderer and the outputs asked for: the library's time for
+    /// the frames the Python bindings and the batch runner ask for.
+    Frame {
+        /// A NAME.workload.json written by shared/peers/workload.py.
+        #[arg(long)]
+        workload: PathBuf,
+        #[arg(long, value_parser = setting_parser::<Renderer>("renderer"),
+              default_value = table_setting("renderer").default, help = help("renderer"))]
+        renderer: Renderer,
+        /// The outputs, comma-separated: color, depth, normal, albedo,
+        /// instance_id, triangle_id.
+        #[arg(long, value_delimiter = ',', default_value = "color")]
+        outputs: Vec<String>,
+        /// With shadows (shadow maps in the rasterizer, shadow rays in the
+        /// ray tracer).
+        #[arg(long)]
+        shadows: bool,
+        #[arg(long, value_parser = setting_parser::<usize>("threads"), help = help("threads"))]
+        threads: Option<usize>,
+        /// Frames to time (after two warm-up frames).
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+        /// Render at this size instead of the workload's.
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
     },
     /// Every acceleration structure on the built-in "teapot in a stadium"
     /// scene: build time, memory, rays per second and work per ray.
@@ -161,6 +190,23 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             passes,
             levels,
         } => trace::run(workload, *rays, *threads, *accel, *passes, *levels),
+        BenchCommand::Frame {
+            workload,
+            renderer,
+            outputs,
+            shadows,
+            threads,
+            frames,
+            size,
+        } => frame::run(&frame::FrameBench {
+            workload,
+            renderer: *renderer,
+            outputs,
+            shadows: *shadows,
+            threads: *threads,
+            frames: *frames,
+            size: *size,
+        }),
         BenchCommand::Accel {
             threads,
             with_brute_force,

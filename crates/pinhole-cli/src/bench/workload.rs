@@ -66,3 +66,57 @@ pub fn read_workload(path: &Path) -> Result<Workload> {
         message: e.to_string(),
     })
 }
+
+/// The workload's scene (its mesh with the workload's Phong material, one
+/// point light, ambient 1, black background) and camera, the triangle
+/// count checked against the file's.
+pub fn scene_and_camera(
+    w: &Workload,
+    path: &Path,
+) -> Result<(pinhole::scene::Scene, pinhole::camera::Camera)> {
+    use glam::Vec3;
+    use pinhole::scene::{Light, Material, Scene};
+    let (mesh, _) = pinhole::scene::load::load_model(&w.mesh)?;
+    let albedo = Vec3::from(w.material.albedo);
+    // The workload's colour = ambient·albedo + max(N·L, 0)·albedo +
+    // specular·max(R·V, 0)^shininess: I_a = 1, k_a O_a = ambient·albedo.
+    let material = Material {
+        name: "workload".into(),
+        ambient: albedo * w.material.ambient,
+        diffuse: albedo,
+        specular: Vec3::splat(w.material.specular),
+        shininess: w.material.shininess,
+        ..Material::default()
+    };
+    let mut scene = Scene {
+        ambient: Vec3::ONE,
+        background: Vec3::ZERO,
+        ..Scene::default()
+    };
+    scene.add("workload", mesh, glam::Mat4::IDENTITY, material);
+    scene
+        .lights
+        .push(Light::point(Vec3::from(w.light.position), Vec3::ONE));
+    if scene.triangle_count() != w.triangles {
+        return Err(Error::parse(
+            path,
+            format!(
+                "the workload says {} triangles, the mesh has {}",
+                w.triangles,
+                scene.triangle_count()
+            ),
+        ));
+    }
+    let c = &w.camera;
+    let camera = pinhole::camera::Camera::from_parts(
+        c.eye.into(),
+        c.target.into(),
+        c.up.into(),
+        pinhole::camera::ProjectionKind::Perspective,
+        c.fovy_deg.to_radians(),
+        w.width as f32 / w.height as f32,
+        c.near,
+        c.far,
+    )?;
+    Ok((scene, camera))
+}

@@ -1,0 +1,120 @@
+//! `pinhole bench frame`: a whole frame of the workload through the render
+//! facade's prepared renderer, with either renderer and the outputs asked
+//! for (`color`, `depth`, `normal`, `albedo`, `instance_id`,
+//! `triangle_id`), optionally with shadows: the library's own time for the
+//! frames a binding or the batch runner asks for, without them. It is the
+//! reference the many-views benchmark (issue 21) divides the Python
+//! frame's time by: rays (or rasterization) plus the shading of those
+//! outputs, nothing else.
+
+use std::path::Path;
+use std::time::Instant;
+
+use pinhole::frame::AuxParts;
+use pinhole::raster::CullMode;
+use pinhole::render::{PreparedRenderer, RenderOptions, Renderer};
+use pinhole::shade::ShadingMode;
+use pinhole::{Error, Result};
+
+use super::measure::{median, round3};
+use super::workload::{read_workload, scene_and_camera};
+
+/// The output names `--outputs` takes.
+pub const OUTPUTS: [&str; 6] = [
+    "color",
+    "depth",
+    "normal",
+    "albedo",
+    "instance_id",
+    "triangle_id",
+];
+
+/// The frame's settings.
+pub struct FrameBench<'a> {
+    pub workload: &'a Path,
+    pub renderer: Renderer,
+    pub outputs: &'a [String],
+    pub shadows: bool,
+    pub threads: Option<usize>,
+    pub frames: usize,
+    pub size: Option<(u32, u32)>,
+}
+
+pub fn run(b: &FrameBench) -> Result<()> {
+    if b.frames == 0 {
+        return Err(Error::invalid("--frames must be at least 1"));
+    }
+    if b.outputs.is_empty() {
+        return Err(Error::invalid("--outputs is empty"));
+    }
+    for o in b.outputs {
+        if !OUTPUTS.contains(&o.as_str()) {
+            return Err(Error::invalid(format!(
+                "--outputs: unknown output '{o}' (expected {})",
+                OUTPUTS.join(", ")
+            )));
+        }
+    }
+    crate::args::set_threads(b.threads)?;
+    let mut w = read_workload(b.workload)?;
+    if let Some((width, height)) = b.size {
+        pinhole::frame::check_size(width, height)?;
+        (w.width, w.height) = (width, height);
+    }
+    let (scene, camera) = scene_and_camera(&w, b.workload)?;
+    let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
+    let wants = |name: &str| b.outputs.iter().any(|o| o == name);
+    let aux_parts = AuxParts {
+        instance_id: wants("instance_id"),
+        triangle_id: wants("triangle_id"),
+        normal: wants("normal"),
+        albedo: wants("albedo"),
+    };
+    // As the Python bindings set them for these outputs.
+    let options = RenderOptions {
+        renderer: b.renderer,
+        shading: ShadingMode::Phong,
+        cull,
+        shadows: b.shadows,
+        cull_frustum: false,
+        threads: b.threads,
+        aux: aux_parts.instance_id || aux_parts.triangle_id || aux_parts.normal || aux_parts.albedo,
+        aux_parts,
+        color: wants("color"),
+        ..RenderOptions::default()
+    };
+    let mut renderer = PreparedRenderer::new(scene, options)?;
+    let mut times = Vec::with_capacity(b.frames);
+    for i in 0..b.frames + 2 {
+        let t = Instant::now();
+        let frame = renderer.render(&camera, w.width, w.height)?;
+        if i >= 2 {
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        renderer.recycle(frame);
+    }
+    let median = median(&mut times);
+    let name = w
+        .mesh
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let line = serde_json::json!({
+        "work": "frame",
+        "renderer": b.renderer.to_string(),
+        "outputs": b.outputs,
+        "shadows": b.shadows,
+        "mesh": name,
+        "triangles": w.triangles,
+        "size": format!("{}x{}", w.width, w.height),
+        "threads": rayon::current_num_threads(),
+        "frame_ms": {
+            "median": round3(median),
+            "min": round3(times[0]),
+            "max": round3(times[times.len() - 1]),
+            "n": times.len(),
+        },
+    });
+    println!("{line}");
+    Ok(())
+}
