@@ -31,14 +31,19 @@ PY
 done
 "$py" crates/pinhole-py/bench/views.py --views "$views" --json "$out/pinhole.jsonl" \
     "$dir/bunny.workload.json" "$dir/knot_1m.workload.json"
-# The floors' references, in the same run: `bench raster` (a Phong frame)
-# and `bench trace` (coherent rays, closest hits) at each size.
+# The floors' references, in the same run: `bench raster` (a Phong frame),
+# `bench trace` (coherent rays, closest hits) and `bench frame` (the
+# library's own frame of each mode's outputs, without Python) at each size.
 bin=${PINHOLE:-target/release/pinhole}
 for f in "$out"/*.workload.json; do
     size=$(basename "$f" | cut -d. -f2)  # NAME.WxH.workload.json
     for work in raster trace; do
         "$bin" bench "$work" --workload "$f" --threads 2 | grep '^{' |
             sed "s/}\$/,\"size\":\"$size\"}/" >> "$out/bench.jsonl"
+        "$bin" bench frame --workload "$f" --threads 2 --renderer "$work" \
+            --outputs depth,normal,instance_id | grep '^{' >> "$out/bench.jsonl"
+        "$bin" bench frame --workload "$f" --threads 2 --renderer "$work" --shadows \
+            --outputs color,depth,normal,instance_id | grep '^{' >> "$out/bench.jsonl"
     done
 done
 PYOPENGL_PLATFORM=egl "$py" crates/pinhole-py/bench/views.py --pyrender-only --views "$views" \
@@ -50,3 +55,4 @@ if [ -n "${MITSUBA_PYTHON:-}" ]; then
 else
     echo "MITSUBA_PYTHON unset: Mitsuba 3 skipped (pip install -r ../shared/peers/requirements-mitsuba.txt)" >&2
 fi
+"$py" crates/pinhole-py/bench/views_table.py "$out"
