@@ -401,13 +401,22 @@ fn a_recycled_frame_gives_the_same_image() {
         },
     ];
     for o in cases {
+        // Without colour the colour buffer holds no image (it is not
+        // written): the rest must not show the earlier frame.
+        let outputs = |f: &Frame| {
+            let mut b = bits(f);
+            if !o.color {
+                b.0.clear();
+            }
+            b
+        };
         let mut r = PreparedRenderer::new(scene(), o.clone()).unwrap();
-        let fresh = bits(&render(r.scene(), &camera(0.5), W, H, &o, None).unwrap());
+        let fresh = outputs(&render(r.scene(), &camera(0.5), W, H, &o, None).unwrap());
         // Fill the buffer with another view first.
         let other = r.render(&camera(2.5), W, H).unwrap();
         r.recycle(other);
         let again = r.render(&camera(0.5), W, H).unwrap();
-        assert!(fresh == bits(&again), "{o:?}: the reused buffer shows");
+        assert!(fresh == outputs(&again), "{o:?}: the reused buffer shows");
     }
 }
 
@@ -453,6 +462,32 @@ fn depth_and_ids_without_colour_are_those_with_it() {
             alpha_mode: pinhole::scene::AlphaMode::Blend,
             ..Material::plastic(Vec3::new(0.3, 0.6, 0.9))
         },
+    );
+    let several = RenderOptions {
+        samples: 4,
+        ..options(Renderer::Trace, Levels::Auto, true)
+    };
+    // Without colour the tracer casts the first sample alone: its depth and
+    // outputs are the same bits as those of a frame of four samples.
+    let a = render(&s, &camera(0.7), W, H, &several, None).unwrap();
+    let without = RenderOptions {
+        color: false,
+        ..several.clone()
+    };
+    let b = render(&s, &camera(0.7), W, H, &without, None).unwrap();
+    let (ba, bb) = (bits(&a), bits(&b));
+    assert!(
+        ba.1 == bb.1 && ba.2 == bb.2,
+        "4 samples: depth or outputs differ without colour"
+    );
+    let primary = |f: &Frame| match &f.stats {
+        FrameStats::Trace(t) => t.primary_rays,
+        FrameStats::Raster(_) => 0,
+    };
+    assert_eq!(
+        primary(&a),
+        4 * primary(&b),
+        "one sample a pixel without colour"
     );
     for renderer in [Renderer::Raster, Renderer::Trace] {
         let with = options(renderer, Levels::Auto, true);

@@ -169,7 +169,9 @@ impl Tracer<'_> {
                                 continue;
                             }
                         }
-                        for s in 0..n {
+                        // Without colour only the first sample is needed
+                        // (depth and the auxiliary outputs are its).
+                        for s in 0..if self.color { n } else { 1 } {
                             rays.clear();
                             slots.clear();
                             diffs.clear();
@@ -229,14 +231,18 @@ impl Tracer<'_> {
                                 rays.iter().zip(hits.iter()).zip(slots.iter()).enumerate()
                             {
                                 // The colour is the mean of the samples, summed
-                                // from zero in sample order.
-                                let colour = if self.color {
-                                    self.shade_hit(ray, *hit, 1, diffs.get(k)).0
-                                } else {
-                                    background
-                                };
+                                // from zero in sample order. Without colour the
+                                // colour buffer is not written (it holds no
+                                // meaningful image: `RenderOptions::color`).
+                                if self.color {
+                                    let colour = self.shade_hit(ray, *hit, 1, diffs.get(k)).0;
+                                    if s == 0 {
+                                        colors[slot] = Vec3::ZERO + colour;
+                                    } else {
+                                        colors[slot] += colour;
+                                    }
+                                }
                                 if s == 0 {
-                                    colors[slot] = Vec3::ZERO + colour;
                                     // Depth and the auxiliary outputs are the
                                     // first sample's.
                                     depths[slot] = hit.map_or(f32::INFINITY, |h| {
@@ -248,13 +254,11 @@ impl Tracer<'_> {
                                             None => a.background(slot),
                                         }
                                     }
-                                } else {
-                                    colors[slot] += colour;
                                 }
                             }
                         }
                     }
-                    if n > 1 {
+                    if n > 1 && self.color {
                         for (k, c) in colors.iter_mut().enumerate() {
                             if inside(k % w, band * TILE + k / w) {
                                 *c /= n as f32;
