@@ -32,8 +32,14 @@ pub fn build_scene(args: &RenderArgs) -> Result<(Scene, Vec<(String, Camera)>)> 
         return Ok((scene, Vec::new()));
     };
     let loaded = pinhole::scene::load::load_scene(path)?;
+    let name = path.display().to_string();
     for w in &loaded.warnings {
-        eprintln!("warning: {}: {w}", path.display());
+        // A warning that names its place (`FILE:LINE: …`) is printed as is.
+        if w.starts_with(&name) {
+            eprintln!("warning: {w}");
+        } else {
+            eprintln!("warning: {name}: {w}");
+        }
     }
     Ok((loaded.scene, loaded.cameras))
 }
