@@ -9,12 +9,14 @@
 #
 # The workloads come from ../shared/peers/workload.py in $PEERS_MESH_DIR
 # (default /tmp/peers-meshes); pinhole and pyrender run in .venv (scripts/test
-# installs both; build pinhole with `maturin develop --release` first).
+# installs both; build pinhole with `maturin develop --release` first), or
+# pinhole in $PYTHON and pyrender in $PYRENDER_PYTHON.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 views=${1:-100}
 dir=${PEERS_MESH_DIR:-/tmp/peers-meshes}
-py=.venv/bin/python
+py=${PYTHON:-.venv/bin/python}
+pyr=${PYRENDER_PYTHON:-.venv/bin/python}
 out=${OUT:-/tmp/bench-views}
 mkdir -p "$out"
 rm -f "$out"/*.jsonl
@@ -46,7 +48,7 @@ for f in "$out"/*.workload.json; do
             --outputs color,depth,normal,instance_id | grep '^{' >> "$out/bench.jsonl"
     done
 done
-PYOPENGL_PLATFORM=egl "$py" crates/pinhole-py/bench/views.py --pyrender-only --views "$views" \
+PYOPENGL_PLATFORM=egl "$pyr" crates/pinhole-py/bench/views.py --pyrender-only --views "$views" \
     --json "$out/pyrender.jsonl" "$dir/bunny.workload.json" "$dir/knot_1m.workload.json"
 if [ -n "${MITSUBA_PYTHON:-}" ]; then
     for f in "$out"/*.workload.json; do
