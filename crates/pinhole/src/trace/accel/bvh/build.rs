@@ -12,7 +12,9 @@
 //! subtree is built, never *what* it is, so the tree is the same on any
 //! number of threads.
 
-use glam::{IVec3, Vec3, Vec3A, Vec4};
+#[cfg(not(target_arch = "x86_64"))]
+use glam::IVec3;
+use glam::{Vec3, Vec3A, Vec4};
 use rayon::prelude::*;
 
 use super::node::Node;
@@ -46,6 +48,11 @@ pub struct BuildOptions {
     /// Subtrees over at least this many primitives are built as parallel
     /// tasks.
     pub parallel_threshold: usize,
+    /// Primitives one leaf test handles at once (the traversal layout tests
+    /// triangles four at a time): the SAH counts a leaf's cost in blocks of
+    /// this many (Embree's "block SAH"), so a leaf of three costs what a
+    /// leaf of one does. 1 counts primitives.
+    pub block: usize,
 }
 
 impl BuildOptions {
@@ -57,6 +64,7 @@ impl BuildOptions {
         max_leaf: 8,
         traversal_cost: 1.0,
         parallel_threshold: 4096,
+        block: 4,
     };
 
     /// Fast rebuilds for moving geometry (the notes' "recreate tree every
@@ -67,6 +75,7 @@ impl BuildOptions {
         max_leaf: 8,
         traversal_cost: 1.0,
         parallel_threshold: 4096,
+        block: 4,
     };
 }
 
@@ -203,10 +212,31 @@ impl BinMap {
     /// [`Binning::bin`] on each axis (`as` saturates, NaN → 0).
     #[inline(always)]
     fn bins(&self, c: Vec3A) -> [usize; 3] {
-        let i = ((c - self.origin) * self.scale)
-            .as_ivec3()
-            .clamp(IVec3::ZERO, IVec3::splat(self.last));
-        [i.x as usize, i.y as usize, i.z as usize]
+        let x = (c - self.origin) * self.scale;
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            // Clamped in float first, then truncated, all lanes at once:
+            // `maxps` returns its second operand (0) for a NaN lane, and
+            // truncating a value in [0, last] is what `as` then `min`
+            // give, so the bins are the same as the scalar rule's.
+            let a = x.to_array();
+            // SAFETY: SSE2 is part of x86-64.
+            let i: [i32; 4] = unsafe {
+                let v = _mm_set_ps(0.0, a[2], a[1], a[0]);
+                let v = _mm_min_ps(
+                    _mm_max_ps(v, _mm_setzero_ps()),
+                    _mm_set1_ps(self.last as f32),
+                );
+                std::mem::transmute::<__m128i, [i32; 4]>(_mm_cvttps_epi32(v))
+            };
+            [i[0] as usize, i[1] as usize, i[2] as usize]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let i = x.as_ivec3().clamp(IVec3::ZERO, IVec3::splat(self.last));
+            [i.x as usize, i.y as usize, i.z as usize]
+        }
     }
 }
 
@@ -233,6 +263,17 @@ impl Bins {
         }
     }
 
+    /// Empties the first `bins` bins of every axis (the only ones a node
+    /// with that many bins fills or sweeps), so one scratch serves every
+    /// node of a sequential build.
+    fn reset(&mut self, bins: usize) {
+        for a in 0..3 {
+            self.count[a][..bins].fill(0);
+            self.lo[a][..bins].fill(Vec3A::INFINITY);
+            self.hi[a][..bins].fill(Vec3A::NEG_INFINITY);
+        }
+    }
+
     fn merge(mut self, o: &Bins) -> Bins {
         for a in 0..3 {
             for k in 0..MAX_BINS {
@@ -244,8 +285,8 @@ impl Bins {
         self
     }
 
-    /// Bins `refs` into `out` (fresh), in parallel over fixed chunks when
-    /// there are many.
+    /// Bins `refs` into `out` (its first `map.last + 1` bins reset), in
+    /// parallel over fixed chunks when there are many.
     fn of(refs: &[PrimRef], map: &BinMap, out: &mut Bins) {
         if refs.len() >= PARALLEL_BINNING {
             *out = refs
@@ -257,6 +298,7 @@ impl Bins {
                 })
                 .reduce(Bins::new, |x, y| x.merge(&y));
         } else {
+            out.reset(map.last as usize + 1);
             out.fill(refs, map);
         }
     }
@@ -294,9 +336,21 @@ enum Split {
     },
 }
 
-fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOptions) -> Split {
+fn choose(
+    refs: &[PrimRef],
+    bounds: &Aabb,
+    cb: &Aabb,
+    depth: usize,
+    o: &BuildOptions,
+    filled: &mut Bins,
+) -> Split {
     let n = refs.len();
     if n <= 1 {
+        return Split::Leaf;
+    }
+    if n <= o.block.max(1) && n <= o.max_leaf && o.traversal_cost >= 0.0 {
+        // One block: a leaf costs 1, any split at least the traversal step
+        // plus 1 (the rule below, decided without binning).
         return Split::Leaf;
     }
     let ext = cb.max - cb.min;
@@ -354,10 +408,12 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
         scale: pick(|b| b.scale),
         last: bins as i32 - 1,
     };
-    let mut filled = Bins::new();
-    Bins::of(refs, &map, &mut filled);
+    Bins::of(refs, &map, filled);
 
-    // Sweep: cost of "bins 0..=i left" is A_L·N_L + A_R·N_R.
+    // Sweep: cost of "bins 0..=i left" is A_L·B(N_L) + A_R·B(N_R), B the
+    // count of blocks.
+    let block = o.block.max(1) as u32;
+    let blocks = |n: u32| n.div_ceil(block) as f32;
     let mut best: Option<(f32, usize, usize)> = None;
     for (a, binning) in binnings.iter().enumerate() {
         if binning.is_none() {
@@ -373,7 +429,7 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
             right_cost[i] = if rn == 0 {
                 0.0
             } else {
-                half_area_a(rlo, rhi) * rn as f32
+                half_area_a(rlo, rhi) * blocks(rn)
             };
         }
         let (mut llo, mut lhi, mut ln) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY, 0u32);
@@ -384,7 +440,7 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
             if ln == 0 || ln as usize == n {
                 continue;
             }
-            let cost = half_area_a(llo, lhi) * ln as f32 + right_cost[i + 1];
+            let cost = half_area_a(llo, lhi) * blocks(ln) + right_cost[i + 1];
             // Strictly less: ties keep the lower axis and bin.
             if best.is_none_or(|(c, _, _)| cost < c) {
                 best = Some((cost, a, i));
@@ -398,11 +454,13 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
             Split::Median { axis: longest }
         };
     };
-    // Termination: a leaf costs n tests; a split one traversal step plus
-    // the children's tests weighted by the chance of entering them.
+    // Termination: a leaf costs its blocks' tests; a split one traversal
+    // step plus the children's tests weighted by the chance of entering
+    // them.
     let area = half_area(bounds);
-    let split_cost = o.traversal_cost + if area > 0.0 { cost / area } else { n as f32 };
-    if n <= o.max_leaf && n as f32 <= split_cost {
+    let leaf_cost = blocks(n as u32);
+    let split_cost = o.traversal_cost + if area > 0.0 { cost / area } else { leaf_cost };
+    if n <= o.max_leaf && leaf_cost <= split_cost {
         return Split::Leaf;
     }
     Split::Sah {
@@ -412,17 +470,47 @@ fn choose(refs: &[PrimRef], bounds: &Aabb, cb: &Aabb, depth: usize, o: &BuildOpt
     }
 }
 
+/// The bounds and (doubled) centroid bounds of the two sides of a split.
+type SideBounds = [(Aabb, Aabb); 2];
+
 /// Splits `refs` in place; returns the size of the left part (never 0 or
-/// `refs.len()`).
-fn partition(refs: &mut [PrimRef], split: &Split) -> usize {
+/// `refs.len()`) and the bounds of both parts, gathered in the same pass
+/// (a SAH split) so the children need no pass of their own.
+fn partition(refs: &mut [PrimRef], split: &Split) -> (usize, SideBounds) {
     let n = refs.len();
-    let mid = match *split {
-        Split::Leaf => unreachable!("leaves are not partitioned"),
-        Split::Sah {
-            axis,
-            binning,
-            last_left,
-        } => {
+    if let Split::Sah {
+        axis,
+        binning,
+        last_left,
+    } = *split
+    {
+        if n < PARALLEL_BINNING {
+            let inf = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+            let (mut lb, mut lc, mut rb, mut rc) = (inf, inf, inf, inf);
+            let mut l = 0;
+            for k in 0..n {
+                let (lo, hi) = (refs[k].lo(), refs[k].hi());
+                let c = lo + hi;
+                if binning.bin(c[axis]) <= last_left {
+                    refs.swap(l, k);
+                    l += 1;
+                    lb = (lb.0.min(lo), lb.1.max(hi));
+                    lc = (lc.0.min(c), lc.1.max(c));
+                } else {
+                    rb = (rb.0.min(lo), rb.1.max(hi));
+                    rc = (rc.0.min(c), rc.1.max(c));
+                }
+            }
+            if l > 0 && l < n {
+                let b = |(lo, hi): (Vec3A, Vec3A)| Aabb {
+                    min: lo.into(),
+                    max: hi.into(),
+                };
+                return (l, [(b(lb), b(lc)), (b(rb), b(rc))]);
+            }
+        } else {
+            // Large nodes: the partition alone, then the sides' bounds in
+            // parallel.
             let mut l = 0;
             for k in 0..n {
                 if binning.bin(refs[k].centroid2()[axis]) <= last_left {
@@ -430,19 +518,17 @@ fn partition(refs: &mut [PrimRef], split: &Split) -> usize {
                     l += 1;
                 }
             }
-            l
+            if l > 0 && l < n {
+                return (l, sides(refs, l));
+            }
         }
-        Split::Median { .. } => 0,
-    };
-    if mid > 0 && mid < n {
-        return mid;
     }
     // Object median (also the safety net should a SAH split come out
     // one-sided): a total order on (centroid, index), so ties and NaNs are
     // placed deterministically.
     let axis = match *split {
         Split::Median { axis } | Split::Sah { axis, .. } => axis,
-        Split::Leaf => 0,
+        Split::Leaf => unreachable!("leaves are not partitioned"),
     };
     let mid = n / 2;
     refs.select_nth_unstable_by(mid, |p, q| {
@@ -450,7 +536,18 @@ fn partition(refs: &mut [PrimRef], split: &Split) -> usize {
             .total_cmp(&q.centroid2()[axis])
             .then(p.id.cmp(&q.id))
     });
-    mid
+    (mid, sides(refs, mid))
+}
+
+/// [`bounds_of`] both sides of `refs` split at `mid`.
+fn sides(refs: &[PrimRef], mid: usize) -> SideBounds {
+    let (l, r) = refs.split_at(mid);
+    if refs.len() >= PARALLEL_BINNING {
+        let (a, b) = rayon::join(|| bounds_of(l), || bounds_of(r));
+        [a, b]
+    } else {
+        [bounds_of(l), bounds_of(r)]
+    }
 }
 
 /// A subtree as built: flat where it was built on one thread, forked where
@@ -482,10 +579,11 @@ impl Ctx<'_> {
     ) -> Subtree {
         if refs.len() < self.opts.parallel_threshold.max(2) {
             let mut out = Vec::with_capacity(2 * refs.len() / self.opts.max_leaf.max(1) + 1);
-            self.build_flat(refs, first, bounds, cb, depth, &mut out);
+            let mut scratch = Box::new(Bins::new());
+            self.build_flat(refs, first, bounds, cb, depth, &mut out, &mut scratch);
             return Subtree::Flat(out);
         }
-        let split = choose(refs, &bounds, &cb, depth, self.opts);
+        let split = choose(refs, &bounds, &cb, depth, self.opts, &mut Bins::new());
         let axis = match split {
             Split::Leaf => {
                 let node = Node::leaf(bounds, first, refs.len() as u32);
@@ -493,17 +591,11 @@ impl Ctx<'_> {
             }
             Split::Sah { axis, .. } | Split::Median { axis } => axis,
         };
-        let mid = partition(refs, &split);
+        let (mid, [(lb, lc), (rb, rc)]) = partition(refs, &split);
         let (l, r) = refs.split_at_mut(mid);
         let children = rayon::join(
-            || {
-                let (b, c) = bounds_of(l);
-                self.build(l, first, b, c, depth + 1)
-            },
-            || {
-                let (b, c) = bounds_of(r);
-                self.build(r, first + mid as u32, b, c, depth + 1)
-            },
+            || self.build(l, first, lb, lc, depth + 1),
+            || self.build(r, first + mid as u32, rb, rc, depth + 1),
         );
         Subtree::Fork {
             bounds,
@@ -522,8 +614,9 @@ impl Ctx<'_> {
         cb: Aabb,
         depth: usize,
         out: &mut Vec<Node>,
+        scratch: &mut Bins,
     ) {
-        let split = choose(refs, &bounds, &cb, depth, self.opts);
+        let split = choose(refs, &bounds, &cb, depth, self.opts, scratch);
         let axis = match split {
             Split::Leaf => {
                 out.push(Node::leaf(bounds, first, refs.len() as u32));
@@ -531,15 +624,13 @@ impl Ctx<'_> {
             }
             Split::Sah { axis, .. } | Split::Median { axis } => axis,
         };
-        let mid = partition(refs, &split);
+        let (mid, [(lb, lc), (rb, rc)]) = partition(refs, &split);
         let me = out.len();
         out.push(Node::leaf(bounds, 0, 1)); // placeholder
         let (l, r) = refs.split_at_mut(mid);
-        let (lb, lc) = bounds_of(l);
-        self.build_flat(l, first, lb, lc, depth + 1, out);
+        self.build_flat(l, first, lb, lc, depth + 1, out, scratch);
         let second = out.len() as u32;
-        let (rb, rc) = bounds_of(r);
-        self.build_flat(r, first + mid as u32, rb, rc, depth + 1, out);
+        self.build_flat(r, first + mid as u32, rb, rc, depth + 1, out, scratch);
         out[me] = Node::interior(bounds, second, axis as u32);
     }
 }
@@ -603,4 +694,58 @@ pub(super) fn build<P: Primitives + ?Sized>(
     flatten(tree, &mut nodes);
     let order = refs.iter().map(|r| r.id).collect();
     (nodes, order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vector_bins_equal_the_scalar_rule() {
+        // The partition uses `Binning::bin`, the binning `BinMap::bins`:
+        // they must agree on every input, NaN and out-of-range included.
+        let specials = [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -1e30,
+            -1.0,
+            -0.5,
+            -0.0,
+            0.0,
+            0.49,
+            1e-30,
+            7.999,
+            8.0,
+            15.5,
+            15.999,
+            16.0,
+            16.5,
+            1e30,
+        ];
+        let mut values: Vec<f32> = specials.to_vec();
+        let mut x = 0x9e37_79b9u32;
+        for _ in 0..2000 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            values.push(f32::from_bits(x) % 40.0 - 10.0);
+        }
+        for bins in [2usize, 9, 16, 32] {
+            let b = Binning {
+                origin: 0.25,
+                scale: bins as f32 / 16.0,
+                bins,
+            };
+            let map = BinMap {
+                origin: Vec3A::splat(b.origin),
+                scale: Vec3A::splat(b.scale),
+                last: bins as i32 - 1,
+            };
+            for w in values.windows(3) {
+                let got = map.bins(Vec3A::new(w[0], w[1], w[2]));
+                assert_eq!(got, [b.bin(w[0]), b.bin(w[1]), b.bin(w[2])], "{w:?} {bins}");
+            }
+        }
+    }
 }

@@ -33,6 +33,16 @@ use crate::trace::Hit;
 /// more wide levels than binary ones.
 const STACK8: usize = 7 * super::traverse::STACK;
 
+/// The widening of the near and far slab distances as one product each,
+/// used when `0 ≤ t_min` (the dispatcher sends other queries down the
+/// `ROBUST` path). It takes the same decisions as `lo − s·|lo|`,
+/// `hi + s·|hi|` (`s` = [`SLAB_SLACK`]) up to one rounding of the
+/// widening itself: a negative `lo` is raised to `t_min` either way, and a
+/// negative `hi` misses either way. Both factors are exact in `f32`.
+const NEAR: f32 = 1.0 - SLAB_SLACK;
+/// See [`NEAR`].
+const FAR: f32 = 1.0 + SLAB_SLACK;
+
 /// The ray as a node test uses it, computed once per ray.
 #[derive(Clone, Copy)]
 struct NodeRay {
@@ -110,10 +120,22 @@ impl Kernel for Portable {
                     hi = hi.min((ld(r.far[a] + 4 * h) - o) * inv);
                 }
             }
-            let s = Vec4::splat(SLAB_SLACK);
-            let lo = lo - s * lo.abs();
-            let hi = hi + s * hi.abs();
-            let hit = lo.cmple(hi) & lo.cmple(Vec4::splat(t_max)) & hi.cmpge(Vec4::splat(r.t_min));
+            let (lo, hit) = if ROBUST {
+                let s = Vec4::splat(SLAB_SLACK);
+                let lo = lo - s * lo.abs();
+                let hi = hi + s * hi.abs();
+                let hit =
+                    lo.cmple(hi) & lo.cmple(Vec4::splat(t_max)) & hi.cmpge(Vec4::splat(r.t_min));
+                (lo, hit)
+            } else {
+                // 0 ≤ t_min: the widening as one product per side, and
+                // the interval clipped to (t_min, t_max] (see `NEAR`).
+                // (A NaN box lane stays NaN: `max`/`min` return their
+                // second operand then, and NaN compares false.)
+                let lo = Vec4::splat(r.t_min).max(lo * Vec4::splat(NEAR));
+                let hi = Vec4::splat(t_max).min(hi * Vec4::splat(FAR));
+                (lo, lo.cmple(hi))
+            };
             mask |= hit.bitmask() << (4 * h);
             out[4 * h..4 * h + 4].copy_from_slice(&lo.to_array());
         }
@@ -125,13 +147,18 @@ impl Kernel for Portable {
 mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{flat, Kernel, NodeRay};
+    use super::{flat, Kernel, NodeRay, FAR, NEAR};
     use crate::trace::accel::bvh::wide::Node8;
     use crate::trace::intersect::SLAB_SLACK;
 
-    /// The widened slab intervals of the eight lanes in 256-bit vectors.
+    /// The widened slab intervals of the eight lanes in 256-bit vectors;
+    /// without `ROBUST`, already clipped to `(t_min, t_max]` (see `NEAR`).
     #[inline(always)]
-    unsafe fn intervals<const ROBUST: bool>(r: &NodeRay, w: &Node8) -> (__m256, __m256) {
+    unsafe fn intervals<const ROBUST: bool>(
+        r: &NodeRay,
+        w: &Node8,
+        t_max: f32,
+    ) -> (__m256, __m256) {
         let f = flat(w);
         let (mut lo, mut hi) = (
             _mm256_set1_ps(f32::NEG_INFINITY),
@@ -165,6 +192,18 @@ mod x86 {
                 hi = _mm256_min_ps(hi, tf);
             }
         }
+        if !ROBUST {
+            // NaN lanes stay NaN (the second operand wins), so miss.
+            let lo = _mm256_max_ps(
+                _mm256_set1_ps(r.t_min),
+                _mm256_mul_ps(lo, _mm256_set1_ps(NEAR)),
+            );
+            let hi = _mm256_min_ps(
+                _mm256_set1_ps(t_max),
+                _mm256_mul_ps(hi, _mm256_set1_ps(FAR)),
+            );
+            return (lo, hi);
+        }
         let s = _mm256_set1_ps(SLAB_SLACK);
         let sign = _mm256_set1_ps(-0.0);
         let lo = _mm256_sub_ps(lo, _mm256_mul_ps(s, _mm256_andnot_ps(sign, lo)));
@@ -178,14 +217,18 @@ mod x86 {
     impl Kernel for Avx2 {
         #[inline(always)]
         unsafe fn node<const ROBUST: bool>(r: &NodeRay, w: &Node8, t_max: f32) -> (u32, [f32; 8]) {
-            let (lo, hi) = intervals::<ROBUST>(r, w);
-            let hit = _mm256_and_ps(
+            let (lo, hi) = intervals::<ROBUST>(r, w, t_max);
+            let hit = if ROBUST {
                 _mm256_and_ps(
-                    _mm256_cmp_ps::<_CMP_LE_OQ>(lo, hi),
-                    _mm256_cmp_ps::<_CMP_LE_OQ>(lo, _mm256_set1_ps(t_max)),
-                ),
-                _mm256_cmp_ps::<_CMP_GE_OQ>(hi, _mm256_set1_ps(r.t_min)),
-            );
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_LE_OQ>(lo, hi),
+                        _mm256_cmp_ps::<_CMP_LE_OQ>(lo, _mm256_set1_ps(t_max)),
+                    ),
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(hi, _mm256_set1_ps(r.t_min)),
+                )
+            } else {
+                _mm256_cmp_ps::<_CMP_LE_OQ>(lo, hi)
+            };
             let mut out = [0.0f32; 8];
             _mm256_storeu_ps(out.as_mut_ptr(), lo);
             (_mm256_movemask_ps(hit) as u32 & w.lanes, out)
@@ -199,10 +242,12 @@ mod x86 {
     impl Kernel for Avx512 {
         #[inline(always)]
         unsafe fn node<const ROBUST: bool>(r: &NodeRay, w: &Node8, t_max: f32) -> (u32, [f32; 8]) {
-            let (lo, hi) = intervals::<ROBUST>(r, w);
-            let m = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(w.lanes as __mmask8, lo, hi);
-            let m = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(m, lo, _mm256_set1_ps(t_max));
-            let m = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(m, hi, _mm256_set1_ps(r.t_min));
+            let (lo, hi) = intervals::<ROBUST>(r, w, t_max);
+            let mut m = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(w.lanes as __mmask8, lo, hi);
+            if ROBUST {
+                m = _mm256_mask_cmp_ps_mask::<_CMP_LE_OQ>(m, lo, _mm256_set1_ps(t_max));
+                m = _mm256_mask_cmp_ps_mask::<_CMP_GE_OQ>(m, hi, _mm256_set1_ps(r.t_min));
+            }
             let mut out = [0.0f32; 8];
             _mm256_storeu_ps(out.as_mut_ptr(), lo);
             (u32::from(m), out)
@@ -305,6 +350,28 @@ fn bits(mut m: u32) -> impl Iterator<Item = usize> {
             l
         })
     })
+}
+
+/// Asks for the cache lines of child reference `c` (a node or a leaf's
+/// first block) before they are read.
+#[inline(always)]
+fn prefetch_child(wide: &Wide, c: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let (p, lines) = if c & LEAF != 0 {
+            let first = ((c & !LEAF) >> LEAF_SHIFT) as usize;
+            (wide.tris.as_ptr().wrapping_add(first) as *const i8, 3)
+        } else {
+            (wide.nodes.as_ptr().wrapping_add(c as usize) as *const i8, 4)
+        };
+        for k in 0..lines {
+            // SAFETY: a prefetch never faults, whatever the address.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(64 * k)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (wide, c);
 }
 
 /// Keeps `h` in `best` when it is closer under the tie rule.
@@ -414,10 +481,14 @@ fn closest_impl<K: Kernel, P: Primitives + ?Sized, const ROBUST: bool>(
                 }
                 // Two or more: push all but the nearest, farthest first.
                 let mut hits = [(0u32, 0.0f32); 8];
+                // Two or more children: ask for all their lines now, so
+                // the misses overlap (incoherent rays wait on memory).
                 hits[0] = (w.child[first], lo[first]);
+                prefetch_child(wide, w.child[first]);
                 let mut k = 1;
                 for l in bits(mask) {
                     let e = (w.child[l], lo[l]);
+                    prefetch_child(wide, e.0);
                     let mut j = k;
                     while j > 0 && hits[j - 1].1 < e.1 {
                         hits[j] = hits[j - 1];
@@ -505,7 +576,9 @@ macro_rules! dispatch {
             t_min: f32,
             t_max: f32,
         ) -> $out {
-            let robust = !ray.inv_dir.is_finite();
+            // The exact widening for axis-parallel rays and for a
+            // negative t_min (see `NEAR`).
+            let robust = !ray.inv_dir.is_finite() || !(t_min >= 0.0);
             match isa::active() {
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: `active` names only levels the CPU supports.

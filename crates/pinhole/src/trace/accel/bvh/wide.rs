@@ -53,8 +53,10 @@ impl Node8 {
 /// tests four triangles in vector lanes. Unused lanes hold NaN vertices
 /// (which every test misses); lanes of primitives that are not triangles
 /// (spheres, instances) are flagged in `generic` and tested through their
-/// [`Primitives`] set's `intersect_ids` / `occluded_ids`.
-#[repr(C, align(16))]
+/// [`Primitives`] set's `intersect_ids` / `occluded_ids`. Aligned to a
+/// cache line, so a block is exactly three lines (at 16-byte alignment
+/// half the blocks straddled a fourth).
+#[repr(C, align(64))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tri4 {
     /// Vertices `a`, `b`, `c`: `[vertex][axis][lane]`.
@@ -66,7 +68,7 @@ pub struct Tri4 {
     _pad: [u32; 3],
 }
 
-const _: () = assert!(std::mem::size_of::<Tri4>() == 176);
+const _: () = assert!(std::mem::size_of::<Tri4>() == 192);
 
 impl Tri4 {
     const EMPTY: Tri4 = Tri4 {
