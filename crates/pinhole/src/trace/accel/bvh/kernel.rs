@@ -36,9 +36,11 @@ const STACK8: usize = 7 * super::traverse::STACK;
 /// The widening of the near and far slab distances as one product each,
 /// used when `0 ≤ t_min` (the dispatcher sends other queries down the
 /// `ROBUST` path). It takes the same decisions as `lo − s·|lo|`,
-/// `hi + s·|hi|` (`s` = [`SLAB_SLACK`]) up to one rounding of the
-/// widening itself: a negative `lo` is raised to `t_min` either way, and a
-/// negative `hi` misses either way. Both factors are exact in `f32`.
+/// `hi + s·|hi|` (`s` = [`SLAB_SLACK`]): for `lo, hi ≥ 0` the values are
+/// the same bits (`s` is a power of two, so `s·lo` is exact and both forms
+/// round `lo·(1 − s)` once), a negative `lo` is raised to `t_min` either
+/// way, and a negative `hi` misses either way. Both factors are exact in
+/// `f32`.
 const NEAR: f32 = 1.0 - SLAB_SLACK;
 /// See [`NEAR`].
 const FAR: f32 = 1.0 + SLAB_SLACK;
