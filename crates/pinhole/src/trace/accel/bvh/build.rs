@@ -606,6 +606,7 @@ impl Ctx<'_> {
 
     /// Builds sequentially into `out`; second-child indices are relative
     /// to the start of `out`.
+    #[allow(clippy::too_many_arguments)]
     fn build_flat(
         &self,
         refs: &mut [PrimRef],
