@@ -580,7 +580,7 @@ macro_rules! dispatch {
         ) -> $out {
             // The exact widening for axis-parallel rays and for a
             // negative t_min (see `NEAR`).
-            let robust = !ray.inv_dir.is_finite() || !(t_min >= 0.0);
+            let robust = !ray.inv_dir.is_finite() || t_min.is_nan() || t_min < 0.0;
             match isa::active() {
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: `active` names only levels the CPU supports.
