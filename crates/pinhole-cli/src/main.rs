@@ -3,7 +3,8 @@
 //!
 //! Modules, lowest first: `args` (shared argument helpers) and `exit`
 //! (exit statuses); the commands `render/`, `bench/`, `scene_cmd`,
-//! `scanout` (which renders through `render::prepare`), using each other
+//! `scanout` (which renders through `render::prepare`), `serve` (the
+//! `pinhole-serve` crate's viewer), using each other
 //! only downwards; this file, which parses and dispatches (and prints the
 //! settings table for `pinhole settings`).
 
@@ -13,6 +14,7 @@ mod exit;
 mod render;
 mod scanout;
 mod scene_cmd;
+mod serve;
 
 use std::process::ExitCode;
 
@@ -43,6 +45,9 @@ enum Command {
         #[arg(long, value_parser = ["flag", "key"], default_value = "flag")]
         names: String,
     },
+    /// Serve an interactive viewer in the browser (every setting, every
+    /// stage of the pipeline) and print its URL.
+    Serve(serve::ServeArgs),
     /// Measure the renderer on the peers' workloads.
     Bench {
         #[command(subcommand)]
@@ -93,6 +98,7 @@ fn run(command: Command, matches: &clap::ArgMatches) -> pinhole::Result<()> {
         Command::Scene(args) => scene_cmd::run(&args),
         Command::Bench { work } => bench::run(&work),
         Command::Scanout(args) => scanout::run(&args),
+        Command::Serve(args) => serve::run(&args),
         Command::Settings { names } => {
             use pinhole::render::settings::{markdown_table, Naming};
             let naming = if names == "key" {
