@@ -82,10 +82,22 @@ pub fn router(state: Arc<State>) -> Router {
     let upload_limit = usize::try_from(state.config.max_upload).unwrap_or(usize::MAX);
     let sockets = Arc::new(tokio::sync::Semaphore::new(MAX_SOCKETS));
     Router::new()
-        .route("/", get(|| async { page(INDEX, "text/html; charset=utf-8") }))
-        .route("/app.js", get(|| async { page(APP_JS, "text/javascript; charset=utf-8") }))
-        .route("/style.css", get(|| async { page(STYLE, "text/css; charset=utf-8") }))
-        .route("/api/settings", get(|| async { Json(engine::settings_json()) }))
+        .route(
+            "/",
+            get(|| async { page(INDEX, "text/html; charset=utf-8") }),
+        )
+        .route(
+            "/app.js",
+            get(|| async { page(APP_JS, "text/javascript; charset=utf-8") }),
+        )
+        .route(
+            "/style.css",
+            get(|| async { page(STYLE, "text/css; charset=utf-8") }),
+        )
+        .route(
+            "/api/settings",
+            get(|| async { Json(engine::settings_json()) }),
+        )
         .route("/api/scene", get(scene))
         .route("/api/models", get(models))
         .route("/api/open", post(open))
@@ -95,10 +107,7 @@ pub fn router(state: Arc<State>) -> Router {
             post(upload).layer(DefaultBodyLimit::max(upload_limit)),
         )
         .route("/api/render", get(render_http))
-        .route(
-            "/ws",
-            get(move |s, ws| socket(s, ws, sockets.clone())),
-        )
+        .route("/ws", get(move |s, ws| socket(s, ws, sockets.clone())))
         .layer(DefaultBodyLimit::max(MAX_BODY))
         .layer(middleware::from_fn_with_state(state.clone(), guard))
         .layer(tower_http::catch_panic::CatchPanicLayer::custom(|_| {
@@ -126,7 +135,10 @@ fn loopback_host(host: &str, port: u16) -> bool {
         }
         _ => host,
     };
-    matches!(name, "localhost" | "[::1]") || name.starts_with("127.")
+    matches!(name, "localhost" | "[::1]")
+        || name
+            .parse::<std::net::Ipv4Addr>()
+            .is_ok_and(|a| a.is_loopback())
 }
 
 /// The checks every request passes, and the headers every answer gets.
@@ -153,8 +165,11 @@ async fn guard(Shared(state): Shared<Arc<State>>, request: HttpRequest, next: Ne
             .and_then(|o| o.strip_prefix("http://"))
             .is_some_and(|o| o == host);
         if !same {
-            return ApiError(StatusCode::FORBIDDEN, "cross-origin requests are refused".into())
-                .into_response();
+            return ApiError(
+                StatusCode::FORBIDDEN,
+                "cross-origin requests are refused".into(),
+            )
+            .into_response();
         }
     }
     let mut response = next.run(request).await;
@@ -202,8 +217,8 @@ async fn load(
     state: &Arc<State>,
     load: impl FnOnce() -> pinhole::Result<Model> + Send + 'static,
 ) -> Result<Json<serde_json::Value>, ApiError> {
-    let loaded = tokio::task::spawn_blocking(move || std::panic::catch_unwind(AssertUnwindSafe(load)))
-        .await;
+    let loaded =
+        tokio::task::spawn_blocking(move || std::panic::catch_unwind(AssertUnwindSafe(load))).await;
     match loaded {
         Ok(Ok(Ok(model))) => {
             let described = model.describe();
@@ -323,9 +338,18 @@ fn vec3(text: &str, what: &str) -> Result<[f32; 3], ApiError> {
         .split(',')
         .map(|p| p.trim().parse::<f32>())
         .collect::<Result<_, _>>()
-        .map_err(|_| ApiError(StatusCode::BAD_REQUEST, format!("{what}: expects x,y,z, got '{text}'")))?;
-    <[f32; 3]>::try_from(parts)
-        .map_err(|_| ApiError(StatusCode::BAD_REQUEST, format!("{what}: expects x,y,z, got '{text}'")))
+        .map_err(|_| {
+            ApiError(
+                StatusCode::BAD_REQUEST,
+                format!("{what}: expects x,y,z, got '{text}'"),
+            )
+        })?;
+    <[f32; 3]>::try_from(parts).map_err(|_| {
+        ApiError(
+            StatusCode::BAD_REQUEST,
+            format!("{what}: expects x,y,z, got '{text}'"),
+        )
+    })
 }
 
 /// The request a query string describes: `width`, `height`, `eye`,
@@ -359,7 +383,9 @@ fn query_request(mut q: BTreeMap<String, String>) -> Result<(Request, bool), Api
         Some(v) => View::parse(&v)?,
         None => View::Color,
     };
-    let overlay = q.remove("overlay").is_some_and(|v| v == "on" || v == "true");
+    let overlay = q
+        .remove("overlay")
+        .is_some_and(|v| v == "on" || v == "true");
     let npy = match q.remove("format").as_deref() {
         None | Some("png") => false,
         Some("npy") => true,
@@ -423,8 +449,12 @@ async fn render_http(
     let mut headers = HeaderMap::new();
     if npy {
         let depth = rendered.depth.as_deref().unwrap_or_default();
-        let bytes = pinhole::output::npy_f32(depth, rendered.height as usize, rendered.width as usize);
-        headers.insert(header::CONTENT_TYPE, HeaderValue::from_static("application/octet-stream"));
+        let bytes =
+            pinhole::output::npy_f32(depth, rendered.height as usize, rendered.width as usize);
+        headers.insert(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/octet-stream"),
+        );
         return Ok((headers, bytes).into_response());
     }
     let png = tokio::task::spawn_blocking(move || rendered.png())
@@ -506,7 +536,10 @@ async fn frames(state: Arc<State>, socket: WebSocket) {
                 continue;
             }
         };
-        if send_frames(&state, &mut sink, &mut rx, id, request).await.is_err() {
+        if send_frames(&state, &mut sink, &mut rx, id, request)
+            .await
+            .is_err()
+        {
             break;
         }
     }
@@ -537,7 +570,11 @@ async fn send_frames(
     let (w, h) = (request.width, request.height);
     let send = |header: serde_json::Value, rgb: Vec<u8>| frame_message(header, &rgb);
     let error = |e: ApiError| {
-        Message::Text(json!({ "id": id, "status": e.0.as_u16(), "error": e.1 }).to_string().into())
+        Message::Text(
+            json!({ "id": id, "status": e.0.as_u16(), "error": e.1 })
+                .to_string()
+                .into(),
+        )
     };
     if !progressive(&request) {
         let message = match run_render(state, request).await {
@@ -587,7 +624,9 @@ async fn send_frames(
                 header["kind"] = if y + bh >= h { "last_tile" } else { "tile" }.into();
                 header["rect"] = json!([0, y, w, bh]);
                 header["ms"] = (start.elapsed().as_secs_f64() * 1e3).into();
-                sink.send(send(header, rows.to_vec())).await.map_err(|_| ())?;
+                sink.send(send(header, rows.to_vec()))
+                    .await
+                    .map_err(|_| ())?;
             }
             Err(e) => return sink.send(error(e)).await.map_err(|_| ()),
         }

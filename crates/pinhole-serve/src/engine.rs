@@ -250,13 +250,15 @@ impl Request {
             setting.apply(&mut options, &Value::Text(value))?;
         }
         // The server's own bounds: memory and worker threads.
-        options.max_memory = Some(options.max_memory.unwrap_or(MAX_MEMORY_MIB).min(MAX_MEMORY_MIB));
+        options.max_memory = Some(
+            options
+                .max_memory
+                .unwrap_or(MAX_MEMORY_MIB)
+                .min(MAX_MEMORY_MIB),
+        );
         let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
         options.threads = options.threads.map(|t| t.min(cores));
-        options.aux = matches!(
-            self.view,
-            View::Normals | View::Instances | View::Triangles
-        );
+        options.aux = matches!(self.view, View::Normals | View::Instances | View::Triangles);
         options.aux_parts = AuxParts {
             instance_id: self.view == View::Instances,
             triangle_id: self.view == View::Triangles,
@@ -293,7 +295,11 @@ impl Request {
         let spec = CameraSpec {
             eye: c.eye.map(|v| finite(v, "eye")).transpose()?,
             target: c.target.map(|v| finite(v, "target")).transpose()?,
-            up: c.up.map(|v| finite(v, "up")).transpose()?.unwrap_or(Vec3::Y),
+            up: c
+                .up
+                .map(|v| finite(v, "up"))
+                .transpose()?
+                .unwrap_or(Vec3::Y),
             fov_degrees: c.fov.unwrap_or(40.0),
             projection: options.projection.unwrap_or_default(),
             ..CameraSpec::default()
@@ -400,7 +406,12 @@ impl Rendered {
         );
         use image::ImageEncoder;
         encoder
-            .write_image(&self.rgb, self.width, self.height, image::ExtendedColorType::Rgb8)
+            .write_image(
+                &self.rgb,
+                self.width,
+                self.height,
+                image::ExtendedColorType::Rgb8,
+            )
             .expect("an in-memory PNG of a valid size");
         out
     }
@@ -411,7 +422,9 @@ fn depth_range(depth: &[f32]) -> (f32, f32) {
     depth
         .iter()
         .filter(|d| d.is_finite())
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)))
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &d| {
+            (a.min(d), b.max(d))
+        })
 }
 
 /// The pixels of `view`: the image (sRGB, as `pinhole render` writes it)

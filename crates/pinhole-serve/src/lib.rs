@@ -88,10 +88,7 @@ pub struct State {
 impl State {
     /// The model shown now.
     pub fn model(&self) -> Arc<Model> {
-        self.model
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone()
+        self.model.read().unwrap_or_else(|e| e.into_inner()).clone()
     }
 
     /// Shows `model` from now on.
@@ -144,7 +141,10 @@ pub async fn start(config: Config) -> pinhole::Result<Server> {
     let listener = tokio::net::TcpListener::bind((config.host, config.port))
         .await
         .map_err(|e| {
-            pinhole::Error::invalid(format!("cannot listen on {}:{}: {e}", config.host, config.port))
+            pinhole::Error::invalid(format!(
+                "cannot listen on {}:{}: {e}",
+                config.host, config.port
+            ))
         })?;
     let addr = listener
         .local_addr()

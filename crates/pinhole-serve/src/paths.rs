@@ -148,7 +148,14 @@ mod tests {
         let models = ModelDir::new(&dir).unwrap();
         assert!(models.resolve("sub/a.obj").is_ok());
         assert!(models.resolve("./sub/a.obj").is_ok());
-        for bad in ["../x.obj", "sub/../../x.obj", "..", "sub\\..\\a.obj", "%2e%2e/x", "a\0b"] {
+        for bad in [
+            "../x.obj",
+            "sub/../../x.obj",
+            "..",
+            "sub\\..\\a.obj",
+            "%2e%2e/x",
+            "a\0b",
+        ] {
             assert!(
                 matches!(models.resolve(bad), Err(Refused::Malformed(_))),
                 "{bad}"
@@ -167,7 +174,10 @@ mod tests {
             ));
             assert_eq!(models.list(), vec!["sub/a.obj".to_string()]);
         }
-        assert!(matches!(models.resolve("nope.obj"), Err(Refused::Missing(_))));
+        assert!(matches!(
+            models.resolve("nope.obj"),
+            Err(Refused::Missing(_))
+        ));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

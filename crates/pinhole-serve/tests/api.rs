@@ -19,7 +19,8 @@ struct Folder(PathBuf);
 
 impl Folder {
     fn new(tag: &str) -> Folder {
-        let root = std::env::temp_dir().join(format!("pinhole-serve-api-{tag}-{}", std::process::id()));
+        let root =
+            std::env::temp_dir().join(format!("pinhole-serve-api-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         let models = root.join("models");
         std::fs::create_dir_all(models.join("sub")).unwrap();
@@ -32,7 +33,11 @@ impl Folder {
         std::fs::write(models.join("broken.obj"), "v 0 0 0\nf 1 2 9\n").unwrap();
         std::fs::write(models.join("notes.txt"), "not a model\n").unwrap();
         // A file outside the folder, and links to it from inside.
-        std::fs::write(root.join("secret.obj"), "# SECRET-MARKER\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        std::fs::write(
+            root.join("secret.obj"),
+            "# SECRET-MARKER\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        )
+        .unwrap();
         #[cfg(unix)]
         {
             std::os::unix::fs::symlink(root.join("secret.obj"), models.join("link.obj")).unwrap();
@@ -75,12 +80,9 @@ fn cube_obj() -> String {
 }
 
 async fn server(config: Config) -> Server {
-    pinhole_serve::start(Config {
-        port: 0,
-        ..config
-    })
-    .await
-    .expect("the server starts")
+    pinhole_serve::start(Config { port: 0, ..config })
+        .await
+        .expect("the server starts")
 }
 
 /// A response: status, headers (lower-case names), body.
@@ -104,7 +106,14 @@ impl Answer {
 
 /// One request, written as given (`host`: the Host header, none when
 /// `None`), the answer read to the end.
-async fn raw(server: &Server, method: &str, path: &str, host: Option<&str>, extra: &[(&str, &str)], body: &[u8]) -> Answer {
+async fn raw(
+    server: &Server,
+    method: &str,
+    path: &str,
+    host: Option<&str>,
+    extra: &[(&str, &str)],
+    body: &[u8],
+) -> Answer {
     let mut s = TcpStream::connect(server.addr).await.unwrap();
     let mut head = format!("{method} {path} HTTP/1.1\r\n");
     if let Some(h) = host {
@@ -113,7 +122,10 @@ async fn raw(server: &Server, method: &str, path: &str, host: Option<&str>, extr
     for (n, v) in extra {
         head += &format!("{n}: {v}\r\n");
     }
-    head += &format!("Content-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+    head += &format!(
+        "Content-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    );
     s.write_all(head.as_bytes()).await.unwrap();
     // The server may answer (413) before reading the whole body.
     let _ = s.write_all(body).await;
@@ -132,22 +144,38 @@ fn parse(bytes: &[u8]) -> Answer {
         .expect("a complete head");
     let head = String::from_utf8_lossy(&bytes[..end]);
     let mut lines = head.lines();
-    let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+    let status = lines
+        .next()
+        .unwrap()
+        .split(' ')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
     let headers: Vec<(String, String)> = lines
         .filter_map(|l| l.split_once(':'))
         .map(|(n, v)| (n.trim().to_ascii_lowercase(), v.trim().to_string()))
         .collect();
     let mut body = bytes[end + 4..].to_vec();
-    if headers.iter().any(|(n, v)| n == "transfer-encoding" && v == "chunked") {
+    if headers
+        .iter()
+        .any(|(n, v)| n == "transfer-encoding" && v == "chunked")
+    {
         body = dechunk(&body);
     }
-    Answer { status, headers, body }
+    Answer {
+        status,
+        headers,
+        body,
+    }
 }
 
 fn dechunk(mut b: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
     loop {
-        let Some(eol) = b.windows(2).position(|w| w == b"\r\n") else { break };
+        let Some(eol) = b.windows(2).position(|w| w == b"\r\n") else {
+            break;
+        };
         let n = usize::from_str_radix(std::str::from_utf8(&b[..eol]).unwrap().trim(), 16).unwrap();
         if n == 0 {
             break;
@@ -175,7 +203,13 @@ fn png_rgb(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
 
 /// The library's own render of the built-in scene, as `pinhole render
 /// --eye --target --fov --size` makes it.
-fn library_render(eye: [f32; 3], target: [f32; 3], w: u32, h: u32, options: &pinhole::RenderOptions) -> Vec<u8> {
+fn library_render(
+    eye: [f32; 3],
+    target: [f32; 3],
+    w: u32,
+    h: u32,
+    options: &pinhole::RenderOptions,
+) -> Vec<u8> {
     let scene = pinhole::scene::builtin::builtin("default").unwrap();
     let spec = pinhole::CameraSpec {
         eye: Some(glam::Vec3::from(eye)),
@@ -198,9 +232,15 @@ async fn every_endpoint_answers_with_its_status() {
     .await;
     let page = get(&s, "/").await;
     assert_eq!(page.status, 200);
-    assert!(page.header("content-type").unwrap().starts_with("text/html"));
+    assert!(page
+        .header("content-type")
+        .unwrap()
+        .starts_with("text/html"));
     assert!(page.text().contains("/app.js"));
-    assert!(page.header("content-security-policy").unwrap().contains("default-src 'self'"));
+    assert!(page
+        .header("content-security-policy")
+        .unwrap()
+        .contains("default-src 'self'"));
     assert!(page.header("access-control-allow-origin").is_none());
     assert_eq!(get(&s, "/app.js").await.status, 200);
     assert_eq!(get(&s, "/style.css").await.status, 200);
@@ -208,25 +248,40 @@ async fn every_endpoint_answers_with_its_status() {
     assert_eq!(post(&s, "/api/settings", b"").await.status, 405);
 
     // The settings: every entry of the library's table, with its words.
-    let settings: serde_json::Value = serde_json::from_slice(&get(&s, "/api/settings").await.body).unwrap();
+    let settings: serde_json::Value =
+        serde_json::from_slice(&get(&s, "/api/settings").await.body).unwrap();
     let names: Vec<&str> = settings["settings"]
         .as_array()
         .unwrap()
         .iter()
         .map(|r| r["name"].as_str().unwrap())
         .collect();
-    let table: Vec<&str> = pinhole::render::settings::SETTINGS.iter().map(|s| s.name).collect();
+    let table: Vec<&str> = pinhole::render::settings::SETTINGS
+        .iter()
+        .map(|s| s.name)
+        .collect();
     assert_eq!(names, table);
     let shading = &settings["settings"][1];
     assert_eq!(shading["name"], "shading");
-    assert!(shading["values"].as_array().unwrap().iter().any(|v| v == "gouraud"));
+    assert!(shading["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|v| v == "gouraud"));
 
-    let scene: serde_json::Value = serde_json::from_slice(&get(&s, "/api/scene").await.body).unwrap();
+    let scene: serde_json::Value =
+        serde_json::from_slice(&get(&s, "/api/scene").await.body).unwrap();
     assert_eq!(scene["name"], "builtin:default");
     assert!(scene["camera"]["eye"].is_array());
 
-    let models: serde_json::Value = serde_json::from_slice(&get(&s, "/api/models").await.body).unwrap();
-    let listed: Vec<&str> = models["models"].as_array().unwrap().iter().map(|m| m.as_str().unwrap()).collect();
+    let models: serde_json::Value =
+        serde_json::from_slice(&get(&s, "/api/models").await.body).unwrap();
+    let listed: Vec<&str> = models["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap())
+        .collect();
     // The links out of the folder are not listed; notes.txt is no model.
     assert_eq!(listed, ["broken.obj", "sub/cube.obj", "tri.obj"]);
 
@@ -234,7 +289,10 @@ async fn every_endpoint_answers_with_its_status() {
     assert_eq!(opened.status, 200, "{}", opened.text());
     assert!(opened.text().contains("\"triangles\":12"));
     assert_eq!(get(&s, "/api/open?name=tri.obj").await.status, 405);
-    assert_eq!(post(&s, "/api/open?name=missing.obj", b"").await.status, 404);
+    assert_eq!(
+        post(&s, "/api/open?name=missing.obj", b"").await.status,
+        404
+    );
     assert_eq!(post(&s, "/api/open?name=notes.txt", b"").await.status, 415);
     let broken = post(&s, "/api/open?name=broken.obj", b"").await;
     assert_eq!(broken.status, 422, "{}", broken.text());
@@ -247,7 +305,11 @@ async fn every_endpoint_answers_with_its_status() {
     assert_eq!(post(&s, "/api/builtin?name=default", b"").await.status, 200);
 
     // A frame, the library's pixels exactly.
-    let r = get(&s, "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30&shading=gouraud").await;
+    let r = get(
+        &s,
+        "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30&shading=gouraud",
+    )
+    .await;
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(r.header("content-type"), Some("image/png"));
     let (w, h, rgb) = png_rgb(&r.body);
@@ -255,9 +317,15 @@ async fn every_endpoint_answers_with_its_status() {
     let mut options = pinhole::RenderOptions::default();
     pinhole::render::settings::setting("shading")
         .unwrap()
-        .apply(&mut options, &pinhole::render::settings::Value::Text("gouraud".into()))
+        .apply(
+            &mut options,
+            &pinhole::render::settings::Value::Text("gouraud".into()),
+        )
         .unwrap();
-    assert_eq!(rgb, library_render([4.0, 3.0, 6.0], [0.0, 0.5, 0.0], 160, 90, &options));
+    assert_eq!(
+        rgb,
+        library_render([4.0, 3.0, 6.0], [0.0, 0.5, 0.0], 160, 90, &options)
+    );
 
     let npy = get(&s, "/api/render?width=16&height=9&format=npy").await;
     assert_eq!(npy.status, 200);
@@ -270,10 +338,17 @@ async fn every_endpoint_answers_with_its_status() {
     let mut expected_options = pinhole::RenderOptions::default();
     let expected = pinhole::render::settings::setting("shading")
         .unwrap()
-        .apply(&mut expected_options, &pinhole::render::settings::Value::Text("bogus".into()))
+        .apply(
+            &mut expected_options,
+            &pinhole::render::settings::Value::Text("bogus".into()),
+        )
         .unwrap_err()
         .to_string();
-    assert!(bad.text().contains(&expected.replace('\'', "'")), "{} vs {expected}", bad.text());
+    assert!(
+        bad.text().contains(&expected.replace('\'', "'")),
+        "{} vs {expected}",
+        bad.text()
+    );
     for query in [
         "max_depth=-1",
         "samples=abc",
@@ -299,7 +374,11 @@ async fn every_endpoint_answers_with_its_status() {
 async fn host_and_origin_are_checked() {
     let s = server(Config::default()).await;
     let port = s.addr.port();
-    for host in [format!("127.0.0.1:{port}"), format!("localhost:{port}"), "localhost".into()] {
+    for host in [
+        format!("127.0.0.1:{port}"),
+        format!("localhost:{port}"),
+        "localhost".into(),
+    ] {
         let a = raw(&s, "GET", "/api/scene", Some(&host), &[], b"").await;
         assert_eq!(a.status, 200, "{host}");
     }
@@ -315,9 +394,29 @@ async fn host_and_origin_are_checked() {
     assert_eq!(raw(&s, "GET", "/", None, &[], b"").await.status, 400);
     let host = s.addr.to_string();
     let same = format!("http://{host}");
-    assert_eq!(raw(&s, "POST", "/api/builtin", Some(&host), &[("Origin", &same)], b"").await.status, 200);
+    assert_eq!(
+        raw(
+            &s,
+            "POST",
+            "/api/builtin",
+            Some(&host),
+            &[("Origin", &same)],
+            b""
+        )
+        .await
+        .status,
+        200
+    );
     for origin in ["http://evil.example", "null", &format!("https://{host}")] {
-        let a = raw(&s, "POST", "/api/builtin", Some(&host), &[("Origin", origin)], b"").await;
+        let a = raw(
+            &s,
+            "POST",
+            "/api/builtin",
+            Some(&host),
+            &[("Origin", origin)],
+            b"",
+        )
+        .await;
         assert_eq!(a.status, 403, "{origin}");
     }
     s.stop().await.unwrap();
@@ -373,9 +472,15 @@ async fn path_traversal_is_refused_in_every_spelling() {
     }
     // The links out are refused as outside (403), not as missing.
     assert_eq!(post(&s, "/api/open?name=link.obj", b"").await.status, 403);
-    assert_eq!(post(&s, "/api/open?name=up/secret.obj", b"").await.status, 403);
+    assert_eq!(
+        post(&s, "/api/open?name=up/secret.obj", b"").await.status,
+        403
+    );
     // And a name inside still opens.
-    assert_eq!(post(&s, "/api/open?name=./sub/cube.obj", b"").await.status, 200);
+    assert_eq!(
+        post(&s, "/api/open?name=./sub/cube.obj", b"").await.status,
+        200
+    );
     // No folder at all: nothing to open.
     let bare = server(Config::default()).await;
     assert_eq!(post(&bare, "/api/open?name=tri.obj", b"").await.status, 404);
@@ -400,16 +505,33 @@ async fn uploads_are_capped_and_malformed_models_reported() {
     assert_eq!(a.status, 415);
     for (name, body) in [
         ("bad.obj", &b"v 0 0 0\nf 1 2 7\n"[..]),
-        ("bad.ply", b"ply\nformat ascii 1.0\nelement vertex 99999999999\nend_header\n"),
+        (
+            "bad.ply",
+            b"ply\nformat ascii 1.0\nelement vertex 99999999999\nend_header\n",
+        ),
         ("bad.glb", b"glTF\x02\x00\x00\x00garbage"),
-        ("bad.stl", b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n"),
+        (
+            "bad.stl",
+            b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n",
+        ),
         ("bad.toml", b"[[camera]\n"),
     ] {
         let a = post(&s, &format!("/api/upload?name={name}"), body).await;
-        assert!(matches!(a.status, 400 | 422), "{name}: {} {}", a.status, a.text());
+        assert!(
+            matches!(a.status, 400 | 422),
+            "{name}: {} {}",
+            a.status,
+            a.text()
+        );
         let text = a.text();
-        assert!(text.contains(name), "{name}: the message names the upload: {text}");
-        assert!(!text.contains("pinhole-serve-"), "{name}: no server path: {text}");
+        assert!(
+            text.contains(name),
+            "{name}: the message names the upload: {text}"
+        );
+        assert!(
+            !text.contains("pinhole-serve-"),
+            "{name}: no server path: {text}"
+        );
     }
     // The server goes on, still showing the last good upload.
     assert!(get(&s, "/api/scene").await.text().contains("my cube.obj"));
@@ -520,16 +642,28 @@ fn request(id: u64, w: u32, h: u32, settings: serde_json::Value) -> Message {
 async fn websocket_frames_match_http_and_the_latest_request_wins() {
     let s = server(Config::default()).await;
     let mut socket = ws(&s).await;
-    socket.send(request(1, 160, 90, serde_json::json!({}))).await.unwrap();
+    socket
+        .send(request(1, 160, 90, serde_json::json!({})))
+        .await
+        .unwrap();
     let (header, rgb) = next_frame(&mut socket).await;
     assert_eq!(header["kind"], "frame");
     assert_eq!(header["id"], 1);
-    let http = get(&s, "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30").await;
+    let http = get(
+        &s,
+        "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30",
+    )
+    .await;
     assert_eq!(rgb, png_rgb(&http.body).2);
 
     // A bad setting: the table's message, and the socket stays open.
     socket
-        .send(request(2, 160, 90, serde_json::json!({"max_depth": "lots"})))
+        .send(request(
+            2,
+            160,
+            90,
+            serde_json::json!({"max_depth": "lots"}),
+        ))
         .await
         .unwrap();
     let (header, _) = next_frame(&mut socket).await;
@@ -539,33 +673,51 @@ async fn websocket_frames_match_http_and_the_latest_request_wins() {
     // The ray tracer: a coarse frame first, then bands that together are
     // the full-resolution frame, bit for bit.
     let trace = serde_json::json!({"renderer": "trace"});
-    socket.send(request(3, 160, 90, trace.clone())).await.unwrap();
+    socket
+        .send(request(3, 160, 90, trace.clone()))
+        .await
+        .unwrap();
     let (coarse, small) = next_frame(&mut socket).await;
     assert_eq!(coarse["kind"], "coarse");
     assert_eq!(small.len(), 40 * 22 * 3);
     let mut image = vec![0u8; 160 * 90 * 3];
     loop {
         let (h, rows) = next_frame(&mut socket).await;
-        let rect: Vec<usize> = h["rect"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect();
+        let rect: Vec<usize> = h["rect"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap() as usize)
+            .collect();
         image[rect[1] * 160 * 3..(rect[1] + rect[3]) * 160 * 3].copy_from_slice(&rows);
         if h["kind"] == "last_tile" {
             break;
         }
         assert_eq!(h["kind"], "tile");
     }
-    let full = get(&s, "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30&renderer=trace").await;
+    let full = get(
+        &s,
+        "/api/render?width=160&height=90&eye=4,3,6&target=0,0.5,0&fov=30&renderer=trace",
+    )
+    .await;
     assert_eq!(image, png_rgb(&full.body).2);
 
     // Twenty requests at once: the last is answered, older ones that were
     // still waiting are dropped, never answered after a newer one.
     for id in 10..30 {
-        socket.send(request(id, 320, 180, serde_json::json!({}))).await.unwrap();
+        socket
+            .send(request(id, 320, 180, serde_json::json!({})))
+            .await
+            .unwrap();
     }
     let mut seen = Vec::new();
     loop {
         let (h, _) = next_frame(&mut socket).await;
         let id = h["id"].as_u64().unwrap();
-        assert!(seen.last().is_none_or(|&last| id > last), "{id} after {seen:?}");
+        assert!(
+            seen.last().is_none_or(|&last| id > last),
+            "{id} after {seen:?}"
+        );
         seen.push(id);
         if id == 29 {
             break;
@@ -583,7 +735,12 @@ async fn clients_that_leave_mid_frame_do_not_hurt_the_server() {
         // A WebSocket dropped while its traced frame renders.
         let mut socket = ws(&s).await;
         socket
-            .send(request(1, 960, 540, serde_json::json!({"renderer": "trace"})))
+            .send(request(
+                1,
+                960,
+                540,
+                serde_json::json!({"renderer": "trace"}),
+            ))
             .await
             .unwrap();
         tokio::time::sleep(Duration::from_millis(20)).await;
@@ -603,7 +760,10 @@ async fn clients_that_leave_mid_frame_do_not_hurt_the_server() {
     }
     assert_eq!(get(&s, "/api/scene").await.status, 200);
     let mut socket = ws(&s).await;
-    socket.send(request(7, 64, 36, serde_json::json!({}))).await.unwrap();
+    socket
+        .send(request(7, 64, 36, serde_json::json!({})))
+        .await
+        .unwrap();
     let (header, rgb) = next_frame(&mut socket).await;
     assert_eq!(header["id"], 7);
     assert_eq!(rgb.len(), 64 * 36 * 3);
@@ -616,7 +776,12 @@ fn the_stopped_server_removes_its_upload_folder() {
     runtime.block_on(async {
         let s = server(Config::default()).await;
         let port = s.addr.port();
-        assert_eq!(post(&s, "/api/upload?name=c.obj", cube_obj().as_bytes()).await.status, 200);
+        assert_eq!(
+            post(&s, "/api/upload?name=c.obj", cube_obj().as_bytes())
+                .await
+                .status,
+            200
+        );
         s.stop().await.unwrap();
         let dir = std::env::temp_dir().join(format!("pinhole-serve-{}-{port}", std::process::id()));
         assert!(!Path::new(&dir).exists());
