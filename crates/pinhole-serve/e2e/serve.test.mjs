@@ -164,8 +164,8 @@ test('the canvas shows the pixels of `pinhole render` with the same camera and s
   assert.equal(r.diff, 0, 'flat shading');
   await setSetting('shading', 'depth');
   const depth = await canvasPixels();
-  // The depth shading mode is grey.
-  for (let i = 0; i < depth.length; i += 4) assert.ok(depth[i] === depth[i + 1] && depth[i + 1] === depth[i + 2]);
+  r = await differsFromCli(['--shading', 'depth'], '320x180');
+  assert.equal(r.diff, 0, 'the depth shading mode');
   assert.notDeepEqual(flat, depth);
   await setSetting('shading', '');
   await setSetting('renderer', 'trace');
@@ -293,12 +293,17 @@ test('stage views: depth, normals, ids, wireframe overlay, live statistics', asy
   await setCamera('1,1,8', '0,0.5,0', '30');
   const stats2 = await page.$eval('#stats', (e) => e.textContent);
   assert.notEqual(stats1, stats2, 'the statistics follow the view');
+  await page.uncheck('#show-stats');
   if (process.env.PINHOLE_SCREENSHOTS) {
+    // At the window's own size: the depth buffer under the clipped wireframe.
+    await page.goto(url);
+    await page.waitForFunction(() => window.pinholeViewer.ready && window.pinholeViewer.complete >= 1);
+    await page.selectOption('#view', 'depth');
     await page.check('#overlay');
     await frameOf(await latest());
     await page.screenshot({ path: join(root, 'docs/serve-stages.png') });
-    await page.uncheck('#overlay');
-    await page.uncheck('#show-stats');
+    await page.goto(`${url}?size=320x180`);
+    await page.waitForFunction(() => window.pinholeViewer.ready && window.pinholeViewer.complete >= 1);
   }
 });
 
