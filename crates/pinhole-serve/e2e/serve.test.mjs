@@ -73,6 +73,8 @@ after(async () => {
   if (process.env.PINHOLE_E2E_RESULTS) writeFileSync(process.env.PINHOLE_E2E_RESULTS, JSON.stringify(results, null, 2));
   console.log('figures:', JSON.stringify(results));
   rmSync(work, { recursive: true, force: true });
+  // Ctrl-C stops the server cleanly (exit status 0).
+  assert.equal(results.stopped_cleanly, true, `the server did not stop on SIGINT: ${server && server.stderrText}`);
 });
 
 /// Waits until the page has the complete frame (or error) of request `id`.

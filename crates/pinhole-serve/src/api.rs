@@ -568,7 +568,16 @@ async fn send_frames(
 ) -> Result<(), ()> {
     let start = std::time::Instant::now();
     let (w, h) = (request.width, request.height);
-    let send = |header: serde_json::Value, rgb: Vec<u8>| frame_message(header, &rgb);
+    // A frame's header: its meta, the request's id, the kind, the
+    // rectangle of the full image its pixels cover, the time so far.
+    let header = |r: &Rendered, kind: &str, rect: [u32; 4]| {
+        let mut h = r.meta();
+        h["id"] = id.into();
+        h["kind"] = kind.into();
+        h["rect"] = json!(rect);
+        h["ms"] = (start.elapsed().as_secs_f64() * 1e3).into();
+        h
+    };
     let error = |e: ApiError| {
         Message::Text(
             json!({ "id": id, "status": e.0.as_u16(), "error": e.1 })
@@ -578,14 +587,7 @@ async fn send_frames(
     };
     if !progressive(&request) {
         let message = match run_render(state, request).await {
-            Ok(r) => {
-                let mut header = r.meta();
-                header["id"] = id.into();
-                header["kind"] = "frame".into();
-                header["rect"] = json!([0, 0, w, h]);
-                header["ms"] = (start.elapsed().as_secs_f64() * 1e3).into();
-                send(header, r.rgb)
-            }
+            Ok(r) => frame_message(header(&r, "frame", [0, 0, w, h]), &r.rgb),
             Err(e) => error(e),
         };
         return sink.send(message).await.map_err(|_| ());
@@ -596,12 +598,8 @@ async fn send_frames(
     coarse.height = (h / 4).max(1);
     match run_render(state, coarse).await {
         Ok(r) => {
-            let mut header = r.meta();
-            header["id"] = id.into();
-            header["kind"] = "coarse".into();
-            header["rect"] = json!([0, 0, w, h]);
-            header["ms"] = (start.elapsed().as_secs_f64() * 1e3).into();
-            sink.send(send(header, r.rgb)).await.map_err(|_| ())?;
+            let m = frame_message(header(&r, "coarse", [0, 0, w, h]), &r.rgb);
+            sink.send(m).await.map_err(|_| ())?;
         }
         Err(e) => return sink.send(error(e)).await.map_err(|_| ()),
     }
@@ -619,14 +617,9 @@ async fn send_frames(
         match run_render(state, part).await {
             Ok(r) => {
                 let rows = &r.rgb[(y * w * 3) as usize..((y + bh) * w * 3) as usize];
-                let mut header = r.meta();
-                header["id"] = id.into();
-                header["kind"] = if y + bh >= h { "last_tile" } else { "tile" }.into();
-                header["rect"] = json!([0, y, w, bh]);
-                header["ms"] = (start.elapsed().as_secs_f64() * 1e3).into();
-                sink.send(send(header, rows.to_vec()))
-                    .await
-                    .map_err(|_| ())?;
+                let kind = if y + bh >= h { "last_tile" } else { "tile" };
+                let m = frame_message(header(&r, kind, [0, y, w, bh]), rows);
+                sink.send(m).await.map_err(|_| ())?;
             }
             Err(e) => return sink.send(error(e)).await.map_err(|_| ()),
         }

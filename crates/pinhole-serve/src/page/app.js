@@ -374,24 +374,22 @@ async function modelControls() {
   const list = await getJson('/api/models');
   viewer.maxUpload = list.max_upload;
   $('upload-cap').textContent = `uploads up to ${(list.max_upload / 2 ** 20).toFixed(0)} MiB`;
+  const addOptions = (select, values) => {
+    for (const v of values) {
+      const o = document.createElement('option');
+      o.value = v;
+      o.textContent = v;
+      select.append(o);
+    }
+  };
   const models = $('models');
-  for (const m of list.models) {
-    const o = document.createElement('option');
-    o.value = m;
-    o.textContent = m;
-    models.append(o);
-  }
+  addOptions(models, list.models);
   models.disabled = !list.folder;
   models.addEventListener('change', () => {
     if (models.value) openWith(`/api/open?name=${encodeURIComponent(models.value)}`, { method: 'POST' });
   });
   const builtins = $('builtins');
-  for (const b of list.builtins) {
-    const o = document.createElement('option');
-    o.value = b;
-    o.textContent = b;
-    builtins.append(o);
-  }
+  addOptions(builtins, list.builtins);
   builtins.addEventListener('change', () =>
     openWith(`/api/builtin?name=${encodeURIComponent(builtins.value)}`, { method: 'POST' }));
   $('upload').addEventListener('change', (e) => e.target.files[0] && upload(e.target.files[0]));
