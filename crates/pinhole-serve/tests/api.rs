@@ -172,10 +172,7 @@ fn parse(bytes: &[u8]) -> Answer {
 
 fn dechunk(mut b: &[u8]) -> Vec<u8> {
     let mut out = Vec::new();
-    loop {
-        let Some(eol) = b.windows(2).position(|w| w == b"\r\n") else {
-            break;
-        };
+    while let Some(eol) = b.windows(2).position(|w| w == b"\r\n") {
         let n = usize::from_str_radix(std::str::from_utf8(&b[..eol]).unwrap().trim(), 16).unwrap();
         if n == 0 {
             break;
@@ -345,7 +342,7 @@ async fn every_endpoint_answers_with_its_status() {
         .unwrap_err()
         .to_string();
     assert!(
-        bad.text().contains(&expected.replace('\'', "'")),
+        bad.text().contains(&expected),
         "{} vs {expected}",
         bad.text()
     );
