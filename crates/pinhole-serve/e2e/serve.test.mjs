@@ -345,6 +345,10 @@ test('frame rate at 960x540 and the first coarse traced frame', async () => {
   if (process.env.PINHOLE_SCREENSHOTS) {
     await page.goto(url);
     await page.waitForFunction(() => window.pinholeViewer.ready && window.pinholeViewer.complete >= 1);
+    // The newest request's frame (a resize after the first frame asks for
+    // another, and clears the canvas until it comes), then the shot.
+    await page.waitForTimeout(500);
+    await frameOf(await latest());
     await page.screenshot({ path: join(root, 'docs/serve.png') });
   }
   assert.ok(raster.frames > 0);
