@@ -70,13 +70,28 @@ impl Weights {
         self.k + self.dx * px + self.dy * py
     }
 
+    /// The weights before the divide at `(dx, dy)` pixels from the centre
+    /// of pixel (x, y) (a multisampled pixel's shading point).
+    #[inline]
+    pub(crate) fn q_off(&self, x: usize, y: usize, (dx, dy): (f32, f32)) -> Vec3 {
+        let px = x as f32 + 0.5 + dx - self.origin.0;
+        let py = y as f32 + 0.5 + dy - self.origin.1;
+        self.k + self.dx * px + self.dy * py
+    }
+
     /// Perspective-correct texture coordinates at the centre of pixel
     /// (x, y) from the source vertices' `uv`, and their exact derivatives
     /// along x and y: with `N = Σ q_i uv_i` and `D = Σ q_i` both linear in
     /// the window, `uv = N / D` and `∂uv/∂x = (∂N/∂x − uv ∂D/∂x) / D`.
     #[inline]
     pub(crate) fn uv_footprint(&self, uv: &[Vec2; 3], x: usize, y: usize) -> UvFootprint {
-        let q = self.q(x, y);
+        self.uv_footprint_of(uv, self.q(x, y))
+    }
+
+    /// [`uv_footprint`](Self::uv_footprint) where the weights before the
+    /// divide are `q`.
+    #[inline]
+    pub(crate) fn uv_footprint_of(&self, uv: &[Vec2; 3], q: Vec3) -> UvFootprint {
         let d = q.element_sum();
         let mix = |w: Vec3| uv[0] * w.x + uv[1] * w.y + uv[2] * w.z;
         let at = mix(q) / d;

@@ -17,6 +17,7 @@ pub(crate) mod background;
 pub mod clip;
 pub(crate) mod interpolate;
 pub mod lines;
+pub mod msaa;
 pub mod pipeline;
 pub mod probe;
 pub(crate) mod rasterize;

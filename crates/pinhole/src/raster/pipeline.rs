@@ -13,6 +13,7 @@ use glam::{Vec2, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::interpolate::Weights;
+use super::msaa::{rasterize_tile_msaa, MsaaBuffer, PixelSplit};
 use super::rasterize::{fragment, rasterize_tile_with, FragmentId, RasterStats, TileBuffer};
 use super::settings::{RasterSettings, RasterView, VIEWPORT_REACH};
 use super::setup::{setup, transform_vertices, Chunk, WindowMap, TILE_ROWS};
@@ -181,6 +182,16 @@ impl Rasterizer {
         if let Some(s) = &settings.scissor {
             s.validate(fb.width, fb.height)?;
         }
+        let samples = super::msaa::samples(settings.msaa)?;
+        if samples > 1 && settings.visibility != super::Visibility::ZBuffer && !settings.wireframe {
+            return Err(Error::Setting {
+                name: "msaa",
+                message: format!(
+                    "{samples} samples need visibility zbuffer (got {})",
+                    settings.visibility
+                ),
+            });
+        }
         // The pixels whose centres lie inside the viewport, within the image.
         let edge = |v: f32, max: usize| ((v - 0.5).ceil().max(0.0) as i32).min(max as i32);
         let mut map = WindowMap {
@@ -195,6 +206,7 @@ impl Rasterizer {
                 y1: edge(vp.y + vp.height, height),
             },
             tiles,
+            reach: super::msaa::reach(samples),
         };
         if let Some(s) = &settings.scissor {
             // Scissoring: the rectangle every bounding box and tile is cut to.
@@ -317,19 +329,33 @@ impl Rasterizer {
             .zip(capture_bands.into_par_iter())
             .enumerate()
             .map_init(
-                TileBuffer::default,
-                |buf, (tile, ((color, depth), visible))| {
-                    let rs = rasterize_tile_with(
-                        &self.chunks,
-                        tile,
-                        width,
-                        map.clip,
-                        settings.triangle_algorithm,
-                        passes.test,
-                        opaque.map(|p| &p.filter),
-                        buf,
-                    );
-                    let shaded = shader.shade_tile(tile, width, buf, color, depth);
+                <(TileBuffer, MsaaBuffer)>::default,
+                |(one, multi), (tile, ((color, depth), visible))| {
+                    let (rs, shaded, buf) = if samples > 1 {
+                        let rs = rasterize_tile_msaa(
+                            &self.chunks,
+                            tile,
+                            width,
+                            map.clip,
+                            samples,
+                            multi,
+                        );
+                        let shaded = shader.shade_tile_msaa(tile, width, multi, color, depth);
+                        (rs, shaded, &multi.pixel)
+                    } else {
+                        let rs = rasterize_tile_with(
+                            &self.chunks,
+                            tile,
+                            width,
+                            map.clip,
+                            settings.triangle_algorithm,
+                            passes.test,
+                            opaque.map(|p| &p.filter),
+                            one,
+                        );
+                        let shaded = shader.shade_tile(tile, width, one, color, depth);
+                        (rs, shaded, &*one)
+                    };
                     if !visible.is_empty() {
                         super::aov::capture_tile(visible, &self.chunks, &buf.id);
                     }
@@ -514,7 +540,6 @@ impl Shader<'_> {
     ) -> u64 {
         let y0 = tile * TILE_ROWS as usize;
         let mut shaded = 0;
-        let view_row = self.view.view_from_world.row(2);
         let rows = color.len() / width;
         // Neighbouring pixels mostly show the same triangle: its interpolation
         // set-up is made once and reused while the id repeats.
@@ -534,33 +559,160 @@ impl Shader<'_> {
                     continue;
                 };
                 shaded += 1;
-                let it = match &cached {
-                    Some((cid, it)) if *cid == id => it,
-                    _ => &cached.insert((id, self.interpolant(id))).1,
-                };
-                if self.mode == ShadingMode::Phong && !it.textured && !it.scalar {
-                    // Phong shading goes eight pixels at a time, the
-                    // divide and the interpolation included (textured
-                    // materials take the scalar path below).
-                    batch.push(x, it.weights.q(x, y0 + r), it);
-                    if batch.len == 8 {
-                        self.flush(&mut batch, colors, depths);
-                    }
-                    continue;
-                }
-                let b = it.at(x, y0 + r);
-                let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
-                // View depth: the distance from the eye plane along the view axis.
-                depths[x] = -view_row.dot(p.extend(1.0));
-                if self.depth_only {
-                    continue;
-                }
-                let uv = it.textured.then(|| it.uv_footprint(x, y0 + r));
-                colors[x] = self.shade(it, b, p, uv);
+                self.shade_pixel(
+                    &mut cached,
+                    &mut batch,
+                    x,
+                    y0 + r,
+                    id,
+                    Share::Whole,
+                    colors,
+                    depths,
+                );
             }
             self.flush(&mut batch, colors, depths);
         }
         shaded
+    }
+
+    /// [`shade_tile`](Self::shade_tile) over a multisampled tile: each
+    /// pixel's distinct triangles shaded once at its centre and weighted
+    /// by their samples, the background by its own (`raster::msaa`).
+    fn shade_tile_msaa(
+        &self,
+        tile: usize,
+        width: usize,
+        buf: &MsaaBuffer,
+        color: &mut [Vec3],
+        depth: &mut [f32],
+    ) -> u64 {
+        let y0 = tile * TILE_ROWS as usize;
+        let s = buf.samples;
+        let mut shaded = 0;
+        let rows = color.len() / width;
+        let mut cached: Option<(FragmentId, Interpolant)> = None;
+        let mut batch = PhongBatch::default();
+        let weight = 1.0 / s as f32;
+        for r in 0..rows {
+            let span = r * width..(r + 1) * width;
+            let (colors, depths) = (&mut color[span.clone()], &mut depth[span]);
+            for x in 0..width {
+                let at = ((r * width) + x) * s;
+                let ids = &buf.id[at..at + s];
+                let first = ids[0];
+                if ids.iter().all(|&v| v == first) {
+                    // One triangle (or none) under every sample: as without MSAA.
+                    match fragment(first) {
+                        None => {
+                            colors[x] = self.background.colour(self.draw, x, y0 + r);
+                            depths[x] = f32::INFINITY;
+                        }
+                        Some(id) => {
+                            shaded += 1;
+                            self.shade_pixel(
+                                &mut cached,
+                                &mut batch,
+                                x,
+                                y0 + r,
+                                id,
+                                Share::Whole,
+                                colors,
+                                depths,
+                            );
+                        }
+                    }
+                    continue;
+                }
+                let split = PixelSplit::of(ids, &buf.depth[at..at + s], buf.samples as u32);
+                colors[x] = Vec3::ZERO;
+                for k in 0..split.len {
+                    let w = split.counts[k] as f32 * weight;
+                    match fragment(split.ids[k]) {
+                        None => {
+                            colors[x] += self.background.colour(self.draw, x, y0 + r) * w;
+                        }
+                        Some(id) => {
+                            shaded += 1;
+                            let share = Share::Part {
+                                weight: w,
+                                depth: k == split.nearest,
+                                at: split.centroid(k),
+                            };
+                            self.shade_pixel(
+                                &mut cached,
+                                &mut batch,
+                                x,
+                                y0 + r,
+                                id,
+                                share,
+                                colors,
+                                depths,
+                            );
+                        }
+                    }
+                }
+            }
+            self.flush(&mut batch, colors, depths);
+        }
+        shaded
+    }
+
+    /// Shades visible triangle `id` at the centre of pixel `x` of row `y`
+    /// (`colors` and `depths` being that row), or queues it in `batch` for
+    /// the eight Phong lanes; `share` says how it enters the pixel.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn shade_pixel(
+        &self,
+        cached: &mut Option<(FragmentId, Interpolant)>,
+        batch: &mut PhongBatch,
+        x: usize,
+        y: usize,
+        id: FragmentId,
+        share: Share,
+        colors: &mut [Vec3],
+        depths: &mut [f32],
+    ) {
+        if self.depth_only && !share.writes_depth() {
+            return;
+        }
+        if !matches!(cached, Some((cid, _)) if *cid == id) {
+            *cached = Some((id, self.interpolant(id)));
+        }
+        let it = &cached.as_ref().expect("just set").1;
+        if self.mode == ShadingMode::Phong && !it.textured && !it.scalar {
+            // Phong shading goes eight pixels at a time, the divide and
+            // the interpolation included (textured materials take the
+            // scalar path below).
+            let q = match share {
+                Share::Whole => it.weights.q(x, y),
+                Share::Part { at, .. } => it.weights.q_off(x, y, at),
+            };
+            batch.push(x, q, it, share);
+            if batch.len == 8 {
+                self.flush(batch, colors, depths);
+            }
+            return;
+        }
+        let (b, uv) = match share {
+            Share::Whole => (it.at(x, y), it.textured.then(|| it.uv_footprint(x, y))),
+            Share::Part { at, .. } => (
+                it.at_off(x, y, at),
+                it.textured.then(|| {
+                    it.weights
+                        .uv_footprint_of(&it.uv, it.weights.q_off(x, y, at))
+                }),
+            ),
+        };
+        let p = it.p[0] * b.x + it.p[1] * b.y + it.p[2] * b.z;
+        if share.writes_depth() {
+            // View depth: the distance from the eye plane along the view axis.
+            depths[x] = -self.view.view_from_world.row(2).dot(p.extend(1.0));
+        }
+        if self.depth_only {
+            return;
+        }
+        share.put(&mut colors[x], self.shade(it, b, p, uv));
     }
 
     /// The interpolated normal before normalisation, facing the viewer's
@@ -608,7 +760,9 @@ impl Shader<'_> {
         if self.depth_only {
             let d = depth.to_array();
             for i in 0..n {
-                depths[batch.x[i]] = d[i];
+                if batch.share[i].writes_depth() {
+                    depths[batch.x[i]] = d[i];
+                }
             }
             batch.len = 0;
             return;
@@ -658,8 +812,10 @@ impl Shader<'_> {
                     .environment_diffuse(&draw.materials[batch.material[i] as usize], nrm.lane(i)),
                 None => Vec3::ZERO,
             };
-            colors[batch.x[i]] = c.lane(i) + env;
-            depths[batch.x[i]] = d[i];
+            batch.share[i].put(&mut colors[batch.x[i]], c.lane(i) + env);
+            if batch.share[i].writes_depth() {
+                depths[batch.x[i]] = d[i];
+            }
         }
         batch.len = 0;
     }
@@ -856,12 +1012,49 @@ struct PhongBatch {
     p: [[Vec3; 3]; 8],
     n: [[Vec3; 3]; 8],
     material: [u32; 8],
+    share: [Share; 8],
+}
+
+/// How a shaded triangle enters its pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+enum Share {
+    /// It is the pixel: colour and depth written.
+    #[default]
+    Whole,
+    /// It covers some of the pixel's samples (`raster::msaa`): it is
+    /// shaded at `at` (pixels from the centre: its covered samples'
+    /// centroid), its colour added with `weight`, and its depth written
+    /// when `depth` (the nearest sample is its).
+    Part {
+        weight: f32,
+        depth: bool,
+        at: (f32, f32),
+    },
+}
+
+impl Share {
+    #[inline]
+    fn writes_depth(self) -> bool {
+        match self {
+            Share::Whole => true,
+            Share::Part { depth, .. } => depth,
+        }
+    }
+
+    #[inline]
+    fn put(self, to: &mut Vec3, c: Vec3) {
+        match self {
+            Share::Whole => *to = c,
+            Share::Part { weight, .. } => *to += c * weight,
+        }
+    }
 }
 
 impl PhongBatch {
     #[inline]
-    fn push(&mut self, x: usize, q: Vec3, it: &Interpolant) {
+    fn push(&mut self, x: usize, q: Vec3, it: &Interpolant, share: Share) {
         let i = self.len;
+        self.share[i] = share;
         self.x[i] = x;
         self.q[i] = q;
         self.p[i] = it.p;
@@ -904,6 +1097,14 @@ impl Interpolant {
     #[inline]
     fn at(&self, x: usize, y: usize) -> Vec3 {
         let q = self.weights.q(x, y);
+        q / q.element_sum()
+    }
+
+    /// Perspective-correct weights of the source vertices at `off` pixels
+    /// from the centre of pixel (x, y).
+    #[inline]
+    fn at_off(&self, x: usize, y: usize, off: (f32, f32)) -> Vec3 {
+        let q = self.weights.q_off(x, y, off);
         q / q.element_sum()
     }
 

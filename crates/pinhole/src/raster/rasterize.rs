@@ -16,7 +16,7 @@ pub type FragmentId = u32;
 
 /// The packed id of "no fragment" in a [`TileBuffer`]; chunk 0xffff never
 /// exists (the chunk count is limited far below it by `MAX_TRIANGLES`).
-const NO_FRAGMENT: u32 = u32::MAX;
+pub(crate) const NO_FRAGMENT: u32 = u32::MAX;
 
 /// Unpacks a visibility-buffer entry.
 #[inline]

@@ -67,6 +67,10 @@ pub struct RasterSettings {
     /// The scissor rectangle: only pixels inside it are rasterized (the
     /// rest keep the background); the whole image when `None`.
     pub scissor: Option<Scissor>,
+    /// Samples per pixel (`raster::msaa`): 1, 2, 4 or 8; 0 is 1. The
+    /// wireframe draws one; the list-priority visibility algorithms refuse
+    /// more.
+    pub msaa: u32,
 }
 
 /// How far a viewport may reach outside the image, in pixels: snapped

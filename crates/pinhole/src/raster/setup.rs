@@ -11,7 +11,7 @@ use glam::{Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip::{clip_triangle, outcode};
-use super::triangle::{doubled_area, pixel_bounds, FixedTriangle, PixelRect, SUBPIXEL_ONE};
+use super::triangle::{doubled_area, sample_bounds, FixedTriangle, PixelRect, SUBPIXEL_ONE};
 use super::CullMode;
 
 /// Source triangles per setup chunk. A chunk yields at most 7 setup
@@ -132,6 +132,10 @@ pub struct WindowMap {
     pub clip: PixelRect,
     /// Number of tiles (bands of [`TILE_ROWS`]).
     pub tiles: usize,
+    /// How far a pixel's samples reach from its centre, in 1/256 pixel
+    /// (0 with one sample; `raster::msaa`): triangles are binned by the
+    /// pixels their samples can cover.
+    pub reach: i32,
 }
 
 impl WindowMap {
@@ -335,7 +339,7 @@ fn emit(
         fixed.z.swap(1, 2);
         inv_w.swap(1, 2);
     }
-    let Some(r) = pixel_bounds(&fixed, map.clip) else {
+    let Some(r) = sample_bounds(&fixed, map.clip, map.reach) else {
         return Emit::Empty;
     };
     let corners = match clipped {

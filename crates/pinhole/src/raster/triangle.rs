@@ -111,13 +111,22 @@ pub fn doubled_area(t: &FixedTriangle) -> i64 {
 /// The rectangle of pixels whose centres can lie inside the triangle,
 /// clipped to `clip`; `None` when no pixel centre can be covered.
 pub fn pixel_bounds(t: &FixedTriangle, clip: PixelRect) -> Option<PixelRect> {
+    sample_bounds(t, clip, 0)
+}
+
+/// The rectangle of pixels with a point within `reach` (1/256 pixel, along
+/// x and y) of their centre inside the triangle's bounding box, clipped to
+/// `clip` (a multisampled triangle's pixels; [`pixel_bounds`] for 0).
+#[inline]
+pub fn sample_bounds(t: &FixedTriangle, clip: PixelRect, reach: i32) -> Option<PixelRect> {
+    let reach = reach as i64;
     let minx = *t.x.iter().min().unwrap() as i64;
     let maxx = *t.x.iter().max().unwrap() as i64;
     let miny = *t.y.iter().min().unwrap() as i64;
     let maxy = *t.y.iter().max().unwrap() as i64;
     // First centre ≥ min: ceil((min − half) / one); last centre ≤ max.
-    let first = |m: i64| (m - HALF + SUBPIXEL_ONE - 1).div_euclid(SUBPIXEL_ONE) as i32;
-    let last = |m: i64| (m - HALF).div_euclid(SUBPIXEL_ONE) as i32;
+    let first = |m: i64| (m - reach - HALF + SUBPIXEL_ONE - 1).div_euclid(SUBPIXEL_ONE) as i32;
+    let last = |m: i64| (m + reach - HALF).div_euclid(SUBPIXEL_ONE) as i32;
     let r = PixelRect {
         x0: first(minx).max(clip.x0),
         y0: first(miny).max(clip.y0),
@@ -272,6 +281,80 @@ pub fn halfspace_spans(
                     x0: dz.x0,
                 },
             );
+        }
+        row[0] += step_y[0];
+        row[1] += step_y[1];
+        row[2] += step_y[2];
+    }
+}
+
+/// The most samples a pixel has ([`halfspace_samples`]).
+pub const MAX_SAMPLES: usize = 8;
+
+/// Multisampled half-space scan conversion: the edge functions evaluated
+/// at each of a pixel's sample points `offsets` (from the centre, in
+/// 1/256 pixel: exact in the fixed-point grid, so the top-left rule holds
+/// per sample and shared edges cover each sample exactly once). Calls
+/// `frag(x, y, mask, z)` in raster order for every pixel of `clip` with a
+/// covered sample: `mask` has bit `s` set when sample `s` is covered, and
+/// `z[s]` is that sample's window depth (the depth plane at its point,
+/// computed as [`halfspace`] computes a centre's; unset for uncovered
+/// samples). With the one offset (0, 0) it calls `frag` for exactly the
+/// pixels, and with exactly the depths, that [`halfspace`] finds.
+#[inline]
+pub fn halfspace_samples(
+    t: &FixedTriangle,
+    clip: PixelRect,
+    offsets: &[(i32, i32)],
+    mut frag: impl FnMut(i32, i32, u32, &[f32; MAX_SAMPLES]),
+) {
+    debug_assert!(offsets.len() <= MAX_SAMPLES && !offsets.is_empty());
+    let area = doubled_area(t);
+    debug_assert!(area > 0);
+    // Pixels whose sample points can lie inside: the bounding box grown by
+    // the farthest offset.
+    let reach = offsets
+        .iter()
+        .map(|&(x, y)| x.abs().max(y.abs()))
+        .max()
+        .unwrap_or(0);
+    let Some(r) = sample_bounds(t, clip, reach) else {
+        return;
+    };
+    let e = [Edge::new(t, 1, 2), Edge::new(t, 2, 0), Edge::new(t, 0, 1)];
+    let (cx, cy) = (center(r.x0), center(r.y0));
+    let mut row = [e[0].at(cx, cy), e[1].at(cx, cy), e[2].at(cx, cy)];
+    let step_x = e.map(|e| e.a * SUBPIXEL_ONE);
+    let step_y = e.map(|e| e.b * SUBPIXEL_ONE);
+    // Each sample's edge values relative to the centre's.
+    let mut delta = [[0i64; 3]; MAX_SAMPLES];
+    let mut off = [(0f32, 0f32); MAX_SAMPLES];
+    let s = 1.0 / SUBPIXEL_ONE as f32;
+    for (k, &(ox, oy)) in offsets.iter().enumerate() {
+        delta[k] = e.map(|e| e.a * ox as i64 + e.b * oy as i64);
+        off[k] = (ox as f32 * s, oy as f32 * s);
+    }
+    let n = offsets.len();
+    let dz = DepthPlane::new(t, area);
+    let mut z = [0f32; MAX_SAMPLES];
+    for y in r.y0..r.y1 {
+        let mut w = row;
+        for x in r.x0..r.x1 {
+            let mut mask = 0u32;
+            for (k, d) in delta[..n].iter().enumerate() {
+                let covered = ((w[0] + d[0]) | (w[1] + d[1]) | (w[2] + d[2])) >= 0;
+                mask |= (covered as u32) << k;
+            }
+            if mask != 0 {
+                for k in 0..n {
+                    let zy = dz.z0 + dz.dzdy * (y as f32 + 0.5 + off[k].1 - dz.y0);
+                    z[k] = zy + dz.dzdx * (x as f32 + 0.5 + off[k].0 - dz.x0);
+                }
+                frag(x, y, mask, &z);
+            }
+            w[0] += step_x[0];
+            w[1] += step_x[1];
+            w[2] += step_x[2];
         }
         row[0] += step_y[0];
         row[1] += step_y[1];

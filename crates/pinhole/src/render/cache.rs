@@ -331,6 +331,7 @@ impl Extras {
             raster: crate::raster::RasterSettings {
                 viewport: None,
                 scissor: None,
+                msaa: 1,
                 ..options.raster_settings()
             },
             shadows: options.shadows,

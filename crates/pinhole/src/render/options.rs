@@ -3,7 +3,7 @@
 //! facade derives from it.
 
 use crate::camera::{ProjectionKind, Viewport};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::frame::{AuxParts, Scissor};
 use crate::raster::shadow::MapSize;
 use crate::raster::{
@@ -75,6 +75,9 @@ pub struct RenderOptions {
     pub max_depth: u32,
     /// Samples per pixel (ray tracer).
     pub samples: u32,
+    /// Multisample anti-aliasing: samples per pixel, 1, 2, 4 or 8
+    /// (rasterizer; `raster::msaa`).
+    pub msaa: u32,
     /// Area lights: shadow rays per lit point (ray tracer), spot lights
     /// standing in for the emitters (rasterizer).
     pub area_light_samples: u32,
@@ -147,6 +150,7 @@ impl Default for RenderOptions {
             levels: Levels::Auto,
             max_depth: 5,
             samples: 1,
+            msaa: 1,
             area_light_samples: 4,
             aperture: 0.0,
             focus_distance: None,
@@ -174,6 +178,13 @@ impl RenderOptions {
         if let Some(v) = self.viewport {
             v.validate()?;
         }
+        if crate::raster::msaa::samples(self.msaa).is_err() {
+            // The setting's name is added by the table.
+            return Err(Error::invalid(format!(
+                "must be 1, 2, 4 or 8 samples, got {}",
+                self.msaa
+            )));
+        }
         Ok(())
     }
 
@@ -188,6 +199,7 @@ impl RenderOptions {
             viewport: self.viewport,
             visibility: self.visibility,
             scissor: self.scissor,
+            msaa: self.msaa,
         }
     }
 

@@ -45,6 +45,8 @@ pub fn build_probes(scene: &Scene, options: &RenderOptions) -> Result<Option<Pro
     let settings = RasterSettings {
         viewport: None,
         scissor: None,
+        // Probe faces are small and seen blurred: one sample.
+        msaa: 1,
         ..settings
     };
     let mut r = Rasterizer::new();

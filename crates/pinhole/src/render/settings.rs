@@ -597,6 +597,15 @@ pub static SETTINGS: &[Setting] = &[
         show: |o| o.samples.to_string(),
     },
     Setting {
+        name: "msaa",
+        kind: Kind::Count { min: 1, max: 8 },
+        default: "1",
+        help: "Multisample anti-aliasing: 1, 2, 4 or 8 samples per pixel (standard positions; shaded once per pixel per triangle; lines stay aliased).",
+        used_by: UsedBy::Raster,
+        set: |o, p| o.msaa = count(p),
+        show: |o| o.msaa.to_string(),
+    },
+    Setting {
         name: "area_light_samples",
         kind: Kind::Count { min: 1, max: 1024 },
         default: "4",

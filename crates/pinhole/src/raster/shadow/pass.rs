@@ -96,6 +96,7 @@ pub(super) fn depth_pass_ranged(
             y1: height as i32,
         },
         tiles: h.div_ceil(TILE_ROWS as usize),
+        reach: 0,
     };
     transform_vertices(&draw.positions, clip_from_world, scratch.clip);
     // An open mesh (a floor) must shadow from both sides; a closed one the

@@ -83,6 +83,7 @@ fn project(
             y1: height as i32,
         },
         tiles: 1,
+        reach: 0,
     };
     let m = window_from_world(view, &map);
     let mut out = Vec::new();
