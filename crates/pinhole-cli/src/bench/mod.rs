@@ -55,6 +55,8 @@ pub enum BenchCommand {
         /// field of view), to measure how time grows with pixels.
         #[arg(long, value_parser = parse_size)]
         size: Option<(u32, u32)>,
+        #[arg(long, value_parser = setting_parser::<u32>("msaa"), help = help("msaa"), default_value_t = 1)]
+        msaa: u32,
     },
     /// The Embree workload: build the acceleration structure over the mesh,
     /// then find the closest hit (distance and triangle) of every ray.
@@ -152,7 +154,8 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
             threads,
             frames,
             size,
-        } => raster::run(workload, *threads, *frames, *size),
+            msaa,
+        } => raster::run(workload, *threads, *frames, *size, *msaa),
         BenchCommand::Trace {
             workload,
             rays,

@@ -1,6 +1,7 @@
 //! `pinhole bench raster`: the llvmpipe comparison. Renders the workload's
 //! mesh with per-pixel Phong shading, one point light, depth test and
-//! back-face culling, and prints the frame times as one JSON line.
+//! back-face culling (and `--msaa N` samples per pixel), and prints the
+//! frame times as one JSON line.
 
 use std::path::Path;
 use std::time::Instant;
@@ -21,6 +22,7 @@ pub fn run(
     threads: Option<usize>,
     frames: usize,
     size: Option<(u32, u32)>,
+    msaa: u32,
 ) -> Result<()> {
     let (threads, frames, size) = (&threads, &frames, &size);
     if *frames == 0 {
@@ -84,6 +86,7 @@ pub fn run(
         shadows: false,
         cull_frustum: false,
         threads: *threads,
+        msaa,
         ..RenderOptions::default()
     };
     let mut renderer = PreparedRenderer::new(scene, options)?;
@@ -108,6 +111,7 @@ pub fn run(
         "triangles": w.triangles,
         "size": format!("{}x{}", w.width, w.height),
         "threads": rayon::current_num_threads(),
+        "msaa": msaa,
         "frame_ms": {
             "median": round3(median),
             "min": round3(times[0]),

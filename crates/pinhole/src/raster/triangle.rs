@@ -705,6 +705,45 @@ mod tests {
         }
 
         #[test]
+        fn each_sample_covers_what_the_shifted_triangle_covers_at_centres(
+            x in prop::array::uniform3(-2000i32..18000),
+            y in prop::array::uniform3(-2000i32..18000),
+            z in prop::array::uniform3(0.0f32..1.0),
+        ) {
+            // The 8× standard pattern in 1/256 pixel: sample k of pixel
+            // (x, y) is the centre of (x, y) for the triangle moved by
+            // minus its offset (exact in fixed point, same edge kinds).
+            let offsets: Vec<(i32, i32)> = [(1, -3), (-1, 3), (5, 1), (-3, -5), (-5, 5), (-7, -1), (3, 7), (7, -7)]
+                .iter()
+                .map(|&(a, b)| (a * 16, b * 16))
+                .collect();
+            if let Some(mut t) = fixed(x, y) {
+                t.z = z;
+                let mut got = vec![Vec::new(); 8];
+                halfspace_samples(&t, CLIP, &offsets, |px, py, mask, _| {
+                    for (k, g) in got.iter_mut().enumerate() {
+                        if mask & (1 << k) != 0 {
+                            g.push((px, py));
+                        }
+                    }
+                });
+                for (k, &(ox, oy)) in offsets.iter().enumerate() {
+                    let moved = FixedTriangle { x: t.x.map(|v| v - ox), y: t.y.map(|v| v - oy), z: t.z };
+                    prop_assert_eq!(&got[k], &coverage(&moved, TriangleAlgorithm::Halfspace), "sample {}", k);
+                }
+                // One sample at the centre is the plain scan, depths included.
+                let mut one = Vec::new();
+                halfspace_samples(&t, CLIP, &[(0, 0)], |px, py, mask, z| {
+                    assert_eq!(mask, 1);
+                    one.push((px, py, z[0].to_bits()));
+                });
+                let mut plain = Vec::new();
+                halfspace(&t, CLIP, |px, py, z| plain.push((px, py, z.to_bits())));
+                prop_assert_eq!(one, plain);
+            }
+        }
+
+        #[test]
         fn a_jittered_grid_mesh_covers_every_pixel_exactly_once(
             jitter in prop::collection::vec((-90i32..90, -90i32..90), 81),
             alg in prop_oneof![Just(TriangleAlgorithm::Halfspace), Just(TriangleAlgorithm::Scanline)],
