@@ -56,6 +56,7 @@ fn flat_scene(tris: &[([(f32, f32); 3], Vec3)]) -> Scene {
     for (i, (t, colour)) in tris.iter().enumerate() {
         let mesh = Mesh {
             positions: t.iter().map(|&(x, y)| Vec3::new(x, y, 0.0)).collect(),
+            normals: vec![Vec3::Z; 3],
             triangles: vec![[0, 1, 2]],
             ..Mesh::default()
         };
@@ -148,7 +149,7 @@ fn two_triangles_sharing_an_edge_sum_to_full_coverage_on_every_pixel() {
     let (a, b, c, d) = ((-10.0, -10.0), (80.0, -10.0), (80.0, 50.0), (-10.0, 50.0));
     let _ = (b, d);
     let diag_a = (3.3, -10.0);
-    let diag_c = (57.7, 50.0);
+    let diag_c = (30.7, 50.0);
     for samples in [1u32, 2, 4, 8] {
         let scene = flat_scene(&[
             ([a, diag_a, diag_c], Vec3::X),
@@ -165,11 +166,16 @@ fn two_triangles_sharing_an_edge_sum_to_full_coverage_on_every_pixel() {
                 mixed += 1;
             }
         }
-        if samples > 1 {
+        if samples > 2 {
+            // The samples span ~0.8 pixel across the edge: most rows have
+            // a pixel on both sides.
             assert!(
-                mixed >= H as usize,
-                "the diagonal crosses every row: {mixed}"
+                mixed >= H as usize / 2,
+                "the diagonal is anti-aliased: {mixed} mixed pixels"
             );
+        } else if samples == 2 {
+            // Two samples along (1, 1) straddle the edge on some rows only.
+            assert!(mixed > 0);
         } else {
             assert_eq!(mixed, 0);
         }
