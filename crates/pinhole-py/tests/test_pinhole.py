@@ -422,6 +422,7 @@ def test_every_setting_is_accepted():
         "environment": "gradient:#8fb4e8,#3a3028",
         "environment_light": 0.5,
         "max_memory": 512,
+        "msaa": 4,
     }
     assert set(values) == set(pinhole.SETTINGS)
     for name, value in values.items():
@@ -446,7 +447,7 @@ def effect_scene():
 
 
 RASTER_ONLY = {"cull", "visibility", "wireframe", "line_algorithm", "triangle_algorithm",
-               "viewport", "shadow_filter", "shadow_map_size", "cull_frustum"}
+               "viewport", "shadow_filter", "shadow_map_size", "cull_frustum", "msaa"}
 TRACE_ONLY = {"accel", "max_depth", "samples", "aperture", "focus_distance", "levels"}
 
 
@@ -488,7 +489,7 @@ def test_each_setting_has_its_effect():
                    "viewport": (0, 0, W // 2, H // 2), "shadow_filter": "none",
                    "shadow_map_size": 64, "cull_frustum": True, "accel": "kdtree",
                    "max_depth": 1, "samples": 4, "aperture": 0.2, "focus_distance": 3.0,
-                   "levels": "two"}
+                   "levels": "two", "msaa": 4}
         for name in only_other:
             same(base, go(renderer, **{name: samples[name]}), f"{renderer} {name} ({other} only)")
             checked.add(name)
@@ -567,6 +568,12 @@ def test_each_setting_has_its_effect():
     outside[: H // 2, : W // 2] = False
     assert np.isposinf(out["depth"][outside]).all()
     assert np.isfinite(out["depth"][~outside]).any()
+    # Multisampling smooths the edges: colours change there, the surfaces
+    # seen (ids and coverage, sample 0's) stay nearly everywhere.
+    out = go("raster", msaa=4)
+    colour_changed(r, out, "msaa")
+    assert (out["instance_id"] == r["instance_id"]).mean() > 0.95
+    assert (np.isfinite(out["depth"]) == rfin).mean() > 0.95
     # Shadow maps: filter and size move the shadow's edge, not the depth.
     for name, value in [("shadow_filter", "none"), ("shadow_map_size", 64)]:
         out = go("raster", **{name: value})
