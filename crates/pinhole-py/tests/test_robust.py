@@ -13,7 +13,8 @@ from hypothesis.extra import numpy as hnp
 
 import pinhole
 
-SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 TRIANGLE = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], dtype=np.float32)
 FACES = np.array([[0, 1, 2]], dtype=np.uint32)
@@ -46,7 +47,7 @@ def test_vertex_arrays_of_any_dtype_and_shape_load_or_raise(vertices):
         return
     # Accepted: (N, 3) of real numbers, finite, with the faces in range.
     assert vertices.ndim == 2 and vertices.shape[1] == 3 and vertices.shape[0] >= 3
-    assert scene.triangle_count() == 1
+    assert scene.triangle_count == 1
 
 
 @SETTINGS
