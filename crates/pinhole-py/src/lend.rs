@@ -206,7 +206,7 @@ pub(crate) fn flat_vec3(v: Vec<Vec3>) -> Vec<f32> {
 /// allocation (a buffer whose capacity is not a multiple of three, which
 /// `flat_vec3` never makes, is dropped and an empty one returned).
 fn unflat_vec3(v: Vec<f32>) -> Vec<Vec3> {
-    if v.len() % 3 != 0 || v.capacity() % 3 != 0 {
+    if !v.len().is_multiple_of(3) || !v.capacity().is_multiple_of(3) {
         return Vec::new();
     }
     let mut v = std::mem::ManuallyDrop::new(v);

@@ -3,7 +3,6 @@
 //! buffer, the auxiliary outputs and the counters into numpy arrays and
 //! dicts (`render`) or SVG text (`render_svg`).
 
-use numpy::PyArrayMethods;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
