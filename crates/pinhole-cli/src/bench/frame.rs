@@ -40,10 +40,68 @@ pub struct FrameBench<'a> {
     pub size: Option<(u32, u32)>,
 }
 
-pub fn run(b: &FrameBench) -> Result<()> {
-    if b.frames == 0 {
+/// A workload's frames timed through the prepared renderer.
+pub struct Measured {
+    /// The mesh file's stem.
+    pub mesh: String,
+    /// Its triangles.
+    pub triangles: usize,
+    /// `WIDTHxHEIGHT`.
+    pub size: String,
+    /// Median, min, max and count of the frame times (ms), as JSON.
+    pub frame_ms: serde_json::Value,
+}
+
+/// Times `frames` frames (after two warm-up frames) of the workload at
+/// `path` (at `size` instead of its own when given) through the render
+/// facade's prepared renderer, as every front end renders: the scene is
+/// prepared once, each frame reuses its draw list and buffers (the frame
+/// given back after each). `options` gets the workload's cull mode.
+pub fn measure(
+    path: &Path,
+    size: Option<(u32, u32)>,
+    frames: usize,
+    options: impl FnOnce(CullMode) -> RenderOptions,
+) -> Result<Measured> {
+    if frames == 0 {
         return Err(Error::invalid("--frames must be at least 1"));
     }
+    let mut w = read_workload(path)?;
+    if let Some((width, height)) = size {
+        pinhole::frame::check_size(width, height)?;
+        (w.width, w.height) = (width, height);
+    }
+    let (scene, camera) = scene_and_camera(&w, path)?;
+    let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
+    let mut renderer = PreparedRenderer::new(scene, options(cull))?;
+    let mut times = Vec::with_capacity(frames);
+    for i in 0..frames + 2 {
+        let t = Instant::now();
+        let frame = renderer.render(&camera, w.width, w.height)?;
+        if i >= 2 {
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        renderer.recycle(frame);
+    }
+    let median = median(&mut times);
+    Ok(Measured {
+        mesh: w
+            .mesh
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        triangles: w.triangles,
+        size: format!("{}x{}", w.width, w.height),
+        frame_ms: serde_json::json!({
+            "median": round3(median),
+            "min": round3(times[0]),
+            "max": round3(times[times.len() - 1]),
+            "n": times.len(),
+        }),
+    })
+}
+
+pub fn run(b: &FrameBench) -> Result<()> {
     if b.outputs.is_empty() {
         return Err(Error::invalid("--outputs is empty"));
     }
@@ -56,13 +114,6 @@ pub fn run(b: &FrameBench) -> Result<()> {
         }
     }
     crate::args::set_threads(b.threads)?;
-    let mut w = read_workload(b.workload)?;
-    if let Some((width, height)) = b.size {
-        pinhole::frame::check_size(width, height)?;
-        (w.width, w.height) = (width, height);
-    }
-    let (scene, camera) = scene_and_camera(&w, b.workload)?;
-    let cull: CullMode = w.cull.parse().map_err(Error::InvalidParameter)?;
     let wants = |name: &str| b.outputs.iter().any(|o| o == name);
     let aux_parts = AuxParts {
         instance_id: wants("instance_id"),
@@ -71,7 +122,7 @@ pub fn run(b: &FrameBench) -> Result<()> {
         albedo: wants("albedo"),
     };
     // As the Python bindings set them for these outputs.
-    let options = RenderOptions {
+    let m = measure(b.workload, b.size, b.frames, |cull| RenderOptions {
         renderer: b.renderer,
         shading: ShadingMode::Phong,
         cull,
@@ -82,38 +133,17 @@ pub fn run(b: &FrameBench) -> Result<()> {
         aux_parts,
         color: wants("color"),
         ..RenderOptions::default()
-    };
-    let mut renderer = PreparedRenderer::new(scene, options)?;
-    let mut times = Vec::with_capacity(b.frames);
-    for i in 0..b.frames + 2 {
-        let t = Instant::now();
-        let frame = renderer.render(&camera, w.width, w.height)?;
-        if i >= 2 {
-            times.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        renderer.recycle(frame);
-    }
-    let median = median(&mut times);
-    let name = w
-        .mesh
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    })?;
     let line = serde_json::json!({
         "work": "frame",
         "renderer": b.renderer.to_string(),
         "outputs": b.outputs,
         "shadows": b.shadows,
-        "mesh": name,
-        "triangles": w.triangles,
-        "size": format!("{}x{}", w.width, w.height),
+        "mesh": m.mesh,
+        "triangles": m.triangles,
+        "size": m.size,
         "threads": rayon::current_num_threads(),
-        "frame_ms": {
-            "median": round3(median),
-            "min": round3(times[0]),
-            "max": round3(times[times.len() - 1]),
-            "n": times.len(),
-        },
+        "frame_ms": m.frame_ms,
     });
     println!("{line}");
     Ok(())
