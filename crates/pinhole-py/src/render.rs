@@ -19,14 +19,7 @@ use crate::scene::Scene;
 use crate::settings::parse_settings;
 
 /// The output names `render` knows, in order.
-pub(crate) const OUTPUTS: [&str; 6] = [
-    "color",
-    "depth",
-    "normal",
-    "albedo",
-    "instance_id",
-    "triangle_id",
-];
+pub(crate) const OUTPUTS: [&str; 6] = pinhole::frame::OUTPUT_NAMES;
 
 /// What a render call asks for, checked: the size, the options (with
 /// the renderer and whether the auxiliary outputs are needed) and the
@@ -80,19 +73,8 @@ impl Request {
                 )));
             }
         }
-        options.aux = wanted.iter().any(|w| {
-            matches!(
-                w.as_str(),
-                "normal" | "albedo" | "instance_id" | "triangle_id"
-            )
-        });
-        let wants = |name: &str| wanted.iter().any(|w| w == name);
-        options.aux_parts = pinhole::frame::AuxParts {
-            instance_id: wants("instance_id"),
-            triangle_id: wants("triangle_id"),
-            normal: wants("normal"),
-            albedo: wants("albedo"),
-        };
+        options.aux_parts = pinhole::frame::AuxParts::from_outputs(&wanted);
+        options.aux = options.aux_parts.any();
         // Without colour the renderers skip shading (the same depth and ids).
         options.color = wanted.iter().any(|w| w == "color");
         Ok(Request {

@@ -10,7 +10,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use pinhole::frame::AuxParts;
+use pinhole::frame::{AuxParts, OUTPUT_NAMES};
 use pinhole::raster::CullMode;
 use pinhole::render::{PreparedRenderer, RenderOptions, Renderer};
 use pinhole::shade::ShadingMode;
@@ -18,16 +18,6 @@ use pinhole::{Error, Result};
 
 use super::measure::{median, round3};
 use super::workload::{read_workload, scene_and_camera};
-
-/// The output names `--outputs` takes.
-pub const OUTPUTS: [&str; 6] = [
-    "color",
-    "depth",
-    "normal",
-    "albedo",
-    "instance_id",
-    "triangle_id",
-];
 
 /// The frame's settings.
 pub struct FrameBench<'a> {
@@ -106,21 +96,15 @@ pub fn run(b: &FrameBench) -> Result<()> {
         return Err(Error::invalid("--outputs is empty"));
     }
     for o in b.outputs {
-        if !OUTPUTS.contains(&o.as_str()) {
+        if !OUTPUT_NAMES.contains(&o.as_str()) {
             return Err(Error::invalid(format!(
                 "--outputs: unknown output '{o}' (expected {})",
-                OUTPUTS.join(", ")
+                OUTPUT_NAMES.join(", ")
             )));
         }
     }
     crate::args::set_threads(b.threads)?;
-    let wants = |name: &str| b.outputs.iter().any(|o| o == name);
-    let aux_parts = AuxParts {
-        instance_id: wants("instance_id"),
-        triangle_id: wants("triangle_id"),
-        normal: wants("normal"),
-        albedo: wants("albedo"),
-    };
+    let aux_parts = AuxParts::from_outputs(b.outputs);
     // As the Python bindings set them for these outputs.
     let m = measure(b.workload, b.size, b.frames, |cull| RenderOptions {
         renderer: b.renderer,
@@ -129,9 +113,9 @@ pub fn run(b: &FrameBench) -> Result<()> {
         shadows: b.shadows,
         cull_frustum: false,
         threads: b.threads,
-        aux: aux_parts.instance_id || aux_parts.triangle_id || aux_parts.normal || aux_parts.albedo,
+        aux: aux_parts.any(),
         aux_parts,
-        color: wants("color"),
+        color: b.outputs.iter().any(|o| o == "color"),
         ..RenderOptions::default()
     })?;
     let line = serde_json::json!({

@@ -71,7 +71,35 @@ impl AuxParts {
         normal: true,
         albedo: true,
     };
+
+    /// The buffers among `outputs` (names of [`OUTPUT_NAMES`]; the
+    /// others, colour and depth, are the frame buffer's).
+    pub fn from_outputs<S: AsRef<str>>(outputs: &[S]) -> AuxParts {
+        let wants = |name: &str| outputs.iter().any(|o| o.as_ref() == name);
+        AuxParts {
+            instance_id: wants("instance_id"),
+            triangle_id: wants("triangle_id"),
+            normal: wants("normal"),
+            albedo: wants("albedo"),
+        }
+    }
+
+    /// Whether any buffer is asked for.
+    pub fn any(&self) -> bool {
+        self.instance_id || self.triangle_id || self.normal || self.albedo
+    }
 }
+
+/// The outputs a front end may ask a render for, in order: the frame
+/// buffer's `color` and `depth`, then the auxiliary buffers.
+pub const OUTPUT_NAMES: [&str; 6] = [
+    "color",
+    "depth",
+    "normal",
+    "albedo",
+    "instance_id",
+    "triangle_id",
+];
 
 impl Default for AuxParts {
     /// Every buffer.

@@ -14,7 +14,7 @@ mod buffer;
 mod scissor;
 mod visualize;
 
-pub use aux::{AuxBuffers, AuxParts};
+pub use aux::{AuxBuffers, AuxParts, OUTPUT_NAMES};
 pub use buffer::{check_size, FrameBuffer, MAX_DIMENSION, MAX_PIXELS};
 pub use scissor::{PixelRect, Scissor};
 pub use visualize::depth_to_grey;
